@@ -1,0 +1,194 @@
+#!/usr/bin/env python3
+"""Run every RATS test suite and print one summary line: ``N passed, N failed``.
+
+Suites are discovered, so a package only has to put its tests in the usual places:
+
+* ``src/*/test/unit/**/test_*.py`` and ``tests/unit/`` — pytest, no ROS master;
+* C++ GoogleTest executables registered with CTest (``rats_add_gtest``) — ``ctest -L gtest``;
+* ``src/*/test/rostest/*.test`` and ``tests/rostest/*.test`` — one ``rostest`` each; rostest
+  starts its own master on a free port, so suites never share a graph.
+
+Every suite runs in its own process group with a wall-clock bound and is ended (the whole
+group) when it returns or times out. Results are JUnit XML files under ``test_results/``.
+"""
+import argparse
+import glob
+import os
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+
+SUITE_TIMEOUT_S = {"pytest": 900, "ctest": 600, "rostest": 420}
+
+
+def run_bounded(cmd, timeout, env=None, cwd=None):
+    """Run ``cmd`` in a new process group; kill the group on timeout. Returns (rc, timed_out)."""
+    proc = subprocess.Popen(cmd, env=env, cwd=cwd, start_new_session=True, stdin=subprocess.DEVNULL)
+    timed_out = False
+    try:
+        proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        timed_out = True
+        print("[test] TIMEOUT after %d s: %s" % (timeout, " ".join(cmd)), flush=True)
+    finally:
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+            try:
+                os.killpg(proc.pid, sig)
+            except ProcessLookupError:
+                break
+            try:
+                proc.wait(timeout=5)
+                # the leader is gone; give stragglers in the group a moment, then move on
+                time.sleep(0.2)
+            except subprocess.TimeoutExpired:
+                continue
+    return proc.returncode, timed_out
+
+
+def junit_counts(paths):
+    """(passed, failed, skipped) summed over JUnit XML files (testsuite or testsuites roots)."""
+    passed = failed = skipped = 0
+    for path in paths:
+        try:
+            root = ET.parse(path).getroot()
+        except (ET.ParseError, OSError):
+            failed += 1
+            print("[test] unreadable result file %s" % path)
+            continue
+        for case in root.iter("testcase"):
+            if case.find("failure") is not None or case.find("error") is not None:
+                failed += 1
+            elif case.find("skipped") is not None:
+                skipped += 1
+            else:
+                passed += 1
+    return passed, failed, skipped
+
+
+class Runner:
+    def __init__(self, root, only):
+        self.root = root
+        self.only = only
+        self.results = os.path.join(root, "test_results")
+        self.rows = []  # (suite, passed, failed, skipped, seconds, note)
+        os.makedirs(self.results, exist_ok=True)
+        self.env = dict(os.environ)
+        # Keep ROS logs and ~/.ros state of the test run inside test_results/.
+        self.env["ROS_HOME"] = os.path.join(self.results, "ros_home")
+        self.env.setdefault("ROS_IP", "127.0.0.1")
+        self.env.setdefault("ROS_HOSTNAME", "127.0.0.1")
+        self.env.pop("ROS_MASTER_URI", None)
+
+    def selected(self, path):
+        return not self.only or self.only in os.path.relpath(path, self.root)
+
+    def record(self, suite, counts, seconds, rc, timed_out, expect_results=True):
+        passed, failed, skipped = counts
+        note = ""
+        if timed_out:
+            failed += 1
+            note = "timed out"
+        elif rc not in (0, None) and failed == 0:
+            failed += 1  # the runner failed without a failing test case: count it
+            note = "runner exit code %s" % rc
+        elif expect_results and passed + failed + skipped == 0:
+            failed += 1
+            note = "no results written"
+        self.rows.append((suite, passed, failed, skipped, seconds, note))
+        print("[test] %-40s %4d passed %4d failed %4d skipped  %6.1f s %s"
+              % (suite, passed, failed, skipped, seconds, note), flush=True)
+
+    # ---- suites ----------------------------------------------------------------------------
+    def pytest(self):
+        files = sorted(glob.glob(os.path.join(self.root, "src/*/test/unit/**/test_*.py"), recursive=True)
+                       + glob.glob(os.path.join(self.root, "tests/unit/**/test_*.py"), recursive=True))
+        files = [f for f in files if self.selected(f)]
+        if not files:
+            return
+        xml = os.path.join(self.results, "pytest.xml")
+        if os.path.exists(xml):
+            os.remove(xml)
+        t0 = time.monotonic()
+        cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--timeout=300",
+               "--junitxml", xml, "-o", "junit_family=xunit2"] + files
+        rc, timed_out = run_bounded(cmd, SUITE_TIMEOUT_S["pytest"], env=self.env, cwd=self.root)
+        counts = junit_counts([xml]) if os.path.exists(xml) else (0, 0, 0)
+        self.record("pytest (unit, no master)", counts, time.monotonic() - t0,
+                    None if rc == 5 else rc, timed_out)
+
+    def ctest(self):
+        build = os.path.join(self.root, "build")
+        if not os.path.exists(os.path.join(build, "CTestTestfile.cmake")):
+            return
+        listing = subprocess.run(["ctest", "--test-dir", build, "-L", "gtest", "-N"],
+                                 capture_output=True, text=True, env=self.env)
+        names = [l.split(":", 1)[1].strip() for l in listing.stdout.splitlines()
+                 if l.strip().startswith("Test") and "#" in l]
+        names = [n for n in names if not self.only or self.only in n]
+        if not names:
+            return
+        xml = os.path.join(self.results, "ctest.xml")
+        if os.path.exists(xml):
+            os.remove(xml)
+        t0 = time.monotonic()
+        cmd = ["ctest", "--test-dir", build, "-L", "gtest", "--output-on-failure",
+               "--no-tests=ignore", "--timeout", "300", "--output-junit", xml]
+        if self.only:
+            cmd += ["-R", self.only]
+        rc, timed_out = run_bounded(cmd, SUITE_TIMEOUT_S["ctest"], env=self.env, cwd=build)
+        counts = junit_counts([xml]) if os.path.exists(xml) else (0, 0, 0)
+        self.record("ctest (gtest)", counts, time.monotonic() - t0, rc, timed_out)
+
+    def rostests(self):
+        files = sorted(glob.glob(os.path.join(self.root, "src/*/test/rostest/*.test"))
+                       + glob.glob(os.path.join(self.root, "tests/rostest/*.test")))
+        for test_file in files:
+            if not self.selected(test_file):
+                continue
+            rel = os.path.relpath(test_file, self.root)
+            out = os.path.join(self.results, "rostest", rel.replace("/", "_").replace(".test", ""))
+            subprocess.run(["rm", "-rf", out])
+            os.makedirs(out)
+            env = dict(self.env, ROS_TEST_RESULTS_DIR=out)
+            t0 = time.monotonic()
+            rc, timed_out = run_bounded(["rostest", test_file],
+                                        SUITE_TIMEOUT_S["rostest"], env=env, cwd=self.root)
+            # rosunit-*.xml: one file per <test> node with its test cases; rostest-*.xml: one case
+            # per <test> node (fails too when a node died before writing its own results).
+            cases = junit_counts(glob.glob(os.path.join(out, "**", "rosunit-*.xml"), recursive=True))
+            nodes = junit_counts(glob.glob(os.path.join(out, "**", "rostest-*.xml"), recursive=True))
+            if nodes[1] and not cases[1]:
+                cases = (cases[0], nodes[1], cases[2])
+            elif not sum(cases):
+                cases = nodes
+            self.record("rostest " + rel, cases, time.monotonic() - t0, rc, timed_out)
+
+    def run(self):
+        t0 = time.monotonic()
+        self.pytest()
+        self.ctest()
+        self.rostests()
+        passed = sum(r[1] for r in self.rows)
+        failed = sum(r[2] for r in self.rows)
+        skipped = sum(r[3] for r in self.rows)
+        print("[test] %d suite(s) in %.0f s; results in %s" % (len(self.rows), time.monotonic() - t0,
+                                                             os.path.relpath(self.results, os.getcwd())))
+        if not self.rows:
+            print("[test] no test suite matched%s" % (" '%s'" % self.only if self.only else ""))
+            failed = max(failed, 1)
+        print("%d passed, %d failed, %d skipped" % (passed, failed, skipped), flush=True)
+        return 0 if failed == 0 else 1
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--root", default=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    parser.add_argument("--only", default="", help="run only suites whose path contains this text")
+    args = parser.parse_args()
+    sys.exit(Runner(os.path.abspath(args.root), args.only).run())
+
+
+if __name__ == "__main__":
+    main()
