@@ -1,0 +1,30 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>lab_sim</name>
+  <version>0.1.0</version>
+  <description>
+    The pybullet youBot lab: a world built from config/lab.yaml (room, walls with window recesses,
+    Dummy's table, the wall camera, the object and distractors), a URDF generator for the youBot
+    (from rats_ik's arm geometry file), and one bridge node that owns the physics and speaks the
+    youbot_driver_ros_interface topics for /dummy and /rose, plus /clock, ground truth and
+    reset/place services.
+  </description>
+  <maintainer email="rats@example.org">RATS developers</maintainer>
+  <license>BSD</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <build_depend>message_generation</build_depend>
+  <depend>std_msgs</depend>
+  <exec_depend>message_runtime</exec_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
+  <exec_depend>brics_actuator</exec_depend>
+  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>rats_ik</exec_depend>
+  <test_depend>rostest</test_depend>
+</package>
