@@ -43,9 +43,22 @@ if [ ${#missing[@]} -gt 0 ]; then
   export DEBIAN_FRONTEND=noninteractive
   $SUDO apt-get update -qq || die "'apt-get update' failed: check the network and /etc/apt/sources.list*, then run 'make setup' again."
   if ! $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"; then
-    die "'apt-get install' failed for: ${missing[*]}
+    # apt also fails when a post-install script of an indirect dependency fails (e.g.
+    # ca-certificates-java, pulled in by VTK through libpcl-dev, on a read-only /etc/ssl/certs).
+    # What counts is whether every package RATS lists is installed now.
+    still=()
+    for p in "${missing[@]}"; do
+      status=$(dpkg-query -W -f='${db:Status-Abbrev}' "$p" 2>/dev/null || true)
+      [[ "$status" == ii* ]] || still+=("$p")
+    done
+    if [ ${#still[@]} -eq 0 ]; then
+      say "WARNING: apt reported errors, but every listed package is installed; continuing."
+      say "         Not configured (not used by RATS directly): $(dpkg --audit 2>/dev/null | awk '/^ [a-z0-9]/{print $1}' | tr '\n' ' ')"
+    else
+      die "'apt-get install' failed for: ${still[*]}
         Check the network and the apt sources, or whether a package name changed
         (apt-cache policy NAME), edit setup/debian-packages.txt and run 'make setup' again."
+    fi
   fi
 else
   say "Debian packages: all ${#wanted[@]} present"

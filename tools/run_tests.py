@@ -111,7 +111,7 @@ class Runner:
         if os.path.exists(xml):
             os.remove(xml)
         t0 = time.monotonic()
-        cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--timeout=300",
+        cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:dash", "--timeout=300",
                "--junitxml", xml, "-o", "junit_family=xunit2"] + files
         rc, timed_out = run_bounded(cmd, SUITE_TIMEOUT_S["pytest"], env=self.env, cwd=self.root)
         counts = junit_counts([xml]) if os.path.exists(xml) else (0, 0, 0)
