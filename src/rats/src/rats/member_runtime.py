@@ -1,0 +1,341 @@
+"""The ROS side of a member (rospy, actionlib): see :func:`rats.member.run_member`.
+
+Private parameters (all optional):
+  ~inactivity_timeout  s, call safe_state() after this long without goals (0 = never; default 60)
+  ~core_timeout        s, the core counts as gone after this long without its heartbeat (5)
+  ~heartbeat_period    s, wall time between heartbeats (1)
+"""
+import json
+import os
+import socket
+import sys
+import threading
+import time
+import xmlrpc.client
+
+from rats_msgs.error_codes import ErrorCode
+
+from rats import names
+from rats.errors import RatsError
+from rats.memory import decode_value
+from rats.protocol import encode
+
+
+def _ping_node(uri, timeout=1.0):
+    """True if the node's XML-RPC server at ``uri`` answers getPid."""
+    old = socket.getdefaulttimeout()
+    socket.setdefaulttimeout(timeout)
+    try:
+        code, _msg, _pid = xmlrpc.client.ServerProxy(uri).getPid("/rats_id_check")
+        return code == 1
+    except (OSError, xmlrpc.client.Error, ValueError):
+        return False
+    finally:
+        socket.setdefaulttimeout(old)
+
+
+def id_in_use(member_id, check_core=True, timeout=2.0):
+    """Why ``member_id`` is taken (str), or "" if free. Asks the master and the core.
+
+    Must run BEFORE rospy.init_node: a new node with the same name would make the master shut
+    the older one down (SPEC §4).
+    """
+    import rosgraph
+    master = rosgraph.Master("/rats_id_check")
+    try:
+        uri = master.lookupNode("/" + member_id)
+    except rosgraph.MasterError:
+        uri = None
+    except (OSError, xmlrpc.client.Error) as e:
+        raise RatsError(ErrorCode.HARDWARE, "ROS master %s unreachable: %s" % (rosgraph.get_master_uri(), e))
+    if uri and _ping_node(uri, timeout / 2):
+        return "a node /%s is running at %s" % (member_id, uri)
+    if check_core:
+        try:
+            svc_uri = master.lookupService(names.REGISTER)
+        except (rosgraph.MasterError, OSError, xmlrpc.client.Error):
+            svc_uri = None
+        if svc_uri:
+            try:
+                import rospy
+                from rats_msgs.srv import Register
+                proxy = rospy.ServiceProxy(names.REGISTER, Register)
+                resp = proxy(member_id=member_id, json=json.dumps({"member_id": member_id, "check_only": True}))
+                if resp.error_code == ErrorCode.BUSY:
+                    return "the core says: %s" % resp.error_message
+            except Exception:  # a core that cannot answer cannot object
+                pass
+    return ""
+
+
+class CoreMemory:
+    """The global memory through /rats_core/memory/* (clear RatsError when there is no core)."""
+
+    def __init__(self, timeout=2.0):
+        import rospy
+        from rats_msgs.srv import MemoryDelete, MemoryGet, MemoryList, MemorySet
+        self._rospy = rospy
+        self.timeout = timeout
+        self._proxies = {}
+        self._types = {"get": (names.MEMORY_GET, MemoryGet), "set": (names.MEMORY_SET, MemorySet),
+                       "delete": (names.MEMORY_DELETE, MemoryDelete), "list": (names.MEMORY_LIST, MemoryList)}
+        self._lock = threading.Lock()
+
+    def _proxy(self, op):
+        name, typ = self._types[op]
+        with self._lock:
+            p = self._proxies.get(op)
+            if p is None:
+                p = self._proxies[op] = self._rospy.ServiceProxy(name, typ)
+        return p
+
+    def _call(self, op, **req):
+        name = self._types[op][0]
+        try:
+            self._rospy.wait_for_service(name, timeout=self.timeout)
+        except self._rospy.ROSException:
+            raise RatsError(ErrorCode.MEMBER_LOST, "global memory unavailable: no RATS core serves %s" % name)
+        try:
+            resp = self._proxy(op)(**req)
+        except (self._rospy.ServiceException, OSError) as e:
+            raise RatsError(ErrorCode.MEMBER_LOST, "global memory unavailable (%s): %s" % (name, e))
+        if resp.error_code:
+            raise RatsError(resp.error_code, resp.error_message)
+        return resp
+
+    _MISSING = object()
+
+    def get(self, path, default=_MISSING):
+        try:
+            resp = self._call("get", path=path)
+        except RatsError as e:
+            if e.code == ErrorCode.MISSING_PARAM and default is not CoreMemory._MISSING:
+                return default
+            raise
+        return decode_value(resp.json, path)
+
+    def set(self, path, value):
+        try:
+            text = json.dumps(value, allow_nan=False)
+        except (TypeError, ValueError) as e:
+            raise RatsError(ErrorCode.SCHEMA, "value for %r is not JSON: %s" % (path, e))
+        self._call("set", path=path, json=text)
+
+    def delete(self, path):
+        self._call("delete", path=path)
+
+    def list(self, prefix=""):
+        return list(self._call("list", path=prefix).paths)
+
+
+class _RospyLog:
+    def __init__(self, rospy):
+        self.info, self.warn, self.error = rospy.loginfo, rospy.logwarn, rospy.logerr
+
+
+class MemberRuntime:
+    """Wires a :class:`rats.member.Member` to ROS. Create after rospy.init_node."""
+
+    def __init__(self, member):
+        import actionlib
+        import rospy
+        from rats_msgs.msg import Heartbeat, RatsAction
+        from rats_msgs.srv import Cost, CostResponse
+        from std_msgs.msg import String
+        from rats.client import RatsClient
+
+        self.rospy = rospy
+        self.member = member
+        self.inactivity_timeout = float(rospy.get_param("~inactivity_timeout", 60.0))
+        self.core_timeout = float(rospy.get_param("~core_timeout", names.LOST_AFTER_S))
+        self.heartbeat_period = float(rospy.get_param("~heartbeat_period", names.HEARTBEAT_PERIOD_S))
+        member.log = _RospyLog(rospy)
+        member.memory = CoreMemory()
+        self.client = RatsClient()
+        member.caller = self._remote_call
+        self.epoch = ""                 # the epoch we are registered under
+        self.core_epoch = ""            # the latest epoch seen on /rats_core/epoch
+        self.last_core_heartbeat = 0.0  # monotonic
+        self.refused = ""
+        self.safe_since_activity = True
+        self._cancel = {}
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._register_now = threading.Event()
+        self._CostResponse = CostResponse
+        self._String = String
+        self._Heartbeat = Heartbeat
+
+        self.hb_pub = rospy.Publisher(names.HEARTBEAT, Heartbeat, queue_size=10)
+        rospy.Subscriber(names.HEARTBEAT, Heartbeat, self._on_heartbeat, queue_size=50)
+        rospy.Subscriber(names.EPOCH, String, self._on_epoch, queue_size=1)
+        self.cost_srv = rospy.Service(names.cost_service(member.id), Cost, self._on_cost)
+        self.server = actionlib.ActionServer(names.action_ns(member.id), RatsAction, self._on_goal,
+                                             self._on_cancel, auto_start=False)
+        self.server.start()
+        for sub in (self.server.goal_sub, self.server.cancel_sub):
+            sub.impl.set_tcp_nodelay(True)  # low-latency goals (bench/rats_rtt.py)
+        self._threads = [threading.Thread(target=self._heartbeat_loop, name="rats-heartbeat", daemon=True),
+                         threading.Thread(target=self._register_loop, name="rats-register", daemon=True)]
+        for t in self._threads:
+            t.start()
+        rospy.on_shutdown(self.shutdown)
+
+    # ---- core presence ----------------------------------------------------------------------
+    def core_alive(self):
+        return time.monotonic() - self.last_core_heartbeat < self.core_timeout
+
+    def _on_heartbeat(self, msg):
+        if msg.member_id == names.CORE_NODE:
+            self.last_core_heartbeat = time.monotonic()
+            if msg.epoch and msg.epoch != self.epoch:
+                self.core_epoch = msg.epoch
+                self._register_now.set()
+
+    def _on_epoch(self, msg):
+        self.core_epoch = msg.data
+        self.last_core_heartbeat = time.monotonic()
+        if msg.data != self.epoch:
+            self._register_now.set()
+
+    def _register_loop(self):
+        from rats_msgs.srv import Register
+        rospy = self.rospy
+        proxy = rospy.ServiceProxy(names.REGISTER, Register)
+        payload = json.dumps(self.member.describe())
+        first = True
+        while not self._stop.is_set() and not rospy.is_shutdown():
+            need = not self.epoch or (self.core_epoch and self.core_epoch != self.epoch)
+            if need:
+                try:
+                    rospy.wait_for_service(names.REGISTER, timeout=0.5)
+                    resp = proxy(member_id=self.member.id, json=payload)
+                    if resp.error_code == 0:
+                        self.epoch = resp.epoch
+                        self.core_epoch = self.core_epoch or resp.epoch
+                        self.last_core_heartbeat = time.monotonic()
+                        rospy.loginfo("%s: registered with %s (epoch %s)", self.member.id, names.CORE_NODE, resp.epoch)
+                    elif resp.error_code == ErrorCode.BUSY:
+                        self.refused = resp.error_message
+                        rospy.logfatal("%s: the core refused the id: %s; exiting", self.member.id, resp.error_message)
+                        rospy.signal_shutdown("member id refused by the core")
+                        return
+                    else:
+                        rospy.logwarn("%s: registration refused: %s", self.member.id, resp.error_message)
+                except rospy.ROSException:
+                    if first:
+                        rospy.loginfo("%s: no %s yet; serving actions alone (memory unavailable)",
+                                      self.member.id, names.CORE_NODE)
+                except (rospy.ServiceException, OSError) as e:
+                    rospy.logwarn("%s: registration failed: %s", self.member.id, e)
+                first = False
+            self._register_now.wait(0.5)
+            self._register_now.clear()
+
+    def _heartbeat_loop(self):
+        rospy = self.rospy
+        while not self._stop.wait(self.heartbeat_period) and not rospy.is_shutdown():
+            state = "busy" if self.member.busy else ("safe" if self.safe_since_activity else "idle")
+            try:
+                self.hb_pub.publish(self._Heartbeat(stamp=rospy.Time.from_sec(time.time()),
+                                                    member_id=self.member.id, epoch=self.epoch, state=state))
+            except rospy.ROSException:
+                return
+            idle_for = time.monotonic() - self.member.last_activity
+            if (self.inactivity_timeout > 0 and not self.member.busy and not self.safe_since_activity
+                    and idle_for > self.inactivity_timeout):
+                self.safe_since_activity = True
+                self.member.call_safe_state("inactive for %.0f s" % idle_for)
+            # an epoch-less core (restarted) is noticed by the register loop
+
+    # ---- actionlib --------------------------------------------------------------------------
+    def _on_goal(self, handle):
+        gid = handle.get_goal_id().id
+        ev = threading.Event()
+        with self._lock:
+            self._cancel[gid] = ev
+        handle.set_accepted()
+        threading.Thread(target=self._run_goal, args=(handle, gid, ev), name="rats-goal", daemon=True).start()
+
+    def _on_cancel(self, handle):
+        with self._lock:
+            ev = self._cancel.get(handle.get_goal_id().id)
+        if ev is not None:
+            ev.set()
+
+    def _run_goal(self, handle, gid, ev):
+        from rats_msgs.msg import RatsFeedback, RatsResult
+        self.safe_since_activity = False
+
+        def feedback(env):
+            try:
+                handle.publish_feedback(RatsFeedback(json=encode(env)))
+            except Exception:
+                pass
+
+        try:
+            env = self.member.handle_goal(handle.get_goal().json, feedback, ev, gid)
+            try:
+                text = encode(env)
+            except RatsError as e:
+                from rats.protocol import error_result
+                env = error_result(self.member.id, env["header"]["action_id"], e.code, "result: " + e.message, gid)
+                text = encode(env)
+            code = env["header"].get("error_code", 0)
+            msg = RatsResult(json=text)
+            if code == 0:
+                handle.set_succeeded(msg)
+            elif ev.is_set():
+                handle.set_canceled(msg, env["header"].get("error_message", ""))
+            else:
+                handle.set_aborted(msg, env["header"].get("error_message", ""))
+        finally:
+            with self._lock:
+                self._cancel.pop(gid, None)
+            if self.last_core_heartbeat > 0 and not self.core_alive() and not self.member.busy:
+                self.safe_since_activity = True
+                self.member.call_safe_state("action finished and the core is gone")
+
+    def _on_cost(self, req):
+        code, message, cost = self.member.handle_cost(req.json)
+        return self._CostResponse(error_code=code, error_message=message, cost=cost)
+
+    def _remote_call(self, agent, action, params, timeout, ctx):
+        return self.client.call(agent, action, params, timeout=timeout,
+                                cancel_event=ctx.cancel_event if ctx is not None else None)
+
+    def shutdown(self):
+        self._stop.set()
+        self._register_now.set()
+        if self.epoch:
+            try:
+                from rats_msgs.srv import Unregister
+                self.rospy.ServiceProxy(names.UNREGISTER, Unregister)(member_id=self.member.id)
+            except Exception:
+                pass
+
+
+def main(member_factory, argv=None):
+    import rospy
+    argv = list(sys.argv if argv is None else argv)
+    member = member_factory() if callable(member_factory) else member_factory
+    for a in argv:
+        if a.startswith("__name:="):
+            member.id = a.split(":=", 1)[1]
+    try:
+        why = id_in_use(member.id)
+    except RatsError as e:
+        print("rats: member %s cannot start: %s" % (member.id, e.message), file=sys.stderr)
+        return 2
+    if why:
+        print("rats: member id %r is already taken (%s); refusing to start a duplicate" % (member.id, why),
+              file=sys.stderr)
+        return 3
+    rospy.init_node(member.id, argv=argv)
+    runtime = MemberRuntime(member)
+    rospy.loginfo("%s: serving %s (%s)", member.id, names.action_ns(member.id), ", ".join(sorted(member.actions)))
+    rospy.spin()
+    if runtime.refused:
+        print("rats: member id %r refused by the core: %s" % (member.id, runtime.refused), file=sys.stderr)
+        return 3
+    return 0

@@ -1,0 +1,133 @@
+"""The RATS JSON envelope (SPEC §4, §10): pure parse/validate/build functions, no ROS.
+
+    {"header": {"protocol": 1, "agent_id", "action_id", "goal_id", "error_code",
+                "error_message"}, "params": {...}}
+
+:func:`parse_message` is the single entry point for every incoming string (goal, feedback or
+result): size limit (64 KiB), nesting limit (32), JSON, then the envelope schema. Anything wrong
+raises :class:`RatsError` with INVALID_JSON or SCHEMA; it never raises anything else.
+"""
+import json
+
+import jsonschema
+
+from rats_msgs import MAX_MESSAGE_BYTES, MAX_NESTING_DEPTH, envelope_schema
+from rats_msgs.error_codes import ErrorCode
+
+from rats.errors import RatsError
+
+PROTOCOL = 1
+_VALIDATOR = jsonschema.Draft202012Validator(envelope_schema())
+
+
+def nesting_depth_exceeds(text, limit=MAX_NESTING_DEPTH):
+    """True if the JSON text nests arrays/objects deeper than ``limit`` (scan, no parse).
+
+    Brackets inside strings are skipped, so it is exact for valid JSON and safe for any text.
+    """
+    depth = 0
+    in_string = False
+    escape = False
+    for ch in text:
+        if in_string:
+            if escape:
+                escape = False
+            elif ch == "\\":
+                escape = True
+            elif ch == '"':
+                in_string = False
+        elif ch == '"':
+            in_string = True
+        elif ch in "[{":
+            depth += 1
+            if depth > limit:
+                return True
+        elif ch in "]}":
+            depth -= 1
+    return False
+
+
+def value_depth(value):
+    """Nesting depth of a decoded JSON value (scalars 0, ``{}`` 1, ``{"a": []}`` 2)."""
+    stack = [(value, 1)]
+    best = 0
+    while stack:
+        v, d = stack.pop()
+        if isinstance(v, dict):
+            best = max(best, d)
+            stack.extend((x, d + 1) for x in v.values())
+        elif isinstance(v, (list, tuple)):
+            best = max(best, d)
+            stack.extend((x, d + 1) for x in v)
+    return best
+
+
+def decode_json(text, what="message"):
+    """JSON text → value, with the RATS limits. Raises RatsError(INVALID_JSON)."""
+    if isinstance(text, bytes):
+        try:
+            text = text.decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise RatsError(ErrorCode.INVALID_JSON, "%s is not UTF-8: %s" % (what, e))
+    if not isinstance(text, str):
+        raise RatsError(ErrorCode.INVALID_JSON, "%s is not a string" % what)
+    size = len(text.encode("utf-8", "surrogatepass"))
+    if size > MAX_MESSAGE_BYTES:
+        raise RatsError(ErrorCode.INVALID_JSON, "%s is %d bytes, larger than the limit of %d"
+                        % (what, size, MAX_MESSAGE_BYTES))
+    if nesting_depth_exceeds(text):
+        raise RatsError(ErrorCode.INVALID_JSON, "%s nests deeper than %d levels" % (what, MAX_NESTING_DEPTH))
+    try:
+        return json.loads(text)
+    except (ValueError, RecursionError) as e:
+        raise RatsError(ErrorCode.INVALID_JSON, "%s is not valid JSON: %s" % (what, e))
+
+
+def validate_envelope(msg):
+    """Raise RatsError(SCHEMA) naming the first problem if ``msg`` is not a valid envelope."""
+    errors = sorted(_VALIDATOR.iter_errors(msg), key=lambda e: list(map(str, e.path)))
+    if errors:
+        e = errors[0]
+        where = "/".join(map(str, e.path))
+        raise RatsError(ErrorCode.SCHEMA, "envelope: %s at /%s" % (e.message, where))
+
+
+def parse_message(text):
+    """Goal/feedback/result string → envelope dict; RatsError(INVALID_JSON|SCHEMA) otherwise."""
+    msg = decode_json(text)
+    validate_envelope(msg)
+    return msg
+
+
+def make_envelope(agent_id, action_id, params=None, goal_id="", error_code=None, error_message=None):
+    """Build an envelope dict. Results pass ``error_code`` (0 = OK)."""
+    header = {"protocol": PROTOCOL, "agent_id": agent_id, "action_id": action_id}
+    if goal_id:
+        header["goal_id"] = str(goal_id)[:256]
+    if error_code is not None:
+        header["error_code"] = int(error_code)
+        header["error_message"] = "" if error_message is None else str(error_message)
+    return {"header": header, "params": {} if params is None else params}
+
+
+def encode(envelope):
+    """Envelope dict → JSON string; RatsError(INVALID_JSON) if it breaks the limits."""
+    try:
+        text = json.dumps(envelope, separators=(",", ":"), allow_nan=False)
+    except (TypeError, ValueError) as e:
+        raise RatsError(ErrorCode.INVALID_JSON, "not JSON-serialisable: %s" % e)
+    if len(text.encode("utf-8", "surrogatepass")) > MAX_MESSAGE_BYTES:
+        raise RatsError(ErrorCode.INVALID_JSON, "message is larger than %d bytes" % MAX_MESSAGE_BYTES)
+    if nesting_depth_exceeds(text):
+        raise RatsError(ErrorCode.INVALID_JSON, "message nests deeper than %d levels" % MAX_NESTING_DEPTH)
+    return text
+
+
+def error_result(agent_id, action_id, code, message, goal_id="", params=None):
+    """A failed result envelope (dict). Ids that break the schema are replaced by 'unknown'."""
+    import re
+    ok = re.compile(r"^[a-z][a-z0-9_]*$")
+    agent_id = agent_id if isinstance(agent_id, str) and ok.match(agent_id) and len(agent_id) <= 64 else "unknown"
+    action_id = action_id if isinstance(action_id, str) and ok.match(action_id) and len(action_id) <= 64 else "unknown"
+    return make_envelope(agent_id, action_id, params or {}, goal_id=goal_id if isinstance(goal_id, str) else "",
+                         error_code=int(code), error_message=message)

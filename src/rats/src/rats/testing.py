@@ -1,0 +1,60 @@
+"""Helpers to unit-test actions and members without a ROS master.
+
+    from rats.testing import FakeContext
+    ctx = FakeContext({"object": {"$ref": "objects/eraser"}},
+                      memory={"objects/eraser/size": [0.06, 0.018, 0.012]})
+    result = FindObj(member).execute(ctx)
+    ctx.memory.get("objects/eraser/position"); ctx.feedback_log  # [(0.5, "halfway", {})]
+
+``run_action(action, params, memory)`` runs the full pipeline instead (validation against the
+schema, reference resolution, execute, write-back), like a member does for a goal.
+"""
+import threading
+
+from rats_msgs.error_codes import ErrorCode
+
+from rats.action import Context, invoke, resolve_refs
+from rats.errors import RatsError
+from rats.memory import DictMemory, MemoryStore
+
+
+def make_memory(memory=None):
+    """``None``/dict of {path: value}/MemoryStore → a memory object."""
+    if isinstance(memory, MemoryStore) or (memory is not None and hasattr(memory, "get") and hasattr(memory, "list")
+                                           and not isinstance(memory, dict)):
+        return memory
+    return DictMemory(memory or {})
+
+
+class FakeContext(Context):
+    """A Context for tests: params with ``{"$ref": path}`` resolved from ``memory``.
+
+    ``memory``: {path: value} or a memory object; ``calls``: {(agent, action): fn(params) -> dict
+    or dict} answering ``ctx.call``; ``feedback_log``: [(progress, message, extra)];
+    ``ctx.cancel()`` makes ``cancel_requested()`` true.
+    """
+
+    def __init__(self, params=None, memory=None, calls=None, member=None, agent_id="test", action_id="test"):
+        mem = make_memory(memory)
+        resolved, self.refs = resolve_refs(params or {}, mem)
+        self.feedback_log = []
+        self.call_log = []
+        self._answers = dict(calls or {})
+        super().__init__(resolved, mem, feedback_cb=lambda p, m, e: self.feedback_log.append((p, m, e)),
+                         cancel_event=threading.Event(), caller=self._fake_call, agent_id=agent_id,
+                         action_id=action_id, member=member)
+
+    def _fake_call(self, agent, action, params, timeout, ctx):
+        self.call_log.append((agent, action, params))
+        ans = self._answers.get((agent, action), self._answers.get(action))
+        if ans is None:
+            raise RatsError(ErrorCode.UNKNOWN_ACTION, "FakeContext: no answer for %s/%s" % (agent, action))
+        return ans(params) if callable(ans) else dict(ans)
+
+
+def run_action(action, params=None, memory=None, calls=None):
+    """(result params, memory): the full goal pipeline of a member, without ROS."""
+    mem = make_memory(memory)
+    helper = FakeContext({}, mem, calls)
+    result = invoke(action, params or {}, mem, caller=helper._fake_call, agent_id="test")
+    return result, mem
