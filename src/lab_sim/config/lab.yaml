@@ -1,0 +1,154 @@
+# The default lab (SPEC §2 "suggested default lab"). Frame `map`: origin on the floor in the
+# corner of the north (window) wall and the east wall, +x along the north wall, +y into the room,
+# +z up. Units: metres, radians unless the key says _deg; colours rgba 0..1, HSV h in degrees
+# 0..360, s and v 0..1 (SPEC §10 memory format).
+physics:
+  time_step: 0.004          # s; 250 Hz physics = the /clock rate
+  gravity: -9.81
+  solver_iterations: 50
+
+room:
+  size: [5.0, 4.0]          # x, y
+  wall_height: 2.5
+  wall_thickness: 0.2
+  # radiator niches under the windows in the north wall (y = 0): 0.15 m deep, at laser height
+  recesses:
+    - {x: [1.0, 2.0], z: [0.10, 0.80], depth: 0.15}
+    - {x: [3.0, 4.0], z: [0.10, 0.80], depth: 0.15}
+  wall_rgba: [0.85, 0.85, 0.82, 1.0]
+  floor_rgba: [0.45, 0.45, 0.47, 1.0]
+  friction: 0.8
+
+# Dummy's work table, near the south wall, outside the wall camera's floor view (y > 2.8)
+table:
+  center: [2.0, 3.55]       # x, y of the top's centre
+  size: [0.8, 0.6]          # x, y
+  height: 0.40              # top above the floor
+  rgba: [0.55, 0.40, 0.25, 1.0]
+
+robots:
+  dummy:
+    # arm_link_0 on the table top, facing into the room (-y)
+    arm_base: {xyz: [2.0, 3.45, 0.40], yaw: -1.5707963267948966}
+    start_joints: fold      # fold | candle | [q1..q5]
+  rose:
+    # base_footprint on the floor, facing the east wall (yaw = pi)
+    base: {xyz: [1.6, 1.2, 0.0], yaw: 3.141592653589793}
+    start_joints: fold
+    max_speed: 0.8          # m/s per axis (youBot); faster cmd_vel entries are clipped
+    max_yaw_rate: 1.5       # rad/s
+
+# frames published by the bridge (node ~params override: ~map_frame, ~odom_frame, ~base_frame)
+frames:
+  map: map
+  rose_odom: rose/odom
+  rose_base: rose/base_footprint
+  hawk: hawk_rgb_optical_frame
+
+cameras:
+  hawk:
+    # the wall camera, looking into the room (+y), pitched down 62 deg about the global x axis.
+    # xyz/rpy: pose of hawk_rgb_optical_frame in map (REP-103 optical: z forward, x right, y down);
+    # rpy = (-(90 + 62) deg, 0, 0). Floor footprint ~ y 0.31 .. 2.77 m, ~5 m^2.
+    xyz: [2.0, 0.1, 2.2]
+    rpy: [-2.6529004630313806, 0.0, 0.0]
+    pitch_deg: 62.0
+    width: 640
+    height: 480
+    hfov_deg: 58.0
+    near: 0.8
+    far: 3.5
+    rate_hz: 5.0
+  eye:
+    # the gripper XTion on Rose (frame rose/eye_rgb_optical_frame, from the URDF): in candle
+    # ~0.86 m above the floor, tilted 12 deg from straight down towards base +x.
+    frame: rose/eye_rgb_optical_frame
+    width: 640
+    height: 480
+    hfov_deg: 58.0
+    near: 0.5
+    far: 3.5
+    rate_hz: 5.0
+
+laser:
+  frame: rose/laser_link
+  fov_deg: 240.0
+  steps: 682                # 682 steps of 360/1024 deg
+  angle_increment_deg: 0.3515625
+  range_min: 0.02
+  range_max: 4.0
+  rate_hz: 10.0
+
+# the object to tidy away: a pink rubber eraser
+object:
+  name: eraser
+  size: [0.060, 0.018, 0.012]   # l, w, h
+  mass: 0.020
+  friction: 0.9
+  rgba: [1.0, 0.35, 0.65, 1.0]
+  hsv_min: [310.0, 0.45, 0.55]
+  hsv_max: [350.0, 1.0, 1.0]
+  # spawn: fixed pose (launch args object_x/object_y override x/y), or a seeded random pose in
+  # `region` when mode is random (yaw uniform)
+  spawn:
+    mode: fixed
+    xy: [1.0, 1.3]
+    yaw: 0.3
+    region: {x: [0.6, 3.4], y: [0.6, 2.4]}
+
+# other boxes on the floor (not the object's colour)
+distractors:
+  - {name: blue_block,   size: [0.05, 0.05, 0.05], mass: 0.05, xy: [2.6, 1.8], yaw: 0.5, rgba: [0.1, 0.25, 0.9, 1.0]}
+  - {name: green_block,  size: [0.08, 0.04, 0.03], mass: 0.05, xy: [3.2, 0.9], yaw: -0.4, rgba: [0.1, 0.75, 0.2, 1.0]}
+  - {name: yellow_block, size: [0.06, 0.02, 0.012], mass: 0.02, xy: [0.7, 2.2], yaw: 1.2, rgba: [0.95, 0.85, 0.1, 1.0]}
+
+arm:
+  position_gain: 0.3
+  holding_force: 30.0       # N m per joint with motors on
+  off_friction: 0.05        # N m joint friction with motors off (the arm sags)
+
+gripper:
+  finger_force: 10.0        # N per finger (pure friction grasp works at 2..20 N)
+  finger_speed: 0.02        # m/s
+  friction: 1.0
+  # contact-gated assist: a fixed constraint, engaged only while both fingers touch the object
+  # and the gripper is closing/holding; released as soon as a finger opens or loses contact
+  assist: true
+  assist_max_force: 20.0    # N
+
+# noise (SPEC §9). `enabled` is the master switch (node ~noise / launch arg noise:=false).
+noise:
+  enabled: true
+  base:
+    # TRUE motion deviates from the command; odometry = commanded velocity x time.
+    # along base x the robot falls x_short short (drawn per motion episode, uniform)
+    x_short: [0.03, 0.08]
+    # along base y the true motion exceeds the command (odometry under-reports y) by
+    #   y_gain = y_base + y_per_m * |commanded y travel so far in the episode| + y_per_mps * |v_y|
+    # capped at y_max, times a per-episode factor drawn uniformly in y_scale; the sign of the
+    # deviation is +1 (true > commanded)
+    y_base: 0.06
+    y_per_m: 0.12
+    y_per_mps: 0.25
+    y_max: 0.35
+    y_scale: [0.8, 1.2]
+    y_sign: 1.0
+    # yaw drift per metre travelled, drawn per episode uniformly in [-yaw_per_m, yaw_per_m]
+    yaw_per_m_deg: 0.8
+    # abrupt stop: on a stop the base slides on for up to stop_slip_s x speed (uniform)
+    stop_slip_s: 0.03
+  depth:
+    # Kinect-class axial noise: sigma(z) = sigma_a + sigma_b * (z - z0)^2  (m)
+    sigma_a: 0.0012
+    sigma_b: 0.0019
+    z0: 0.4
+  laser:
+    sigma_rel: 0.01         # sigma = 1 % of the range
+    clip_rel: 0.03          # clipped at 3 %
+    bias: 0.0
+  hawk_bias:
+    # position-dependent bias of the wall camera's floor points, fixed by this file (not the
+    # seed): dx, dy = c0 + cx * (x - x0) + cy * (y - y0) in map, metres
+    origin: [2.0, 1.5]
+    dx: [0.015, 0.010, -0.008]
+    dy: [-0.020, 0.006, 0.012]
