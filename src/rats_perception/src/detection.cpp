@@ -1,0 +1,278 @@
+// Object detection (SPEC §7). The only translation unit that includes the heavy PCL headers for
+// segmentation, clustering and features, so the build pays for them once.
+#include "rats_perception/detection.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/PointIndices.h>
+#include <pcl/features/moment_of_inertia_estimation.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+namespace rats_perception {
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+// Plane fits on this many points at most (an even subsample): a 640x480 floor fits as well from
+// 20000 points as from 300000, and 15x faster.
+constexpr std::size_t kPlaneMaxPoints = 20000;
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const std::size_t k = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+Vec3 cross(const Vec3& a, const Vec3& b) {
+  return {{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}};
+}
+
+bool normalize(Vec3& a) {
+  const double n = std::sqrt(dot(a, a));
+  if (n < 1e-12) return false;
+  for (double& x : a) x /= n;
+  return true;
+}
+
+void setColumns(Mat3& m, const Vec3& c0, const Vec3& c1, const Vec3& c2) {
+  for (int r = 0; r < 3; ++r) {
+    m[3 * r + 0] = c0[r];
+    m[3 * r + 1] = c1[r];
+    m[3 * r + 2] = c2[r];
+  }
+}
+
+void validate(const DetectParams& p) {
+  auto bad = [](const std::string& m) { throw std::invalid_argument(m); };
+  if (!(p.plane_threshold > 0)) bad("plane_threshold must be > 0 m, got " + std::to_string(p.plane_threshold));
+  if (!(p.cluster_tolerance > 0)) bad("cluster_tolerance must be > 0 m, got " + std::to_string(p.cluster_tolerance));
+  if (p.min_points < 1) bad("min_points must be >= 1, got " + std::to_string(p.min_points));
+  if (p.max_points < p.min_points) bad("max_points must be >= min_points");
+  if (p.plane_max_iterations < 1) bad("plane_max_iterations must be >= 1");
+  if (!(p.top_tolerance >= 0)) bad("top_tolerance must be >= 0 m");
+  const HsvRange& h = p.hsv;
+  for (float x : {h.h_min, h.h_max})
+    if (!(x >= 0 && x <= 360)) bad("hue limits must lie in [0, 360] degrees, got " + std::to_string(x));
+  for (float x : {h.s_min, h.s_max, h.v_min, h.v_max})
+    if (!(x >= 0 && x <= 1)) bad("saturation and value limits must lie in [0, 1], got " + std::to_string(x));
+  if (h.s_min > h.s_max || h.v_min > h.v_max) bad("hsv_min must not exceed hsv_max in s and v");
+}
+
+Plane fitFloor(const Cloud::Ptr& valid, const DetectParams& params) {
+  Plane plane;
+  if (valid->size() < 3) return plane;
+  Cloud::Ptr sample(new Cloud);
+  const std::size_t step = std::max<std::size_t>(1, (valid->size() + kPlaneMaxPoints - 1) / kPlaneMaxPoints);
+  sample->reserve(valid->size() / step + 1);
+  for (std::size_t i = 0; i < valid->size(); i += step) sample->push_back((*valid)[i]);
+  sample->width = static_cast<std::uint32_t>(sample->size());
+  sample->height = 1;
+
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  seg.setOptimizeCoefficients(true);
+  seg.setModelType(pcl::SACMODEL_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setDistanceThreshold(params.plane_threshold);
+  seg.setMaxIterations(params.plane_max_iterations);
+  seg.setInputCloud(sample);
+  pcl::PointIndices inliers;
+  pcl::ModelCoefficients coeff;
+  seg.segment(inliers, coeff);
+  if (inliers.indices.size() < 3 || coeff.values.size() != 4) return plane;
+
+  Vec3 n{{coeff.values[0], coeff.values[1], coeff.values[2]}};
+  double d = coeff.values[3];
+  const double len = std::sqrt(dot(n, n));
+  if (len < 1e-9) return plane;
+  for (double& x : n) x /= len;
+  d /= len;
+  if (d < 0) {  // the sensor (origin) lies above the floor: heights of objects are positive
+    for (double& x : n) x = -x;
+    d = -d;
+  }
+  plane.valid = true;
+  plane.normal = n;
+  plane.d = d;
+  plane.num_inliers = static_cast<int>(inliers.indices.size() * step);
+  return plane;
+}
+
+// PCL's oriented bounding box of a cluster; the angle step is coarse because RATS uses only the
+// axes and the box, not the moment-of-inertia / eccentricity tables (their 370 projections per
+// call at the default 10 degrees would cost more than the whole rest of the pipeline).
+bool momentBox(const Cloud::Ptr& cloud, Vec3& center, Mat3& rot, Vec3& extent, Vec3& major) {
+  pcl::MomentOfInertiaEstimation<pcl::PointXYZ> moi;
+  moi.setAngleStep(180.0f);
+  moi.setInputCloud(cloud);
+  moi.compute();
+  pcl::PointXYZ mn, mx, pos;
+  Eigen::Matrix3f r;
+  if (!moi.getOBB(mn, mx, pos, r)) return false;
+  Eigen::Vector3f a, b, c;
+  moi.getEigenVectors(a, b, c);
+  // getOBB's box: local min/max in the eigenbasis, position = its centre in the cloud frame.
+  center = {{pos.x, pos.y, pos.z}};
+  for (int i = 0; i < 9; ++i) rot[i] = r(i / 3, i % 3);
+  extent = {{mx.x - mn.x, mx.y - mn.y, mx.z - mn.z}};
+  major = {{a.x(), a.y(), a.z()}};
+  return true;
+}
+
+Detection describe(const Cloud::Ptr& cluster, const Plane& plane, const DetectParams& params) {
+  Detection det;
+  det.num_points = static_cast<int>(cluster->size());
+  Vec3 major{{1, 0, 0}};
+  if (!momentBox(cluster, det.obb_center, det.obb_rotation, det.obb_extent, major)) return det;
+  det.center = det.obb_center;
+  det.rotation = det.obb_rotation;
+  det.extent = det.obb_extent;
+  det.top_center = det.obb_center;
+  det.num_top_points = det.num_points;
+  if (!plane.valid) return det;
+
+  const Vec3& n = plane.normal;
+  std::vector<double> heights(cluster->size());
+  for (std::size_t i = 0; i < cluster->size(); ++i) {
+    const pcl::PointXYZ& p = (*cluster)[i];
+    heights[i] = n[0] * p.x + n[1] * p.y + n[2] * p.z + plane.d;
+  }
+  const double h_top = quantile(heights, 0.98);
+  Cloud::Ptr top(new Cloud);
+  for (std::size_t i = 0; i < cluster->size(); ++i)
+    if (heights[i] >= h_top - params.top_tolerance) top->push_back((*cluster)[i]);
+  top->width = static_cast<std::uint32_t>(top->size());
+  top->height = 1;
+
+  // Long axis: PCL's major axis of the top surface, laid into the floor plane.
+  Vec3 top_major = major;
+  if (top->size() >= 3) {
+    Vec3 c, e;
+    Mat3 r;
+    momentBox(top, c, r, e, top_major);
+  }
+  Vec3 a = top_major;
+  const double an = dot(a, n);
+  for (int k = 0; k < 3; ++k) a[k] -= an * n[k];
+  if (!normalize(a)) {  // degenerate (axis along the normal): any direction in the plane
+    a = std::fabs(n[0]) < 0.9 ? Vec3{{1, 0, 0}} : Vec3{{0, 1, 0}};
+    const double k0 = dot(a, n);
+    for (int k = 0; k < 3; ++k) a[k] -= k0 * n[k];
+    normalize(a);
+  }
+  const Vec3 b = cross(n, a);
+
+  std::vector<double> u, v;
+  u.reserve(top->size());
+  v.reserve(top->size());
+  Vec3 centroid{{0, 0, 0}};
+  for (const pcl::PointXYZ& p : *top) {
+    const Vec3 q{{p.x, p.y, p.z}};
+    u.push_back(dot(q, a));
+    v.push_back(dot(q, b));
+    for (int k = 0; k < 3; ++k) centroid[k] += q[k];
+  }
+  for (double& x : centroid) x /= static_cast<double>(top->size());
+  const double u_lo = quantile(u, 0.01), u_hi = quantile(u, 0.99);
+  const double v_lo = quantile(v, 0.01), v_hi = quantile(v, 0.99);
+  const double uc = 0.5 * (u_lo + u_hi), vc = 0.5 * (v_lo + v_hi);
+  const double u_min = *std::min_element(u.begin(), u.end()), u_max = *std::max_element(u.begin(), u.end());
+  const double v_min = *std::min_element(v.begin(), v.end()), v_max = *std::max_element(v.begin(), v.end());
+
+  const double h = std::max(0.0, h_top);
+  for (int k = 0; k < 3; ++k) det.center[k] = uc * a[k] + vc * b[k] + (0.5 * h - plane.d) * n[k];
+  setColumns(det.rotation, a, b, n);
+  det.extent = {{u_max - u_min, v_max - v_min, h}};
+  if (det.extent[1] > det.extent[0]) {  // keep the long axis first
+    std::swap(det.extent[0], det.extent[1]);
+    const Vec3 a2 = b;
+    const Vec3 b2 = cross(n, a2);
+    setColumns(det.rotation, a2, b2, n);
+  }
+  det.top_center = centroid;
+  det.num_top_points = static_cast<int>(top->size());
+  return det;
+}
+
+}  // namespace
+
+DetectResult detectObjects(const CloudView& cloud, const DetectParams& params) {
+  validate(params);
+  DetectResult result;
+  const std::size_t n = cloud.size();
+  if (n > 0 && cloud.data == nullptr) throw std::invalid_argument("cloud has points but no data");
+
+  Cloud::Ptr valid(new Cloud);
+  valid->reserve(n);
+  std::vector<std::uint32_t> colour;  // indices into *valid
+  for (std::size_t i = 0; i < n; ++i) {
+    float x, y, z;
+    cloud.xyz(i, x, y, z);
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;
+    float r, g, b, hh, s, v;
+    cloud.rgb(i, r, g, b);
+    rgbToHsv(r, g, b, hh, s, v);
+    if (params.hsv.contains(hh, s, v)) colour.push_back(static_cast<std::uint32_t>(valid->size()));
+    valid->push_back(pcl::PointXYZ(x, y, z));
+  }
+  valid->width = static_cast<std::uint32_t>(valid->size());
+  valid->height = 1;
+  result.num_valid = valid->size();
+  result.num_colour = colour.size();
+  if (colour.empty()) return result;
+
+  // Floor removal (the floor has other colours, so only the coloured points need the test).
+  result.plane = fitFloor(valid, params);
+  Cloud::Ptr cand(new Cloud);
+  cand->reserve(colour.size());
+  for (std::uint32_t i : colour) {
+    const pcl::PointXYZ& p = (*valid)[i];
+    if (result.plane.valid) {
+      const Vec3& nn = result.plane.normal;
+      const double h = nn[0] * p.x + nn[1] * p.y + nn[2] * p.z + result.plane.d;
+      if (h <= params.plane_threshold) continue;
+    }
+    cand->push_back(p);
+  }
+  cand->width = static_cast<std::uint32_t>(cand->size());
+  cand->height = 1;
+  result.num_candidates = cand->size();
+  if (cand->size() < static_cast<std::size_t>(params.min_points)) return result;
+
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  tree->setInputCloud(cand);
+  std::vector<pcl::PointIndices> clusters;
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+  ec.setClusterTolerance(params.cluster_tolerance);
+  ec.setMinClusterSize(params.min_points);
+  ec.setMaxClusterSize(params.max_points);
+  ec.setSearchMethod(tree);
+  ec.setInputCloud(cand);
+  ec.extract(clusters);
+
+  for (const pcl::PointIndices& idx : clusters) {
+    Cloud::Ptr c(new Cloud);
+    c->reserve(idx.indices.size());
+    for (int i : idx.indices) c->push_back((*cand)[static_cast<std::size_t>(i)]);
+    c->width = static_cast<std::uint32_t>(c->size());
+    c->height = 1;
+    result.detections.push_back(describe(c, result.plane, params));
+  }
+  std::stable_sort(result.detections.begin(), result.detections.end(),
+                   [](const Detection& x, const Detection& y) { return x.num_points > y.num_points; });
+  return result;
+}
+
+}  // namespace rats_perception

@@ -1,0 +1,134 @@
+// Sequential RANSAC line extraction (PCL's SACMODEL_LINE) with a total-least-squares refit.
+#include "rats_perception/line_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_line.h>
+
+namespace rats_perception {
+namespace {
+
+struct Pt {
+  double x, y;
+};
+
+// Line through c with unit direction (dx, dy), fitted to pts by total least squares.
+void tlsFit(const std::vector<Pt>& pts, double& cx, double& cy, double& dx, double& dy) {
+  cx = cy = 0;
+  for (const Pt& p : pts) {
+    cx += p.x;
+    cy += p.y;
+  }
+  cx /= static_cast<double>(pts.size());
+  cy /= static_cast<double>(pts.size());
+  double sxx = 0, syy = 0, sxy = 0;
+  for (const Pt& p : pts) {
+    const double ex = p.x - cx, ey = p.y - cy;
+    sxx += ex * ex;
+    syy += ey * ey;
+    sxy += ex * ey;
+  }
+  const double t = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+  dx = std::cos(t);
+  dy = std::sin(t);
+}
+
+}  // namespace
+
+std::vector<Line2D> fitLines2D(const double* xy, std::size_t n, const LineFitParams& params) {
+  if (!(params.threshold > 0)) throw std::invalid_argument("threshold must be > 0 m, got " + std::to_string(params.threshold));
+  if (params.max_lines < 1) throw std::invalid_argument("max_lines must be >= 1, got " + std::to_string(params.max_lines));
+  if (params.min_inliers < 2) throw std::invalid_argument("min_inliers must be >= 2, got " + std::to_string(params.min_inliers));
+  if (params.max_iterations < 1) throw std::invalid_argument("max_iterations must be >= 1");
+  if (n > 0 && xy == nullptr) throw std::invalid_argument("points have no data");
+
+  std::vector<Pt> remaining;
+  remaining.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = xy[2 * i], y = xy[2 * i + 1];
+    if (std::isfinite(x) && std::isfinite(y)) remaining.push_back({x, y});
+  }
+
+  std::vector<Line2D> lines;
+  while (static_cast<int>(lines.size()) < params.max_lines &&
+         remaining.size() >= static_cast<std::size_t>(std::max(params.min_inliers, 2))) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    cloud->reserve(remaining.size());
+    for (const Pt& p : remaining) cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x), static_cast<float>(p.y), 0.0f));
+    cloud->width = static_cast<std::uint32_t>(cloud->size());
+    cloud->height = 1;
+
+    pcl::SampleConsensusModelLine<pcl::PointXYZ>::Ptr model(new pcl::SampleConsensusModelLine<pcl::PointXYZ>(cloud));
+    pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, params.threshold);
+    ransac.setMaxIterations(params.max_iterations);
+    if (!ransac.computeModel()) break;
+    Eigen::VectorXf coeff;
+    ransac.getModelCoefficients(coeff);
+    if (coeff.size() != 6) break;
+
+    // Refit on the inliers (twice: the refined line can gather a few more).
+    double cx = coeff[0], cy = coeff[1], dx = coeff[3], dy = coeff[4];
+    const double dn = std::hypot(dx, dy);
+    if (dn < 1e-12) break;
+    dx /= dn;
+    dy /= dn;
+    std::vector<Pt> in;
+    std::vector<char> is_in(remaining.size(), 0);
+    for (int pass = 0; pass < 3; ++pass) {
+      in.clear();
+      std::fill(is_in.begin(), is_in.end(), 0);
+      for (std::size_t i = 0; i < remaining.size(); ++i) {
+        const double dist = std::fabs(-(remaining[i].x - cx) * dy + (remaining[i].y - cy) * dx);
+        if (dist <= params.threshold) {
+          in.push_back(remaining[i]);
+          is_in[i] = 1;
+        }
+      }
+      if (in.size() < 2 || pass == 2) break;
+      tlsFit(in, cx, cy, dx, dy);
+    }
+    if (in.size() < static_cast<std::size_t>(params.min_inliers)) break;
+
+    Line2D line;
+    double nx = -dy, ny = dx;
+    double r = nx * cx + ny * cy;
+    if (r < 0) {
+      nx = -nx;
+      ny = -ny;
+      r = -r;
+    }
+    line.angle = std::atan2(ny, nx);
+    line.distance = r;
+    line.num_inliers = static_cast<int>(in.size());
+    double tmin = 1e300, tmax = -1e300, ss = 0;
+    for (const Pt& p : in) {
+      const double t = (p.x - cx) * dx + (p.y - cy) * dy;
+      tmin = std::min(tmin, t);
+      tmax = std::max(tmax, t);
+      const double e = nx * p.x + ny * p.y - r;
+      ss += e * e;
+    }
+    line.start[0] = cx + tmin * dx;
+    line.start[1] = cy + tmin * dy;
+    line.end[0] = cx + tmax * dx;
+    line.end[1] = cy + tmax * dy;
+    line.rms = std::sqrt(ss / static_cast<double>(in.size()));
+    lines.push_back(line);
+
+    std::vector<Pt> rest;
+    rest.reserve(remaining.size() - in.size());
+    for (std::size_t i = 0; i < remaining.size(); ++i)
+      if (!is_in[i]) rest.push_back(remaining[i]);
+    remaining.swap(rest);
+  }
+  std::stable_sort(lines.begin(), lines.end(), [](const Line2D& a, const Line2D& b) { return a.num_inliers > b.num_inliers; });
+  return lines;
+}
+
+}  // namespace rats_perception
