@@ -1,0 +1,310 @@
+"""RATSCore logic (SPEC §4, §10), no ROS: registry, liveness, task runs, contract net.
+
+:class:`Core` is driven by the ROS node (:mod:`rats.core_node`) and by unit tests alike; it
+talks to members only through two injected functions:
+
+* ``send(agent, action, params, timeout, cancel_event) -> result params`` (raises RatsError),
+* ``bid(agent, action, params) -> float`` (raises RatsError),
+
+and uses a wall clock ``clock()`` (monotonic seconds) for heartbeats.
+"""
+import copy
+import threading
+import time
+import uuid
+
+import jsonschema
+
+from rats_msgs.error_codes import ErrorCode
+
+from rats import names
+from rats.action import Context
+from rats.contract_net import contract
+from rats.errors import RatsError
+from rats.handover import get_handover
+from rats.memory import MemoryStore
+from rats.task import Handover, Step, load_task_text
+
+REGISTRATION_SCHEMA = {
+    "type": "object",
+    "required": ["member_id"],
+    "properties": {
+        "member_id": {"type": "string", "pattern": "^[a-z][a-z0-9_]*$", "maxLength": 64},
+        "check_only": {"type": "boolean"},
+        "actions": {"type": "array", "items": {
+            "type": "object", "required": ["id"],
+            "properties": {"id": {"type": "string", "pattern": "^[a-z][a-z0-9_]*$"},
+                           "description": {"type": "string"}, "schema": {"type": "object"}}}},
+        "tasks": {"type": "array", "items": {"type": "object", "required": ["id"]}},
+        "pid": {"type": "integer"},
+        "host": {"type": "string"},
+    },
+}
+_REG_VALIDATOR = jsonschema.Draft202012Validator(REGISTRATION_SCHEMA)
+
+
+def new_epoch():
+    return "%d-%s" % (int(time.time()), uuid.uuid4().hex[:8])
+
+
+class Core:
+    """Registry + memory + task execution. Thread-safe."""
+
+    def __init__(self, memory=None, send=None, bid=None, clock=time.monotonic, lost_after=names.LOST_AFTER_S,
+                 bid_timeout=2.0, node_alive=None, log=None, progress=None):
+        self.memory = memory if memory is not None else MemoryStore()
+        self.send = send
+        self.bid = bid
+        self.clock = clock
+        self.lost_after = lost_after
+        self.bid_timeout = bid_timeout
+        self.node_alive = node_alive or (lambda member_id: True)
+        self.log = log or (lambda level, msg: None)
+        self.progress = progress or (lambda event: None)
+        self.epoch = new_epoch()
+        self.members = {}          # id -> entry
+        self.busy = {}             # id -> number of running steps
+        self._lock = threading.RLock()
+        self._runs = 0
+
+    # ---- registry ---------------------------------------------------------------------------
+    def register(self, member_id, payload):
+        """(error_code, message). ``payload`` is the decoded Register json."""
+        if not isinstance(payload, dict):
+            return ErrorCode.SCHEMA, "registration json must be an object"
+        payload = dict(payload)
+        payload.setdefault("member_id", member_id)
+        errors = sorted(_REG_VALIDATOR.iter_errors(payload), key=lambda e: list(map(str, e.path)))
+        if errors:
+            return ErrorCode.SCHEMA, "registration: %s at /%s" % (errors[0].message, "/".join(map(str, errors[0].path)))
+        if payload["member_id"] != member_id:
+            return ErrorCode.SCHEMA, "registration: member_id %r != %r" % (payload["member_id"], member_id)
+        with self._lock:
+            old = self.members.get(member_id)
+            if payload.get("check_only"):
+                if old and self.alive(member_id) and self.node_alive(member_id):
+                    return ErrorCode.BUSY, "member id %r is registered and alive (pid %s on %s)" % (
+                        member_id, old.get("pid"), old.get("host"))
+                return ErrorCode.OK, "id %r is free" % member_id
+            now = self.clock()
+            self.members[member_id] = {
+                "member_id": member_id,
+                "actions": {a["id"]: {"description": a.get("description", ""), "schema": a.get("schema", {})}
+                            for a in payload.get("actions", [])},
+                "tasks": {t["id"]: {"description": t.get("description", "")} for t in payload.get("tasks", [])},
+                "pid": payload.get("pid"), "host": payload.get("host", ""),
+                "registered": now, "last_heartbeat": now, "state": "idle", "lost": False,
+            }
+        self.log("info", "member %s registered (%d actions)%s" % (
+            member_id, len(payload.get("actions", [])), " again" if old else ""))
+        self.progress({"event": "registered", "member": member_id})
+        return ErrorCode.OK, ""
+
+    def unregister(self, member_id):
+        with self._lock:
+            if member_id not in self.members:
+                return ErrorCode.UNKNOWN_ACTION, "member %r is not registered" % member_id
+            busy = self.busy.get(member_id, 0)
+            del self.members[member_id]
+        self.log("info", "member %s unregistered%s; removed from planning" % (
+            member_id, " while running a step (it finishes it)" if busy else ""))
+        self.progress({"event": "unregistered", "member": member_id})
+        return ErrorCode.OK, ""
+
+    def heartbeat(self, member_id, state="", epoch=""):
+        with self._lock:
+            m = self.members.get(member_id)
+            if m is None:
+                return False
+            m["last_heartbeat"] = self.clock()
+            m["state"] = state or m["state"]
+            if m["lost"]:
+                m["lost"] = False
+                self.log("info", "member %s is back" % member_id)
+            return True
+
+    def alive(self, member_id):
+        with self._lock:
+            m = self.members.get(member_id)
+            return bool(m) and self.clock() - m["last_heartbeat"] < self.lost_after
+
+    def check_lost(self):
+        """Mark members silent for lost_after as lost; returns the newly lost ids."""
+        newly = []
+        with self._lock:
+            for mid, m in self.members.items():
+                if not m["lost"] and self.clock() - m["last_heartbeat"] >= self.lost_after:
+                    m["lost"] = True
+                    newly.append(mid)
+        for mid in newly:
+            self.log("warn", "member %s lost (no heartbeat for %.0f s)" % (mid, self.lost_after))
+            self.progress({"event": "lost", "member": mid})
+        return newly
+
+    def candidates(self, action_id):
+        with self._lock:
+            return sorted(mid for mid, m in self.members.items()
+                          if action_id in m["actions"] or action_id in m["tasks"]) 
+
+    def registry(self):
+        with self._lock:
+            out = {}
+            for mid, m in self.members.items():
+                e = copy.deepcopy(m)
+                e["alive"] = self.clock() - m["last_heartbeat"] < self.lost_after
+                e["busy"] = self.busy.get(mid, 0) > 0
+                e["silent_s"] = round(self.clock() - m["last_heartbeat"], 3)
+                del e["registered"], e["last_heartbeat"]
+                out[mid] = e
+            return out
+
+    # ---- tasks ------------------------------------------------------------------------------
+    def check_task(self, task):
+        """RatsError(UNKNOWN_ACTION) naming the first step whose agent/action is not registered."""
+        for node in task.steps():
+            if isinstance(node, Handover):
+                for who in (node.giver, node.receiver):
+                    if who not in self.members:
+                        raise RatsError(ErrorCode.UNKNOWN_ACTION, "task file: %s: handover member %r is not registered"
+                                        % (node.label(), who))
+                continue
+            if node.agent == "any":
+                if not self.candidates(node.action):
+                    raise RatsError(ErrorCode.UNKNOWN_ACTION, "task file: %s: no registered member offers %r"
+                                    % (node.label(), node.action))
+                continue
+            m = self.members.get(node.agent)
+            if m is None:
+                raise RatsError(ErrorCode.UNKNOWN_ACTION, "task file: %s: member %r is not registered"
+                                % (node.label(), node.agent))
+            if node.action not in m["actions"] and node.action not in m["tasks"]:
+                raise RatsError(ErrorCode.UNKNOWN_ACTION, "task file: %s: member %r has no action %r (has: %s)"
+                                % (node.label(), node.agent, node.action, ", ".join(sorted(m["actions"]))))
+
+    def load_task(self, text):
+        task = load_task_text(text)
+        self.check_task(task)
+        return task
+
+    def run_task_text(self, text, feedback_cb=None, cancel_event=None):
+        """Load, validate and run a task file's content; returns the task result params."""
+        task = self.load_task(text)
+        return self.run_task(task, feedback_cb, cancel_event)
+
+    def run_task(self, task, feedback_cb=None, cancel_event=None):
+        with self._lock:
+            self._runs += 1
+            run_id = "%s-%d" % (task.id, self._runs)
+        involved = set()
+        for node in task.steps():
+            if isinstance(node, Handover):
+                involved |= {node.giver, node.receiver}
+            elif node.agent == "any":
+                involved |= set(self.candidates(node.action))
+            else:
+                involved.add(node.agent)
+        cancel = cancel_event or threading.Event()
+        ctx = Context({}, self.memory, feedback_cb=feedback_cb, cancel_event=cancel,
+                      caller=lambda a, act, p, t, c: self.dispatch(a, act, p, t, c, run_id),
+                      agent_id=names.CORE_NODE, action_id=task.id, goal_id=run_id,
+                      handover=lambda c, g, r, v, t: get_handover()(c, g, r, v, t))
+        self.progress({"event": "task_start", "task": task.id, "run": run_id, "steps": len(task.steps())})
+        self.log("info", "task %s started (%d steps)" % (run_id, len(task.steps())))
+        try:
+            result = task.execute(ctx)
+        except RatsError as e:
+            self.progress({"event": "task_end", "task": task.id, "run": run_id, "error_code": int(e.code),
+                           "error_message": e.message})
+            self.log("error", "task %s aborted: %s" % (run_id, e))
+            if e.code in (ErrorCode.MEMBER_LOST, ErrorCode.TIMEOUT, ErrorCode.ABORTED_BY_CORE):
+                lost = e.params.get("lost_member") if isinstance(e.params, dict) else None
+                self.make_safe(involved - {lost}, "task %s aborted: %s" % (run_id, e.message))
+            raise
+        self.progress({"event": "task_end", "task": task.id, "run": run_id, "error_code": 0})
+        self.log("info", "task %s succeeded" % run_id)
+        return result
+
+    def make_safe(self, members, why):
+        """Tell ``members`` to go to their safe state (built-in ``safe`` action), in parallel."""
+        members = sorted(m for m in members if m and self.alive(m))
+        if not members or self.send is None:
+            return []
+        self.log("warn", "telling %s to go safe (%s)" % (", ".join(members), why))
+
+        def one(m):
+            try:
+                self.send(m, "safe", {}, 10.0, None)
+            except RatsError as e:
+                self.log("warn", "%s did not go safe: %s" % (m, e.message))
+
+        threads = [threading.Thread(target=one, args=(m,), daemon=True) for m in members]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(12.0)
+        return members
+
+    def dispatch(self, agent, action, params, timeout, ctx, run_id=""):
+        """Run one step on a member (contract net for agent 'any'), watching its heartbeat."""
+        award_info = None
+        if agent == "any":
+            cands = [m for m in self.candidates(action) if self.alive(m)]
+            if not cands:
+                raise RatsError(ErrorCode.UNKNOWN_ACTION, "no live member offers %r" % action)
+            if self.bid is None:
+                raise RatsError(ErrorCode.UNKNOWN_ACTION, "contract net unavailable (no bid function)")
+            agent, cost, bids = contract(cands, lambda m: self.bid(m, action, params), self.bid_timeout)
+            award_info = {"winner": agent, "cost": cost,
+                          "bids": {m: (c if not isinstance(c, Exception) else getattr(c, "message", str(c)))
+                                   for m, c in bids.items()}}
+            self.log("info", "contract net for %s: %s wins at %.3f (bids: %s)" % (action, agent, cost, award_info["bids"]))
+            self.progress({"event": "award", "run": run_id, "action": action, **award_info})
+        with self._lock:
+            m = self.members.get(agent)
+            if m is None:
+                raise RatsError(ErrorCode.UNKNOWN_ACTION, "member %r is not registered" % agent)
+            if action not in m["actions"] and action not in m["tasks"]:
+                raise RatsError(ErrorCode.UNKNOWN_ACTION, "member %r has no action %r" % (agent, action))
+        if not self.alive(agent):
+            raise RatsError(ErrorCode.MEMBER_LOST, "member %s is lost (no heartbeat)" % agent, {"lost_member": agent})
+        self.progress({"event": "step_start", "run": run_id, "agent": agent, "action": action})
+        cancel = threading.Event()
+        box = {}
+        done = threading.Event()
+
+        def worker():
+            try:
+                box["result"] = self.send(agent, action, params, timeout, cancel)
+            except RatsError as e:
+                box["error"] = e
+            except Exception as e:
+                box["error"] = RatsError(ErrorCode.HARDWARE, "%s: %s" % (type(e).__name__, e))
+            finally:
+                done.set()
+
+        with self._lock:
+            self.busy[agent] = self.busy.get(agent, 0) + 1
+        try:
+            threading.Thread(target=worker, daemon=True).start()
+            while not done.wait(0.1):
+                if ctx is not None and ctx.cancel_requested():
+                    cancel.set()
+                if not self.alive(agent) and agent in self.members:
+                    cancel.set()
+                    self.progress({"event": "step_end", "run": run_id, "agent": agent, "action": action,
+                                   "error_code": int(ErrorCode.MEMBER_LOST)})
+                    raise RatsError(ErrorCode.MEMBER_LOST, "member %s stopped answering (no heartbeat for %.0f s)"
+                                    % (agent, self.lost_after), {"lost_member": agent})
+        finally:
+            with self._lock:
+                self.busy[agent] -= 1
+        if "error" in box:
+            e = box["error"]
+            self.progress({"event": "step_end", "run": run_id, "agent": agent, "action": action,
+                           "error_code": int(e.code), "error_message": e.message})
+            raise e
+        self.progress({"event": "step_end", "run": run_id, "agent": agent, "action": action, "error_code": 0})
+        result = box.get("result", {})
+        if award_info is not None and ctx is not None:
+            ctx.local.setdefault("awards", []).append({"action": action, **award_info})
+        return result
