@@ -1,0 +1,344 @@
+"""Simulated depth+RGB camera (ASUS XTion class) on pybullet, ROS-free except ``to_cloud_msg``.
+
+Pipeline: ``render(client, T_map_optical, cfg)`` renders one RGB + depth image with pybullet
+(the eglRenderer plugin when it loads, else TinyRenderer), linearises the OpenGL depth buffer
+to metric depth z (m along the optical axis), back-projects every pixel to XYZ in the camera's
+REP-103 optical frame (x right, y down, z forward) and returns an organized (H, W, 3) float32
+cloud with NaN where there is no return or z lies outside [near, far], plus the (H, W, 3) uint8
+colour image.
+
+Pinhole model (square pixels, principal point in the image centre):
+    fx = fy = (W / 2) / tan(hfov / 2),  cx = (W - 1) / 2,  cy = (H - 1) / 2   (pixel units)
+    x = (u - cx) / fx * z,  y = (v - cy) / fy * z   for pixel column u, row v (row 0 = top).
+640x480 at 58 deg horizontal gives 45.1 deg vertical, the XTion's figures.
+
+``to_cloud_msg`` packs the arrays like openni2 / depth_image_proc's registered cloud:
+fields x, y, z (float32, offsets 0, 4, 8) and rgb (float32 bit pattern of the uint32
+0x00RRGGBB, offset 16), point_step 32, row_step 32 * W, height H, width W, is_dense False,
+little-endian.  The 32-byte point has the memory layout of pcl::PointXYZRGB (offset 12 holds
+1.0f, 20..31 are zero), so a PCL consumer can copy it as is.
+"""
+import logging
+import math
+import pkgutil
+
+import numpy as np
+import pybullet as p
+
+_LOG = logging.getLogger(__name__)
+
+EGL = "egl"      # eglRenderer plugin (DIRECT, headless OpenGL; Mesa llvmpipe here)
+GUI = "gui"      # the pybullet GUI's own OpenGL renderer
+TINY = "tiny"    # TinyRenderer (CPU), the fallback
+
+CAMERA_DEFAULTS = {
+    "width": 640,
+    "height": 480,
+    "hfov_deg": 58.0,
+    "near": 0.8,       # m, no return nearer than this (XTion)
+    "far": 3.5,        # m, no return beyond this
+    "rate_hz": 5.0,    # publishing rate in sim time
+}
+NEAR_CLIP = 0.1        # m, OpenGL near clipping plane: nearer geometry is not drawn (it is inside
+                       # ``near`` anyway); 0.1 m keeps the depth buffer error < 0.5 mm at 3.5 m
+FAR_MARGIN = 0.5       # m, OpenGL far plane = far + FAR_MARGIN
+
+# TinyRenderer's pixel (u, v) sits half a pixel off the OpenGL pixel centre: measured on an
+# oblique, rolled view of a plane, back-projecting with (cx + 0.5, cy - 0.5) puts every point
+# on the plane within 0.005 mm (with the plain centre: up to 1.4 mm). EGL needs no offset.
+TINY_PIXEL_OFFSET = (0.5, -0.5)
+
+POINT_STEP = 32
+OFFSET_X, OFFSET_Y, OFFSET_Z, OFFSET_RGB = 0, 4, 8, 16
+
+# per pybullet client: EGL or TINY (set up once per physics server)
+_renderers = {}
+
+
+def _warn(msg):
+    try:
+        import rospy
+        if rospy.core.is_initialized():
+            rospy.logwarn(msg)
+            return
+    except ImportError:  # pragma: no cover - rospy is always there in this workspace
+        pass
+    _LOG.warning(msg)
+
+
+def _info(msg):
+    try:
+        import rospy
+        if rospy.core.is_initialized():
+            rospy.loginfo(msg)
+            return
+    except ImportError:  # pragma: no cover
+        pass
+    _LOG.info(msg)
+
+
+def camera_config(cfg):
+    """Validated camera config (dict) with derived intrinsics fx, fy, cx, cy (pixels)."""
+    cfg = dict(cfg or {})
+    out = dict(CAMERA_DEFAULTS)
+    for key in CAMERA_DEFAULTS:
+        if key in cfg:
+            out[key] = cfg[key]
+    out["width"] = int(out["width"])
+    out["height"] = int(out["height"])
+    for key in ("hfov_deg", "near", "far", "rate_hz"):
+        out[key] = float(out[key])
+    if out["width"] <= 0 or out["height"] <= 0:
+        raise ValueError("camera width/height must be positive, got %dx%d"
+                         % (out["width"], out["height"]))
+    if not 0.0 < out["hfov_deg"] < 180.0:
+        raise ValueError("camera hfov_deg must be in (0, 180), got %r" % out["hfov_deg"])
+    if not 0.0 < out["near"] < out["far"]:
+        raise ValueError("camera needs 0 < near < far, got near=%r far=%r"
+                         % (out["near"], out["far"]))
+    if out["rate_hz"] <= 0.0:
+        raise ValueError("camera rate_hz must be > 0, got %r" % out["rate_hz"])
+    fx = (out["width"] / 2.0) / math.tan(math.radians(out["hfov_deg"]) / 2.0)
+    out.update(fx=fx, fy=fx, cx=(out["width"] - 1) / 2.0, cy=(out["height"] - 1) / 2.0)
+    out["vfov_deg"] = math.degrees(2.0 * math.atan((out["height"] / 2.0) / out["fy"]))
+    out["near_clip"] = min(NEAR_CLIP, 0.5 * out["near"])
+    out["far_clip"] = out["far"] + FAR_MARGIN
+    # keep extra keys (position/orientation of a fixed camera, etc.)
+    for key, val in cfg.items():
+        out.setdefault(key, val)
+    return out
+
+
+# --- renderer ----------------------------------------------------------------------------------
+
+def init_renderer(client, prefer_egl=True):
+    """Call right after ``pybullet.connect``, BEFORE any body is created: the eglRenderer plugin
+    only draws visual shapes created after it was loaded. Loads the plugin (DIRECT) or uses the
+    GUI's OpenGL renderer (GUI); falls back to TinyRenderer (logged). Returns EGL, GUI or TINY.
+    """
+    _renderers.pop(client, None)    # a new connection may reuse a disconnected client's id
+    return setup_renderer(client, prefer_egl)
+
+
+def setup_renderer(client, prefer_egl=True):
+    """The renderer of ``client`` (EGL, GUI or TINY), set up on first use (see init_renderer).
+
+    If the client already has bodies and no renderer was set up before they were created, the
+    eglRenderer plugin would render an empty scene, so TinyRenderer is used (logged).
+    """
+    if client in _renderers:
+        return _renderers[client]
+    kind = TINY
+    try:
+        method = p.getConnectionInfo(physicsClientId=client).get("connectionMethod")
+    except p.error:
+        method = None
+    if prefer_egl and method == p.GUI:
+        kind = GUI
+        _info("lab_sim cameras: rendering with the pybullet GUI's OpenGL renderer")
+    elif prefer_egl and p.getNumBodies(physicsClientId=client) > 0:
+        _warn("lab_sim cameras: the world was built before the eglRenderer plugin was loaded "
+              "(it would render nothing); using TinyRenderer. Call "
+              "lab_sim.sensors.camera.init_renderer(client) right after pybullet.connect.")
+    elif prefer_egl:
+        try:
+            loader = pkgutil.get_loader("eglRenderer")
+            if loader is None:
+                raise RuntimeError("python module eglRenderer not found")
+            plugin = p.loadPlugin(loader.get_filename(), "_eglRendererPlugin",
+                                  physicsClientId=client)
+            if plugin < 0:
+                raise RuntimeError("pybullet.loadPlugin returned %d" % plugin)
+            kind = EGL
+            _info("lab_sim cameras: rendering with pybullet's eglRenderer plugin")
+        except Exception as exc:  # noqa: BLE001 - any failure means: use TinyRenderer
+            _warn("lab_sim cameras: eglRenderer plugin unavailable (%s); falling back to "
+                  "TinyRenderer (about 2x slower)" % exc)
+    else:
+        _info("lab_sim cameras: rendering with TinyRenderer")
+    _renderers[client] = kind
+    return kind
+
+
+def forget_renderer(client):
+    """Drop the cached renderer choice for ``client`` (call after pybullet.disconnect)."""
+    _renderers.pop(client, None)
+
+
+def renderer_of(client):
+    return _renderers.get(client)
+
+
+# --- geometry ----------------------------------------------------------------------------------
+
+_OPTICAL_TO_GL = np.diag([1.0, -1.0, -1.0, 1.0])   # GL camera: x right, y up, z backwards
+
+
+def view_matrix(T_map_optical):
+    """pybullet view matrix (16 floats, column-major) for an optical-frame pose in map."""
+    T = np.asarray(T_map_optical, dtype=np.float64)
+    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+        raise ValueError("T_map_optical must be a finite 4x4 matrix, got shape %s" % (T.shape,))
+    V = np.linalg.inv(T @ _OPTICAL_TO_GL)
+    return V.T.reshape(-1).tolist()
+
+
+def projection_matrix(cfg):
+    """OpenGL projection (16 floats, column-major) matching the pinhole intrinsics of ``cfg``."""
+    n, f = cfg["near_clip"], cfg["far_clip"]
+    W, H = cfg["width"], cfg["height"]
+    P = np.zeros((4, 4))
+    P[0, 0] = 2.0 * cfg["fx"] / W
+    P[1, 1] = 2.0 * cfg["fy"] / H
+    P[2, 2] = -(f + n) / (f - n)
+    P[2, 3] = -2.0 * f * n / (f - n)
+    P[3, 2] = -1.0
+    return P.T.reshape(-1).tolist()
+
+
+def linearize_depth(buf, near_clip, far_clip):
+    """OpenGL depth buffer values in [0, 1] -> metric depth z (m) along the optical axis."""
+    buf = np.asarray(buf, dtype=np.float64)
+    return far_clip * near_clip / (far_clip - (far_clip - near_clip) * buf)
+
+
+def pixel_rays(cfg):
+    """(H, W, 2) float32 of (x/z, y/z) for every pixel (cached per intrinsics)."""
+    key = (cfg["width"], cfg["height"], cfg["fx"], cfg["fy"], cfg["cx"], cfg["cy"])
+    rays = _ray_cache.get(key)
+    if rays is None:
+        u = (np.arange(cfg["width"], dtype=np.float64) - cfg["cx"]) / cfg["fx"]
+        v = (np.arange(cfg["height"], dtype=np.float64) - cfg["cy"]) / cfg["fy"]
+        rays = np.empty((cfg["height"], cfg["width"], 2), dtype=np.float32)
+        rays[..., 0] = u[None, :]
+        rays[..., 1] = v[:, None]
+        _ray_cache[key] = rays
+    return rays
+
+
+_ray_cache = {}
+
+
+def backproject(z, cfg):
+    """Metric depth (H, W) -> organized XYZ (H, W, 3) float32 in the optical frame.
+
+    Pixels with z outside [near, far] (or not finite) become NaN.
+    """
+    z = np.asarray(z, dtype=np.float32)
+    rays = pixel_rays(cfg)
+    valid = np.isfinite(z) & (z >= cfg["near"]) & (z <= cfg["far"])
+    zz = np.where(valid, z, np.float32(np.nan))
+    xyz = np.empty(z.shape + (3,), dtype=np.float32)
+    xyz[..., 0] = rays[..., 0] * zz
+    xyz[..., 1] = rays[..., 1] * zz
+    xyz[..., 2] = zz
+    return xyz
+
+
+def render_images(client, T_map_optical, cfg):
+    """Render with pybullet: (rgb uint8 (H, W, 3), metric depth z float32 (H, W); no return = inf,
+    renderer kind used)."""
+    kind = setup_renderer(client)
+    W, H = cfg["width"], cfg["height"]
+    renderer = p.ER_TINY_RENDERER if kind == TINY else p.ER_BULLET_HARDWARE_OPENGL
+    try:
+        img = p.getCameraImage(W, H, view_matrix(T_map_optical), projection_matrix(cfg),
+                               renderer=renderer, flags=p.ER_NO_SEGMENTATION_MASK,
+                               shadow=0, physicsClientId=client)
+    except p.error as exc:
+        if kind == TINY:
+            raise
+        _warn("lab_sim cameras: eglRenderer failed (%s); falling back to TinyRenderer" % exc)
+        _renderers[client] = TINY
+        img = p.getCameraImage(W, H, view_matrix(T_map_optical), projection_matrix(cfg),
+                               renderer=p.ER_TINY_RENDERER, flags=p.ER_NO_SEGMENTATION_MASK,
+                               shadow=0, physicsClientId=client)
+    rgba = np.asarray(img[2], dtype=np.uint8).reshape(H, W, 4)
+    buf = np.asarray(img[3], dtype=np.float32).reshape(H, W)
+    z = linearize_depth(buf, cfg["near_clip"], cfg["far_clip"]).astype(np.float32)
+    z[buf >= 1.0 - 1e-7] = np.inf          # background: nothing between the clip planes
+    return np.ascontiguousarray(rgba[..., :3]), z, _renderers[client]
+
+
+def render(client, T_map_optical, cfg):
+    """One frame: (xyz float32 (H, W, 3) in the optical frame, NaN = no return; rgb uint8 (H, W, 3)).
+
+    ``cfg`` is a camera config dict (raw lab.yaml block or ``camera_config``'s output).
+    """
+    if "fx" not in cfg:
+        cfg = camera_config(cfg)
+    rgb, z, kind = render_images(client, T_map_optical, cfg)
+    if kind == TINY:
+        cfg = dict(cfg, cx=cfg["cx"] + TINY_PIXEL_OFFSET[0], cy=cfg["cy"] + TINY_PIXEL_OFFSET[1])
+    return backproject(z, cfg), rgb
+
+
+# --- PointCloud2 -------------------------------------------------------------------------------
+
+def pack_points(xyz, rgb):
+    """(H, W, 3) float32 xyz + (H, W, 3) uint8 rgb -> bytes, 32 bytes per point (see module doc)."""
+    xyz = np.asarray(xyz, dtype=np.float32)
+    rgb = np.asarray(rgb, dtype=np.uint8)
+    if xyz.ndim != 3 or xyz.shape[2] != 3 or rgb.shape != xyz.shape:
+        raise ValueError("pack_points needs xyz (H, W, 3) and rgb of the same shape, got %s and %s"
+                         % (xyz.shape, rgb.shape))
+    H, W = xyz.shape[:2]
+    buf = np.zeros((H, W, POINT_STEP // 4), dtype=np.float32)
+    buf[..., 0:3] = xyz
+    buf[..., 3] = 1.0
+    packed = ((rgb[..., 0].astype(np.uint32) << 16) | (rgb[..., 1].astype(np.uint32) << 8)
+              | rgb[..., 2].astype(np.uint32))
+    buf.view(np.uint32)[..., OFFSET_RGB // 4] = packed
+    return buf.tobytes()
+
+
+def to_cloud_msg(xyz, rgb, frame_id, stamp):
+    """sensor_msgs/PointCloud2, organized H x W, fields x y z rgb, point_step 32 (openni2 style)."""
+    from sensor_msgs.msg import PointCloud2, PointField
+    H, W = xyz.shape[:2]
+    msg = PointCloud2()
+    msg.header.frame_id = frame_id
+    msg.header.stamp = stamp
+    msg.height = H
+    msg.width = W
+    msg.fields = [PointField(name="x", offset=OFFSET_X, datatype=PointField.FLOAT32, count=1),
+                  PointField(name="y", offset=OFFSET_Y, datatype=PointField.FLOAT32, count=1),
+                  PointField(name="z", offset=OFFSET_Z, datatype=PointField.FLOAT32, count=1),
+                  PointField(name="rgb", offset=OFFSET_RGB, datatype=PointField.FLOAT32, count=1)]
+    msg.is_bigendian = False
+    msg.point_step = POINT_STEP
+    msg.row_step = POINT_STEP * W
+    msg.is_dense = False
+    msg.data = pack_points(xyz, rgb)
+    return msg
+
+
+def from_cloud_msg(msg):
+    """Inverse of ``to_cloud_msg`` for any PointCloud2 with float32 x, y, z, rgb fields.
+
+    Returns (xyz float32 (H, W, 3), rgb uint8 (H, W, 3)).
+    """
+    offsets = {f.name: f.offset for f in msg.fields}
+    for name in ("x", "y", "z", "rgb"):
+        if name not in offsets:
+            raise ValueError("PointCloud2 has no field %r (fields: %s)" % (name, sorted(offsets)))
+    if msg.is_bigendian:
+        raise ValueError("big-endian PointCloud2 is not supported")
+    H, W, step = msg.height, msg.width, msg.point_step
+    raw = np.frombuffer(bytes(msg.data) if not isinstance(msg.data, bytes) else msg.data,
+                        dtype=np.uint8)
+    if raw.size != H * msg.row_step or msg.row_step != W * step:
+        raise ValueError("PointCloud2 data size %d does not match %dx%d, row_step %d"
+                         % (raw.size, H, W, msg.row_step))
+    rec = raw.reshape(H, W, step)
+
+    def field(name, dtype):
+        o = offsets[name]
+        return np.ascontiguousarray(rec[..., o:o + 4]).view(dtype)[..., 0]
+
+    xyz = np.stack([field("x", np.float32), field("y", np.float32), field("z", np.float32)],
+                   axis=-1)
+    packed = field("rgb", np.uint32)
+    rgb = np.stack([(packed >> 16) & 0xFF, (packed >> 8) & 0xFF, packed & 0xFF],
+                   axis=-1).astype(np.uint8)
+    return xyz, rgb

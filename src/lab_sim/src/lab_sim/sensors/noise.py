@@ -1,0 +1,199 @@
+"""Sensor noise models (ROS-free, numpy only).
+
+Every random function takes a ``numpy.random.Generator`` so that the bridge's seed decides the
+noise; the Hawk bias is deterministic (a smooth field whose coefficients live in lab.yaml) so
+that a calibration can learn it.
+
+Config blocks (lab.yaml ``noise:``; every key optional, defaults below):
+
+``depth`` (Kinect-class axial noise, applied along each pixel's ray)::
+
+    enabled: true
+    sigma_a: 0.0012    # m, sigma at z = z0
+    sigma_b: 0.0019    # m, quadratic coefficient: sigma(z) = sigma_a + sigma_b * (z/m - z0)^2
+    z0: 0.4            # m
+
+``laser`` (Hokuyo URG-04LX)::
+
+    enabled: true
+    sigma_rel: 0.01    # sigma = 1 % of the range
+    clip_rel: 0.03     # the error is clipped at 3 % of the range
+    bias: 0.0          # m, constant range bias (none unless configured)
+
+``hawk_bias`` (wall camera, position dependent, NOT seeded)::
+
+    enabled: true
+    origin: [2.0, 1.5]       # m, (x0, y0) in map; u = x - x0, v = y - y0
+    # offset in map (m) per axis: coefficients of [1, u, v, u^2, u*v, v^2] (shorter lists are
+    # padded with zeros; an axis left out has no bias)
+    dx: [0.015, 0.010, -0.008]
+    dy: [-0.020, 0.006, 0.012]
+    dz: [0.0]
+
+The field is evaluated at each point's true map (x, y) and added in map, i.e. the published
+point is T_optical_map * (p + b(p)); a calibration that fits a quadratic in (x, y) learns it.
+"""
+import numpy as np
+
+DEPTH_DEFAULTS = {"enabled": True, "sigma_a": 0.0012, "sigma_b": 0.0019, "z0": 0.4}
+LASER_DEFAULTS = {"enabled": True, "sigma_rel": 0.01, "clip_rel": 0.03, "bias": 0.0}
+HAWK_BIAS_DEFAULTS = {
+    "enabled": True,
+    "origin": [2.0, 1.5],
+    "dx": [0.015, 0.010, -0.008],
+    "dy": [-0.020, 0.006, 0.012],
+    "dz": [0.0],
+}
+BIAS_AXES = ("dx", "dy", "dz")
+N_BIAS_TERMS = 6
+
+
+def _block(cfg, defaults, name):
+    """Merge one noise block with its defaults; None/False -> disabled, True -> defaults."""
+    out = dict(defaults)
+    if cfg is None or cfg is False:
+        out["enabled"] = False
+        return out
+    if cfg is True:
+        return out
+    if not isinstance(cfg, dict):
+        raise ValueError("noise.%s must be a mapping, true/false or empty, got %r" % (name, cfg))
+    unknown = set(cfg) - set(defaults)
+    if unknown:
+        raise ValueError("noise.%s: unknown keys %s (known: %s)"
+                         % (name, sorted(unknown), sorted(defaults)))
+    out.update(cfg)
+    out["enabled"] = bool(out["enabled"])
+    return out
+
+
+def depth_config(cfg):
+    out = _block(cfg, DEPTH_DEFAULTS, "depth")
+    for key in ("sigma_a", "sigma_b", "z0"):
+        out[key] = float(out[key])
+        if key != "z0" and out[key] < 0:
+            raise ValueError("noise.depth.%s must be >= 0, got %r" % (key, out[key]))
+    return out
+
+
+def laser_config(cfg):
+    out = _block(cfg, LASER_DEFAULTS, "laser")
+    for key in ("sigma_rel", "clip_rel", "bias"):
+        out[key] = float(out[key])
+    if out["sigma_rel"] < 0 or out["clip_rel"] < 0:
+        raise ValueError("noise.laser: sigma_rel and clip_rel must be >= 0")
+    return out
+
+
+def hawk_bias_config(cfg):
+    out = _block(cfg, HAWK_BIAS_DEFAULTS, "hawk_bias")
+    if cfg and any(a in cfg for a in BIAS_AXES):
+        for axis in BIAS_AXES:          # a configured field: axes left out have no bias
+            out[axis] = cfg.get(axis, [0.0])
+    origin = [float(c) for c in out["origin"]]
+    if len(origin) != 2:
+        raise ValueError("noise.hawk_bias.origin must be [x0, y0], got %r" % (out["origin"],))
+    out["origin"] = origin
+    for axis in BIAS_AXES:
+        coeffs = [float(c) for c in (out[axis] or [])]
+        if len(coeffs) > N_BIAS_TERMS:
+            raise ValueError("noise.hawk_bias.%s: at most %d coefficients [1, u, v, u^2, u*v, v^2]"
+                             % (axis, N_BIAS_TERMS))
+        out[axis] = coeffs + [0.0] * (N_BIAS_TERMS - len(coeffs))
+    return out
+
+
+def noise_configs(noise_cfg):
+    """Split the lab.yaml ``noise`` block into (depth, laser, hawk_bias) configs.
+
+    ``noise_cfg`` None/False, or a mapping with ``enabled: false``, switches everything off.
+    Keys that are not sensor blocks (e.g. the base's odometry noise) are ignored here.
+    """
+    if noise_cfg is None or noise_cfg is False:
+        return depth_config(None), laser_config(None), hawk_bias_config(None)
+    if noise_cfg is True:
+        noise_cfg = {}
+    if not isinstance(noise_cfg, dict):
+        raise ValueError("noise config must be a mapping or true/false, got %r" % (noise_cfg,))
+    if not noise_cfg.get("enabled", True):
+        return depth_config(None), laser_config(None), hawk_bias_config(None)
+    return (depth_config(noise_cfg.get("depth", {})),
+            laser_config(noise_cfg.get("laser", {})),
+            hawk_bias_config(noise_cfg.get("hawk_bias", {})))
+
+
+# --- depth -------------------------------------------------------------------------------------
+
+def depth_sigma(z, cfg):
+    """sigma(z) in m of the axial depth noise for depth z (m), array or scalar."""
+    z = np.asarray(z, dtype=np.float64)
+    return cfg["sigma_a"] + cfg["sigma_b"] * (z - cfg["z0"]) ** 2
+
+
+def add_depth_noise(xyz, rng, cfg):
+    """Return a copy of the organized cloud ``xyz`` (H, W, 3, optical frame) with axial noise.
+
+    Each point moves along its own ray (x, y, z scale together), so the pixel it belongs to
+    stays the same, as in a structured-light camera. NaN points stay NaN.
+    """
+    if not cfg["enabled"] or rng is None:
+        return xyz
+    z = xyz[..., 2]
+    sigma = depth_sigma(z, cfg).astype(np.float32)
+    dz = rng.standard_normal(z.shape, dtype=np.float32) * sigma
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scale = (z + dz) / z
+    return (xyz * scale[..., None]).astype(np.float32)
+
+
+# --- laser -------------------------------------------------------------------------------------
+
+def add_laser_noise(ranges, rng, cfg, valid=None):
+    """Range noise: N(0, (sigma_rel*r)^2) clipped at +-clip_rel*r, plus a constant bias.
+
+    ``valid`` (bool array) selects the returns to perturb; by default every finite range.
+    """
+    ranges = np.asarray(ranges, dtype=np.float64)
+    if not cfg["enabled"] or rng is None:
+        return ranges
+    if valid is None:
+        valid = np.isfinite(ranges)
+    out = ranges.copy()
+    r = ranges[valid]
+    err = rng.standard_normal(r.shape) * cfg["sigma_rel"] * r
+    lim = cfg["clip_rel"] * r
+    out[valid] = r + np.clip(err, -lim, lim) + cfg["bias"]
+    return out
+
+
+# --- hawk bias ---------------------------------------------------------------------------------
+
+def hawk_bias_offset(points_map, cfg):
+    """Bias offset (N, 3) in map (m) for points (N, 3) in map: a quadratic field over (x, y)."""
+    pts = np.asarray(points_map, dtype=np.float64).reshape(-1, 3)
+    u = pts[:, 0] - cfg["origin"][0]
+    v = pts[:, 1] - cfg["origin"][1]
+    basis = np.stack([np.ones_like(u), u, v, u * u, u * v, v * v], axis=1)  # (N, 6)
+    coeffs = np.array([cfg[a] for a in BIAS_AXES], dtype=np.float64)         # (3, 6)
+    off = basis @ coeffs.T
+    if not cfg["enabled"]:
+        off[:] = 0.0
+    return off
+
+
+def apply_hawk_bias(xyz, T_map_optical, cfg):
+    """Shift the organized cloud ``xyz`` (H, W, 3, optical frame) by the bias field.
+
+    The field is evaluated at each point's true map position and the map-frame offset is rotated
+    into the optical frame, so in map the measured point is true + offset(true).
+    """
+    if not cfg["enabled"]:
+        return xyz
+    shape = xyz.shape
+    pts = xyz.reshape(-1, 3).astype(np.float64)
+    R = np.asarray(T_map_optical, dtype=np.float64)[:3, :3]
+    t = np.asarray(T_map_optical, dtype=np.float64)[:3, 3]
+    pts_map = pts @ R.T + t
+    off_map = hawk_bias_offset(pts_map, cfg)
+    off_opt = off_map @ R       # R^T * off for each row
+    return (pts + off_opt).astype(np.float32).reshape(shape)

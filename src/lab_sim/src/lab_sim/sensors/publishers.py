@@ -1,0 +1,268 @@
+"""The bridge-side sensor objects: each publishes at its own sim-time rate, only when subscribed.
+
+``make_sensors(world, noise_cfg, rng)`` builds them from ``world.config`` (lab.yaml); the bridge
+calls ``maybe_publish(sim_time)`` on each one every loop iteration.
+"""
+import math
+import time
+
+import numpy as np
+
+from lab_sim.sensors import camera, laser, noise
+
+HAWK_TOPIC = "/hawk/depth_registered/points"
+HAWK_FRAME = "hawk_rgb_optical_frame"
+EYE_TOPIC = "/rose/eye/depth_registered/points"
+EYE_FRAME = "rose/eye_rgb_optical_frame"
+SCAN_TOPIC = "/rose/scan"
+SCAN_FRAME = "rose/laser_link"
+ROSE = "rose"
+EYE_LINK = "eye_rgb_optical_frame"
+LASER_LINK = "laser_link"
+# Rose's links the laser sees (everything else of Rose is the base around the laser: ignored)
+_VISIBLE_LINK_WORDS = ("arm", "gripper", "finger", "eye", "palm")
+
+
+def _frame(cfg, default):
+    return cfg.get("frame_id", cfg.get("frame", default))
+
+
+def _to_sec(t):
+    return t.to_sec() if hasattr(t, "to_sec") else float(t)
+
+
+def _stamp(t):
+    import rospy
+    return t if hasattr(t, "to_sec") else rospy.Time.from_sec(float(t))
+
+
+def quat_to_matrix(q):
+    """Quaternion (x, y, z, w) -> 3x3 rotation."""
+    x, y, z, w = [float(c) for c in q]
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    if n < 1e-9:
+        raise ValueError("zero quaternion")
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def rpy_to_matrix(rpy):
+    """R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    r, pch, y = [float(c) for c in rpy]
+    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(pch), math.sin(pch),
+                              math.cos(y), math.sin(y))
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def pose_from_config(cfg):
+    """4x4 pose from a lab.yaml block: ``position``/``xyz`` and ``orientation`` (quaternion
+    [x, y, z, w] or {x, y, z, w}) or ``quaternion`` or ``rpy`` ([roll, pitch, yaw], rad)."""
+    pos = cfg.get("position", cfg.get("xyz"))
+    if isinstance(pos, dict):
+        pos = [pos["x"], pos["y"], pos["z"]]
+    if pos is None or len(pos) != 3:
+        raise ValueError("camera pose needs position: [x, y, z], got %r" % (pos,))
+    rot = None
+    for key in ("orientation", "quaternion", "quat", "rpy"):
+        if key in cfg:
+            val = cfg[key]
+            if isinstance(val, dict):
+                if "w" in val:
+                    val = [val["x"], val["y"], val["z"], val["w"]]
+                else:
+                    val = [val.get("roll", 0.0), val.get("pitch", 0.0), val.get("yaw", 0.0)]
+            if len(val) == 4:
+                rot = quat_to_matrix(val)
+            elif len(val) == 3:
+                rot = rpy_to_matrix(val)
+            else:
+                raise ValueError("camera %s must have 3 (rpy) or 4 (xyzw) numbers, got %r"
+                                 % (key, val))
+            break
+    if rot is None:
+        raise ValueError("camera pose needs orientation (quaternion xyzw) or rpy")
+    T = np.eye(4)
+    T[:3, :3] = rot
+    T[:3, 3] = [float(c) for c in pos]
+    return T
+
+
+class _Sensor(object):
+    """Rate keeping in sim time + the subscriber gate + an error boundary."""
+
+    def __init__(self, name, topic, rate_hz, publisher):
+        self.name = name
+        self.topic = topic
+        self.period = 1.0 / float(rate_hz)
+        self.pub = publisher
+        self.next_due = None
+        self.last_t = None
+        self.published = 0          # messages sent
+        self.skipped = 0            # due ticks without a subscriber (nothing rendered)
+        self.last_compute_s = None  # wall seconds of the last render/scan + conversion
+        self.errors = 0
+
+    def due(self, t):
+        if self.last_t is not None and t < self.last_t:   # sim reset: time went back
+            self.next_due = None
+        self.last_t = t
+        if self.next_due is None or t >= self.next_due:
+            nxt = (self.next_due or t) + self.period
+            self.next_due = nxt if nxt > t else t + self.period
+            return True
+        return False
+
+    def maybe_publish(self, sim_time):
+        """Publish one message if due at ``sim_time`` (s or rospy.Time) and someone listens."""
+        t = _to_sec(sim_time)
+        if not self.due(t):
+            return False
+        if self.pub.get_num_connections() == 0:
+            self.skipped += 1
+            return False
+        try:
+            w0 = time.perf_counter()
+            msg = self.compute(t, _stamp(sim_time))
+            self.last_compute_s = time.perf_counter() - w0
+        except Exception as exc:  # noqa: BLE001 - the bridge must keep running
+            self.errors += 1
+            _logerr("lab_sim %s: no message this cycle: %s" % (self.name, exc))
+            return False
+        self.pub.publish(msg)
+        self.published += 1
+        return True
+
+    def compute(self, t, stamp):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+def _logerr(msg):
+    try:
+        import rospy
+        if rospy.core.is_initialized():
+            rospy.logerr_throttle(5.0, msg)
+            return
+    except ImportError:  # pragma: no cover
+        pass
+    import logging
+    logging.getLogger(__name__).error(msg)
+
+
+class CloudSensor(_Sensor):
+    """An XTion-like camera publishing organized XYZRGB PointCloud2 (see lab_sim.sensors.camera)."""
+
+    def __init__(self, name, topic, frame_id, cfg, pose_fn, client, publisher,
+                 depth_noise=None, bias=None, rng=None):
+        self.cfg = camera.camera_config(cfg)
+        _Sensor.__init__(self, name, topic, self.cfg["rate_hz"], publisher)
+        self.frame_id = frame_id
+        self.pose_fn = pose_fn
+        self.client = client
+        self.depth_noise = depth_noise or noise.depth_config(None)
+        self.bias = bias or noise.hawk_bias_config(None)
+        self.rng = rng
+
+    def frame(self):
+        """(xyz, rgb) as they would be published now (noise and bias applied)."""
+        T = self.pose_fn()
+        xyz, rgb = camera.render(self.client, T, self.cfg)
+        xyz = noise.add_depth_noise(xyz, self.rng, self.depth_noise)
+        xyz = noise.apply_hawk_bias(xyz, T, self.bias)
+        return xyz, rgb
+
+    def compute(self, t, stamp):
+        xyz, rgb = self.frame()
+        return camera.to_cloud_msg(xyz, rgb, self.frame_id, stamp)
+
+
+class ScanSensor(_Sensor):
+    """Rose's Hokuyo URG-04LX (see lab_sim.sensors.laser)."""
+
+    def __init__(self, name, topic, frame_id, cfg, pose_fn, client, publisher,
+                 laser_noise=None, rng=None, ignore_bodies=()):
+        self.cfg = laser.laser_config(cfg)
+        _Sensor.__init__(self, name, topic, self.cfg["rate_hz"], publisher)
+        self.frame_id = frame_id
+        self.pose_fn = pose_fn
+        self.client = client
+        self.laser_noise = laser_noise or noise.laser_config(None)
+        self.rng = rng
+        self.ignore_bodies = ignore_bodies
+
+    def ranges(self):
+        return laser.scan(self.client, self.pose_fn(), self.cfg, self.rng, self.laser_noise,
+                          self.ignore_bodies)
+
+    def compute(self, t, stamp):
+        return laser.to_scan_msg(self.ranges(), self.cfg, self.frame_id, stamp)
+
+
+def _rose_base_links(client, body):
+    """(body, link) pairs of Rose that are her base (the laser looks through them)."""
+    import pybullet as p
+    out = [(body, -1)]
+    for j in range(p.getNumJoints(body, physicsClientId=client)):
+        name = p.getJointInfo(body, j, physicsClientId=client)[12].decode()
+        if not any(w in name for w in _VISIBLE_LINK_WORDS):
+            out.append((body, j))
+    return tuple(out)
+
+
+def _ros_publisher(topic, msg_type):
+    import rospy
+    return rospy.Publisher(topic, msg_type, queue_size=1)
+
+
+def make_sensors(world, noise_cfg, rng, publisher_factory=None):
+    """Sensor objects for the bridge: Hawk cloud, Eye cloud, Rose's scan (those the lab has).
+
+    ``noise_cfg``: lab.yaml's ``noise`` block (None/False or ``enabled: false`` = exact sensors);
+    ``rng``: numpy.random.Generator for the random parts; ``publisher_factory(topic, type)``
+    defaults to ``rospy.Publisher(topic, type, queue_size=1)`` (call after rospy.init_node).
+    """
+    from sensor_msgs.msg import LaserScan, PointCloud2
+    make_pub = publisher_factory or _ros_publisher
+    depth_n, laser_n, bias_n = noise.noise_configs(noise_cfg)
+    cfg = world.config or {}
+    cams = cfg.get("cameras", {}) or {}
+    sensors = []
+    client = world.client
+    camera.setup_renderer(client)      # EGL if the World called camera.init_renderer first
+    if "hawk" in cams:
+        hawk_cfg = cams["hawk"]
+        # the same pose the bridge broadcasts as map -> hawk_rgb_optical_frame
+        T_hawk = (world.camera_pose("hawk") if hasattr(world, "camera_pose")
+                  else pose_from_config(hawk_cfg))
+        sensors.append(CloudSensor(
+            "hawk", hawk_cfg.get("topic", HAWK_TOPIC), _frame(hawk_cfg, HAWK_FRAME),
+            hawk_cfg, lambda: T_hawk, client, make_pub(hawk_cfg.get("topic", HAWK_TOPIC),
+                                                       PointCloud2),
+            depth_noise=depth_n, bias=bias_n, rng=rng))
+    has_rose = _has_body(world, ROSE)
+    if "eye" in cams and has_rose:
+        eye_cfg = cams["eye"]
+        sensors.append(CloudSensor(
+            "eye", eye_cfg.get("topic", EYE_TOPIC), _frame(eye_cfg, EYE_FRAME), eye_cfg,
+            lambda: world.link_pose(ROSE, eye_cfg.get("link", EYE_LINK)), client,
+            make_pub(eye_cfg.get("topic", EYE_TOPIC), PointCloud2),
+            depth_noise=depth_n, bias=None, rng=rng))
+    if "laser" in cfg and has_rose:
+        las_cfg = cfg["laser"] or {}
+        sensors.append(ScanSensor(
+            "laser", las_cfg.get("topic", SCAN_TOPIC), _frame(las_cfg, SCAN_FRAME),
+            las_cfg, lambda: world.link_pose(ROSE, las_cfg.get("link", LASER_LINK)), client,
+            make_pub(las_cfg.get("topic", SCAN_TOPIC), LaserScan),
+            laser_noise=laser_n, rng=rng,
+            ignore_bodies=_rose_base_links(client, world.body(ROSE))))
+    return sensors
+
+
+def _has_body(world, name):
+    try:
+        return world.body(name) is not None
+    except (KeyError, ValueError):
+        return False

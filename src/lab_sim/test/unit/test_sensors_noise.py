@@ -1,0 +1,99 @@
+"""Noise models: config parsing, the depth sigma(z) model, the Hawk's deterministic bias field."""
+import os
+
+import numpy as np
+import pytest
+import yaml
+
+from lab_sim.sensors import noise
+from lab_sim.sensors.publishers import rpy_to_matrix
+
+LAB_YAML = os.path.join(os.path.dirname(__file__), "..", "..", "config", "lab.yaml")
+
+
+def lab_noise():
+    with open(LAB_YAML) as f:
+        return yaml.safe_load(f)["noise"]
+
+
+def test_depth_sigma_model():
+    cfg = noise.depth_config({})
+    assert noise.depth_sigma(0.4, cfg) == pytest.approx(0.0012)
+    assert noise.depth_sigma(1.4, cfg) == pytest.approx(0.0012 + 0.0019)
+    assert noise.depth_sigma(3.4, cfg) == pytest.approx(0.0012 + 0.0019 * 9)
+
+
+def test_depth_noise_moves_points_along_their_rays():
+    rng = np.random.default_rng(2)
+    xyz = np.zeros((40, 50, 3), np.float32)
+    xyz[..., 0], xyz[..., 1], xyz[..., 2] = 0.3, -0.2, 2.0
+    xyz[0, 0] = np.nan
+    out = noise.add_depth_noise(xyz, rng, noise.depth_config({}))
+    assert np.isnan(out[0, 0]).all()
+    ok = np.isfinite(out[..., 2])
+    ratio = out[ok] / xyz[ok]
+    assert np.allclose(ratio[:, 0], ratio[:, 2], rtol=1e-5) and np.allclose(ratio[:, 1], ratio[:, 2], rtol=1e-5)
+    assert np.std(out[ok][:, 2] - 2.0) == pytest.approx(0.0012 + 0.0019 * 1.6 ** 2, rel=0.1)
+
+
+def test_switches():
+    assert noise.noise_configs(None)[0]["enabled"] is False
+    assert all(not c["enabled"] for c in noise.noise_configs({"enabled": False}))
+    d, l, b = noise.noise_configs({"depth": {"enabled": False}, "laser": {}, "hawk_bias": {}})
+    assert (d["enabled"], l["enabled"], b["enabled"]) == (False, True, True)
+    with pytest.raises(ValueError, match="unknown keys"):
+        noise.depth_config({"sigma": 0.1})
+    with pytest.raises(ValueError, match="origin"):
+        noise.hawk_bias_config({"origin": [1.0]})
+
+
+def test_lab_yaml_noise_blocks_parse():
+    d, l, b = noise.noise_configs(lab_noise())
+    assert d["sigma_a"] == pytest.approx(0.0012) and d["sigma_b"] == pytest.approx(0.0019)
+    assert l["sigma_rel"] == pytest.approx(0.01) and l["clip_rel"] == pytest.approx(0.03)
+    assert l["bias"] == 0.0
+    assert b["enabled"]
+
+
+def floor_grid():
+    """The wall camera's floor footprint, roughly: x 0.3..3.7, y 0.3..2.8."""
+    x, y = np.meshgrid(np.linspace(0.3, 3.7, 35), np.linspace(0.3, 2.8, 26))
+    return np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], axis=1)
+
+
+def test_hawk_bias_is_a_few_cm_and_smooth():
+    cfg = noise.hawk_bias_config(lab_noise()["hawk_bias"])
+    off = noise.hawk_bias_offset(floor_grid(), cfg)
+    mag = np.linalg.norm(off, axis=1)
+    assert 0.005 < mag.mean() < 0.06 and mag.max() < 0.08, (mag.mean(), mag.max())
+    # position dependent: it varies over the floor by more than a centimetre
+    assert np.ptp(off[:, 0]) > 0.01 and np.ptp(off[:, 1]) > 0.01
+    # smooth: neighbours 10 cm apart differ by less than 5 mm
+    grid = off.reshape(26, 35, 3)
+    assert np.abs(np.diff(grid, axis=1)).max() < 0.005 and np.abs(np.diff(grid, axis=0)).max() < 0.005
+
+
+def test_hawk_bias_is_deterministic_and_learnable():
+    """Same field whatever the seed (it comes from the lab file); a quadratic fit recovers it."""
+    cfg = noise.hawk_bias_config(lab_noise()["hawk_bias"])
+    T = np.eye(4)
+    T[:3, :3] = rpy_to_matrix([-np.radians(90 + 62), 0.0, 0.0])   # the wall camera
+    T[:3, 3] = [2.0, 0.1, 2.2]
+    pts_map = floor_grid()
+    pts_opt = (pts_map - T[:3, 3]) @ T[:3, :3]
+    xyz = pts_opt.reshape(26, 35, 3).astype(np.float32)
+    outs = []
+    for seed in (1, 2, 3):
+        np.random.seed(seed)                              # nothing random is involved
+        outs.append(noise.apply_hawk_bias(xyz, T, cfg))
+    assert np.array_equal(outs[0], outs[1]) and np.array_equal(outs[1], outs[2])
+    meas_map = outs[0].reshape(-1, 3).astype(np.float64) @ T[:3, :3].T + T[:3, 3]
+    err = meas_map - pts_map
+    assert np.allclose(err, noise.hawk_bias_offset(pts_map, cfg), atol=2e-5)
+    u, v = pts_map[:, 0] - cfg["origin"][0], pts_map[:, 1] - cfg["origin"][1]
+    A = np.stack([np.ones_like(u), u, v, u * u, u * v, v * v], axis=1)
+    coef, *_ = np.linalg.lstsq(A, err[:, :2], rcond=None)
+    assert np.allclose(coef[:, 0], cfg["dx"], atol=1e-4)
+    assert np.allclose(coef[:, 1], cfg["dy"], atol=1e-4)
+    off = noise.hawk_bias_config(False)
+    assert noise.apply_hawk_bias(xyz, T, off) is xyz
