@@ -8,10 +8,10 @@ catkin_python_setup()
 catkin_package(CATKIN_DEPENDS rospy actionlib rats_msgs)
 
 # Nodes (thin mains) in the package's bin dir; the console `rats` on PATH (devel/bin).
-catkin_install_python(PROGRAMS nodes/toy_member
+catkin_install_python(PROGRAMS nodes/rats_core nodes/toy_member
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-#catkin_install_python(PROGRAMS scripts/rats
-#  DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/rats
+  DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 
 install(DIRECTORY tasks DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 

@@ -208,6 +208,7 @@ class Core:
                       caller=lambda a, act, p, t, c: self.dispatch(a, act, p, t, c, run_id),
                       agent_id=names.CORE_NODE, action_id=task.id, goal_id=run_id,
                       handover=lambda c, g, r, v, t: get_handover()(c, g, r, v, t))
+        ctx.local["steps_total"] = len(task.steps())
         self.progress({"event": "task_start", "task": task.id, "run": run_id, "steps": len(task.steps())})
         self.log("info", "task %s started (%d steps)" % (run_id, len(task.steps())))
         try:
@@ -268,6 +269,9 @@ class Core:
         if not self.alive(agent):
             raise RatsError(ErrorCode.MEMBER_LOST, "member %s is lost (no heartbeat)" % agent, {"lost_member": agent})
         self.progress({"event": "step_start", "run": run_id, "agent": agent, "action": action})
+        if ctx is not None:
+            ctx.feedback(ctx.local.get("steps_done", 0) / max(1, ctx.local.get("steps_total", 1)),
+                         "step %s/%s started" % (agent, action), agent=agent, action=action)
         cancel = threading.Event()
         box = {}
         done = threading.Event()
@@ -304,6 +308,10 @@ class Core:
                            "error_code": int(e.code), "error_message": e.message})
             raise e
         self.progress({"event": "step_end", "run": run_id, "agent": agent, "action": action, "error_code": 0})
+        if ctx is not None:
+            ctx.local["steps_done"] = ctx.local.get("steps_done", 0) + 1
+            ctx.feedback(ctx.local["steps_done"] / max(1, ctx.local.get("steps_total", 1)),
+                         "step %s/%s done" % (agent, action), agent=agent, action=action)
         result = box.get("result", {})
         if award_info is not None and ctx is not None:
             ctx.local.setdefault("awards", []).append({"action": action, **award_info})

@@ -157,7 +157,8 @@ class MemberRuntime:
         self.core_epoch = ""            # the latest epoch seen on /rats_core/epoch
         self.last_core_heartbeat = 0.0  # monotonic
         self.refused = ""
-        self.safe_since_activity = True
+        self.safe_since_activity = True   # nothing to make safe before the first goal
+        self.in_safe_state = False         # safe_state() ran and no goal since (heartbeat "safe")
         self._cancel = {}
         self._lock = threading.Lock()
         self._stop = threading.Event()
@@ -235,7 +236,7 @@ class MemberRuntime:
     def _heartbeat_loop(self):
         rospy = self.rospy
         while not self._stop.wait(self.heartbeat_period) and not rospy.is_shutdown():
-            state = "busy" if self.member.busy else ("safe" if self.safe_since_activity else "idle")
+            state = "busy" if self.member.busy else ("safe" if self.in_safe_state else "idle")
             try:
                 self.hb_pub.publish(self._Heartbeat(stamp=rospy.Time.from_sec(time.time()),
                                                     member_id=self.member.id, epoch=self.epoch, state=state))
@@ -244,7 +245,7 @@ class MemberRuntime:
             idle_for = time.monotonic() - self.member.last_activity
             if (self.inactivity_timeout > 0 and not self.member.busy and not self.safe_since_activity
                     and idle_for > self.inactivity_timeout):
-                self.safe_since_activity = True
+                self.safe_since_activity = self.in_safe_state = True
                 self.member.call_safe_state("inactive for %.0f s" % idle_for)
             # an epoch-less core (restarted) is noticed by the register loop
 
@@ -265,7 +266,7 @@ class MemberRuntime:
 
     def _run_goal(self, handle, gid, ev):
         from rats_msgs.msg import RatsFeedback, RatsResult
-        self.safe_since_activity = False
+        self.safe_since_activity = self.in_safe_state = False
 
         def feedback(env):
             try:
@@ -293,7 +294,7 @@ class MemberRuntime:
             with self._lock:
                 self._cancel.pop(gid, None)
             if self.last_core_heartbeat > 0 and not self.core_alive() and not self.member.busy:
-                self.safe_since_activity = True
+                self.safe_since_activity = self.in_safe_state = True
                 self.member.call_safe_state("action finished and the core is gone")
 
     def _on_cost(self, req):

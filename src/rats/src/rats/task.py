@@ -271,7 +271,7 @@ class Task(Action):
     def execute(self, ctx):
         last = self.root.run(ctx)
         out = {"result": last}
-        for key in ("results", "recovered", "attempts", "handovers", "awards"):
+        for key in ("results", "recovered", "attempts", "handovers", "awards", "steps_done"):
             if key in ctx.local:
                 out[key] = ctx.local[key]
         return out
