@@ -103,7 +103,7 @@ distractors:
   - {name: yellow_block, size: [0.06, 0.02, 0.012], mass: 0.02, xy: [0.7, 2.2], yaw: 1.2, rgba: [0.95, 0.85, 0.1, 1.0]}
 
 arm:
-  position_gain: 0.3
+  position_gain: 0.6
   holding_force: 30.0       # N m per joint with motors on
   off_friction: 0.05        # N m joint friction with motors off (the arm sags)
 

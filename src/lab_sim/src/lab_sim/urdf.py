@@ -116,7 +116,7 @@ def arm_fk(geometry, q, upto="tool"):
 
 # --- URDF text -----------------------------------------------------------------------------
 def _f(values):
-    return " ".join("%.9g" % v for v in values)
+    return " ".join("%.12g" % v for v in values)
 
 
 def _inertial(mass, size, xyz=(0, 0, 0)):
@@ -160,8 +160,10 @@ def _segment(p, radius, material="orange"):
     return _cylinder(radius, length, xyz=p / 2, rpy=(0, pitch, yaw), material=material)
 
 
-def _link(name, body=""):
-    if "<inertial>" not in body:  # pybullet would give an inertia-less link 1 kg
+def _link(name, body="", root=False):
+    if root:  # KDL (robot_state_publisher) does not accept an inertia on the root link
+        body = "".join(l + "\n" for l in body.splitlines() if "<inertial>" not in l)
+    elif "<inertial>" not in body:  # pybullet would give an inertia-less link 1 kg
         body = _inertial(0.001, (0.01, 0.01, 0.01)) + body
     return '  <link name="%s">\n%s  </link>\n' % (escape(name), body)
 
@@ -173,7 +175,7 @@ def _joint(name, jtype, parent, child, xyz=(0, 0, 0), rpy=(0, 0, 0), axis=None, 
     if axis is not None:
         s += '    <axis xyz="%s"/>\n' % _f(axis)
     if limit is not None:
-        s += ('    <limit lower="%.9g" upper="%.9g" effort="%.6g" velocity="%.9g"/>\n'
+        s += ('    <limit lower="%.12g" upper="%.12g" effort="%.6g" velocity="%.12g"/>\n'
               % (limit[0], limit[1], limit[2], limit[3]))
         s += '    <dynamics damping="%.6g" friction="0"/>\n' % limit[4]
     return s + "  </joint>\n"
@@ -208,7 +210,7 @@ def arm_urdf(prefix, geometry, mount_parent=None, mount_xyz=(0, 0, 0), camera=Fa
     out = ""
     r0 = LINK_RADIUS[0]
     out += _link(p + "arm_link_0", _inertial(LINK_MASS[0], (0.14, 0.14, 0.07), (0, 0, 0.035))
-                 + _cylinder(r0, 0.07, xyz=(0, 0, 0.035), material="dark"))
+                 + _cylinder(r0, 0.07, xyz=(0, 0, 0.035), material="dark"), root=not mount_parent)
     if mount_parent:
         out += _joint(prefix + "_arm_mount_joint", "fixed", mount_parent, p + "arm_link_0", xyz=mount_xyz)
     joints = geometry["joints"]
@@ -255,7 +257,7 @@ def arm_urdf(prefix, geometry, mount_parent=None, mount_xyz=(0, 0, 0), camera=Fa
 
 def base_urdf(prefix):
     p = prefix + "/"
-    out = _link(p + "base_footprint")
+    out = _link(p + "base_footprint", root=True)
     lx, ly, top = BASE_SIZE
     h = top - CHASSIS_CLEARANCE
     out += _link(p + "base_link", _inertial(20.0, (lx, ly, h), (0, 0, 0))

@@ -215,9 +215,11 @@ class Arm:
 
 class World:
     """The whole lab. ``seed`` seeds noise and random spawns; ``noise`` overrides
-    config['noise']['enabled']; ``gui`` opens the pybullet GUI instead of DIRECT."""
+    config['noise']['enabled']; ``gui`` opens the pybullet GUI instead of DIRECT; ``object_xy``
+    overrides the object's spawn position; ``on_connect(client)`` runs right after connecting."""
 
-    def __init__(self, config=None, seed=0, noise=None, gui=False, object_xy=None, geometry=None):
+    def __init__(self, config=None, seed=0, noise=None, gui=False, object_xy=None, geometry=None,
+                 on_connect=None):
         if config is None or isinstance(config, str):
             config = load_config(config)
         self.config = config
@@ -225,6 +227,8 @@ class World:
         self.noise_enabled = bool(config.get("noise", {}).get("enabled", True) if noise is None else noise)
         self.object_xy_override = object_xy
         self.client = pb.connect(pb.GUI if gui else pb.DIRECT)
+        if on_connect is not None:  # e.g. load a renderer plugin before any body exists
+            on_connect(self.client)
         self.dt = float(config.get("physics", {}).get("time_step", 0.004))
         self.sim_time = 0.0
         self.bodies = {}

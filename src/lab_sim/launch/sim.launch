@@ -1,0 +1,40 @@
+<launch>
+  <!-- The simulated lab alone: the lab_sim bridge (pybullet physics + youbot driver topics for
+       /dummy and /rose, /clock, ground truth, reset/place services, sensors) and one
+       robot_state_publisher per robot. Headless by default. -->
+  <arg name="gui" default="false" doc="open the pybullet GUI (needs a display); false = pybullet DIRECT"/>
+  <arg name="rviz" default="false" doc="start RViz with lab_sim's config (robots, clouds, scan, tf)"/>
+  <arg name="seed" default="0" doc="seed of every noise generator and of the object's random spawn"/>
+  <arg name="noise" default="true" doc="base odometry, depth, laser and hawk noise on (true) or exact sensors and motion (false)"/>
+  <arg name="real_time_factor" default="1.0" doc="simulation speed: 1 = real time, X = X times real time, 0 = as fast as possible"/>
+  <arg name="object_x" default="nan" doc="object spawn x in map [m]; nan = lab.yaml's spawn"/>
+  <arg name="object_y" default="nan" doc="object spawn y in map [m]; nan = lab.yaml's spawn"/>
+  <arg name="config" default="$(find lab_sim)/config/lab.yaml" doc="lab description file"/>
+
+  <param name="/use_sim_time" value="true"/>
+
+  <node name="lab_sim" pkg="lab_sim" type="lab_sim" output="screen" required="true">
+    <param name="config" value="$(arg config)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="noise" value="$(arg noise)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="gui" value="$(arg gui)"/>
+    <param name="object_x" value="$(arg object_x)"/>
+    <param name="object_y" value="$(arg object_y)"/>
+  </node>
+
+  <group ns="dummy">
+    <param name="robot_description" command="$(find lab_sim)/scripts/lab_sim_urdf dummy"/>
+    <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
+      <param name="publish_frequency" value="50.0"/>
+    </node>
+  </group>
+  <group ns="rose">
+    <param name="robot_description" command="$(find lab_sim)/scripts/lab_sim_urdf rose"/>
+    <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
+      <param name="publish_frequency" value="50.0"/>
+    </node>
+  </group>
+
+  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find lab_sim)/rviz/lab.rviz"/>
+</launch>

@@ -1,0 +1,392 @@
+"""The lab_sim node: one process owns the pybullet World and speaks, for /dummy and /rose, the
+topics and services of youbot_driver_ros_interface (SPEC §3), plus /clock, ground truth and the
+reset / place_object services (SPEC §10).
+
+Threading: ROS callbacks only validate and queue; the main loop (the only thread that touches
+pybullet) applies queued commands, steps the physics, publishes. Services hand a job to the loop
+and wait (bounded, wall time) for its answer.
+
+Private parameters (all optional):
+  ~config            lab file (default: lab_sim/config/lab.yaml)
+  ~seed              int, seeds noise and random spawns (0)
+  ~noise             bool, overrides lab.yaml noise.enabled
+  ~real_time_factor  1 = real time, 0 = as fast as possible, X = X times real time (1.0)
+  ~gui               bool, pybullet GUI instead of DIRECT (false)
+  ~object_x, ~object_y   m in map, override the object's spawn position (unset / NaN = lab.yaml)
+  ~map_frame, ~odom_frame, ~base_frame   frame names (map, rose/odom, rose/base_footprint)
+  ~joint_state_rate  Hz of joint_states, odom, base/joint_states, ground truth (50)
+  ~clock_rate        Hz of /clock in sim time, at most 250 (250)
+"""
+import collections
+import json
+import math
+import threading
+import time
+
+import numpy as np
+
+from lab_sim import base as base_model
+from lab_sim import commands
+from lab_sim.world import FINGERS, ROBOTS, World, matrix_to_pos_quat
+
+SERVICE_WAIT_S = 10.0  # wall-clock bound for a service waiting on the physics loop
+
+
+class Bridge:
+    def __init__(self):
+        import rospy
+        import tf2_ros
+        from brics_actuator.msg import JointPositions, JointVelocities
+        from geometry_msgs.msg import PoseStamped, Twist
+        from nav_msgs.msg import Odometry
+        from rosgraph_msgs.msg import Clock
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import String
+        from std_srvs.srv import Empty, EmptyResponse
+        from lab_sim.srv import PlaceObject, PlaceObjectResponse, Reset, ResetResponse
+
+        self.rospy = rospy
+        self.msg = dict(JointState=JointState, PoseStamped=PoseStamped, Odometry=Odometry, Clock=Clock,
+                        String=String)
+        self.EmptyResponse = EmptyResponse
+        p = rospy.get_param
+        cfg_path = p("~config", "")
+        self.seed = int(p("~seed", 0))
+        noise = p("~noise", None)
+        if isinstance(noise, str):
+            noise = noise.strip().lower() in ("1", "true", "yes", "on")
+        self.rtf = float(p("~real_time_factor", 1.0))
+        if self.rtf < 0:
+            rospy.logwarn("~real_time_factor %.3g < 0: using 0 (as fast as possible)", self.rtf)
+            self.rtf = 0.0
+        ox, oy = float(p("~object_x", float("nan"))), float(p("~object_y", float("nan")))
+        object_xy = (ox, oy) if math.isfinite(ox) and math.isfinite(oy) else None
+        self.world = World(cfg_path or None, seed=self.seed, noise=noise, gui=bool(p("~gui", False)),
+                           object_xy=object_xy, on_connect=self._init_renderer)
+        cfg = self.world.config
+        frames = cfg.get("frames", {})
+        self.map_frame = p("~map_frame", frames.get("map", "map"))
+        self.odom_frame = p("~odom_frame", frames.get("rose_odom", "rose/odom"))
+        self.base_frame = p("~base_frame", frames.get("rose_base", "rose/base_footprint"))
+        self.hawk_frame = frames.get("hawk", "hawk_rgb_optical_frame")
+        self.js_period = 1.0 / max(1e-3, float(p("~joint_state_rate", 50.0)))
+        self.clock_period = 1.0 / min(250.0, max(1e-3, float(p("~clock_rate", 250.0))))
+        rose_cfg = cfg["robots"]["rose"]
+        self.max_speed = float(rose_cfg.get("max_speed", 0.8))
+        self.max_yaw_rate = float(rose_cfg.get("max_yaw_rate", 1.5))
+
+        self.jobs = collections.deque()
+        self.lock = threading.Lock()
+        self.base_motors = {r: True for r in ROBOTS}
+        self.limits = {}
+        self.wheel_pos = [0.0] * 4
+        geo = self.world.geometry
+        arm_lim = {j["name"]: (float(j["lower"]), float(j["upper"])) for j in geo["joints"]}
+        self.arm_limits = commands.JointLimits(arm_lim, vmax=float(geo["velocity_limit"]))
+        grip = geo["gripper"]["travel"]
+        self.grip_limits = commands.JointLimits({f: (float(grip[0]), float(grip[1])) for f in FINGERS})
+
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        self.pubs = {}
+        for r in ROBOTS:
+            ns = "/" + r + "/"
+            self.pubs[r] = {
+                "js": [rospy.Publisher(ns + "arm_1/joint_states", JointState, queue_size=10),
+                       rospy.Publisher(ns + "joint_states", JointState, queue_size=10)],
+                "rejected": rospy.Publisher(ns + "lab_sim/rejected", String, queue_size=10),
+                "gt": rospy.Publisher("/lab_sim/ground_truth/" + r, PoseStamped, queue_size=10),
+            }
+            rospy.Subscriber(ns + "arm_1/arm_controller/position_command", JointPositions,
+                             self._on_arm_positions, callback_args=r, queue_size=10)
+            rospy.Subscriber(ns + "arm_1/arm_controller/velocity_command", JointVelocities,
+                             self._on_arm_velocities, callback_args=r, queue_size=10)
+            rospy.Subscriber(ns + "arm_1/gripper_controller/position_command", JointPositions,
+                             self._on_gripper_positions, callback_args=r, queue_size=10)
+            for name, fn in (("arm_1/switchOnMotors", lambda rr: self._arm_motors(rr, True)),
+                             ("arm_1/switchOffMotors", lambda rr: self._arm_motors(rr, False)),
+                             ("base/switchOnMotors", lambda rr: self._base_motors(rr, True)),
+                             ("base/switchOffMotors", lambda rr: self._base_motors(rr, False)),
+                             ("reconnect", self._reconnect)):
+                rospy.Service(ns + name, Empty, self._empty_handler(r, name, fn))
+        self.pubs["rose"]["odom"] = rospy.Publisher("/rose/odom", Odometry, queue_size=10)
+        self.pubs["rose"]["base_js"] = rospy.Publisher("/rose/base/joint_states", JointState, queue_size=10)
+        self.pubs["rose"]["contact"] = rospy.Publisher("/rose/lab_sim/contact", String, queue_size=10)
+        self.gt_object = rospy.Publisher("/lab_sim/ground_truth/object", PoseStamped, queue_size=10)
+        rospy.Subscriber("/rose/cmd_vel", Twist, self._on_cmd_vel, queue_size=10)
+        self.tf = tf2_ros.TransformBroadcaster()
+        self.static_tf = tf2_ros.StaticTransformBroadcaster()
+        self._publish_static_tf()
+        self.sensors = self._make_sensors()
+
+        def reset_cb(req):
+            ok, text = self._run_job(lambda: self._reset(req.seed))
+            return ResetResponse(ok, text)
+
+        def place_cb(req):
+            ok, text = self._run_job(lambda: self.world.place_object(req.x, req.y, req.yaw))
+            return PlaceObjectResponse(ok, text)
+        rospy.Service("/lab_sim/reset", Reset, reset_cb)
+        rospy.Service("/lab_sim/place_object", PlaceObject, place_cb)
+        rospy.loginfo("lab_sim: ready (seed %d, noise %s, real_time_factor %g, %d sensors)", self.seed,
+                      self.world.noise_enabled, self.rtf, len(self.sensors))
+
+    # -- sensors (lab_sim.sensors, the other half of the package) ----------------------------
+    def _init_renderer(self, client):
+        try:
+            from lab_sim.sensors.camera import init_renderer
+        except ImportError:
+            return
+        try:
+            init_renderer(client)
+        except Exception as e:  # noqa: BLE001 - fall back to pybullet's default renderer
+            self.rospy.logwarn("lab_sim: renderer plugin not loaded: %s", e)
+
+    def _make_sensors(self):
+        try:
+            from lab_sim.sensors import make_sensors
+        except ImportError as e:
+            self.rospy.logwarn("lab_sim: no sensors available (%s)", e)
+            return []
+        noise_cfg = dict(self.world.config.get("noise", {}))
+        noise_cfg["enabled"] = self.world.noise_enabled
+        try:
+            return list(make_sensors(self.world, noise_cfg, np.random.default_rng(self.seed + 1)))
+        except Exception as e:  # noqa: BLE001 - a sensor bug must not take the driver down
+            self.rospy.logerr("lab_sim: sensors failed to start: %s", e)
+            return []
+
+    # -- callbacks: validate, queue ----------------------------------------------------------
+    def _report(self, robot, topic, verdict_or_text, refused):
+        text = verdict_or_text
+        doc = {"robot": robot, "topic": topic, "refused": refused, "message": text}
+        self.pubs[robot]["rejected"].publish(self.msg["String"](json.dumps(doc)))
+
+    def _handle(self, robot, topic, verdict, apply):
+        for w in verdict.warnings:
+            self.rospy.logwarn("/%s/%s: %s", robot, topic, w)
+            self._report(robot, topic, w, False)
+        if verdict.error:
+            self.rospy.logerr("/%s/%s: %s", robot, topic, verdict.error)
+            self._report(robot, topic, verdict.error, True)
+            return
+        if verdict.accepted:
+            with self.lock:
+                self.jobs.append((apply, verdict.accepted, None))
+
+    def _on_arm_positions(self, msg, robot):
+        v = commands.check_positions(msg, self.arm_limits, commands.ARM_POSITION_UNIT, "arm position")
+        self._handle(robot, "arm_1/arm_controller/position_command", v,
+                     lambda vals: self.world.arms[robot].command_positions(vals))
+
+    def _on_arm_velocities(self, msg, robot):
+        v = commands.check_velocities(msg, self.arm_limits, commands.ARM_VELOCITY_UNIT, "arm velocity")
+        self._handle(robot, "arm_1/arm_controller/velocity_command", v,
+                     lambda vals: self.world.arms[robot].command_velocities(vals))
+
+    def _on_gripper_positions(self, msg, robot):
+        v = commands.check_positions(msg, self.grip_limits, commands.GRIPPER_POSITION_UNIT, "gripper position")
+        self._handle(robot, "arm_1/gripper_controller/position_command", v,
+                     lambda vals: self.world.arms[robot].command_positions(vals))
+
+    def _on_cmd_vel(self, msg):
+        twist, note = commands.check_twist(msg.linear.x, msg.linear.y, msg.angular.z,
+                                           self.max_speed, self.max_yaw_rate)
+        if twist is None:
+            self.rospy.logerr("/rose/cmd_vel: %s", note)
+            self._report("rose", "cmd_vel", note, True)
+            return
+        if note:
+            self.rospy.logwarn_throttle(5.0, "/rose/cmd_vel: %s" % note)
+        if not self.base_motors["rose"] and any(twist):
+            self.rospy.logwarn_throttle(5.0, "/rose/cmd_vel: base motors are off; command ignored")
+            return
+        with self.lock:
+            self.jobs.append((self.world.set_base_command, twist, None))
+
+    def _empty_handler(self, robot, name, fn):
+        def handler(_req):
+            self._run_job(lambda: fn(robot))
+            self.rospy.loginfo("/%s/%s called", robot, name)
+            return self.EmptyResponse()
+        return handler
+
+    def _arm_motors(self, robot, on):
+        self.world.arms[robot].set_motors(on)
+        return True, ""
+
+    def _base_motors(self, robot, on):
+        self.base_motors[robot] = on
+        if robot == "rose" and not on:
+            self.world.set_base_command((0.0, 0.0, 0.0))
+        return True, ""
+
+    def _reconnect(self, robot):
+        # like the driver's reconnect: motors on, hold where the arm is, base stopped
+        self.world.arms[robot].set_motors(True)
+        self.base_motors[robot] = True
+        if robot == "rose":
+            self.world.set_base_command((0.0, 0.0, 0.0))
+        return True, ""
+
+    def _reset(self, seed):
+        ok, text = self.world.reset(seed)
+        self.wheel_pos = [0.0] * 4
+        for r in ROBOTS:
+            self.base_motors[r] = True
+        return ok, text
+
+    def _run_job(self, fn):
+        """Run fn() in the physics loop; wait (wall time, bounded) for its (ok, text)."""
+        done = threading.Event()
+        box = {}
+        with self.lock:
+            self.jobs.append((lambda _arg: box.update(result=fn()), None, done))
+        if not done.wait(SERVICE_WAIT_S):
+            return False, "lab_sim: physics loop did not answer within %.0f s" % SERVICE_WAIT_S
+        res = box.get("result", (True, ""))
+        return res if isinstance(res, tuple) else (True, "")
+
+    def _drain_jobs(self):
+        while True:
+            with self.lock:
+                if not self.jobs:
+                    return
+                fn, arg, done = self.jobs.popleft()
+            try:
+                fn(arg)
+            except Exception as e:  # noqa: BLE001 - a bad job must not kill the loop
+                self.rospy.logerr("lab_sim: command failed: %s", e)
+            finally:
+                if done is not None:
+                    done.set()
+
+    # -- publishing --------------------------------------------------------------------------
+    def _stamp(self):
+        return self.rospy.Time.from_sec(self.world.sim_time)
+
+    def _tf_msg(self, parent, child, t, stamp):
+        from geometry_msgs.msg import TransformStamped
+        pos, q = matrix_to_pos_quat(t)
+        m = TransformStamped()
+        m.header.stamp, m.header.frame_id, m.child_frame_id = stamp, parent, child
+        m.transform.translation.x, m.transform.translation.y, m.transform.translation.z = pos
+        (m.transform.rotation.x, m.transform.rotation.y, m.transform.rotation.z,
+         m.transform.rotation.w) = q
+        return m
+
+    def _publish_static_tf(self):
+        stamp = self._stamp()
+        self.static_tf.sendTransform([
+            self._tf_msg(self.map_frame, self.hawk_frame, self.world.camera_pose("hawk"), stamp),
+            self._tf_msg(self.map_frame, "dummy/arm_link_0", self.world.dummy_base_pose(), stamp)])
+
+    def _pose_msg(self, pos, q, stamp):
+        m = self.msg["PoseStamped"]()
+        m.header.stamp, m.header.frame_id = stamp, self.map_frame
+        m.pose.position.x, m.pose.position.y, m.pose.position.z = pos
+        m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w = q
+        return m
+
+    def _publish_states(self):
+        stamp = self._stamp()
+        JointState = self.msg["JointState"]
+        w = self.world
+        for r in ROBOTS:
+            arm = w.arms[r]
+            pos, vel, eff = arm.joint_positions()
+            js = JointState()
+            js.header.stamp = stamp
+            js.name = arm.names + list(FINGERS)
+            js.position, js.velocity, js.effort = pos, vel, eff
+            for pub in self.pubs[r]["js"]:
+                pub.publish(js)
+        # Rose's odometry (commanded velocity x time) and its tf
+        from nav_msgs.msg import Odometry
+        x, y, yaw = w.odom.pose
+        vx, vy, wz = w.odom.twist
+        qz, qw = math.sin(yaw / 2), math.cos(yaw / 2)
+        od = Odometry()
+        od.header.stamp, od.header.frame_id, od.child_frame_id = stamp, self.odom_frame, self.base_frame
+        od.pose.pose.position.x, od.pose.pose.position.y = x, y
+        od.pose.pose.orientation.z, od.pose.pose.orientation.w = qz, qw
+        od.twist.twist.linear.x, od.twist.twist.linear.y, od.twist.twist.angular.z = vx, vy, wz
+        self.pubs["rose"]["odom"].publish(od)
+        t = np.eye(4)
+        t[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
+        t[:2, 3] = (x, y)
+        self.tf.sendTransform(self._tf_msg(self.odom_frame, self.base_frame, t, stamp))
+        wv = base_model.wheel_velocities(w.odom.twist)
+        bj = JointState()
+        bj.header.stamp = stamp
+        bj.name = list(base_model.WHEEL_NAMES)
+        bj.position = list(self.wheel_pos)
+        bj.velocity = wv
+        bj.effort = [0.0] * 4
+        self.pubs["rose"]["base_js"].publish(bj)
+        # ground truth (tests and reports only)
+        rx, ry, ryaw = w.rose_pose()
+        self.pubs["rose"]["gt"].publish(self._pose_msg((rx, ry, 0.0), (0, 0, math.sin(ryaw / 2),
+                                                                        math.cos(ryaw / 2)), stamp))
+        pos, q = matrix_to_pos_quat(w.dummy_base_pose())
+        self.pubs["dummy"]["gt"].publish(self._pose_msg(pos, q, stamp))
+        pos, q = w.object_pose()
+        self.gt_object.publish(self._pose_msg(pos, q, stamp))
+
+    def _publish_events(self):
+        for robot, text in self.world.events:
+            self.rospy.logwarn("/%s: %s", robot, text)
+            pub = self.pubs[robot].get("contact")
+            if pub is not None:
+                pub.publish(self.msg["String"](text))
+        self.world.events = []
+
+    # -- main loop ---------------------------------------------------------------------------
+    def spin(self):
+        rospy = self.rospy
+        w = self.world
+        Clock = self.msg["Clock"]
+        next_clock = next_js = w.sim_time
+        wall0, sim0 = time.monotonic(), w.sim_time
+        try:
+            while not rospy.is_shutdown():
+                self._drain_jobs()
+                w.step(1)
+                wv = base_model.wheel_velocities(w.odom.twist)
+                self.wheel_pos = [p + v * w.dt for p, v in zip(self.wheel_pos, wv)]
+                if w.events:
+                    self._publish_events()
+                t = w.sim_time
+                if t >= next_clock - 1e-9:
+                    self.clock_pub.publish(Clock(clock=rospy.Time.from_sec(t)))
+                    next_clock += self.clock_period
+                    if next_clock < t:
+                        next_clock = t + self.clock_period
+                if t >= next_js - 1e-9:
+                    self._publish_states()
+                    next_js += self.js_period
+                    if next_js < t:
+                        next_js = t + self.js_period
+                for s in self.sensors:
+                    try:
+                        s.maybe_publish(t)
+                    except Exception as e:  # noqa: BLE001 - a sensor must not stop the physics
+                        rospy.logerr_throttle(5.0, "lab_sim: sensor failed: %s" % e)
+                if self.rtf > 0:
+                    ahead = (t - sim0) / self.rtf - (time.monotonic() - wall0)
+                    if ahead > 0:
+                        time.sleep(ahead)
+                    elif ahead < -0.5:  # fell behind (slow machine): do not try to catch up
+                        wall0, sim0 = time.monotonic(), t
+        finally:
+            w.close()
+
+
+def main():
+    import rospy
+    rospy.init_node("lab_sim")
+    try:
+        bridge = Bridge()
+    except Exception as e:  # noqa: BLE001 - say why the simulator cannot start, then exit
+        rospy.logfatal("lab_sim: cannot start: %s", e)
+        raise
+    bridge.spin()

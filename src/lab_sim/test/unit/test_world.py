@@ -1,0 +1,210 @@
+"""The pybullet lab without ROS: the sensors' contract, arm control, motors off, grasping,
+the base's wall contact and noise, reset and place_object."""
+import math
+
+import numpy as np
+import pytest
+
+from lab_sim import scripted
+from lab_sim.world import World
+
+FINGERS = ("gripper_finger_joint_l", "gripper_finger_joint_r")
+
+
+@pytest.fixture
+def world():
+    w = World(seed=1, noise=False)
+    yield w
+    w.close()
+
+
+def arm_q(w, robot):
+    return np.array(w.arms[robot].joint_positions()[0])
+
+
+def move(w, robot, q, seconds):
+    w.arms[robot].command_positions(q)
+    w.step(int(round(seconds / w.dt)))
+
+
+def grip(w, robot, value, seconds=1.0):
+    w.arms[robot].command_positions({f: value for f in FINGERS})
+    w.step(int(round(seconds / w.dt)))
+
+
+def test_contract_for_sensors(world):
+    w = world
+    assert isinstance(w.client, int) and "cameras" in w.config and w.sim_time == 0.0
+    for name in ("rose", "dummy", "object", "table", "walls", "blue_block"):
+        assert isinstance(w.body(name), int)
+    with pytest.raises(KeyError):
+        w.body("nope")
+    assert w.link("rose", "base_footprint") == -1
+    assert w.link("rose", "rose/eye_rgb_optical_frame") == w.link("rose", "eye_rgb_optical_frame")
+    t = w.link_pose("rose", "base_footprint")
+    start = w.config["robots"]["rose"]["base"]
+    assert np.allclose(t[:3, 3], start["xyz"], atol=1e-6)
+    assert math.atan2(t[1, 0], t[0, 0]) == pytest.approx(math.pi, abs=1e-6) or \
+        math.atan2(t[1, 0], t[0, 0]) == pytest.approx(-math.pi, abs=1e-6)
+    d = w.link_pose("dummy", "arm_link_0")
+    assert np.allclose(d[:3, 3], w.config["robots"]["dummy"]["arm_base"]["xyz"], atol=1e-6)
+    hawk = w.link_pose("hawk", "hawk_rgb_optical_frame")
+    assert np.allclose(hawk[:3, 3], [2.0, 0.1, 2.2])
+    z = hawk[:3, 2]   # optical axis: +y and 62 deg down
+    assert z[1] > 0 and math.degrees(math.atan2(-z[2], z[1])) == pytest.approx(62.0, abs=1e-6)
+    w.step(10)
+    assert w.sim_time == pytest.approx(10 * w.dt)
+
+
+def test_arm_follows_at_most_half_pi_per_second(world):
+    w = world
+    q0 = arm_q(w, "dummy")
+    target = {"arm_joint_1": q0[0] + 1.5}
+    w.arms["dummy"].command_positions(target)
+    w.step(int(0.5 / w.dt))
+    moved = arm_q(w, "dummy")[0] - q0[0]
+    assert 0.5 < moved <= math.pi / 2 * 0.5 + 0.02      # smooth, speed-limited, not teleported
+    w.step(int(1.5 / w.dt))
+    assert arm_q(w, "dummy")[0] == pytest.approx(q0[0] + 1.5, abs=0.01)
+
+
+def test_motors_off_arm_sags(world):
+    w = world
+    geo = w.geometry
+    bent = dict(zip(w.arms["dummy"].names, geo["candle"]))
+    bent["arm_joint_2"] = geo["candle"][1] + 0.6
+    move(w, "dummy", bent, 3.5)
+    held = arm_q(w, "dummy")
+    w.step(int(0.5 / w.dt))
+    assert np.abs(arm_q(w, "dummy")[:5] - held[:5]).max() < 0.01   # motors on: holds
+    w.arms["dummy"].set_motors(False)
+    w.step(int(1.0 / w.dt))
+    sagged = arm_q(w, "dummy")
+    assert np.abs(sagged[:5] - held[:5]).max() > 0.1
+    w.arms["dummy"].set_motors(True)     # on again: holds where it is
+    q1 = arm_q(w, "dummy")
+    w.step(int(0.5 / w.dt))
+    assert np.abs(arm_q(w, "dummy")[:5] - q1[:5]).max() < 0.05
+
+
+def _grasp_at(w, ox, oy, oyaw, close=True):
+    arm, geo = w.arms["rose"], w.geometry
+    move(w, "rose", dict(zip(arm.names, geo["candle"])), 2.5)
+    t0 = w.link_pose("rose", "arm_link_0")
+
+    def at(z):
+        q = scripted.down_ik(geo, scripted.to_frame(t0, [ox, oy, z]), yaw=oyaw - math.pi)
+        assert q is not None
+        return q
+    grip(w, "rose", 0.0115, 0.7)
+    move(w, "rose", at(0.06), 2.5)
+    for z in np.linspace(0.06, 0.007, 12):
+        move(w, "rose", at(z), 0.1)
+    w.step(50)
+    if close:
+        grip(w, "rose", 0.0, 1.0)
+    for z in np.linspace(0.007, 0.15, 20):
+        move(w, "rose", at(z), 0.1)
+    w.step(100)
+    return at
+
+
+def test_grasp_lifts_and_opening_drops(world):
+    w = world
+    ox, oy, oyaw = 1.21, 1.18, 0.3
+    assert w.place_object(ox, oy, oyaw)[0]
+    w.step(50)
+    at = _grasp_at(w, ox, oy, oyaw)
+    pos, _ = w.object_pose()
+    assert pos[2] > 0.12, pos                  # lifted with the gripper
+    assert w.holding("rose")
+    fingers = arm_q(w, "rose")[5:]
+    assert np.all(fingers > 0.007) and np.all(fingers < 0.0105)   # stopped on the 18 mm object
+    grip(w, "rose", 0.0115, 0.8)
+    w.step(int(0.5 / w.dt))
+    pos, _ = w.object_pose()
+    assert pos[2] < 0.02, pos                  # dropped to the floor
+    assert w.arms["rose"].constraint is None
+
+
+def test_missed_grasp_fails_visibly(world):
+    w = world
+    ox, oy, oyaw = 1.21, 1.18, 0.3
+    assert w.place_object(ox + 0.06, oy, oyaw)[0]     # object is not where the gripper goes
+    w.step(50)
+    _grasp_at(w, ox, oy, oyaw)
+    pos, _ = w.object_pose()
+    assert pos[2] < 0.02
+    assert np.all(arm_q(w, "rose")[5:] < 0.001)          # fingers closed on nothing
+    assert not w.holding("rose") and w.arms["rose"].constraint is None
+
+
+def test_base_moves_exactly_without_noise_and_stops_at_wall(world):
+    w = world
+    x0, y0, yaw0 = w.rose_pose()
+    w.set_base_command((0.2, 0.0, 0.0))          # forward = towards the east wall (yaw pi)
+    w.step(int(2.0 / w.dt))
+    x, y, yaw = w.rose_pose()
+    assert x == pytest.approx(x0 - 0.4, abs=1e-6) and y == pytest.approx(y0, abs=1e-9)
+    ox, oy, _ = w.odom.pose
+    assert ox == pytest.approx(0.4, abs=1e-6) and oy == pytest.approx(0.0, abs=1e-9)
+    w.step(int(8.0 / w.dt))                      # would end at x = -0.4: hits the wall first
+    x, y, _ = w.rose_pose()
+    assert 0.295 - 0.01 < x < 0.295 + 0.01        # front of the chassis at the wall
+    assert w.base_cmd == (0.0, 0.0, 0.0)
+    assert any("contact with walls" in text for _, text in w.events)
+
+
+def test_noise_on_base_deviates():
+    w = World(seed=3, noise=True)
+    try:
+        x0, y0, _ = w.rose_pose()
+        w.set_base_command((0.0, 0.25, 0.0))      # base +y = map -y (yaw pi)
+        w.step(int(3.2 / w.dt))
+        w.set_base_command((0.0, 0.0, 0.0))
+        w.step(5)
+        x, y, _ = w.rose_pose()
+        true_y = y0 - y
+        odo_y = w.odom.pose[1]
+        assert odo_y == pytest.approx(0.8, abs=1e-6)
+        assert 1.08 < true_y / odo_y < 1.4
+    finally:
+        w.close()
+
+
+def test_place_object_validation_and_reset(world):
+    w = world
+    assert not w.place_object(-1.0, 1.0)[0]
+    assert not w.place_object(2.0, 3.5)[0]                 # under the table
+    assert not w.place_object(float("nan"), 1.0)[0]
+    ok, _ = w.place_object(2.5, 1.5, 0.7)
+    assert ok
+    w.step(100)
+    pos, _ = w.object_pose()
+    assert pos[0] == pytest.approx(2.5, abs=1e-3) and pos[2] == pytest.approx(0.006, abs=1e-3)
+    w.set_base_command((0.3, 0.0, 0.0))
+    w.step(100)
+    w.reset(7)
+    assert w.rose_pose() == pytest.approx((1.6, 1.2, math.pi))
+    pos, _ = w.object_pose()
+    assert pos[:2] == pytest.approx(tuple(w.config["object"]["spawn"]["xy"]), abs=1e-6)
+    assert w.odom.pose == (0.0, 0.0, 0.0)
+
+
+def test_random_spawn_is_seeded():
+    import copy
+    from lab_sim.world import load_config
+    cfg = copy.deepcopy(load_config())
+    cfg["object"]["spawn"]["mode"] = "random"
+    w = World(cfg, seed=11, noise=False)
+    try:
+        a = w.object_pose()[0]
+        w.reset(11)
+        b = w.object_pose()[0]
+        w.reset(12)
+        c = w.object_pose()[0]
+        reg = cfg["object"]["spawn"]["region"]
+        assert a == pytest.approx(b) and a != pytest.approx(c)
+        assert reg["x"][0] <= a[0] <= reg["x"][1] and reg["y"][0] <= a[1] <= reg["y"][1]
+    finally:
+        w.close()
