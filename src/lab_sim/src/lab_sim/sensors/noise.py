@@ -139,11 +139,12 @@ def add_depth_noise(xyz, rng, cfg):
     if not cfg["enabled"] or rng is None:
         return xyz
     z = xyz[..., 2]
-    sigma = depth_sigma(z, cfg).astype(np.float32)
-    dz = rng.standard_normal(z.shape, dtype=np.float32) * sigma
+    dz = z - np.float32(cfg["z0"])
+    sigma = np.float32(cfg["sigma_b"]) * dz * dz + np.float32(cfg["sigma_a"])
+    noise = rng.standard_normal(z.shape, dtype=np.float32)
     with np.errstate(invalid="ignore", divide="ignore"):
-        scale = (z + dz) / z
-    return (xyz * scale[..., None]).astype(np.float32)
+        scale = 1.0 + noise * sigma / z                      # (z + n * sigma) / z
+    return xyz * scale[..., None]
 
 
 # --- laser -------------------------------------------------------------------------------------
@@ -168,17 +169,26 @@ def add_laser_noise(ranges, rng, cfg, valid=None):
 
 # --- hawk bias ---------------------------------------------------------------------------------
 
+def _poly(u, v, c, dtype):
+    """c0 + c1 u + c2 v + c3 u^2 + c4 u v + c5 v^2, skipping zero terms."""
+    out = np.full(u.shape, c[0], dtype=dtype)
+    for coef, term in ((c[1], lambda: u), (c[2], lambda: v), (c[3], lambda: u * u),
+                       (c[4], lambda: u * v), (c[5], lambda: v * v)):
+        if coef != 0.0:
+            out += dtype(coef) * term()
+    return out
+
+
 def hawk_bias_offset(points_map, cfg):
     """Bias offset (N, 3) in map (m) for points (N, 3) in map: a quadratic field over (x, y)."""
-    pts = np.asarray(points_map, dtype=np.float64).reshape(-1, 3)
-    u = pts[:, 0] - cfg["origin"][0]
-    v = pts[:, 1] - cfg["origin"][1]
-    basis = np.stack([np.ones_like(u), u, v, u * u, u * v, v * v], axis=1)  # (N, 6)
-    coeffs = np.array([cfg[a] for a in BIAS_AXES], dtype=np.float64)         # (3, 6)
-    off = basis @ coeffs.T
+    pts = np.asarray(points_map).reshape(-1, 3)
+    dtype = np.float32 if pts.dtype == np.float32 else np.float64
+    pts = pts.astype(dtype, copy=False)
     if not cfg["enabled"]:
-        off[:] = 0.0
-    return off
+        return np.zeros_like(pts)
+    u = pts[:, 0] - dtype(cfg["origin"][0])
+    v = pts[:, 1] - dtype(cfg["origin"][1])
+    return np.stack([_poly(u, v, cfg[a], dtype) for a in BIAS_AXES], axis=1)
 
 
 def apply_hawk_bias(xyz, T_map_optical, cfg):
@@ -190,10 +200,14 @@ def apply_hawk_bias(xyz, T_map_optical, cfg):
     if not cfg["enabled"]:
         return xyz
     shape = xyz.shape
-    pts = xyz.reshape(-1, 3).astype(np.float64)
-    R = np.asarray(T_map_optical, dtype=np.float64)[:3, :3]
-    t = np.asarray(T_map_optical, dtype=np.float64)[:3, 3]
-    pts_map = pts @ R.T + t
-    off_map = hawk_bias_offset(pts_map, cfg)
-    off_opt = off_map @ R       # R^T * off for each row
-    return (pts + off_opt).astype(np.float32).reshape(shape)
+    pts = np.asarray(xyz, dtype=np.float32).reshape(-1, 3)
+    T = np.asarray(T_map_optical, dtype=np.float64)
+    R, t = T[:3, :3], T[:3, 3]
+    # only x and y of the map position are needed: two rows of R
+    x_map = pts @ R[0].astype(np.float32) + np.float32(t[0])
+    y_map = pts @ R[1].astype(np.float32) + np.float32(t[1])
+    u = x_map - np.float32(cfg["origin"][0])
+    v = y_map - np.float32(cfg["origin"][1])
+    off_map = np.stack([_poly(u, v, cfg[a], np.float32) for a in BIAS_AXES], axis=1)
+    off_opt = off_map @ R.astype(np.float32)          # R^T * offset, row by row
+    return (pts + off_opt).reshape(shape)
