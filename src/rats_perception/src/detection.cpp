@@ -23,9 +23,6 @@ namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
-// Plane fits on this many points at most (an even subsample): a 640x480 floor fits as well from
-// 20000 points as from 300000, and 15x faster.
-constexpr std::size_t kPlaneMaxPoints = 20000;
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -62,6 +59,7 @@ void validate(const DetectParams& p) {
   if (p.min_points < 1) bad("min_points must be >= 1, got " + std::to_string(p.min_points));
   if (p.max_points < p.min_points) bad("max_points must be >= min_points");
   if (p.plane_max_iterations < 1) bad("plane_max_iterations must be >= 1");
+  if (p.plane_sample_points < 100) bad("plane_sample_points must be >= 100");
   if (!(p.top_tolerance >= 0)) bad("top_tolerance must be >= 0 m");
   const HsvRange& h = p.hsv;
   for (float x : {h.h_min, h.h_max})
@@ -71,16 +69,9 @@ void validate(const DetectParams& p) {
   if (h.s_min > h.s_max || h.v_min > h.v_max) bad("hsv_min must not exceed hsv_max in s and v");
 }
 
-Plane fitFloor(const Cloud::Ptr& valid, const DetectParams& params) {
+Plane fitFloor(const Cloud::Ptr& sample, std::size_t step, const DetectParams& params) {
   Plane plane;
-  if (valid->size() < 3) return plane;
-  Cloud::Ptr sample(new Cloud);
-  const std::size_t step = std::max<std::size_t>(1, (valid->size() + kPlaneMaxPoints - 1) / kPlaneMaxPoints);
-  sample->reserve(valid->size() / step + 1);
-  for (std::size_t i = 0; i < valid->size(); i += step) sample->push_back((*valid)[i]);
-  sample->width = static_cast<std::uint32_t>(sample->size());
-  sample->height = 1;
-
+  if (sample->size() < 3) return plane;
   pcl::SACSegmentation<pcl::PointXYZ> seg;
   seg.setOptimizeCoefficients(true);
   seg.setModelType(pcl::SACMODEL_PLANE);
@@ -143,66 +134,69 @@ Detection describe(const Cloud::Ptr& cluster, const Plane& plane, const DetectPa
   det.num_top_points = det.num_points;
   if (!plane.valid) return det;
 
+  // Floor-aligned box. Heights above the floor; the long axis from PCL's moment-of-inertia
+  // analysis of the cluster flattened onto the floor (its major axis is the footprint's); the
+  // footprint from robust extremes of all points along the axes (side faces project onto the
+  // footprint's edges, so a partial, oblique view still spans it); depth noise spreads the
+  // points symmetrically, so the midrange stays unbiased.
   const Vec3& n = plane.normal;
   std::vector<double> heights(cluster->size());
+  Cloud::Ptr flat(new Cloud);
+  flat->reserve(cluster->size());
   for (std::size_t i = 0; i < cluster->size(); ++i) {
     const pcl::PointXYZ& p = (*cluster)[i];
-    heights[i] = n[0] * p.x + n[1] * p.y + n[2] * p.z + plane.d;
+    const double h = n[0] * p.x + n[1] * p.y + n[2] * p.z + plane.d;
+    heights[i] = h;
+    flat->push_back(pcl::PointXYZ(static_cast<float>(p.x - h * n[0]), static_cast<float>(p.y - h * n[1]),
+                                  static_cast<float>(p.z - h * n[2])));
   }
-  const double h_top = quantile(heights, 0.98);
-  Cloud::Ptr top(new Cloud);
-  for (std::size_t i = 0; i < cluster->size(); ++i)
-    if (heights[i] >= h_top - params.top_tolerance) top->push_back((*cluster)[i]);
-  top->width = static_cast<std::uint32_t>(top->size());
-  top->height = 1;
+  flat->width = static_cast<std::uint32_t>(flat->size());
+  flat->height = 1;
+  const double h_top = std::max(0.0, quantile(heights, 0.9));
 
-  // Long axis: PCL's major axis of the top surface, laid into the floor plane.
-  Vec3 top_major = major;
-  if (top->size() >= 3) {
+  Vec3 a = major;
+  {
     Vec3 c, e;
     Mat3 r;
-    momentBox(top, c, r, e, top_major);
+    if (flat->size() >= 3) momentBox(flat, c, r, e, a);
   }
-  Vec3 a = top_major;
   const double an = dot(a, n);
   for (int k = 0; k < 3; ++k) a[k] -= an * n[k];
-  if (!normalize(a)) {  // degenerate (axis along the normal): any direction in the plane
+  if (!normalize(a)) {  // degenerate: any direction in the plane
     a = std::fabs(n[0]) < 0.9 ? Vec3{{1, 0, 0}} : Vec3{{0, 1, 0}};
     const double k0 = dot(a, n);
     for (int k = 0; k < 3; ++k) a[k] -= k0 * n[k];
     normalize(a);
   }
-  const Vec3 b = cross(n, a);
+  Vec3 b = cross(n, a);
 
   std::vector<double> u, v;
-  u.reserve(top->size());
-  v.reserve(top->size());
-  Vec3 centroid{{0, 0, 0}};
-  for (const pcl::PointXYZ& p : *top) {
+  u.reserve(cluster->size());
+  v.reserve(cluster->size());
+  for (const pcl::PointXYZ& p : *cluster) {
     const Vec3 q{{p.x, p.y, p.z}};
     u.push_back(dot(q, a));
     v.push_back(dot(q, b));
-    for (int k = 0; k < 3; ++k) centroid[k] += q[k];
   }
-  for (double& x : centroid) x /= static_cast<double>(top->size());
   const double u_lo = quantile(u, 0.01), u_hi = quantile(u, 0.99);
   const double v_lo = quantile(v, 0.01), v_hi = quantile(v, 0.99);
   const double uc = 0.5 * (u_lo + u_hi), vc = 0.5 * (v_lo + v_hi);
-  const double u_min = *std::min_element(u.begin(), u.end()), u_max = *std::max_element(u.begin(), u.end());
-  const double v_min = *std::min_element(v.begin(), v.end()), v_max = *std::max_element(v.begin(), v.end());
-
-  const double h = std::max(0.0, h_top);
-  for (int k = 0; k < 3; ++k) det.center[k] = uc * a[k] + vc * b[k] + (0.5 * h - plane.d) * n[k];
-  setColumns(det.rotation, a, b, n);
-  det.extent = {{u_max - u_min, v_max - v_min, h}};
-  if (det.extent[1] > det.extent[0]) {  // keep the long axis first
-    std::swap(det.extent[0], det.extent[1]);
-    const Vec3 a2 = b;
-    const Vec3 b2 = cross(n, a2);
-    setColumns(det.rotation, a2, b2, n);
+  for (int k = 0; k < 3; ++k) {
+    const double in_plane = uc * a[k] + vc * b[k] - plane.d * n[k];  // on the floor
+    det.center[k] = in_plane + 0.5 * h_top * n[k];
+    det.top_center[k] = in_plane + h_top * n[k];
   }
-  det.top_center = centroid;
-  det.num_top_points = static_cast<int>(top->size());
+  double l = u_hi - u_lo, w = v_hi - v_lo;
+  if (w > l) {  // keep the long axis first
+    std::swap(l, w);
+    a = b;
+    b = cross(n, a);
+  }
+  det.extent = {{l, w, h_top}};
+  setColumns(det.rotation, a, b, n);
+  det.num_top_points = 0;
+  for (double h : heights)
+    if (h >= h_top - params.top_tolerance) ++det.num_top_points;
   return det;
 }
 
@@ -214,31 +208,35 @@ DetectResult detectObjects(const CloudView& cloud, const DetectParams& params) {
   const std::size_t n = cloud.size();
   if (n > 0 && cloud.data == nullptr) throw std::invalid_argument("cloud has points but no data");
 
-  Cloud::Ptr valid(new Cloud);
-  valid->reserve(n);
-  std::vector<std::uint32_t> colour;  // indices into *valid
+  // One pass over the buffer: count finite points, keep an even subsample for the floor fit
+  // (a floor fits as well from a few thousand points as from 300000, and RANSAC's cost is per
+  // point and iteration) and the points of the object's colour (the floor has other colours,
+  // so only those need the floor test later).
+  const std::size_t step = std::max<std::size_t>(1, n / static_cast<std::size_t>(params.plane_sample_points));
+  Cloud::Ptr sample(new Cloud);
+  sample->reserve(n / step + 1);
+  Cloud::Ptr colour(new Cloud);
   for (std::size_t i = 0; i < n; ++i) {
     float x, y, z;
     cloud.xyz(i, x, y, z);
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;
+    ++result.num_valid;
+    if (i % step == 0) sample->push_back(pcl::PointXYZ(x, y, z));
     float r, g, b, hh, s, v;
     cloud.rgb(i, r, g, b);
     rgbToHsv(r, g, b, hh, s, v);
-    if (params.hsv.contains(hh, s, v)) colour.push_back(static_cast<std::uint32_t>(valid->size()));
-    valid->push_back(pcl::PointXYZ(x, y, z));
+    if (params.hsv.contains(hh, s, v)) colour->push_back(pcl::PointXYZ(x, y, z));
   }
-  valid->width = static_cast<std::uint32_t>(valid->size());
-  valid->height = 1;
-  result.num_valid = valid->size();
-  result.num_colour = colour.size();
-  if (colour.empty()) return result;
+  sample->width = static_cast<std::uint32_t>(sample->size());
+  sample->height = 1;
+  result.num_colour = colour->size();
+  if (colour->empty()) return result;
 
   // Floor removal (the floor has other colours, so only the coloured points need the test).
-  result.plane = fitFloor(valid, params);
+  result.plane = fitFloor(sample, step, params);
   Cloud::Ptr cand(new Cloud);
-  cand->reserve(colour.size());
-  for (std::uint32_t i : colour) {
-    const pcl::PointXYZ& p = (*valid)[i];
+  cand->reserve(colour->size());
+  for (const pcl::PointXYZ& p : *colour) {
     if (result.plane.valid) {
       const Vec3& nn = result.plane.normal;
       const double h = nn[0] * p.x + nn[1] * p.y + nn[2] * p.z + result.plane.d;

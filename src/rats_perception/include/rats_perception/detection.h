@@ -18,6 +18,7 @@ struct DetectParams {
   HsvRange hsv;
   double plane_threshold = 0.005;   // m, RANSAC floor inlier distance
   int plane_max_iterations = 200;
+  int plane_sample_points = 5000;   // the floor is fitted on an even subsample of about this many
   double cluster_tolerance = 0.01;  // m, Euclidean cluster distance
   int min_points = 30;              // smallest cluster kept
   int max_points = 1000000;         // largest cluster kept
@@ -37,9 +38,9 @@ struct Detection {
   Vec3 center{{0, 0, 0}};
   Mat3 rotation{{1, 0, 0, 0, 1, 0, 0, 0, 1}};
   Vec3 extent{{0, 0, 0}};
-  Vec3 top_center{{0, 0, 0}};  // centroid of the top-surface points
+  Vec3 top_center{{0, 0, 0}};  // centre of the top face (footprint centre at the box height)
   int num_points = 0;
-  int num_top_points = 0;
+  int num_top_points = 0;      // points within top_tolerance of the top
   // PCL MomentOfInertiaEstimation's oriented bounding box of the whole cluster (raw).
   Vec3 obb_center{{0, 0, 0}};
   Mat3 obb_rotation{{1, 0, 0, 0, 1, 0, 0, 0, 1}};

@@ -68,18 +68,21 @@ def _layout(cloud):
 
 
 def detect_objects(cloud, hsv_min, hsv_max, plane_threshold=0.005, cluster_tolerance=0.01,
-                   min_points=30, max_points=1000000, top_tolerance=0.004, return_info=False):
+                   min_points=30, max_points=1000000, top_tolerance=0.004, plane_sample_points=5000,
+                   return_info=False):
     """Detect boxes of one colour standing on the floor.
 
     ``cloud``: (N, 6) float32 ``x y z r g b`` (rgb 0–255) or a structured array with float32
     ``x, y, z`` and packed ``rgb`` (e.g. :func:`pointcloud2_to_array`); NaN points are skipped.
     ``hsv_min``/``hsv_max``: ``[h, s, v]``, h in degrees 0–360, s and v 0–1 (PCL's convention);
-    ``h_min > h_max`` wraps through 0°. Distances in metres, in the cloud's frame.
+    ``h_min > h_max`` wraps through 0°. Distances in metres, in the cloud's frame. The floor is
+    the dominant plane, fitted by RANSAC on an even subsample of about ``plane_sample_points``;
+    coloured points within ``plane_threshold`` of it are dropped.
 
     Returns a list of detections, largest first, each a dict: ``center`` (3, the box centre),
     ``rotation`` (3×3, columns = long axis, short axis, floor normal — from PCL's
     MomentOfInertiaEstimation of the top surface, laid into the floor plane), ``extent`` (l, w, h),
-    ``num_points``, ``top_center`` (centroid of the top surface), and PCL's raw oriented box of the
+    ``num_points``, ``top_center`` (centre of the top face), and PCL's raw oriented box of the
     whole cluster (``obb_center``, ``obb_rotation``, ``obb_extent``). With ``return_info`` the
     result is ``(detections, info)`` with the floor plane and point counts.
     """
@@ -90,11 +93,13 @@ def detect_objects(cloud, hsv_min, hsv_max, plane_threshold=0.005, cluster_toler
             raise ValueError("%s must be a positive distance in metres, got %r" % (name, val))
     if not (isinstance(top_tolerance, (int, float)) and math.isfinite(top_tolerance) and top_tolerance >= 0):
         raise ValueError("top_tolerance must be >= 0 m, got %r" % (top_tolerance,))
+    if int(plane_sample_points) < 100:
+        raise ValueError("plane_sample_points must be >= 100, got %r" % (plane_sample_points,))
     if int(min_points) < 1 or int(max_points) < int(min_points):
         raise ValueError("need 1 <= min_points <= max_points, got %r, %r" % (min_points, max_points))
     out = _core.detect_objects(arr, layout, offsets, lo, hi, float(plane_threshold),
                                float(cluster_tolerance), int(min_points), int(max_points),
-                               float(top_tolerance))
+                               float(top_tolerance), 200, int(plane_sample_points))
     dets = out.pop("detections")
     return (dets, out) if return_info else dets
 
@@ -140,13 +145,15 @@ def _sorted3(v):
     return sorted((abs(float(x)) for x in v), reverse=True)
 
 
-def match_object(detections, expected_extent, tolerance=0.3, min_points=1):
+def match_object(detections, expected_extent, tolerance=0.3, abs_tolerance=0.0, min_points=1):
     """The detection whose box fits ``expected_extent`` ([l, w, h] in m) best, or ``None``.
 
-    A detection qualifies if its two floor extents (long, short) are each within ``tolerance``
-    (relative, 0.3 = ±30 %) of the expected ones and its aspect ratio l/w within the same relative
-    tolerance; among those, the smallest relative size error wins (ties: more points). The height
-    is not compared by default: a flat box's height is the least reliable figure at a distance.
+    A detection qualifies if its floor extents (long, short) are each within
+    ``tolerance · expected + abs_tolerance`` of the expected ones (relative tolerance 0.3 =
+    ±30 %; ``abs_tolerance`` in m absorbs depth noise at range, which widens a small box by about
+    two noise sigmas) and its aspect ratio l/w lies within the ratios those bounds allow; among
+    those, the smallest relative size error wins (ties: more points). The height is not compared:
+    a flat box's height is the least reliable figure at a distance.
     """
     try:
         exp = [float(x) for x in expected_extent]
@@ -154,21 +161,21 @@ def match_object(detections, expected_extent, tolerance=0.3, min_points=1):
         raise ValueError("expected_extent must be [l, w, h] in metres, got %r" % (expected_extent,))
     if len(exp) != 3 or not all(math.isfinite(x) and x > 0 for x in exp):
         raise ValueError("expected_extent must be three positive lengths [l, w, h], got %r" % (expected_extent,))
-    if not (isinstance(tolerance, (int, float)) and 0 < tolerance < 10):
-        raise ValueError("tolerance must be a relative error in (0, 10), got %r" % (tolerance,))
+    if not (isinstance(tolerance, (int, float)) and 0 < tolerance < 1):
+        raise ValueError("tolerance must be a relative error in (0, 1), got %r" % (tolerance,))
+    if not (isinstance(abs_tolerance, (int, float)) and 0 <= abs_tolerance < 1):
+        raise ValueError("abs_tolerance must be a length in [0, 1) m, got %r" % (abs_tolerance,))
     el, ew = sorted(exp[:2], reverse=True)
+    dl, dw = tolerance * el + abs_tolerance, tolerance * ew + abs_tolerance
+    ratio_lo, ratio_hi = max(el - dl, 1e-9) / (ew + dw), (el + dl) / max(ew - dw, 1e-9)
     best, best_key = None, None
     for d in detections:
         if int(d.get("num_points", 0)) < min_points:
             continue
         l, w = sorted((float(d["extent"][0]), float(d["extent"][1])), reverse=True)
-        if w <= 0:
+        if w <= 0 or abs(l - el) > dl or abs(w - ew) > dw or not ratio_lo <= l / w <= ratio_hi:
             continue
-        el_err, ew_err = abs(l - el) / el, abs(w - ew) / ew
-        ratio_err = abs((l / w) - (el / ew)) / (el / ew)
-        if el_err > tolerance or ew_err > tolerance or ratio_err > tolerance:
-            continue
-        key = (el_err + ew_err, -int(d.get("num_points", 0)))
+        key = (abs(l - el) / el + abs(w - ew) / ew, -int(d.get("num_points", 0)))
         if best_key is None or key < best_key:
             best, best_key = d, key
     return best

@@ -70,8 +70,13 @@ def test_hawk_geometry_with_noise_within_a_centimetre():
     boxes = [sy.Box(1.0, 1.3, 0.3, ERASER, PINK), sy.Box(2.6, 1.8, 0.5, (0.05, 0.05, 0.05), BLUE),
              sy.Box(1.8, 2.0, 0.0, (0.12, 0.06, 0.04), PINK)]
     cloud = sy.render(cam, rot, boxes, noise=NOISE, near=0.8, seed=7)
-    best = rp.match_object(rp.detect_objects(cloud.reshape(-1, 6), PINK_MIN, PINK_MAX), ERASER, 0.35)
-    assert best is not None
+    # at 2.5 m points lie ~5 mm apart with ~1 cm noise: Hawk clusters with 2 cm (1 cm splits
+    # the large block into fragments)
+    dets = rp.detect_objects(cloud.reshape(-1, 6), PINK_MIN, PINK_MAX, cluster_tolerance=0.02)
+    assert len(dets) == 2
+    # at 2.5 m the depth noise (σ ≈ 1 cm) widens the 18 mm box: an absolute slack absorbs it
+    best = rp.match_object(dets, ERASER, 0.3, abs_tolerance=0.012)
+    assert best is not None and best["num_points"] < dets[0]["num_points"]  # not the big block
     c = cam + rot @ best["center"]
     assert np.hypot(c[0] - 1.0, c[1] - 1.3) < 0.01
 
@@ -143,6 +148,9 @@ def test_match_object_prefers_size_and_rejects_misfits():
     dets = [det(0.10, 0.05), det(0.061, 0.019), det(0.02, 0.02)]
     assert rp.match_object(dets, ERASER) is dets[1]
     assert rp.match_object([det(0.10, 0.05)], ERASER) is None
+    assert rp.match_object([det(0.06, 0.06)], ERASER) is None            # square: wrong aspect
+    assert rp.match_object([det(0.062, 0.028)], ERASER) is None          # too wide without slack
+    assert rp.match_object([det(0.062, 0.028)], ERASER, abs_tolerance=0.01) is not None
     assert rp.match_object([], ERASER) is None
     with pytest.raises(ValueError):
         rp.match_object(dets, [0.06, -1, 0.01])

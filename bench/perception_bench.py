@@ -1,0 +1,166 @@
+#!/usr/bin/env python3
+"""Perception bench (issue 5): the Hawk pipeline on a 640x480 wall-camera cloud.
+
+Figures (medians over repeated runs, one process, whatever else the machine is doing):
+  * conversion: rats_perception.pointcloud2_to_array vs sensor_msgs.point_cloud2.read_points
+    (goal <= 2 ms);
+  * pipeline: convert + floor RANSAC + HSV + Euclidean clusters + boxes + match, rats_perception
+    (PCL core) vs the same steps in Open3D 0.20 (goal <= 40 ms and >= 2x faster at equal
+    accuracy), with each one's error against the fixture's ground truth.
+
+Open3D runs twice: "o3d same steps" uses our plane strategy (RANSAC on an even 5000-point
+subsample, HSV before the floor test) so it is the same algorithm; "o3d naive" fits the plane on
+every point as Open3D's tutorial does. Open3D uses all cores (OpenMP); the PCL core one thread.
+The fixture is bench/fixtures/perception_wall_camera.npz (see make_perception_fixture.py there).
+"""
+import math
+import os
+import statistics
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+FIXTURE = os.path.join(HERE, "fixtures", "perception_wall_camera.npz")
+PLANE_T, CLUSTER_T, MIN_PTS, PLANE_SAMPLE = 0.005, 0.02, 30, 5000  # Hawk settings (2 cm clusters at range)
+ABS_TOL = 0.012  # m, match_object slack for depth noise at the wall camera's range
+
+
+def timeit(fn, n):
+    out, ts = None, []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        out = fn()
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts) * 1e3, out
+
+
+def load():
+    f = np.load(FIXTURE)
+    from rats_perception.synthetic import make_pointcloud2
+    xyzrgb = f["xyzrgb"]
+    rgb = xyzrgb[..., 3].view(np.uint32)
+    six = np.concatenate([xyzrgb[..., :3], ((rgb >> 16) & 255)[..., None].astype(np.float32),
+                          ((rgb >> 8) & 255)[..., None].astype(np.float32), (rgb & 255)[..., None].astype(np.float32)], axis=-1)
+    msg = make_pointcloud2(six, "hawk_rgb_optical_frame")
+    truth = dict(xy=f["object_xy"], yaw=float(f["object_yaw"]), size=f["object_size"])
+    return msg, f["cam_xyz"], f["cam_rot"], f["hsv_min"].tolist(), f["hsv_max"].tolist(), truth, str(f["source"])
+
+
+def yaw_err(a, b):
+    return abs((a - b + math.pi / 2) % math.pi - math.pi / 2)
+
+
+def hsv_numpy(rgb):
+    r, g, b = rgb[:, 0], rgb[:, 1], rgb[:, 2]
+    mx, mn = np.maximum(np.maximum(r, g), b), np.minimum(np.minimum(r, g), b)
+    d = mx - mn
+    v = mx / 255.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(mx > 0, d / mx, 0.0)
+        h = np.where(r == mx, (g - b) / d, np.where(g == mx, 2.0 + (b - r) / d, 4.0 + (r - g) / d)) * 60.0
+    h = np.where(d > 0, h, 0.0)
+    return np.where(h < 0, h + 360.0, h), s, v
+
+
+def in_range(h, s, v, lo, hi):
+    hs = (h >= lo[0]) & (h <= hi[0]) if lo[0] <= hi[0] else (h >= lo[0]) | (h <= hi[0])
+    return hs & (s >= lo[1]) & (s <= hi[1]) & (v >= lo[2]) & (v <= hi[2])
+
+
+def o3d_pipeline(msg, lo, hi, size, subsample):
+    import open3d as o3d
+    from rats_perception import pointcloud2_to_array, match_object
+    arr = pointcloud2_to_array(msg).reshape(-1)
+    xyz = np.stack([arr["x"], arr["y"], arr["z"]], axis=1)
+    ok = np.isfinite(xyz).all(axis=1)
+    xyz = xyz[ok].astype(np.float64)
+    rgbu = arr["rgb"].view(np.uint32)[ok]
+    rgb = np.stack([(rgbu >> 16) & 255, (rgbu >> 8) & 255, rgbu & 255], axis=1).astype(np.float64)
+    colour = in_range(*hsv_numpy(rgb), lo, hi)
+    plane_pts = xyz[::max(1, len(xyz) // PLANE_SAMPLE)] if subsample else xyz
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(plane_pts))
+    (a, b, c, d), _ = pcd.segment_plane(distance_threshold=PLANE_T, ransac_n=3, num_iterations=200)
+    n = np.array([a, b, c]) / np.linalg.norm([a, b, c])
+    d /= np.linalg.norm([a, b, c])
+    if d < 0:
+        n, d = -n, -d
+    cand = xyz[colour]
+    cand = cand[cand @ n + d > PLANE_T]
+    if len(cand) < MIN_PTS:
+        return None, n
+    cp = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(cand))
+    labels = np.asarray(cp.cluster_dbscan(eps=CLUSTER_T, min_points=1))
+    dets = []
+    for k in range(labels.max() + 1 if len(labels) else 0):
+        idx = np.flatnonzero(labels == k)
+        if len(idx) < MIN_PTS:
+            continue
+        obb = cp.select_by_index(idx).get_oriented_bounding_box()
+        R, ext = np.asarray(obb.R), np.asarray(obb.extent)
+        up = int(np.argmax(np.abs(R.T @ n)))
+        rest = [i for i in range(3) if i != up]
+        rest.sort(key=lambda i: -ext[i])
+        dets.append({"center": np.asarray(obb.center), "extent": np.array([ext[rest[0]], ext[rest[1]], ext[up]]),
+                     "rotation": R[:, [rest[0], rest[1], up]], "num_points": len(idx)})
+    return match_object(dets, size, 0.3, ABS_TOL), n
+
+
+def errors(det, cam_xyz, cam_rot, truth):
+    from rats_perception import yaw_of
+    if det is None:
+        return float("nan"), float("nan")
+    c = cam_xyz + cam_rot @ det["center"]
+    return (float(np.hypot(c[0] - truth["xy"][0], c[1] - truth["xy"][1])),
+            math.degrees(yaw_err(yaw_of(det["rotation"], cam_rot), truth["yaw"])))
+
+
+def main():
+    import rats_perception as rp
+    import sensor_msgs.point_cloud2 as pc2
+    msg, cam_xyz, cam_rot, lo, hi, truth, source = load()
+    print("[perception] fixture: %s, %dx%d, source=%s%s" % (os.path.relpath(FIXTURE), msg.width, msg.height, source,
+          " (synthetic: ray-cast lab.yaml geometry, lab_sim cameras not yet available)" if source == "synthetic" else ""))
+
+    t_conv, _ = timeit(lambda: rp.pointcloud2_to_array(msg), 200)
+    t_read, pts = timeit(lambda: list(pc2.read_points(msg, field_names=("x", "y", "z", "rgb"), skip_nans=True)), 3)
+    print("[perception] conversion  pointcloud2_to_array %8.3f ms | read_points %8.1f ms (%d pts) | ratio %.0fx | goal <= 2 ms: %s"
+          % (t_conv, t_read, len(pts), t_read / t_conv, "MET" if t_conv <= 2.0 else "MISSED"))
+
+    def ours():
+        dets = rp.detect_objects(rp.pointcloud2_to_array(msg), lo, hi, PLANE_T, CLUSTER_T, MIN_PTS)
+        return rp.match_object(dets, truth["size"], 0.3, ABS_TOL)
+
+    ours()  # warm-up
+    t_ours, det = timeit(ours, 30)
+    e_ours = errors(det, cam_xyz, cam_rot, truth)
+    rows = [("rats_perception (PCL)", t_ours, e_ours)]
+    try:
+        import open3d  # noqa: F401
+        o3d_pipeline(msg, lo, hi, truth["size"], True)  # warm-up
+        t_same, (d_same, _) = timeit(lambda: o3d_pipeline(msg, lo, hi, truth["size"], True), 10)
+        t_naive, (d_naive, _) = timeit(lambda: o3d_pipeline(msg, lo, hi, truth["size"], False), 5)
+        rows += [("o3d same steps", t_same, errors(d_same, cam_xyz, cam_rot, truth)),
+                 ("o3d naive (full plane)", t_naive, errors(d_naive, cam_xyz, cam_rot, truth))]
+    except ImportError:
+        print("[perception] open3d not installed (pip install -r setup/requirements-bench.txt): no peer figures")
+    for name, t, (exy, eyaw) in rows:
+        print("[perception] pipeline    %-24s %8.2f ms   xy error %6.1f mm   yaw error %5.2f deg"
+              % (name, t, exy * 1e3, eyaw))
+    print("[perception] goal pipeline <= 40 ms: %s (%.1f ms)" % ("MET" if t_ours <= 40 else "MISSED", t_ours))
+    if len(rows) > 1:
+        for name, t, (exy, _) in rows[1:]:
+            if math.isnan(e_ours[0]):
+                acc = "ours found no match"
+            elif math.isnan(exy):
+                acc = "peer found no matching box (its OBB of the noisy cluster misses the size test)"
+            else:
+                acc = "equal or better" if e_ours[0] <= exy + 0.002 else "WORSE"
+            print("[perception] speed-up vs %-24s %5.2fx (goal >= 2x: %s); accuracy: %s"
+                  % (name, t / t_ours, "MET" if t / t_ours >= 2 else "MISSED", acc))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
