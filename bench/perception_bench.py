@@ -89,7 +89,7 @@ def o3d_pipeline(msg, lo, hi, size, subsample):
     cand = xyz[colour]
     cand = cand[cand @ n + d > PLANE_T]
     if len(cand) < MIN_PTS:
-        return None, n
+        return None, []
     cp = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(cand))
     labels = np.asarray(cp.cluster_dbscan(eps=CLUSTER_T, min_points=1))
     dets = []
@@ -104,7 +104,7 @@ def o3d_pipeline(msg, lo, hi, size, subsample):
         rest.sort(key=lambda i: -ext[i])
         dets.append({"center": np.asarray(obb.center), "extent": np.array([ext[rest[0]], ext[rest[1]], ext[up]]),
                      "rotation": R[:, [rest[0], rest[1], up]], "num_points": len(idx)})
-    return match_object(dets, size, 0.3, ABS_TOL), n
+    return match_object(dets, size, 0.3, ABS_TOL), dets
 
 
 def errors(det, cam_xyz, cam_rot, truth):
@@ -114,6 +114,13 @@ def errors(det, cam_xyz, cam_rot, truth):
     c = cam_xyz + cam_rot @ det["center"]
     return (float(np.hypot(c[0] - truth["xy"][0], c[1] - truth["xy"][1])),
             math.degrees(yaw_err(yaw_of(det["rotation"], cam_rot), truth["yaw"])))
+
+
+def nearest(dets, cam_xyz, cam_rot, truth):
+    """The detection nearest the true object (accuracy of the box itself, whatever the match)."""
+    if not dets:
+        return None
+    return min(dets, key=lambda d: np.linalg.norm((cam_xyz + cam_rot @ d["center"])[:2] - truth["xy"]))
 
 
 def main():
@@ -130,27 +137,27 @@ def main():
 
     def ours():
         dets = rp.detect_objects(rp.pointcloud2_to_array(msg), lo, hi, PLANE_T, CLUSTER_T, MIN_PTS)
-        return rp.match_object(dets, truth["size"], 0.3, ABS_TOL)
+        return rp.match_object(dets, truth["size"], 0.3, ABS_TOL), dets
 
     ours()  # warm-up
-    t_ours, det = timeit(ours, 30)
+    t_ours, (det, dets) = timeit(ours, 30)
     e_ours = errors(det, cam_xyz, cam_rot, truth)
-    rows = [("rats_perception (PCL)", t_ours, e_ours)]
+    rows = [("rats_perception (PCL)", t_ours, e_ours, errors(nearest(dets, cam_xyz, cam_rot, truth), cam_xyz, cam_rot, truth))]
     try:
         import open3d  # noqa: F401
         o3d_pipeline(msg, lo, hi, truth["size"], True)  # warm-up
-        t_same, (d_same, _) = timeit(lambda: o3d_pipeline(msg, lo, hi, truth["size"], True), 10)
-        t_naive, (d_naive, _) = timeit(lambda: o3d_pipeline(msg, lo, hi, truth["size"], False), 5)
-        rows += [("o3d same steps", t_same, errors(d_same, cam_xyz, cam_rot, truth)),
-                 ("o3d naive (full plane)", t_naive, errors(d_naive, cam_xyz, cam_rot, truth))]
+        for name, sub, n in (("o3d same steps", True, 10), ("o3d naive (full plane)", False, 3)):
+            t, (d, ds) = timeit(lambda: o3d_pipeline(msg, lo, hi, truth["size"], sub), n)
+            rows.append((name, t, errors(d, cam_xyz, cam_rot, truth),
+                         errors(nearest(ds, cam_xyz, cam_rot, truth), cam_xyz, cam_rot, truth)))
     except ImportError:
         print("[perception] open3d not installed (pip install -r setup/requirements-bench.txt): no peer figures")
-    for name, t, (exy, eyaw) in rows:
-        print("[perception] pipeline    %-24s %8.2f ms   xy error %6.1f mm   yaw error %5.2f deg"
-              % (name, t, exy * 1e3, eyaw))
+    for name, t, (exy, eyaw), (nxy, nyaw) in rows:
+        print("[perception] pipeline    %-24s %8.2f ms   matched: xy error %6.1f mm, yaw error %5.2f deg"
+              "   | box nearest the truth: %6.1f mm, %5.2f deg" % (name, t, exy * 1e3, eyaw, nxy * 1e3, nyaw))
     print("[perception] goal pipeline <= 40 ms: %s (%.1f ms)" % ("MET" if t_ours <= 40 else "MISSED", t_ours))
     if len(rows) > 1:
-        for name, t, (exy, _) in rows[1:]:
+        for name, t, (exy, _), _ in rows[1:]:
             if math.isnan(e_ours[0]):
                 acc = "ours found no match"
             elif math.isnan(exy):
