@@ -381,6 +381,39 @@ PYBIND11_MODULE(_core, m)
            },
            py::arg("poses"), py::arg("config"), py::arg("repeats") = 5,
            "(mean ns per solve of the best batch loop, per-solve ns array)")
+      .def("time_ik_all",
+           [](const YoubotKinematics& k, const py::object& Ts, int repeats) {
+             const auto frames = framesArg(Ts, "poses");
+             const py::ssize_t n = frames.size();
+             py::array_t<double> each(n);
+             double* e = each.mutable_data();
+             double best_total = 1e300;
+             volatile double sink = 0.0;
+             {
+               py::gil_scoped_release release;
+               std::array<rats_ik::IkSolution, kNumConfigs> sols;
+               for (int r = 0; r < std::max(1, repeats); ++r)
+               {
+                 const double t0 = nowNs();
+                 for (py::ssize_t i = 0; i < n; ++i)
+                 {
+                   k.ikAll(frames[i], &sols);
+                   sink = sink + sols[0].q[0];
+                 }
+                 best_total = std::min(best_total, nowNs() - t0);
+               }
+               for (py::ssize_t i = 0; i < n; ++i)
+               {
+                 const double t0 = nowNs();
+                 k.ikAll(frames[i], &sols);
+                 e[i] = nowNs() - t0;
+                 sink = sink + sols[0].q[0];
+               }
+             }
+             return py::make_tuple(best_total / std::max<py::ssize_t>(1, n), each);
+           },
+           py::arg("poses"), py::arg("repeats") = 5,
+           "all four configurations per pose: (mean ns per pose of the best batch loop, per-pose ns array)")
       .def("kdl_ik_batch",
            [](const YoubotKinematics& k, const py::object& Ts, const std::string& solver, const py::object& seed,
               int max_iter, double eps) {

@@ -1,0 +1,189 @@
+#!/usr/bin/env python3
+"""rats_ik vs Orocos KDL's numeric IK solvers on the same youBot chain and the same 10 000
+reachable poses (fk of random joint vectors inside the driver limits).
+
+Peers: KDL ChainIkSolverPos_NR_JL (seeded at mid-limits, maxiter 100, eps 1e-6) and
+ChainIkSolverPos_LMA (seeded at mid-limits, maxiter 500, eps 1e-5), both on the chain that
+rats_ik.YoubotArm builds from THE geometry file (identical to lab_sim's URDF chain), run
+  * in C++ (rats_ik._core.kdl_ik_batch: a C++ loop over the batch, per-solve steady_clock), and
+  * per call through PyKDL (python3-pykdl) on a subset.
+A solve succeeds when the result reproduces the pose to 1e-5 m / 1e-4 rad inside the limits.
+Goals: 100 % success, >= 100x faster than KDL's numeric solver, <= 2 us per solve in C++.
+
+Run: make bench   (or: source devel/setup.bash; .venv/bin/python bench/ik_bench.py [--n N])
+"""
+import argparse
+import time
+
+import numpy as np
+import PyKDL
+
+import rats_ik
+from rats_ik import _core
+
+POS_TOL, ROT_TOL = 1e-5, 1e-4
+
+
+def rot_err(Ra, Rb):
+    R = np.einsum("...ji,...jk->...ik", Ra, Rb)
+    c = (np.trace(R, axis1=-2, axis2=-1) - 1.0) / 2.0
+    s = np.linalg.norm(np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0],
+                                 R[..., 1, 0] - R[..., 0, 1]], axis=-1), axis=-1) / 2.0
+    return np.arctan2(s, c)
+
+
+def successes(arm, Ts, Q, limits=True):
+    """Boolean per pose: Q[i] (or any of Q[i, :, :] for (N, 4, 5)) reaches Ts[i] inside the limits."""
+    if Q.ndim == 3:
+        return np.any([successes(arm, Ts, Q[:, c], limits) for c in range(Q.shape[1])], axis=0)
+    ok = ~np.isnan(Q).any(axis=1)
+    if limits:
+        ok &= np.all((Q >= arm.lower - 1e-12) & (Q <= arm.upper + 1e-12), axis=1)
+    out = np.zeros(len(Ts), bool)
+    idx = np.flatnonzero(ok)
+    if len(idx):
+        F = arm.fk_batch(Q[idx])
+        good = (np.linalg.norm(F[:, :3, 3] - Ts[idx, :3, 3], axis=1) < POS_TOL) & \
+            (rot_err(F[:, :3, :3], Ts[idx, :3, :3]) < ROT_TOL)
+        out[idx[good]] = True
+    return out
+
+
+def row(name, success, ns, note=""):
+    print("%-44s %8.2f %% %9.3f %9.3f %9.3f  %s" % (name, 100.0 * np.mean(success), np.mean(ns) / 1000.0,
+                                                    np.median(ns) / 1000.0, np.percentile(ns, 99) / 1000.0, note))
+
+
+def pykdl_chain(arm):
+    """The same chain through PyKDL (URDF semantics, from THE geometry file)."""
+    geo = rats_ik.geometry.load()
+    chain = PyKDL.Chain()
+    for j in geo["joints"]:
+        origin = PyKDL.Frame(PyKDL.Rotation.RPY(*j["rpy"]), PyKDL.Vector(*j["xyz"]))
+        chain.addSegment(PyKDL.Segment(j["child"], PyKDL.Joint(j["name"], origin.p, origin.M * PyKDL.Vector(*j["axis"]),
+                                                                PyKDL.Joint.RotAxis), origin))
+    chain.addSegment(PyKDL.Segment("tool", PyKDL.Joint(PyKDL.Joint.Fixed),
+                                   PyKDL.Frame(PyKDL.Vector(*geo["tool"]["xyz"]))))
+    return chain
+
+
+def to_kdl_frame(T):
+    return PyKDL.Frame(PyKDL.Rotation(*T[:3, :3].ravel()), PyKDL.Vector(*T[:3, 3]))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--n", type=int, default=10000, help="number of poses")
+    ap.add_argument("--n-python", type=int, default=1000, help="poses for the per-call PyKDL peers")
+    ap.add_argument("--seed", type=int, default=1)
+    args = ap.parse_args()
+
+    arm = rats_ik.YoubotArm()
+    rng = np.random.default_rng(args.seed)
+    Q = rng.uniform(arm.lower, arm.upper, size=(args.n, 5))
+    Ts = arm.fk_batch(Q)
+    configs = np.array([rats_ik.CONFIGS.index(arm.config_of(q)) for q in Q])
+    mid = (arm.lower + arm.upper) / 2.0
+    print("rats_ik bench: %d reachable poses (fk of random q inside the driver limits), seed %d" % (args.n, args.seed))
+    print("success = result reproduces the pose to %.0e m / %.0e rad inside the joint limits\n" % (POS_TOL, ROT_TOL))
+    print("(the machine is shared: a mean above the p99 means a few solves were preempted; the batch-loop")
+    print(" figure is the best of 5 passes over the whole batch without per-solve timers)\n")
+    print("%-44s %10s %9s %9s %9s" % ("solver", "success", "mean us", "median", "p99 us"))
+
+    # ---- C++ ----
+    print("-- C++ (one C++ loop over the batch, per-solve timing with steady_clock) --")
+    # rats_ik, one configuration per pose (the branch of the generating q), timed per config group
+    ns_one = np.empty(args.n)
+    mean_one = 0.0
+    Q_one = np.full((args.n, 5), np.nan)
+    for c in range(4):
+        idx = np.flatnonzero(configs == c)
+        if not len(idx):
+            continue
+        mean_c, each = arm._k.time_ik(Ts[idx], c, 5)
+        ns_one[idx] = each
+        mean_one += mean_c * len(idx) / args.n
+        Q_one[idx] = arm._k.ik_batch(Ts[idx], c)[0]
+    ok_one = successes(arm, Ts, Q_one)
+    row("rats_ik ik (one configuration)", ok_one, ns_one, "batch-loop mean %.3f us" % (mean_one / 1000.0))
+    mean_all, ns_all = arm._k.time_ik_all(Ts, 5)
+    Q_all, _ = arm.ik_all_batch(Ts)
+    ok_all = successes(arm, Ts, Q_all)
+    contains = np.abs(Q_all - Q[:, None]).max(axis=2)
+    contains = np.nanmin(np.where(np.isnan(contains), np.inf, contains), axis=1) < 1e-6
+    row("rats_ik ik_all (all 4 configurations)", ok_all, ns_all,
+        "batch-loop mean %.3f us; contains the generating q: %.2f %%" % (mean_all / 1000.0, 100 * contains.mean()))
+    kdl = {}
+    for name, solver, iters, eps in (("KDL ChainIkSolverPos_NR_JL (mid-limits seed)", "nr_jl", 100, 1e-6),
+                                     ("KDL ChainIkSolverPos_LMA (mid-limits seed)", "lma", 500, 1e-5)):
+        Qk, rc, ns = arm._k.kdl_ik_batch(Ts, solver, mid, iters, eps)
+        ok = successes(arm, Ts, Qk) & (rc >= 0)
+        kdl[solver] = (ok, ns)
+        anywhere = successes(arm, Ts, Qk, limits=False) & (rc >= 0)
+        row(name, ok, ns, "mean %.0fx slower than rats_ik ik; returned >= 0: %.2f %%, pose right ignoring limits: %.2f %%"
+            % (np.mean(ns) / np.mean(ns_one), 100 * np.mean(rc >= 0), 100 * anywhere.mean()))
+
+    # ---- Python, per call ----
+    print("-- Python, per call (including the binding and numpy conversion) --")
+    n_py = min(args.n, max(args.n_python, 1))
+    ns_py = np.empty(args.n)
+    Q_py = np.full((args.n, 5), np.nan)
+    names = [rats_ik.CONFIGS[c] for c in configs]
+    ik = rats_ik.ik
+    for i in range(args.n):
+        t0 = time.perf_counter_ns()
+        q = ik(Ts[i], names[i])
+        ns_py[i] = time.perf_counter_ns() - t0
+        if q is not None:
+            Q_py[i] = q
+    row("rats_ik.ik(T, config)", successes(arm, Ts, Q_py), ns_py)
+    ns_pya = np.empty(args.n)
+    for i in range(args.n):
+        t0 = time.perf_counter_ns()
+        rats_ik.ik_all(Ts[i])
+        ns_pya[i] = time.perf_counter_ns() - t0
+    row("rats_ik.ik_all(T)", ok_all, ns_pya)
+    t0 = time.perf_counter_ns()
+    arm.ik_all_batch(Ts)
+    batch_ns = (time.perf_counter_ns() - t0) / args.n
+    print("%-44s %10s %9.3f %9s %9s  (one call for all %d poses, per pose)"
+          % ("rats_ik ik_all_batch (N, 4, 4)", "", batch_ns / 1000.0, "", "", args.n))
+
+    chain = pykdl_chain(arm)
+    lo, hi, seed = PyKDL.JntArray(5), PyKDL.JntArray(5), PyKDL.JntArray(5)
+    for j in range(5):
+        lo[j], hi[j], seed[j] = arm.lower[j], arm.upper[j], mid[j]
+    fk = PyKDL.ChainFkSolverPos_recursive(chain)
+    vel = PyKDL.ChainIkSolverVel_pinv(chain)
+    py_peers = [("PyKDL ChainIkSolverPos_NR_JL", PyKDL.ChainIkSolverPos_NR_JL(chain, lo, hi, fk, vel, 100, 1e-6)),
+                ("PyKDL ChainIkSolverPos_LMA", PyKDL.ChainIkSolverPos_LMA(chain, 1e-5, 500))]
+    frames = [to_kdl_frame(T) for T in Ts[:n_py]]
+    for name, solver in py_peers:
+        out = PyKDL.JntArray(5)
+        ns = np.empty(n_py)
+        Qk = np.full((n_py, 5), np.nan)
+        for i, F in enumerate(frames):
+            t0 = time.perf_counter_ns()
+            rc = solver.CartToJnt(seed, F, out)
+            ns[i] = time.perf_counter_ns() - t0
+            if rc >= 0:
+                Qk[i] = [out[j] for j in range(5)]
+        ok = successes(arm, Ts[:n_py], Qk)
+        row(name + " (%d poses)" % n_py, ok, ns, "mean %.0fx slower than rats_ik.ik" % (np.mean(ns) / np.mean(ns_py)))
+
+    # ---- verdict ----
+    nr_ns = np.mean(kdl["nr_jl"][1])
+    print("\nsummary")
+    print("  rats_ik success: ik %.2f %%, ik_all %.2f %% (goal 100 %%)" % (100 * ok_one.mean(), 100 * ok_all.mean()))
+    print("  C++ per solve: ik %.3f us (batch loop), ik_all %.3f us per pose (goal <= 2 us)"
+          % (mean_one / 1000.0, mean_all / 1000.0))
+    print("  speed ratio vs KDL NR_JL in C++: %.0fx (ik), %.0fx (ik_all); vs LMA: %.0fx (ik)  (goal >= 100x)"
+          % (nr_ns / np.mean(ns_one), nr_ns / np.mean(ns_all), np.mean(kdl["lma"][1]) / np.mean(ns_one)))
+    print("  KDL success: NR_JL %.2f %%, LMA %.2f %%" % (100 * kdl["nr_jl"][0].mean(), 100 * kdl["lma"][0].mean()))
+    goals = ok_all.mean() == 1.0 and ok_one.mean() == 1.0 and mean_one <= 2000 and nr_ns / np.mean(ns_one) >= 100
+    print("  goals met: %s" % ("yes" if goals else "NO"))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
