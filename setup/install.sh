@@ -64,6 +64,18 @@ else
   say "Debian packages: all ${#wanted[@]} present"
 fi
 
+# --- loopback name ----------------------------------------------------------------------------
+# roslaunch and rostest resolve the local machine as "localhost"; a bare system (a debootstrap
+# root, some containers) may have no /etc/hosts entry for it.
+if ! getent hosts localhost >/dev/null 2>&1; then
+  if [ "$(id -u)" -eq 0 ]; then
+    say "'localhost' does not resolve (roslaunch needs it): adding '127.0.0.1 localhost' to /etc/hosts"
+    echo "127.0.0.1 localhost" >> /etc/hosts
+  else
+    die "'localhost' does not resolve, and roslaunch needs it: add '127.0.0.1 localhost' to /etc/hosts (as root)."
+  fi
+fi
+
 # --- Python venv -------------------------------------------------------------------------------
 [ -x "$system_python" ] || die "$system_python not found: Debian's ROS modules belong to it (apt-get install python3)."
 if [ ! -x "$venv/bin/python" ]; then
