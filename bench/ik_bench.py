@@ -3,7 +3,8 @@
 reachable poses (fk of random joint vectors inside the driver limits).
 
 Peers: KDL ChainIkSolverPos_NR_JL (seeded at mid-limits, maxiter 100, eps 1e-6) and
-ChainIkSolverPos_LMA (seeded at mid-limits, maxiter 500, eps 1e-5), both on the chain that
+ChainIkSolverPos_LMA (seeded at mid-limits, maxiter 500, eps 1e-7: with its default 1e-5
+and weights (1, 1, 1, 0.01, 0.01, 0.01) it stops up to ~1e-3 rad off, which would count as failure), both on the chain that
 rats_ik.YoubotArm builds from THE geometry file (identical to lab_sim's URDF chain), run
   * in C++ (rats_ik._core.kdl_ik_batch: a C++ loop over the batch, per-solve steady_clock), and
   * per call through PyKDL (python3-pykdl) on a subset.
@@ -115,7 +116,7 @@ def main():
         "batch-loop mean %.3f us; contains the generating q: %.2f %%" % (mean_all / 1000.0, 100 * contains.mean()))
     kdl = {}
     for name, solver, iters, eps in (("KDL ChainIkSolverPos_NR_JL (mid-limits seed)", "nr_jl", 100, 1e-6),
-                                     ("KDL ChainIkSolverPos_LMA (mid-limits seed)", "lma", 500, 1e-5)):
+                                     ("KDL ChainIkSolverPos_LMA (mid-limits seed)", "lma", 500, 1e-7)):
         Qk, rc, ns = arm._k.kdl_ik_batch(Ts, solver, mid, iters, eps)
         ok = successes(arm, Ts, Qk) & (rc >= 0)
         kdl[solver] = (ok, ns)
@@ -156,7 +157,7 @@ def main():
     fk = PyKDL.ChainFkSolverPos_recursive(chain)
     vel = PyKDL.ChainIkSolverVel_pinv(chain)
     py_peers = [("PyKDL ChainIkSolverPos_NR_JL", PyKDL.ChainIkSolverPos_NR_JL(chain, lo, hi, fk, vel, 100, 1e-6)),
-                ("PyKDL ChainIkSolverPos_LMA", PyKDL.ChainIkSolverPos_LMA(chain, 1e-5, 500))]
+                ("PyKDL ChainIkSolverPos_LMA", PyKDL.ChainIkSolverPos_LMA(chain, 1e-7, 500))]
     frames = [to_kdl_frame(T) for T in Ts[:n_py]]
     for name, solver in py_peers:
         out = PyKDL.JntArray(5)
