@@ -186,6 +186,19 @@ class MemberRuntime:
     def core_alive(self):
         return time.monotonic() - self.last_core_heartbeat < self.core_timeout
 
+    def core_gone(self):
+        """The core was seen and now is not: silent too long, or its node no longer answers."""
+        if self.last_core_heartbeat <= 0:
+            return False
+        if not self.core_alive():
+            return True
+        import rosgraph
+        try:
+            uri = rosgraph.Master(self.rospy.get_name()).lookupNode("/" + names.CORE_NODE)
+        except Exception:
+            return True
+        return not _ping_node(uri, 0.5)
+
     def _on_heartbeat(self, msg):
         if msg.member_id == names.CORE_NODE:
             self.last_core_heartbeat = time.monotonic()
@@ -293,7 +306,7 @@ class MemberRuntime:
         finally:
             with self._lock:
                 self._cancel.pop(gid, None)
-            if self.last_core_heartbeat > 0 and not self.core_alive() and not self.member.busy:
+            if not self.member.busy and self.core_gone():
                 self.safe_since_activity = self.in_safe_state = True
                 self.member.call_safe_state("action finished and the core is gone")
 
