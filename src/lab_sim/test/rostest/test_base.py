@@ -1,0 +1,137 @@
+#!/usr/bin/env python3
+"""rostest: Rose's base via cmd_vel. ~noise false: odometry within 1 mm of ground truth, stops at
+the wall with a report; ~noise true: x short by 3-8 %, y error inside the configured band."""
+import json
+import math
+import unittest
+
+import numpy as np
+import rospy
+import rosservice
+import rostest
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Empty
+
+from lab_sim.base import expected_y_band
+from lab_sim.srv import Reset
+from lab_sim.testing import LabClient, SimClock, wait_until
+from lab_sim.world import load_config
+
+CFG = load_config()
+
+
+def yaw_of(q):
+    return 2.0 * math.atan2(q.z, q.w)
+
+
+class Base(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_lab_sim_base")
+        cls.noise = rospy.get_param("~noise", False)
+        cls.clock = SimClock()
+        assert wait_until(lambda: rosservice.get_service_type("/lab_sim/reset") is not None, 60), "no lab_sim"
+        cls.rose = LabClient("rose")
+        assert cls.rose.connected(30)
+        cls.reset = rospy.ServiceProxy("/lab_sim/reset", Reset)
+
+    def setUp(self):
+        self.assertTrue(self.reset(4).success)
+        self.clock.sleep(0.2)
+
+    def truth(self):
+        p = self.rose.truth.get().pose
+        return p.position.x, p.position.y, yaw_of(p.orientation)
+
+    def odom(self):
+        p = self.rose.odom.get().pose.pose
+        return p.position.x, p.position.y, yaw_of(p.orientation)
+
+    def drive(self, vx, vy, wz, seconds):
+        self.rose.drive(vx, vy, wz)
+        self.assertTrue(self.clock.sleep(seconds))
+        self.rose.drive(0.0, 0.0, 0.0)
+        self.clock.sleep(0.2)
+
+    def in_start_frame(self, start, pose):
+        """pose (map) in the base frame at `start` (map)."""
+        dx, dy = pose[0] - start[0], pose[1] - start[1]
+        c, s = math.cos(start[2]), math.sin(start[2])
+        return c * dx + s * dy, -s * dx + c * dy, math.atan2(math.sin(pose[2] - start[2]), math.cos(pose[2] - start[2]))
+
+    def test_odom_message_and_wheels(self):
+        m = self.rose.odom.get()
+        self.assertEqual(m.header.frame_id, "rose/odom")
+        self.assertEqual(m.child_frame_id, "rose/base_footprint")
+        self.rose.drive(0.1, 0.0, 0.0)
+        wheels = rospy.wait_for_message("/rose/base/joint_states", JointState, 5)
+        self.assertEqual(len(wheels.name), 4)
+        ok = wait_until(lambda: abs(self.rose.odom.msg.twist.twist.linear.x - 0.1) < 1e-9, 5)
+        self.rose.drive(0.0, 0.0, 0.0)
+        self.assertTrue(ok)
+
+    def test_exact_odom_within_1mm(self):
+        if self.noise:
+            self.skipTest("noise on")
+        start = self.truth()
+        for twist, secs in (((0.2, 0.0, 0.0), 1.5), ((0.0, -0.25, 0.0), 1.2), ((0.1, 0.1, 0.4), 1.0)):
+            self.drive(*twist, secs)
+        odo, true = self.odom(), self.in_start_frame(start, self.truth())
+        self.assertGreater(math.hypot(odo[0], odo[1]), 0.4)
+        self.assertLess(math.hypot(odo[0] - true[0], odo[1] - true[1]), 1e-3, (odo, true))
+        self.assertLess(abs(odo[2] - true[2]), 1e-3)
+
+    def test_stops_at_wall_and_reports(self):
+        if self.noise:
+            self.skipTest("noise on")
+        n0 = len(self.rose.contact.all)
+        self.rose.drive(0.4, 0.0, 0.0)        # facing the east wall (x = 0) from x = 1.6
+        self.assertTrue(wait_until(lambda: len(self.rose.contact.all) > n0, 30), "no contact report")
+        self.clock.sleep(0.5)
+        x, y, _ = self.truth()
+        self.assertAlmostEqual(x, 0.295, delta=0.02)      # chassis front (0.295 m) at the wall
+        self.assertIn("walls", self.rose.contact.all[-1].data)
+        self.clock.sleep(0.5)
+        self.assertAlmostEqual(self.truth()[0], x, delta=1e-6)   # stays stopped
+        self.rose.drive(0.0, 0.0, 0.0)
+
+    def test_base_motors_off_ignores_cmd_vel(self):
+        rospy.ServiceProxy("/rose/base/switchOffMotors", Empty)()
+        start = self.truth()
+        self.drive(0.2, 0.0, 0.0, 0.5)
+        self.assertAlmostEqual(self.truth()[0], start[0], delta=1e-6)
+        rospy.ServiceProxy("/rose/base/switchOnMotors", Empty)()
+        self.drive(0.2, 0.0, 0.0, 0.5)
+        self.assertLess(self.truth()[0], start[0] - 0.05)
+
+    def test_noise_x_short_and_y_in_band(self):
+        if not self.noise:
+            self.skipTest("noise off")
+        cfg = CFG["noise"]["base"]
+        start = self.truth()
+        self.drive(0.2, 0.0, 0.0, 3.0)
+        odo, true = self.odom(), self.in_start_frame(start, self.truth())
+        short = 1.0 - true[0] / odo[0]
+        slide = cfg["stop_slip_s"] * 0.2 / odo[0]
+        self.assertGreaterEqual(short, cfg["x_short"][0] - slide - 0.002, (odo, true))
+        self.assertLessEqual(short, cfg["x_short"][1] + 0.002, (odo, true))
+        self.assertLessEqual(abs(math.degrees(true[2])), cfg["yaw_per_m_deg"] * abs(true[0]) + 0.01)
+        # y: a long move (1.2 m at 0.25 m/s) along base -y (= map +y for yaw pi, into the room)
+        self.assertTrue(self.reset(9).success)
+        self.clock.sleep(0.2)
+        start = self.truth()
+        n0 = len(self.rose.contact.all)
+        self.drive(0.0, -0.25, 0.0, 4.8)
+        self.assertEqual(len(self.rose.contact.all), n0)    # free path, no wall contact
+        odo, true = self.odom(), self.in_start_frame(start, self.truth())
+        lo, hi = expected_y_band(cfg, abs(odo[1]), 0.25)
+        excess = true[1] / odo[1] - 1.0
+        self.assertGreater(lo, 0.1)
+        self.assertTrue(lo - 0.005 <= excess <= hi + 0.005, (excess, lo, hi))
+        err = abs(true[1] - odo[1])
+        rospy.loginfo("noise: odometry y %.3f m, true %.3f m, error %.1f cm (band %.0f..%.0f %%)",
+                      odo[1], true[1], 100 * err, 100 * lo, 100 * hi)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("lab_sim", "lab_sim_base", Base)
