@@ -326,10 +326,10 @@ PYBIND11_MODULE(_core, m)
            },
            py::arg("T_from"), py::arg("T_to"), py::arg("step") = 0.005, py::arg("angle_step") = 0.05)
       .def("plan",
-           [](const YoubotKinematics& k, const py::object& q_start, const py::object& Ts) {
+           [](const YoubotKinematics& k, const py::object& q_start, const py::object& Ts, bool symmetric_gripper) {
              const JointVector q0 = jointsArg(q_start, "q_start");
              const auto frames = framesArg(Ts, "poses");
-             const rats_ik::PlanResult r = rats_ik::plan(k, q0, frames);
+             const rats_ik::PlanResult r = rats_ik::plan(k, q0, frames, symmetric_gripper);
              py::dict d;
              d["ok"] = r.ok;
              d["failed_index"] = r.failed_index;
@@ -343,9 +343,13 @@ PYBIND11_MODULE(_core, m)
              for (Config c : r.configs)
                configs.append(static_cast<int>(c));
              d["configs"] = configs;
+             py::list flipped;
+             for (bool f : r.flipped)
+               flipped.append(f);
+             d["flipped"] = flipped;
              return d;
            },
-           py::arg("q_start"), py::arg("poses"))
+           py::arg("q_start"), py::arg("poses"), py::arg("symmetric_gripper") = false)
       // ---- timing entry points for bench/ik_bench.py (C++ loops, no Python in the timed part) ----
       .def("time_ik",
            [](const YoubotKinematics& k, const py::object& Ts, int config, int repeats) {

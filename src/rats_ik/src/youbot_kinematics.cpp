@@ -328,45 +328,54 @@ std::vector<KDL::Frame> linearPath(const KDL::Frame& from, const KDL::Frame& to,
   return out;
 }
 
-PlanResult plan(const YoubotKinematics& kin, const JointVector& q_start, const std::vector<KDL::Frame>& poses)
+PlanResult plan(const YoubotKinematics& kin, const JointVector& q_start, const std::vector<KDL::Frame>& poses,
+                bool symmetric_gripper)
 {
   PlanResult res;
   const size_t n = poses.size();
+  const int alts = symmetric_gripper ? 2 : 1;
+  const int m = kNumConfigs * alts;  // nodes per layer: (gripper variant, configuration)
   const double inf = std::numeric_limits<double>::infinity();
-  std::vector<std::array<IkSolution, kNumConfigs>> sols(n);
-  std::vector<std::array<double, kNumConfigs>> cost(n);
-  std::vector<std::array<int, kNumConfigs>> prev(n);
+  const KDL::Rotation flip = KDL::Rotation::RotZ(M_PI);
+  std::vector<std::vector<IkSolution>> sols(n, std::vector<IkSolution>(m));
+  std::vector<std::vector<double>> cost(n, std::vector<double>(m, inf));
+  std::vector<std::vector<int>> prev(n, std::vector<int>(m, -1));
   JointVector seed = q_start;
+  std::array<IkSolution, kNumConfigs> layer;
   for (size_t i = 0; i < n; ++i)
   {
-    kin.ikAll(poses[i], &sols[i], &seed);
-    bool any = false;
-    int best = -1;
-    for (int c = 0; c < kNumConfigs; ++c)
+    for (int a = 0; a < alts; ++a)
     {
-      cost[i][c] = inf;
-      prev[i][c] = -1;
-      if (sols[i][c].status != Status::Ok)
+      KDL::Frame target = poses[i];
+      if (a == 1)
+        target.M = target.M * flip;  // the same grasp with the fingers swapped
+      kin.ikAll(target, &layer, &seed);
+      for (int c = 0; c < kNumConfigs; ++c)
+        sols[i][a * kNumConfigs + c] = layer[c];
+    }
+    int best = -1;
+    for (int v = 0; v < m; ++v)
+    {
+      if (sols[i][v].status != Status::Ok)
         continue;
-      any = true;
       if (i == 0)
-        cost[i][c] = jointCost(q_start, sols[i][c].q);
+        cost[i][v] = jointCost(q_start, sols[i][v].q);
       else
-        for (int pc = 0; pc < kNumConfigs; ++pc)
+        for (int pv = 0; pv < m; ++pv)
         {
-          if (cost[i - 1][pc] == inf)
+          if (cost[i - 1][pv] == inf)
             continue;
-          const double k = cost[i - 1][pc] + jointCost(sols[i - 1][pc].q, sols[i][c].q);
-          if (k < cost[i][c])
+          const double k = cost[i - 1][pv] + jointCost(sols[i - 1][pv].q, sols[i][v].q);
+          if (k < cost[i][v])
           {
-            cost[i][c] = k;
-            prev[i][c] = pc;
+            cost[i][v] = k;
+            prev[i][v] = pv;
           }
         }
-      if (best < 0 || cost[i][c] < cost[i][best])
-        best = c;
+      if (best < 0 || cost[i][v] < cost[i][best])
+        best = v;
     }
-    if (!any)
+    if (best < 0)
     {
       res.failed_index = static_cast<int>(i);
       Status why = Status::OutOfReach;
@@ -385,18 +394,20 @@ PlanResult plan(const YoubotKinematics& kin, const JointVector& q_start, const s
   res.ok = true;
   if (n == 0)
     return res;
-  int c = 0;
-  for (int k = 1; k < kNumConfigs; ++k)
-    if (cost[n - 1][k] < cost[n - 1][c])
-      c = k;
-  res.cost = cost[n - 1][c];
+  int v = 0;
+  for (int k = 1; k < m; ++k)
+    if (cost[n - 1][k] < cost[n - 1][v])
+      v = k;
+  res.cost = cost[n - 1][v];
   res.q.resize(n);
   res.configs.resize(n);
+  res.flipped.resize(n);
   for (size_t i = n; i-- > 0;)
   {
-    res.q[i] = sols[i][c].q;
-    res.configs[i] = static_cast<Config>(c);
-    c = prev[i][c];
+    res.q[i] = sols[i][v].q;
+    res.configs[i] = static_cast<Config>(v % kNumConfigs);
+    res.flipped[i] = v >= kNumConfigs;
+    v = prev[i][v];
   }
   return res;
 }

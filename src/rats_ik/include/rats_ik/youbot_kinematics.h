@@ -133,12 +133,16 @@ struct PlanResult
   Status failed_status = Status::Ok;     ///< why (best status over the configurations)
   std::vector<JointVector> q;            ///< one joint vector per pose (when ok)
   std::vector<Config> configs;           ///< the configuration of each
+  std::vector<bool> flipped;             ///< solved for pose * RotZ(pi) (symmetric_gripper only)
   double cost = 0.0;                     ///< total K from q_start
 };
 
 /// Cheapest chain through the (pose x configuration) graph, edges weighted by K, starting at
-/// q_start (dynamic programming = shortest path in the layered graph).
-PlanResult plan(const YoubotKinematics& kin, const JointVector& q_start, const std::vector<KDL::Frame>& poses);
+/// q_start (dynamic programming = shortest path in the layered graph). With symmetric_gripper,
+/// each pose may also be taken turned by pi about the approach axis (a two-finger gripper grasps
+/// the same either way), which doubles the nodes per pose.
+PlanResult plan(const YoubotKinematics& kin, const JointVector& q_start, const std::vector<KDL::Frame>& poses,
+                bool symmetric_gripper = false);
 
 }  // namespace rats_ik
 

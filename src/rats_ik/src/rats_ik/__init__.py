@@ -16,6 +16,7 @@ A pose the 5-DOF arm cannot take exactly (approach axis out of the arm plane) is
 the arm plane (minimal rotation, SPEC §6) and the solution is for the projected pose; ``project``
 returns that pose.
 """
+import collections
 import math
 
 import numpy as np
@@ -40,10 +41,16 @@ STATUSES = tuple(_core.STATUS_NAMES)
 _PARAM_NAMES = ("base_z", "j2_x", "j2_z", "a2", "a3", "d5", "tool_z", "candle", "sign", "lower", "upper",
                 "limit_tolerance")
 
+VELOCITY_LIMIT = math.pi / 2  # rad/s, every joint (SPEC §2; youbot_arm.yaml velocity_limit)
+
+Plan = collections.namedtuple("Plan", "q configs flipped cost")
+Plan.__doc__ = """A plan: q (N, 5) joint vectors, configs (N names), flipped (N bools: solved for the pose
+turned by pi about the approach, symmetric_gripper only), cost (sum dq^2 from q_start, rad^2)."""
+
 __all__ = [
     "YoubotArm", "UnreachableError", "fk", "ik", "ik_status", "ik_all", "ik_nearest", "project", "config_of",
     "fk_batch", "ik_batch", "linear_path", "plan", "to_candle_zero", "from_candle_zero", "within_limits",
-    "pose", "pose_to_xyzrpy", "pose_error", "CONFIGS", "FRONT_ELBOW_UP", "FRONT_ELBOW_DOWN", "BACK_ELBOW_UP",
+    "pose", "pose_to_xyzrpy", "pose_error", "flip_gripper", "Plan", "VELOCITY_LIMIT", "CONFIGS", "FRONT_ELBOW_UP", "FRONT_ELBOW_DOWN", "BACK_ELBOW_UP",
     "BACK_ELBOW_DOWN", "CANDLE", "FOLD", "LOWER", "UPPER", "geometry",
 ]
 
@@ -121,11 +128,15 @@ class YoubotArm:
         return np.clip(np.zeros(5), self.params["lower"], self.params["upper"])
 
     def to_candle_zero(self, q):
-        """Driver convention -> candle-zero angles (theta = q - candle for j2..j4, candle - q for j1, j5)."""
-        return self._k.to_candle_zero(q)
+        """Driver convention -> candle-zero angles (theta = q - candle for j2..j4, candle - q for j1, j5).
+        q: 5 values or an (..., 5) array."""
+        q = _joints(q, "q")
+        return self.params["sign"] * (q - self.params["candle"])
 
     def from_candle_zero(self, theta):
-        return self._k.from_candle_zero(theta)
+        """Candle-zero angles -> driver convention (inverse of to_candle_zero); (..., 5) arrays too."""
+        theta = _joints(theta, "theta")
+        return self.params["candle"] + self.params["sign"] * theta
 
     def within_limits(self, q, tolerance=0.0):
         return self._k.within_limits(q, tolerance)
@@ -187,25 +198,49 @@ class YoubotArm:
         T_from itself is not included; the last pose is T_to."""
         return self._k.linear_path(T_from, T_to, step, angle_step)
 
-    def plan(self, q_start, poses, return_configs=False):
+    def plan(self, q_start, poses, return_configs=False, symmetric_gripper=False, details=False):
         """Joint vectors (N, 5) for the poses: the cheapest chain by sum dq^2 through the (pose x
         configuration) graph, starting at q_start (SPEC §6). Raises UnreachableError naming the
-        first pose with no solution. With return_configs, also the list of configurations."""
-        poses = np.asarray(poses, dtype=float)
-        if poses.ndim == 2 and poses.shape == (4, 4):
+        first pose with no solution.
+
+        return_configs: return (q, configs) instead. symmetric_gripper: a pose may also be taken
+        turned by pi about its approach axis (the two fingers grasp the same either way).
+        details: return a Plan(q, configs, flipped, cost)."""
+        try:
+            poses = np.asarray(poses, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError("poses must be a 4x4 pose or a sequence of 4x4 poses")
+        if poses.shape == (4, 4):
             poses = poses[None]
-        r = self._k.plan(q_start, poses)
+        if poses.size == 0:
+            poses = np.zeros((0, 4, 4))
+        r = self._k.plan(q_start, poses, bool(symmetric_gripper))
         if not r["ok"]:
             i = r["failed_index"]
             raise UnreachableError(i, STATUSES[r["failed_status"]], poses[i])
+        configs = [CONFIGS[c] for c in r["configs"]]
+        if details:
+            return Plan(r["q"], configs, list(r["flipped"]), r["cost"])
         if return_configs:
-            return r["q"], [CONFIGS[c] for c in r["configs"]]
+            return r["q"], configs
         return r["q"]
 
     def __repr__(self):
         p = self.params
         return "YoubotArm(a2=%g, a3=%g, d5=%g, tool_z=%g, j2=(%g, %g))" % (
             p["a2"], p["a3"], p["d5"], p["tool_z"], p["j2_x"], p["j2_z"])
+
+
+def _joints(q, what):
+    try:
+        q = np.asarray(q, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("%s must be 5 joint angles (rad)" % what)
+    if q.ndim == 0 or q.shape[-1] != 5:
+        raise ValueError("%s must be 5 joint angles (rad), got shape %s" % (what, q.shape))
+    if not np.isfinite(q).all():
+        raise ValueError("%s contains NaN or infinity" % what)
+    return q
 
 
 # ---- pose helpers (SPEC §6: [x, y, z, roll, pitch, yaw], R = Rz(yaw) Ry(pitch) Rx(roll)) ----
@@ -218,6 +253,13 @@ def pose(x, y, z, roll=0.0, pitch=0.0, yaw=0.0):
                  [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
                  [-sp, cp * sr, cp * cr]]
     T[:3, 3] = (x, y, z)
+    return T
+
+
+def flip_gripper(T):
+    """The same grasp with the fingers swapped: T turned by pi about its approach (z) axis."""
+    T = np.array(T, dtype=float)
+    T[:3, :2] *= -1.0
     return T
 
 
@@ -302,8 +344,8 @@ def linear_path(T_from, T_to, step=0.005, angle_step=0.05):
     return _DEFAULT.linear_path(T_from, T_to, step, angle_step)
 
 
-def plan(q_start, poses, return_configs=False):
-    return _DEFAULT.plan(q_start, poses, return_configs)
+def plan(q_start, poses, return_configs=False, symmetric_gripper=False, details=False):
+    return _DEFAULT.plan(q_start, poses, return_configs, symmetric_gripper, details)
 
 
 def to_candle_zero(q):

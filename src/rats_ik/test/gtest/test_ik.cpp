@@ -128,7 +128,7 @@ TEST(Ik, OutOfReachAndOrientation)
 TEST(Ik, OnAxisKeepsCurrentJ1)
 {
   YoubotKinematics k;
-  // straight up over the j1 axis: only with a bent wrist... use fk of a pose whose tool point is on the axis
+  // tool point on the j1 axis, approach straight up: j1 is free, so the current j1 is kept
   JointVector q_cur = k.params().candle;
   q_cur[0] = 1.5;
   const KDL::Frame target(KDL::Vector(0.0, 0.0, 0.5));  // approach up, point on the axis

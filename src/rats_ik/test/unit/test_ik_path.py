@@ -115,3 +115,30 @@ def test_plan_of_one_pose_and_nearest(arm):
     config, q_near = arm.ik_nearest(T, arm.candle)
     assert q.shape == (1, 5) and np.allclose(q[0], q_near)
     assert all(np.sum((q_near - arm.candle) ** 2) <= np.sum((s - arm.candle) ** 2) + 1e-12 for _, s in arm.ik_all(T))
+
+
+def test_symmetric_gripper_lets_the_plan_turn_the_fingers(arm):
+    """Behind the robot only the back branch has j1 in range, and it needs theta5 = turn + pi,
+    beyond j5's range for turn = 0: unreachable as given, reachable with the fingers swapped."""
+    T = arc(0.25, 0.10, [3.1], pitch=2.4, turn=0.0)[0]
+    assert arm.ik_all(T) == []
+    with pytest.raises(rats_ik.UnreachableError, match="pose 0 is unreachable: outside the joint limits"):
+        arm.plan(arm.candle, [T])
+    p = arm.plan(arm.candle, [T], symmetric_gripper=True, details=True)
+    assert p.flipped == [True] and p.configs[0].startswith("back")
+    assert np.abs(arm.fk(p.q[0]) - rats_ik.flip_gripper(T)).max() < 1e-9
+    assert p.cost == pytest.approx(float(np.sum((p.q[0] - arm.candle) ** 2)))
+    # where the pose itself is fine, the symmetric plan is never more expensive
+    poses = arc(0.25, 0.10, np.linspace(1.0, 2.0, 5), pitch=2.4, turn=math.pi / 2)
+    plain = arm.plan(arm.candle, poses, details=True)
+    sym = arm.plan(arm.candle, poses, symmetric_gripper=True, details=True)
+    assert sym.cost <= plain.cost + 1e-12 and plain.flipped == [False] * 5
+
+
+def test_empty_plan_and_batch_candle_zero(arm):
+    assert arm.plan(arm.candle, []).shape == (0, 5)
+    Q = np.vstack([arm.candle, arm.fold])
+    assert np.allclose(arm.from_candle_zero(arm.to_candle_zero(Q)), Q)
+    assert rats_ik.VELOCITY_LIMIT == rats_ik.geometry.load()["velocity_limit"]
+    with pytest.raises(ValueError, match="5 joint angles"):
+        arm.to_candle_zero([1, 2, 3])
