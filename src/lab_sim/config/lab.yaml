@@ -66,7 +66,7 @@ cameras:
     width: 640
     height: 480
     hfov_deg: 58.0
-    near: 0.5
+    near: 0.8               # the XTion sees nothing nearer (SPEC §2): Rose's own plate is NaN
     far: 3.5
     rate_hz: 5.0
 
@@ -147,8 +147,10 @@ noise:
     clip_rel: 0.03          # clipped at 3 %
     bias: 0.0
   hawk_bias:
-    # position-dependent bias of the wall camera's floor points, fixed by this file (not the
-    # seed): dx, dy = c0 + cx * (x - x0) + cy * (y - y0) in map, metres
+    # position-dependent bias of the wall camera's points, fixed by this file (not the seed):
+    # an offset in map added to every Hawk point p, evaluated at p's (x, y):
+    #   d = c0 + c1 u + c2 v + c3 u^2 + c4 u v + c5 v^2,  u = x - x0, v = y - y0  (metres)
+    # per axis dx, dy, dz (lists may be shorter: missing terms are 0; no dz = no z bias)
     origin: [2.0, 1.5]
     dx: [0.015, 0.010, -0.008]
     dy: [-0.020, 0.006, 0.012]
