@@ -112,3 +112,12 @@ def test_overridden_limits_are_used():
     q = np.array([4.0, 1.13446, -2.54818, 1.78896, 2.92343])
     assert rats_ik.YoubotArm().ik_all(rats_ik.fk(q))
     assert all(abs(s[1][0] - 4.0) > 1e-3 for s in narrow.ik_all(rats_ik.fk(q)))
+
+
+def test_fk_equals_lab_sims_urdf_chain(arm):
+    """The simulator's arm (lab_sim generates its URDF from the same file) and rats_ik agree."""
+    lab_urdf = pytest.importorskip("lab_sim.urdf")
+    geo = lab_urdf.load_geometry()
+    rng = np.random.default_rng(12)
+    for q in random_q(rng, 200, arm):
+        assert np.abs(lab_urdf.arm_fk(geo, q) - arm.fk(q)).max() < 1e-9
