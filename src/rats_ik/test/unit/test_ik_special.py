@@ -39,22 +39,27 @@ def test_candle_zero_conventions(arm):
     assert np.allclose(rats_ik.to_candle_zero(rats_ik.CANDLE), 0.0)
 
 
+def wrap(a):
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
 def test_simplified_downward_grasp_is_a_special_case(arm):
     """Gripper straight down (pitch = pi): theta5 = theta1 - yaw in candle-zero angles."""
     rng = np.random.default_rng(3)
-    n = 0
-    while n < 300:
-        r, phi, z, yaw = rng.uniform(0.12, 0.3), rng.uniform(-2.8, 2.8), rng.uniform(-0.05, 0.2), rng.uniform(-3, 3)
+    reached = 0
+    for _ in range(3000):  # bounded: about a third of the samples are reachable
+        r, phi, z, yaw = rng.uniform(0.12, 0.3), rng.uniform(-2.8, 2.8), rng.uniform(-0.1, 0.08), rng.uniform(-3, 3)
         T = rats_ik.pose(r * math.cos(phi), r * math.sin(phi), z, 0.0, math.pi, yaw)
         sols = arm.ik_all(T)
         for _, q in sols:
             t = arm.to_candle_zero(q)
-            d = (t[4] - (t[0] - yaw) + math.pi) % (2 * math.pi) - math.pi
-            assert abs(d) < 1e-9
-            assert abs(abs((t[1] + t[2] + t[3] + math.pi) % (2 * math.pi) - math.pi) - math.pi) < 1e-9 or \
-                abs((t[1] + t[2] + t[3] - math.pi + math.pi) % (2 * math.pi) - math.pi) < 1e-9
+            assert abs(wrap(t[4] - (t[0] - yaw))) < 1e-9     # the prototype's formula
+            assert abs(wrap(t[1] + t[2] + t[3] - math.pi)) < 1e-9  # pitch pi: straight down
             assert np.abs(arm.fk(q) - T).max() < 1e-9
-        n += bool(sols)
+        reached += bool(sols)
+        if reached >= 300:
+            break
+    assert reached >= 300
 
 
 # 25 poses like the thesis' appendix B: Dummy grasping around its table, [x, y, z] (m) in
