@@ -159,7 +159,8 @@ def main():
     py_peers = [("PyKDL ChainIkSolverPos_NR_JL", PyKDL.ChainIkSolverPos_NR_JL(chain, lo, hi, fk, vel, 100, 1e-6)),
                 ("PyKDL ChainIkSolverPos_LMA", PyKDL.ChainIkSolverPos_LMA(chain, 1e-7, 500))]
     frames = [to_kdl_frame(T) for T in Ts[:n_py]]
-    for name, solver in py_peers:
+    py_ns = {}
+    for (name, solver), key in zip(py_peers, ("nr_jl", "lma")):
         out = PyKDL.JntArray(5)
         ns = np.empty(n_py)
         Qk = np.full((n_py, 5), np.nan)
@@ -170,6 +171,7 @@ def main():
             if rc >= 0:
                 Qk[i] = [out[j] for j in range(5)]
         ok = successes(arm, Ts[:n_py], Qk)
+        py_ns[key] = ns
         row(name + " (%d poses)" % n_py, ok, ns, "mean %.0fx slower than rats_ik.ik" % (np.mean(ns) / np.mean(ns_py)))
 
     # ---- verdict ----
@@ -180,6 +182,9 @@ def main():
           % (mean_one / 1000.0, mean_all / 1000.0))
     print("  speed ratio vs KDL NR_JL in C++: %.0fx (ik), %.0fx (ik_all); vs LMA: %.0fx (ik)  (goal >= 100x)"
           % (nr_ns / np.mean(ns_one), nr_ns / np.mean(ns_all), np.mean(kdl["lma"][1]) / np.mean(ns_one)))
+    print("  median ratio vs KDL in C++: NR_JL %.0fx, LMA %.0fx; per call in Python: NR_JL %.0fx"
+          % (np.median(kdl["nr_jl"][1]) / np.median(ns_one), np.median(kdl["lma"][1]) / np.median(ns_one),
+             np.median(py_ns["nr_jl"]) / np.median(ns_py)))
     print("  KDL success: NR_JL %.2f %%, LMA %.2f %%" % (100 * kdl["nr_jl"][0].mean(), 100 * kdl["lma"][0].mean()))
     goals = ok_all.mean() == 1.0 and ok_one.mean() == 1.0 and mean_one <= 2000 and nr_ns / np.mean(ns_one) >= 100
     print("  goals met: %s" % ("yes" if goals else "NO"))
