@@ -26,7 +26,11 @@ include(rats_pybind11)
 rats_add_pybind11_module(rats_perception_core bindings/rats_perception_py.cpp LINK_LIBRARIES rats_perception)
 rats_add_gtest(rats_perception_gtest test/gtest/test_perception.cpp LINK_LIBRARIES rats_perception)
 
+catkin_install_python(PROGRAMS nodes/hawk nodes/eye
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 install(TARGETS rats_perception
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -14,6 +14,8 @@
   <build_depend>eigen</build_depend>
   <build_depend>pybind11-dev</build_depend>
   <exec_depend>rospy</exec_depend>
+  <exec_depend>rats</exec_depend>
+  <exec_depend>rats_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>

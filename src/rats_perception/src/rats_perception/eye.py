@@ -1,0 +1,159 @@
+"""Eye, the gripper camera member (SPEC §5 ``find_obj_near``, §7, §10): the object's precise
+local position (top-surface centre, in ``rose/arm_link_0``) and yaw.
+
+Precondition (SPEC §10): Rose's arm is in candle, so the camera looks down at the floor from
+high enough — checked via tf: the optical axis within ``max_tilt_deg`` of straight down and the
+camera at least ``min_height`` above ``rose/base_footprint``; otherwise PRECONDITION.
+
+A receiver feeds a one-slot newest-cloud buffer (:class:`~rats_perception.common.CloudSlot`);
+the analysis holds the slot, so the cloud cannot change under it. No bias correction (5 mm).
+"""
+import math
+
+import numpy as np
+
+from rats import Action, Member, RatsError
+from rats_msgs.error_codes import ErrorCode
+
+import rats_perception as rp
+from rats_perception.common import ACTION_SCHEMA, object_data
+
+DEFAULTS = {
+    "cloud_topic": "/rose/eye/depth_registered/points",
+    "local_frame": "rose/arm_link_0",      # "local" = the arm base (SPEC §10)
+    "base_frame": "rose/base_footprint",   # for the candle check (height above the floor)
+    "camera_frame": "rose/eye_rgb_optical_frame",
+    "min_height": 0.6,                     # m, camera above base_footprint (candle ≈ 0.86)
+    "max_tilt_deg": 30.0,                  # optical axis from straight down (candle ≈ 12°)
+    "cloud_timeout": 10.0,                 # s (wall)
+    "tf_timeout": 2.0,                     # s (wall)
+    "plane_threshold": 0.005,
+    "cluster_tolerance": 0.01,
+    "min_points": 30,
+    "match_tolerance": 0.3,
+    "match_abs_tolerance": 0.004,
+    "keep_subscribed": False,              # True: receive continuously (the thesis' receiver thread)
+}
+
+
+def check_view(T_base_cam, min_height, max_tilt_deg):
+    """None if the camera looks down at the floor from high enough, else the reason (str)."""
+    T = np.asarray(T_base_cam, dtype=float)
+    z_axis = T[:3, 2]
+    tilt = math.degrees(math.acos(max(-1.0, min(1.0, -z_axis[2]))))
+    if tilt > max_tilt_deg:
+        return "camera looks %.0f° away from straight down (max %.0f°): move the arm to candle" % (tilt, max_tilt_deg)
+    if T[2, 3] < min_height:
+        return "camera only %.2f m above the floor (min %.2f m): move the arm to candle" % (T[2, 3], min_height)
+    return None
+
+
+def locate_near(cloud, T_local_cam, color, size, cfg=None):
+    """dict(xyz = top-surface centre in the local frame, yaw about its z (mod π), extent,
+    num_points) or None."""
+    c = dict(DEFAULTS, **(cfg or {}))
+    dets = rp.detect_objects(cloud, color["hsv_min"], color["hsv_max"], c["plane_threshold"],
+                             c["cluster_tolerance"], int(c["min_points"]))
+    best = rp.match_object(dets, size, c["match_tolerance"], c["match_abs_tolerance"])
+    if best is None:
+        return None
+    T = np.asarray(T_local_cam, dtype=float)
+    top = T[:3, :3] @ best["top_center"] + T[:3, 3]
+    return {"xyz": top, "yaw": rp.yaw_of(best["rotation"], T[:3, :3]), "extent": best["extent"],
+            "num_points": int(best["num_points"]), "candidates": len(dets)}
+
+
+class FindObjNear(Action):
+    id = "find_obj_near"
+    description = "precise local position (top-surface centre in rose/arm_link_0) and yaw of the object (5 mm)"
+    schema = ACTION_SCHEMA
+
+    def cost(self, ctx):
+        return 0.5
+
+    def execute(self, ctx):
+        m = self.member
+        cfg = m.config
+        color, size, path = object_data(ctx)
+        io = m.get_io()
+        T_base_cam = io.lookup(cfg["base_frame"], cfg["camera_frame"], None, float(cfg["tf_timeout"]))
+        why = check_view(T_base_cam, float(cfg["min_height"]), float(cfg["max_tilt_deg"]))
+        if why:
+            raise RatsError(ErrorCode.PRECONDITION, why)
+        io.start()
+        try:
+            after = io.now()
+            with io.hold(after, float(cfg["cloud_timeout"])) as held:
+                if held is None:
+                    raise RatsError(ErrorCode.TIMEOUT, "no fresh cloud on %s within %.0f s"
+                                    % (cfg["cloud_topic"], cfg["cloud_timeout"]))
+                cloud, frame, stamp = held
+                ctx.feedback(0.3, "cloud received")
+                T = io.lookup(cfg["local_frame"], frame, stamp, float(cfg["tf_timeout"]))
+                hit = locate_near(cloud, T, color, size, cfg)
+        finally:
+            io.stop()
+        if hit is None:
+            raise RatsError(ErrorCode.PRECONDITION, "object (hsv %s..%s, size %s) not in the gripper camera's view"
+                            % (color["hsv_min"], color["hsv_max"], size))
+        position = {"frame": cfg["local_frame"], "xyz": [float(v) for v in hit["xyz"]], "yaw": float(hit["yaw"]),
+                    "stamp": float(stamp), "source": m.id}
+        if path is not None:
+            ctx.memory.set(path + "/local_position", position)
+        ctx.feedback(1.0, "found")
+        return {"position": position, "extent": [float(v) for v in hit["extent"]], "num_points": hit["num_points"]}
+
+
+class Eye(Member):
+    def __init__(self, io=None, config=None, member_id="eye", ros=False):
+        self.config = dict(DEFAULTS, **(config or {}))
+        self._io = io
+        self._ros = ros
+        super().__init__(member_id, actions=[FindObjNear(self)])
+
+    def get_io(self):
+        if self._io is None and self._ros:
+            import rospy
+            self.config.update({k: rospy.get_param("~" + k, v) for k, v in DEFAULTS.items()})
+        if self._io is None:
+            self._io = RosEyeIO(self.config["cloud_topic"], bool(self.config["keep_subscribed"]))
+        return self._io
+
+
+class _HeldCloud:
+    def __init__(self, held):
+        self.held = held
+
+    def __enter__(self):
+        msg = self.held.__enter__()
+        if msg is None:
+            return None
+        return rp.pointcloud2_to_array(msg), msg.header.frame_id, msg.header.stamp.to_sec()
+
+    def __exit__(self, *exc):
+        return self.held.__exit__(*exc)
+
+
+class RosEyeIO:
+    def __init__(self, topic, keep_subscribed=False):
+        from rats_perception.ros_io import CloudSource, TfLookup
+        self.source = CloudSource(topic, keep_subscribed)
+        self.tf = TfLookup()
+        if keep_subscribed:
+            self.source.acquire()
+
+    def start(self):
+        self.source.acquire()
+
+    def stop(self):
+        self.source.release()
+
+    def now(self):
+        return self.source.now()
+
+    def hold(self, after, timeout):
+        """Context manager: (array view, frame, stamp) of the newest cloud, held in the slot."""
+        return _HeldCloud(self.source.slot.hold(after, timeout))
+
+    def lookup(self, target, source, stamp, timeout):
+        return self.tf.lookup(target, source, stamp, timeout)

@@ -1,0 +1,79 @@
+"""The ROS side of the camera members (rospy, tf2): kept apart so the logic stays testable.
+
+* :class:`CloudSource` — subscribes to a PointCloud2 topic only while an action needs clouds
+  (a simulated camera renders only while someone listens), feeding a :class:`CloudSlot`.
+* :class:`TfLookup` — tf2 buffer + listener; ``lookup(target, source, stamp_s, timeout)`` → 4x4.
+
+Every wait is bounded by wall-clock time, so a dead simulator cannot hang an action.
+"""
+import threading
+import time
+
+from rats import RatsError
+from rats_msgs.error_codes import ErrorCode
+
+from rats_perception.common import CloudSlot, transform_matrix
+
+
+class CloudSource:
+    def __init__(self, topic, keep_subscribed=False):
+        self.topic = topic
+        self.keep_subscribed = keep_subscribed
+        self.slot = CloudSlot()
+        self._sub = None
+        self._users = 0
+        self._lock = threading.Lock()
+
+    def _cb(self, msg):
+        self.slot.put(msg)
+
+    def acquire(self):
+        import rospy
+        from sensor_msgs.msg import PointCloud2
+        with self._lock:
+            self._users += 1
+            if self._sub is None:
+                self.slot.clear()
+                self._sub = rospy.Subscriber(self.topic, PointCloud2, self._cb, queue_size=1, buff_size=2 ** 24)
+
+    def release(self):
+        with self._lock:
+            self._users = max(0, self._users - 1)
+            if self._users == 0 and self._sub is not None and not self.keep_subscribed:
+                self._sub.unregister()
+                self._sub = None
+
+    def now(self):
+        import rospy
+        return rospy.Time.now().to_sec()
+
+
+class TfLookup:
+    def __init__(self, cache_s=30.0):
+        import rospy
+        import tf2_ros
+        self.buffer = tf2_ros.Buffer(rospy.Duration(cache_s))
+        self.listener = tf2_ros.TransformListener(self.buffer)
+
+    def lookup(self, target, source, stamp_s=None, timeout=2.0):
+        """4x4 transform taking points in ``source`` to ``target`` at ``stamp_s`` (None: latest).
+        Retries until ``timeout`` wall seconds; RatsError(PRECONDITION) when tf has no answer."""
+        import rospy
+        import tf2_ros
+        stamp = rospy.Time(0) if stamp_s is None else rospy.Time.from_sec(stamp_s)
+        deadline = time.monotonic() + timeout
+        last = None
+        while True:
+            try:
+                t = self.buffer.lookup_transform(target, source, stamp)
+                tr, q = t.transform.translation, t.transform.rotation
+                return transform_matrix((tr.x, tr.y, tr.z), (q.x, q.y, q.z, q.w))
+            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as e:
+                last = e
+                if stamp_s is not None and isinstance(e, tf2_ros.ExtrapolationException) and \
+                        time.monotonic() > deadline - timeout / 2:
+                    stamp = rospy.Time(0)  # static or slow transforms: fall back to the latest
+            if time.monotonic() >= deadline:
+                raise RatsError(ErrorCode.PRECONDITION, "no transform %s -> %s within %.1f s: %s"
+                                % (source, target, timeout, last))
+            time.sleep(0.02)

@@ -1,0 +1,267 @@
+"""Hawk and Eye logic with fake clouds and transforms (no master): FakeContext + fake io."""
+import math
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from rats import RatsError
+from rats.testing import FakeContext
+from rats_msgs.error_codes import ErrorCode
+
+import rats_perception as rp
+from rats_perception import synthetic as sy
+from rats_perception.common import CloudSlot, transform_matrix, yaw_mod_pi
+from rats_perception.eye import Eye, FindObjNear, check_view
+from rats_perception.hawk import BiasModel, FindObj, Hawk, locate
+
+PINK = (255, 89, 166)
+ERASER = [0.060, 0.018, 0.012]
+COLOR = {"hsv_min": [310.0, 0.45, 0.55], "hsv_max": [350.0, 1.0, 1.0]}
+NOISE = (0.0012, 0.0019, 0.4)
+HAWK_XYZ = np.array([2.0, 0.1, 2.2])
+HAWK_ROT = sy.looking_down_rotation(math.radians(62.0))
+# lab.yaml's hawk_bias (linear): dx, dy = c0 + cx u + cy v, u = x - 2.0, v = y - 1.5
+BIAS = BiasModel((2.0, 1.5), [0.015, 0.010, -0.008], [-0.020, 0.006, 0.012])
+
+
+def T_of(xyz, rot):
+    t = np.eye(4)
+    t[:3, :3], t[:3, 3] = rot, xyz
+    return t
+
+
+def hawk_cloud(x, y, yaw, seed=0, bias=BIAS):
+    """The wall camera's view with the object at (x, y, yaw); points shifted by the bias field
+    in map, like lab_sim does."""
+    c = sy.render(HAWK_XYZ, HAWK_ROT, [sy.Box(x, y, yaw, ERASER, PINK),
+                                       sy.Box(x + 0.3, y + 0.2, 0.2, (0.12, 0.06, 0.04), PINK)],
+                  noise=NOISE, near=0.8, seed=seed)
+    if bias is not None:
+        pts = c[..., :3].reshape(-1, 3).astype(float)
+        world = pts @ HAWK_ROT.T + HAWK_XYZ
+        b = np.zeros_like(world)
+        b[:, :2] = bias.bias(world[:, :2])
+        c[..., :3] = ((world + b - HAWK_XYZ) @ HAWK_ROT).reshape(c.shape[:2] + (3,)).astype(np.float32)
+    return c.reshape(-1, 6)
+
+
+class FakeHawkIO:
+    def __init__(self, clouds, frame="hawk_rgb_optical_frame"):
+        self.clouds, self.frame, self.i, self.started, self.stopped = list(clouds), frame, 0, 0, 0
+
+    def start(self):
+        self.started += 1
+
+    def stop(self):
+        self.stopped += 1
+
+    def now(self):
+        return 100.0
+
+    def next_cloud(self, after, timeout):
+        if self.i >= len(self.clouds):
+            return None, None, None
+        self.i += 1
+        return self.clouds[self.i - 1], self.frame, 100.0 + self.i
+
+    def lookup(self, target, source, stamp, timeout):
+        assert (target, source) == ("map", self.frame)
+        return T_of(HAWK_XYZ, HAWK_ROT)
+
+
+def test_bias_model_fit_recovers_the_field_and_roundtrips(tmp_path):
+    rng = np.random.default_rng(0)
+    true = np.column_stack([rng.uniform(0.7, 3.3, 12), rng.uniform(0.6, 2.5, 12)])
+    measured = true + BIAS.bias(true)
+    model = BiasModel.fit(measured, true)
+    test = np.array([[1.2, 2.2], [2.9, 0.8]])
+    np.testing.assert_allclose(model.correct(test + BIAS.bias(test)), test, atol=2e-3)
+    assert model.info["rms_after_m"] < 1e-3 < model.info["rms_before_m"]
+    f = tmp_path / "cal.yaml"
+    model.save(str(f))
+    again = BiasModel.load(str(f))
+    np.testing.assert_allclose(again.correct([1.0, 1.0]), model.correct([1.0, 1.0]))
+    assert BiasModel().identity and not model.identity
+    with pytest.raises(ValueError):
+        BiasModel.fit(measured[:2], true[:3])
+    with pytest.raises(ValueError):
+        BiasModel.from_dict({"model": "spline"})
+
+
+def test_find_obj_calibrated_within_5cm_and_writes_memory():
+    # calibration placements (a grid) differ from the test placement
+    cal_true, cal_meas = [], []
+    for i, (x, y) in enumerate([(1.0, 0.8), (2.0, 0.8), (3.0, 0.8), (1.0, 1.8), (2.0, 1.8), (3.0, 1.8)]):
+        r = locate(hawk_cloud(x, y, 0.4 * i, seed=i), T_of(HAWK_XYZ, HAWK_ROT), COLOR, ERASER)
+        assert r is not None
+        cal_true.append((x, y))
+        cal_meas.append(r["xyz"][:2])
+    model = BiasModel.fit(np.array(cal_meas), np.array(cal_true))
+    x, y, yaw = 1.45, 1.25, 0.7
+    io = FakeHawkIO([hawk_cloud(x, y, yaw, seed=20 + k) for k in range(3)])
+    hawk = Hawk(io=io, bias_model=model)
+    ctx = FakeContext({"object": "objects/eraser"},
+                      memory={"objects/eraser/color": COLOR, "objects/eraser/size": ERASER})
+    res = FindObj(hawk).execute(ctx)
+    pos = ctx.memory.get("objects/eraser/position")
+    assert pos["frame"] == "map" and pos["source"] == "hawk" and res["detections"] == 3
+    err = math.hypot(pos["xyz"][0] - x, pos["xyz"][1] - y)
+    raw_err = math.hypot(res["raw_xy"][0] - x, res["raw_xy"][1] - y)
+    assert err < 0.05, "hawk error %.1f cm" % (err * 100)
+    assert err < raw_err, "the correction must help (%.1f -> %.1f cm)" % (raw_err * 100, err * 100)
+    assert pos["xyz"][2] == pytest.approx(ERASER[2] / 2)
+    assert io.started == io.stopped == 1  # subscribed only while working
+    assert len(ctx.feedback_log) == 3
+
+
+def test_find_obj_with_resolved_ref_writes_back_through_params():
+    io = FakeHawkIO([hawk_cloud(2.2, 1.6, 0.1, bias=None)])
+    hawk = Hawk(io=io, bias_model=BiasModel(), config={"n_clouds": 1})
+    ctx = FakeContext({"object": {"$ref": "objects/eraser"}},
+                      memory={"objects/eraser": {"color": COLOR, "size": ERASER}})
+    res = FindObj(hawk).execute(ctx)
+    assert ctx.params["object"]["position"] == res["position"]
+    assert math.hypot(res["position"]["xyz"][0] - 2.2, res["position"]["xyz"][1] - 1.6) < 0.01
+
+
+def test_find_obj_failures_are_clear():
+    hawk = Hawk(io=FakeHawkIO([hawk_cloud(9.0, 9.0, 0.0, bias=None)]), bias_model=BiasModel(),
+                config={"n_clouds": 1})
+    ctx = FakeContext({"object": {"color": COLOR, "size": ERASER}})
+    with pytest.raises(RatsError) as e:
+        FindObj(hawk).execute(ctx)
+    assert e.value.code == ErrorCode.PRECONDITION and "not found" in str(e.value)
+    hawk = Hawk(io=FakeHawkIO([]), bias_model=BiasModel())
+    with pytest.raises(RatsError) as e:
+        FindObj(hawk).execute(FakeContext({"object": {"color": COLOR, "size": ERASER}}))
+    assert e.value.code == ErrorCode.TIMEOUT
+    with pytest.raises(RatsError) as e:
+        FindObj(hawk).execute(FakeContext({"object": {"color": {"hsv_min": [0, 0], "hsv_max": [1, 1, 1]},
+                                                      "size": ERASER}}))
+    assert e.value.code == ErrorCode.SCHEMA
+    with pytest.raises(RatsError):  # schema: the framework validates params before execute
+        FindObj(hawk).validate({"object": 5})
+    FindObj(hawk).validate({"object": "objects/eraser"})
+
+
+# ---- Eye ---------------------------------------------------------------------------------------
+# Rose at (1.6, 1.2) facing -x (lab.yaml), arm base 0.15 m up on the plate; camera in candle
+# 0.86 m above the floor, tilted 12° from straight down towards the base's +x.
+BASE = T_of([1.6, 1.2, 0.0], sy.rot_z(math.pi))
+ARM = BASE @ T_of([0.14, 0.0, 0.15], np.eye(3))
+CAM_IN_BASE = T_of([0.2, 0.0, 0.86], sy.rot_z(-math.pi / 2) @ sy.looking_down_rotation(math.radians(78.0)))
+
+
+class FakeEyeIO:
+    def __init__(self, cloud, cam_in_base=CAM_IN_BASE):
+        self.cloud, self.cam_in_base = cloud, cam_in_base
+        self.slot = CloudSlot(stamp_of=lambda m: m[2])
+        self.starts = 0
+
+    def start(self):
+        self.starts += 1
+        if self.cloud is not None:
+            self.slot.put((self.cloud, "rose/eye_rgb_optical_frame", 50.0))
+
+    def stop(self):
+        pass
+
+    def now(self):
+        return 49.0
+
+    def hold(self, after, timeout):
+        return self.slot.hold(after, timeout)
+
+    def lookup(self, target, source, stamp, timeout):
+        if target == "rose/base_footprint":
+            return self.cam_in_base
+        assert target == "rose/arm_link_0"
+        return np.linalg.inv(ARM) @ BASE @ self.cam_in_base
+
+
+def eye_cloud(x, y, yaw, seed):
+    cam_w = BASE @ CAM_IN_BASE
+    boxes = [sy.Box(x, y, yaw, ERASER, PINK), sy.Box(x - 0.1, y + 0.08, 0.3, (0.1, 0.05, 0.03), PINK),
+             sy.Box(x + 0.06, y - 0.07, 1.0, ERASER, (25, 64, 230))]
+    return sy.render(cam_w[:3, 3], cam_w[:3, :3], boxes, noise=NOISE, seed=seed, rgb_jitter=5).reshape(-1, 6)
+
+
+def view_centre():
+    cam_w = BASE @ CAM_IN_BASE
+    z = cam_w[:3, 2]
+    t = -cam_w[2, 3] / z[2]
+    return cam_w[:3, 3] + t * z
+
+
+@pytest.mark.parametrize("dx,dy,yaw,seed", [(0.0, 0.0, 0.3, 1), (0.05, -0.04, -1.2, 2), (-0.06, 0.05, 1.5, 3)])
+def test_find_obj_near_top_centre_within_3mm_in_arm_frame(dx, dy, yaw, seed):
+    c = view_centre()
+    x, y = c[0] + dx, c[1] + dy
+    io = FakeEyeIO(eye_cloud(x, y, yaw, seed))
+    eye = Eye(io=io)
+    ctx = FakeContext({"object": "eraser"}, memory={"objects/eraser/color": COLOR, "objects/eraser/size": ERASER})
+    res = FindObjNear(eye).execute(ctx)
+    pos = res["position"]
+    assert pos["frame"] == "rose/arm_link_0"
+    truth_local = np.linalg.inv(ARM) @ np.array([x, y, ERASER[2], 1.0])
+    err = np.linalg.norm(np.array(pos["xyz"]) - truth_local[:3])
+    assert err < 0.003, "eye error %.1f mm" % (err * 1e3)
+    yaw_local = yaw - math.pi  # the arm frame is turned by pi (Rose faces -x)
+    assert abs(yaw_mod_pi(pos["yaw"] - yaw_local)) < math.radians(2.0)
+    assert ctx.memory.get("objects/eraser/local_position") == pos
+
+
+def test_find_obj_near_precondition_when_not_in_candle():
+    tilted = T_of([0.3, 0.0, 0.5], sy.rot_z(-math.pi / 2) @ sy.looking_down_rotation(math.radians(20.0)))
+    io = FakeEyeIO(None, cam_in_base=tilted)
+    with pytest.raises(RatsError) as e:
+        FindObjNear(Eye(io=io)).execute(FakeContext({"object": {"color": COLOR, "size": ERASER}}))
+    assert e.value.code == ErrorCode.PRECONDITION and "candle" in str(e.value)
+    assert io.starts == 0  # nothing subscribed
+    assert check_view(CAM_IN_BASE, 0.6, 30.0) is None
+    low = CAM_IN_BASE.copy()
+    low[2, 3] = 0.4
+    assert "above the floor" in check_view(low, 0.6, 30.0)
+
+
+def test_find_obj_near_not_in_view_and_no_cloud():
+    c = view_centre()
+    io = FakeEyeIO(eye_cloud(c[0] + 2.0, c[1], 0.0, 4))  # out of view
+    with pytest.raises(RatsError) as e:
+        FindObjNear(Eye(io=io)).execute(FakeContext({"object": {"color": COLOR, "size": ERASER}}))
+    assert e.value.code == ErrorCode.PRECONDITION
+    eye = Eye(io=FakeEyeIO(None), config={"cloud_timeout": 0.2})
+    t0 = time.monotonic()
+    with pytest.raises(RatsError) as e:
+        FindObjNear(eye).execute(FakeContext({"object": {"color": COLOR, "size": ERASER}}))
+    assert e.value.code == ErrorCode.TIMEOUT and time.monotonic() - t0 < 2.0
+
+
+def test_cloud_slot_holds_the_cloud_during_analysis():
+    slot = CloudSlot(stamp_of=lambda m: m)
+    slot.put(1.0)
+    with slot.hold(after=0.5, timeout=1.0) as held:
+        assert held == 1.0
+        slot.put(2.0)       # arrives during the analysis: parked, the held one is unchanged
+        slot.put(3.0)       # newer: replaces the parked one (one slot)
+        assert held == 1.0
+    with slot.hold(after=2.5, timeout=1.0) as held:
+        assert held == 3.0
+    with slot.hold(after=10.0, timeout=0.1) as held:  # nothing that fresh
+        assert held is None
+    # a receiver thread delivering while another thread waits
+    slot2 = CloudSlot(stamp_of=lambda m: m)
+    threading.Timer(0.1, slot2.put, args=(7.0,)).start()
+    with slot2.hold(after=5.0, timeout=2.0) as held:
+        assert held == 7.0
+    assert slot2.received == 1
+
+
+def test_transform_matrix_and_yaw_helpers():
+    t = transform_matrix((1, 2, 3), (0, 0, math.sin(0.25), math.cos(0.25)))
+    np.testing.assert_allclose(t[:3, :3], sy.rot_z(0.5), atol=1e-12)
+    assert yaw_mod_pi(math.pi - 0.1) == pytest.approx(-0.1)
+    with pytest.raises(ValueError):
+        transform_matrix((0, 0, 0), (0, 0, 0, 0))
