@@ -150,7 +150,11 @@ double YoubotKinematics::planeAngle(const KDL::Frame& target, const JointVector*
 
 Status YoubotKinematics::project(const KDL::Frame& target, KDL::Frame* projected, const JointVector* q_current) const
 {
-  const double psi = planeAngle(target, q_current);
+  return projectOnto(target, planeAngle(target, q_current), projected);
+}
+
+Status YoubotKinematics::projectOnto(const KDL::Frame& target, double psi, KDL::Frame* projected) const
+{
   const KDL::Vector n(-std::sin(psi), std::cos(psi), 0.0);  // normal of the arm plane
   const KDL::Vector a = target.M.UnitZ();
   const double an = KDL::dot(a, n);
@@ -235,13 +239,13 @@ void YoubotKinematics::ikAll(const KDL::Frame& target, std::array<IkSolution, kN
                              const JointVector* q_current) const
 {
   KDL::Frame projected;
-  if (project(target, &projected, q_current) != Status::Ok)
+  const double psi = planeAngle(target, q_current);
+  if (projectOnto(target, psi, &projected) != Status::Ok)
   {
     for (auto& s : *out)
       s.status = Status::UnreachableOrientation;
     return;
   }
-  const double psi = planeAngle(target, q_current);
   solveBranch(projected, psi, false, &(*out)[0], &(*out)[1]);
   solveBranch(projected, psi + M_PI, true, &(*out)[2], &(*out)[3]);
 }
@@ -250,12 +254,12 @@ Status YoubotKinematics::ik(const KDL::Frame& target, Config config, JointVector
                             const JointVector* q_current) const
 {
   KDL::Frame projected;
-  const Status ps = project(target, &projected, q_current);
+  const double psi = planeAngle(target, q_current);
+  const Status ps = projectOnto(target, psi, &projected);
   if (ps != Status::Ok)
     return ps;
   const bool back = config == Config::BackElbowUp || config == Config::BackElbowDown;
   const bool elbow_up = config == Config::FrontElbowUp || config == Config::BackElbowUp;
-  const double psi = planeAngle(target, q_current);
   IkSolution up, down;
   solveBranch(projected, back ? psi + M_PI : psi, back, &up, &down);
   const IkSolution& s = elbow_up ? up : down;

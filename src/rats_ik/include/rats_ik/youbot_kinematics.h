@@ -108,8 +108,9 @@ public:
   KDL::Chain chain() const;
 
 private:
-  // Plane angle psi (theta1 of the front branch); returns false for an unreachable orientation.
+  // Plane angle psi = theta1 of the front branch (from the position, else the approach, else q_current).
   double planeAngle(const KDL::Frame& target, const JointVector* q_current) const;
+  Status projectOnto(const KDL::Frame& target, double psi, KDL::Frame* projected) const;
   Status solveBranch(const KDL::Frame& target, double theta1, bool back, IkSolution* up, IkSolution* down) const;
   bool toDriver(const double theta[kNumJoints], JointVector* q) const;
 
