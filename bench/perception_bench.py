@@ -13,6 +13,7 @@ subsample, HSV before the floor test) so it is the same algorithm; "o3d naive" f
 every point as Open3D's tutorial does. Open3D uses all cores (OpenMP); the PCL core one thread.
 The fixture is bench/fixtures/perception_wall_camera.npz (see make_perception_fixture.py there).
 """
+import json
 import math
 import os
 import statistics
@@ -45,6 +46,11 @@ def load():
                           ((rgb >> 8) & 255)[..., None].astype(np.float32), (rgb & 255)[..., None].astype(np.float32)], axis=-1)
     msg = make_pointcloud2(six, "hawk_rgb_optical_frame")
     truth = dict(xy=f["object_xy"], yaw=float(f["object_yaw"]), size=f["object_size"])
+    # a lab_sim capture carries the Hawk bias field (lab.yaml); errors are reported after removing
+    # it exactly (a perfect calibration), so they measure the detection, equally for both pipelines
+    bias = json.loads(str(f["bias_json"])) if "bias_json" in f else {}
+    from rats_perception.hawk import BiasModel
+    truth["bias"] = BiasModel(bias.get("origin", (2.0, 1.5)), bias.get("dx", []), bias.get("dy", []))
     return msg, f["cam_xyz"], f["cam_rot"], f["hsv_min"].tolist(), f["hsv_max"].tolist(), truth, str(f["source"])
 
 
@@ -112,6 +118,7 @@ def errors(det, cam_xyz, cam_rot, truth):
     if det is None:
         return float("nan"), float("nan")
     c = cam_xyz + cam_rot @ det["center"]
+    c = truth["bias"].correct(c[:2])
     return (float(np.hypot(c[0] - truth["xy"][0], c[1] - truth["xy"][1])),
             math.degrees(yaw_err(yaw_of(det["rotation"], cam_rot), truth["yaw"])))
 
@@ -128,7 +135,8 @@ def main():
     import sensor_msgs.point_cloud2 as pc2
     msg, cam_xyz, cam_rot, lo, hi, truth, source = load()
     print("[perception] fixture: %s, %dx%d, source=%s%s" % (os.path.relpath(FIXTURE), msg.width, msg.height, source,
-          " (synthetic: ray-cast lab.yaml geometry, lab_sim cameras not yet available)" if source == "synthetic" else ""))
+          " (ray-cast lab.yaml geometry)" if source == "synthetic" else
+          " (lab_sim wall camera; errors after removing lab.yaml's Hawk bias field)"))
 
     t_conv, _ = timeit(lambda: rp.pointcloud2_to_array(msg), 200)
     t_read, pts = timeit(lambda: list(pc2.read_points(msg, field_names=("x", "y", "z", "rgb"), skip_nans=True)), 3)
