@@ -82,7 +82,8 @@ const char* statusMessage(Status s)
   switch (s)
   {
     case Status::Ok: return "ok";
-    case Status::OutOfReach: return "out of reach: the wrist point is beyond the reach of links 2 and 3";
+    case Status::OutOfReach:
+      return "out of reach: the wrist point is farther from j2 than a2 + a3 (or nearer than |a2 - a3|)";
     case Status::JointLimits: return "outside the joint limits";
     case Status::UnreachableOrientation:
       return "unreachable orientation: the approach axis is normal to the arm plane";
