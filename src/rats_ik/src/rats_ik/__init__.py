@@ -23,6 +23,7 @@ import numpy as np
 
 from rats_ik import _core
 from rats_ik import geometry  # noqa: F401  (rats_ik.geometry.load())
+from rats_ik.geometry import JOINT_NAMES  # arm_joint_1 .. arm_joint_5, the order of every q
 
 FRONT_ELBOW_UP = "front_elbow_up"
 FRONT_ELBOW_DOWN = "front_elbow_down"
@@ -51,7 +52,8 @@ __all__ = [
     "YoubotArm", "UnreachableError", "fk", "ik", "ik_status", "ik_all", "ik_nearest", "project", "config_of",
     "fk_batch", "ik_batch", "linear_path", "plan", "to_candle_zero", "from_candle_zero", "within_limits",
     "pose", "pose_to_xyzrpy", "pose_error", "flip_gripper", "Plan", "VELOCITY_LIMIT", "CONFIGS", "FRONT_ELBOW_UP", "FRONT_ELBOW_DOWN", "BACK_ELBOW_UP",
-    "BACK_ELBOW_DOWN", "CANDLE", "FOLD", "LOWER", "UPPER", "geometry",
+    "BACK_ELBOW_DOWN", "CANDLE", "FOLD", "LOWER", "UPPER", "geometry", "JOINT_NAMES", "STATUSES", "ik_all_batch",
+    "default_arm",
 ]
 
 
@@ -332,6 +334,10 @@ def ik_batch(T, config, return_status=False):
     return _DEFAULT.ik_batch(T, config, return_status)
 
 
+def ik_all_batch(T):
+    return _DEFAULT.ik_all_batch(T)
+
+
 def project(T, q_current=None):
     return _DEFAULT.project(T, q_current)
 
@@ -359,6 +365,6 @@ def from_candle_zero(theta):
 def within_limits(q, tolerance=0.0):
     return _DEFAULT.within_limits(q, tolerance)
 
-for _f in (fk, fk_batch, ik, ik_status, ik_all, ik_nearest, ik_batch, project, config_of, linear_path, plan,
+for _f in (fk, fk_batch, ik, ik_status, ik_all, ik_nearest, ik_batch, ik_all_batch, project, config_of, linear_path, plan,
            to_candle_zero, from_candle_zero, within_limits):
     _f.__doc__ = getattr(YoubotArm, _f.__name__).__doc__
