@@ -26,7 +26,7 @@ include(rats_pybind11)
 rats_add_pybind11_module(rats_perception_core bindings/rats_perception_py.cpp LINK_LIBRARIES rats_perception)
 rats_add_gtest(rats_perception_gtest test/gtest/test_perception.cpp LINK_LIBRARIES rats_perception)
 
-catkin_install_python(PROGRAMS nodes/hawk nodes/eye
+catkin_install_python(PROGRAMS nodes/hawk nodes/eye scripts/calibrate_hawk
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(TARGETS rats_perception
