@@ -152,7 +152,13 @@ Detection describe(const Cloud::Ptr& cluster, const Plane& plane, const DetectPa
   }
   flat->width = static_cast<std::uint32_t>(flat->size());
   flat->height = 1;
-  const double h_top = std::max(0.0, quantile(heights, 0.9));
+  // Top height: the median of the upper points (within top_tolerance of the 90th percentile);
+  // the percentile alone sits ~1.3 sigma of depth noise above the face.
+  const double h90 = quantile(heights, 0.9);
+  std::vector<double> upper;
+  for (double h : heights)
+    if (h >= h90 - params.top_tolerance) upper.push_back(h);
+  const double h_top = std::max(0.0, quantile(upper, 0.5));
 
   Vec3 a = major;
   {

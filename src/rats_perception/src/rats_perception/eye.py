@@ -23,7 +23,7 @@ DEFAULTS = {
     "local_frame": "rose/arm_link_0",      # "local" = the arm base (SPEC §10)
     "base_frame": "rose/base_footprint",   # for the candle check (height above the floor)
     "camera_frame": "rose/eye_rgb_optical_frame",
-    "min_height": 0.6,                     # m, camera above base_footprint (candle ≈ 0.86)
+    "min_height": 0.75,                    # m, camera above base_footprint (candle ≈ 0.86, fold ≈ 0.62)
     "max_tilt_deg": 30.0,                  # optical axis from straight down (candle ≈ 12°)
     "cloud_timeout": 10.0,                 # s (wall)
     "tf_timeout": 2.0,                     # s (wall)

@@ -220,10 +220,10 @@ def test_find_obj_near_precondition_when_not_in_candle():
         FindObjNear(Eye(io=io)).execute(FakeContext({"object": {"color": COLOR, "size": ERASER}}))
     assert e.value.code == ErrorCode.PRECONDITION and "candle" in str(e.value)
     assert io.starts == 0  # nothing subscribed
-    assert check_view(CAM_IN_BASE, 0.6, 30.0) is None
+    assert check_view(CAM_IN_BASE, 0.75, 30.0) is None
     low = CAM_IN_BASE.copy()
-    low[2, 3] = 0.4
-    assert "above the floor" in check_view(low, 0.6, 30.0)
+    low[2, 3] = 0.62  # lab_sim's fold: looking down, but too low
+    assert "above the floor" in check_view(low, 0.75, 30.0)
 
 
 def test_find_obj_near_not_in_view_and_no_cloud():

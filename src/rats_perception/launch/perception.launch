@@ -1,0 +1,16 @@
+<launch>
+  <!-- The camera members: hawk (wall camera, find_obj) and eye (Rose's gripper camera,
+       find_obj_near). Include from launch/lab.launch; they run without a core too (then memory
+       calls fail with a clear error, pass the object inline). -->
+  <arg name="hawk" default="true" doc="start the hawk member"/>
+  <arg name="eye" default="true" doc="start the eye member"/>
+  <arg name="hawk_calibration" default="$(find rats_perception)/config/hawk_calibration.yaml"
+       doc="Hawk's bias correction (calibrate_hawk writes it); '' = the package default"/>
+  <arg name="use_calibration" default="true" doc="apply Hawk's bias correction"/>
+
+  <node if="$(arg hawk)" name="hawk" pkg="rats_perception" type="hawk" output="screen">
+    <param name="calibration_file" value="$(arg hawk_calibration)"/>
+    <param name="use_calibration" value="$(arg use_calibration)"/>
+  </node>
+  <node if="$(arg eye)" name="eye" pkg="rats_perception" type="eye" output="screen"/>
+</launch>
