@@ -58,6 +58,7 @@ cameras:
     hfov_deg: 58.0
     near: 0.8
     far: 3.5
+    near_clip: 0.3          # renderer near plane: depth steps +-0.3 mm at 3.5 m (EGL's 16-bit depth)
     rate_hz: 5.0
   eye:
     # the gripper XTion on Rose (frame rose/eye_rgb_optical_frame, from the URDF): in candle

@@ -39,8 +39,12 @@ CAMERA_DEFAULTS = {
     "far": 3.5,        # m, no return beyond this
     "rate_hz": 5.0,    # publishing rate in sim time
 }
-NEAR_CLIP = 0.1        # m, OpenGL near clipping plane: nearer geometry is not drawn (it is inside
-                       # ``near`` anyway); 0.1 m keeps the depth buffer error < 0.5 mm at 3.5 m
+# OpenGL near clipping plane (m): nearer geometry is not drawn at all (so it cannot occlude).
+# The depth buffer of the EGL renderer here (Mesa llvmpipe) has 16 bits: the depth step is
+# z^2 / near_clip * 2^-16, i.e. +-0.9 mm at 3.5 m with 0.1 m, +-0.3 mm with 0.3 m (TinyRenderer
+# has float depth: exact). ``near_clip`` in a camera's config overrides it (the wall camera uses
+# 0.3 m: nothing is that close to it; the gripper camera keeps 0.1 m so its fingers occlude).
+NEAR_CLIP = 0.1
 FAR_MARGIN = 0.5       # m, OpenGL far plane = far + FAR_MARGIN
 
 # TinyRenderer's pixel (u, v) sits half a pixel off the OpenGL pixel centre: measured on an
@@ -101,7 +105,9 @@ def camera_config(cfg):
     fx = (out["width"] / 2.0) / math.tan(math.radians(out["hfov_deg"]) / 2.0)
     out.update(fx=fx, fy=fx, cx=(out["width"] - 1) / 2.0, cy=(out["height"] - 1) / 2.0)
     out["vfov_deg"] = math.degrees(2.0 * math.atan((out["height"] / 2.0) / out["fy"]))
-    out["near_clip"] = min(NEAR_CLIP, 0.5 * out["near"])
+    out["near_clip"] = float(cfg.get("near_clip", min(NEAR_CLIP, 0.5 * out["near"])))
+    if not 0.0 < out["near_clip"] <= out["near"]:
+        raise ValueError("camera near_clip must be in (0, near], got %r" % out["near_clip"])
     out["far_clip"] = out["far"] + FAR_MARGIN
     # keep extra keys (position/orientation of a fixed camera, etc.)
     for key, val in cfg.items():

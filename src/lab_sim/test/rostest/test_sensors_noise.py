@@ -1,0 +1,110 @@
+#!/usr/bin/env python3
+"""rostest: lab_sim's sensor noise through ROS (sim.launch with noise on).
+
+- Hawk: every floor pixel's true point is where its ray meets z = 0 (pose from tf, intrinsics
+  from lab.yaml); the published point minus that point is the lab file's bias field (block
+  medians within 2 mm) plus axial depth noise whose std follows sigma(z) = 1.2 mm + 1.9 mm (z - 0.4)^2;
+- Rose's scan: range noise sigma = 1 % of the range, never beyond 3 %.
+"""
+import math
+import os
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+import yaml
+from sensor_msgs.msg import LaserScan, PointCloud2
+
+from lab_sim.sensors import noise
+from lab_sim.sensors.camera import camera_config, from_cloud_msg
+
+import test_sensors as ts  # the helpers of the exact suite (same directory)
+
+LAB = ts.LAB
+
+
+class SensorNoise(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_lab_sim_sensor_noise")
+        import tf2_ros
+        cls.tf = tf2_ros.Buffer()
+        cls.tfl = tf2_ros.TransformListener(cls.tf)
+        assert ts.wait_until(lambda: rospy.get_time() > 0.5, ts.WALL_S), "no /clock"
+
+    def test_hawk_bias_field_and_depth_noise(self):
+        depth_cfg, _, bias_cfg = noise.noise_configs(LAB["noise"])
+        self.assertTrue(bias_cfg["enabled"] and depth_cfg["enabled"])
+        cam = camera_config(LAB["cameras"]["hawk"])
+        tr = self.tf.lookup_transform("map", "hawk_rgb_optical_frame", rospy.Time(0), rospy.Duration(15))
+        T = ts.matrix(tr.transform)
+        sub = ts.Latest(ts.HAWK_TOPIC, PointCloud2)
+        try:
+            msg = sub.wait(1)
+        finally:
+            sub.close()
+        self.assertIsNotNone(msg, "no Hawk cloud")
+        xyz, _ = from_cloud_msg(msg)
+        H, W = xyz.shape[:2]
+        u, v = np.meshgrid(np.arange(W), np.arange(H))
+        rays = np.stack([(u - cam["cx"]) / cam["fx"], (v - cam["cy"]) / cam["fy"], np.ones(u.shape)], -1)
+        d_map = rays @ T[:3, :3].T                     # ray directions in map (z_opt = 1)
+        o = T[:3, 3]
+        t = -o[2] / d_map[..., 2]                        # = the true optical z of the floor hit
+        p_true = o + d_map * t[..., None]
+        meas = xyz.astype(np.float64) @ T[:3, :3].T + o
+        b = noise.hawk_bias_offset(p_true.reshape(-1, 3), bias_cfg).reshape(H, W, 3)
+        floor = (np.isfinite(meas[..., 2]) & (t > cam["near"] + 0.05) & (t < cam["far"] - 0.05)
+                 & (np.linalg.norm(meas - p_true, axis=-1) < 0.08) & (np.abs(meas[..., 2]) < 0.05))
+        self.assertGreater(floor.mean(), 0.5)
+        # bias field: compare 4 x 4 image blocks' median residuals with the field's block means
+        # (the depth noise is symmetric along each ray; the median ignores the few pixels on the
+        # low distractor blocks that pass the floor test)
+        resid = meas - p_true
+        worst, biggest = 0.0, 0.0
+        for rows in np.array_split(np.arange(H), 4):
+            for cols in np.array_split(np.arange(W), 4):
+                m = floor[np.ix_(rows, cols)]
+                if m.sum() < 2000:
+                    continue
+                got = np.median(resid[np.ix_(rows, cols)][m], axis=0)
+                want = b[np.ix_(rows, cols)][m].mean(axis=0)
+                worst = max(worst, float(np.abs(got[:2] - want[:2]).max()))
+                biggest = max(biggest, float(np.linalg.norm(want[:2])))
+        rospy.loginfo("hawk bias: largest block bias %.1f mm, worst block error %.2f mm",
+                      1e3 * biggest, 1e3 * worst)
+        self.assertGreater(biggest, 0.01, "the lab's bias field is a few cm")
+        self.assertLess(worst, 0.002)
+        # depth noise: the optical-z residual after removing the bias' z component
+        b_opt_z = (b @ T[:3, :3])[..., 2]
+        dz = xyz[..., 2].astype(np.float64) - t - b_opt_z
+        for lo, hi in ((1.0, 1.8), (1.8, 2.6), (2.6, 3.4)):
+            m = floor & (t >= lo) & (t < hi)
+            if m.sum() < 5000:
+                continue
+            sigma = noise.depth_sigma(t[m], depth_cfg)
+            ratio = np.std(dz[m] / sigma)
+            rospy.loginfo("depth noise z in [%.1f, %.1f): std / sigma(z) = %.3f over %d px",
+                          lo, hi, ratio, m.sum())
+            self.assertAlmostEqual(ratio, 1.0, delta=0.1)
+
+    def test_scan_noise_band(self):
+        scans = []
+        for _ in range(30):
+            scans.append(np.array(rospy.wait_for_message("/rose/scan", LaserScan, ts.WALL_S).ranges))
+        r = np.array(scans)
+        fin = np.all(np.isfinite(r), axis=0) & np.all(r < 3.8, axis=0)
+        self.assertGreater(fin.sum(), 300)
+        mean = r[:, fin].mean(axis=0)
+        rel = (r[:, fin] - mean) / mean
+        std = np.sqrt(np.sum(rel ** 2) / (rel.size - fin.sum()))   # per-beam means removed
+        rospy.loginfo("scan noise: relative std %.4f, max |dev| %.4f", std, np.abs(rel).max())
+        self.assertAlmostEqual(std, 0.01, delta=0.001)
+        self.assertLess(np.abs(rel).max(), 0.03 + 0.01)       # 3 % clip (+ the mean's own error)
+        # consecutive scans differ (noise is drawn per scan), but never by more than 6 %
+        self.assertFalse(np.array_equal(r[0], r[1]))
+
+
+if __name__ == "__main__":
+    rostest.rosrun("lab_sim", "test_lab_sim_sensor_noise", SensorNoise)
