@@ -14,7 +14,7 @@ import threading
 import time
 
 import rospy
-from actionlib_msgs.msg import GoalID, GoalStatus, GoalStatusArray
+from actionlib_msgs.msg import GoalID, GoalStatus
 from rats_msgs.error_codes import ErrorCode
 from rats_msgs.msg import RatsActionFeedback, RatsActionGoal, RatsActionResult
 
@@ -26,14 +26,14 @@ _TERMINAL = (GoalStatus.PREEMPTED, GoalStatus.SUCCEEDED, GoalStatus.ABORTED, Goa
 
 
 class _Pending:
-    __slots__ = ("event", "result", "status", "feedback_cb", "seen")
+    __slots__ = ("event", "result", "status", "feedback_cb", "acked")
 
     def __init__(self, feedback_cb):
         self.event = threading.Event()
         self.result = None
         self.status = None
         self.feedback_cb = feedback_cb
-        self.seen = False
+        self.acked = False
 
 
 class _Connection:
@@ -43,19 +43,19 @@ class _Connection:
         self.ns = ns.rstrip("/")
         self.pending = {}
         self.lock = threading.Lock()
-        self.last_status = 0.0
         self.goal_pub = rospy.Publisher(self.ns + "/goal", RatsActionGoal, queue_size=100)
         self.cancel_pub = rospy.Publisher(self.ns + "/cancel", GoalID, queue_size=100)
+        for pub in (self.goal_pub, self.cancel_pub):
+            pub.impl.queue_size = None   # write in the caller's thread: one thread hop less per goal
         self.result_sub = rospy.Subscriber(self.ns + "/result", RatsActionResult, self._on_result,
                                            queue_size=100, tcp_nodelay=True)
         self.feedback_sub = rospy.Subscriber(self.ns + "/feedback", RatsActionFeedback, self._on_feedback,
                                              queue_size=100, tcp_nodelay=True)
-        self.status_sub = rospy.Subscriber(self.ns + "/status", GoalStatusArray, self._on_status,
-                                           queue_size=10, tcp_nodelay=True)
 
     def connected(self):
-        return (self.goal_pub.get_num_connections() > 0 and self.result_sub.get_num_connections() > 0
-                and self.last_status > 0)
+        # no /status subscription: the server's status array grows with every recent goal and
+        # decoding it per goal costs more than the round trip itself
+        return self.goal_pub.get_num_connections() > 0 and self.result_sub.get_num_connections() > 0
 
     def wait_connected(self, timeout):
         deadline = time.monotonic() + timeout
@@ -76,22 +76,16 @@ class _Connection:
     def _on_feedback(self, msg):
         with self.lock:
             p = self.pending.get(msg.status.goal_id.id)
+        if p is not None:
+            p.acked = True
         if p is not None and p.feedback_cb is not None:
             try:
                 p.feedback_cb(parse_message(msg.feedback.json))
             except RatsError:
                 pass
 
-    def _on_status(self, msg):
-        self.last_status = time.monotonic()
-        with self.lock:
-            for st in msg.status_list:
-                p = self.pending.get(st.goal_id.id)
-                if p is not None:
-                    p.seen = True
-
     def close(self):
-        for x in (self.goal_pub, self.cancel_pub, self.result_sub, self.feedback_sub, self.status_sub):
+        for x in (self.goal_pub, self.cancel_pub, self.result_sub, self.feedback_sub):
             try:
                 x.unregister()
             except Exception:
@@ -143,9 +137,18 @@ class RatsClient:
             msg.goal_id = GoalID(stamp=now, id=gid)
             msg.goal.json = text
             conn.goal_pub.publish(msg)
-            deadline = None if timeout is None else time.monotonic() + timeout
+            start = time.monotonic()
+            deadline = None if timeout is None else start + timeout
+            # rospy can drop a message sent while a fresh connection is still being set up; the
+            # server ignores a goal id it already tracks, so re-sending until we hear of the goal
+            # (feedback or result) is safe and cures that race
+            resend_at = start + 0.5
             while True:
                 wait = 0.1
+                now_m = time.monotonic()
+                if not pending.acked and now_m >= resend_at and not pending.event.is_set():
+                    conn.goal_pub.publish(msg)
+                    resend_at = now_m + 2 * (now_m - start)
                 if deadline is not None:
                     wait = min(wait, deadline - time.monotonic())
                     if wait <= 0:

@@ -171,11 +171,20 @@ class MemberRuntime:
         rospy.Subscriber(names.HEARTBEAT, Heartbeat, self._on_heartbeat, queue_size=50)
         rospy.Subscriber(names.EPOCH, String, self._on_epoch, queue_size=1)
         self.cost_srv = rospy.Service(names.cost_service(member.id), Cost, self._on_cost)
+        # terminal goals stay in actionlib's status array for this long (actionlib default 5 s);
+        # every transition republishes the whole array, so keep it short under many goals
+        status_timeout = names.action_ns(member.id) + "/status_list_timeout"
+        if not rospy.has_param(status_timeout):
+            rospy.set_param(status_timeout, float(rospy.get_param("~status_list_timeout", 0.5)))
         self.server = actionlib.ActionServer(names.action_ns(member.id), RatsAction, self._on_goal,
                                              self._on_cancel, auto_start=False)
         self.server.start()
+        # low latency (bench/rats_rtt.py): ask for TCP_NODELAY on the goal/cancel links, and write
+        # results/feedback/status from the publishing thread instead of a per-link queue thread
         for sub in (self.server.goal_sub, self.server.cancel_sub):
-            sub.impl.set_tcp_nodelay(True)  # low-latency goals (bench/rats_rtt.py)
+            sub.impl.set_tcp_nodelay(True)
+        for pub in (self.server.result_pub, self.server.feedback_pub, self.server.status_pub):
+            pub.impl.queue_size = None
         self._threads = [threading.Thread(target=self._heartbeat_loop, name="rats-heartbeat", daemon=True),
                          threading.Thread(target=self._register_loop, name="rats-register", daemon=True)]
         for t in self._threads:
