@@ -1,0 +1,127 @@
+#!/usr/bin/env python3
+"""rostest: Hawk and Eye against lab_sim's ground truth over seeded placements."""
+import math
+import sys
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+from geometry_msgs.msg import PoseStamped
+
+from lab_sim.srv import PlaceObject
+from lab_sim.testing import LabClient, wait_until
+from rats import RatsError
+from rats.client import RatsClient
+from rats_msgs.error_codes import ErrorCode
+
+from rats_perception.calibration import CALIBRATION_SPOTS
+from rats_perception.common import yaw_mod_pi
+from rats_perception.ros_io import TfLookup
+
+OBJ = {"color": {"hsv_min": [310.0, 0.45, 0.55], "hsv_max": [350.0, 1.0, 1.0]}, "size": [0.060, 0.018, 0.012]}
+CANDLE = dict(zip(["arm_joint_%d" % i for i in range(1, 6)], [2.94961, 1.13446, -2.54818, 1.78896, 2.92343]))
+KEEP_AWAY = [(2.6, 1.8), (3.2, 0.9), (0.7, 2.2)]  # lab.yaml's distractors
+
+
+def pose_matrix(p):
+    q = p.pose.orientation
+    yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+    t = np.eye(4)
+    t[:3, :3] = [[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0], [0, 0, 1]]
+    t[:3, 3] = [p.pose.position.x, p.pose.position.y, p.pose.position.z]
+    return t, yaw
+
+
+class PerceptionLab(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_perception_lab")
+        cls.n = int(rospy.get_param("~placements", 10))
+        cls.rng = np.random.default_rng(int(rospy.get_param("~seed", 42)))
+        rospy.wait_for_service("/lab_sim/place_object", timeout=60.0)
+        cls.place = rospy.ServiceProxy("/lab_sim/place_object", PlaceObject)
+        cls.client = RatsClient(connect_timeout=30.0)
+        cls.tf = TfLookup()
+        cls.rose = LabClient("rose")
+        cls.gt = {}
+        cls.subs = [rospy.Subscriber("/lab_sim/ground_truth/" + k, PoseStamped,
+                                     lambda m, k=k: cls.gt.__setitem__(k, m), queue_size=1) for k in ("object", "rose")]
+        assert wait_until(lambda: "object" in cls.gt and "rose" in cls.gt, 30.0), "no ground truth"
+
+    def put(self, x, y, yaw):
+        r = self.place(x, y, yaw)
+        self.assertTrue(r.success, r.message)
+        t0 = rospy.Time.now().to_sec()
+        # the object is reset onto the floor; let it settle and the truth catch up (sim time, wall-bounded)
+        wait_until(lambda: rospy.Time.now().to_sec() > t0 + 0.3, 10.0)
+        wait_until(lambda: math.hypot(self.gt["object"].pose.position.x - x, self.gt["object"].pose.position.y - y) < 0.01, 5.0)
+        return self.gt["object"]
+
+    def test_1_eye_refuses_while_folded(self):
+        with self.assertRaises(RatsError) as e:
+            self.client.call("eye", "find_obj_near", {"object": OBJ}, timeout=30.0)
+        self.assertEqual(e.exception.code, ErrorCode.PRECONDITION)
+        self.assertIn("candle", e.exception.message)
+
+    def test_3_eye_within_5mm(self):
+        self.assertTrue(self.rose.connected(15.0))
+        self.assertTrue(self.rose.move_arm(CANDLE, timeout=40.0), "Rose's arm did not reach candle")
+        time.sleep(0.5)
+        base, _ = pose_matrix(self.gt["rose"])
+        cam = base @ self.tf.lookup("rose/base_footprint", "rose/eye_rgb_optical_frame", None, 5.0)
+        arm = base @ self.tf.lookup("rose/base_footprint", "rose/arm_link_0", None, 5.0)
+        t = -cam[2, 3] / cam[2, 2]
+        centre = cam[:3, 3] + t * cam[:3, 2]
+        errs, yerrs = [], []
+        for i in range(self.n):
+            x = centre[0] + self.rng.uniform(-0.05, 0.05)
+            y = centre[1] + self.rng.uniform(-0.07, 0.07)
+            yaw = self.rng.uniform(-math.pi / 2, math.pi / 2)
+            gt = self.put(x, y, yaw)
+            res = self.client.call("eye", "find_obj_near", {"object": OBJ}, timeout=30.0)
+            pos = res["position"]
+            self.assertEqual(pos["frame"], "rose/arm_link_0")
+            g, gyaw = pose_matrix(gt)
+            top = np.linalg.inv(arm) @ np.array([g[0, 3], g[1, 3], g[2, 3] + OBJ["size"][2] / 2, 1.0])
+            err = float(np.linalg.norm(np.array(pos["xyz"]) - top[:3]))
+            arm_yaw = math.atan2(arm[1, 0], arm[0, 0])
+            yerr = abs(yaw_mod_pi(pos["yaw"] - (gyaw - arm_yaw)))
+            rospy.loginfo("eye %d: (%.3f, %.3f) error %.1f mm, yaw %.1f deg", i, x, y, err * 1e3, math.degrees(yerr))
+            errs.append(err)
+            yerrs.append(yerr)
+        rospy.loginfo("eye over %d placements: mean %.1f mm, max %.1f mm, max yaw %.1f deg", len(errs),
+                      1e3 * np.mean(errs), 1e3 * max(errs), math.degrees(max(yerrs)))
+        self.assertLess(max(errs), 0.005, "eye errors (mm): %s" % [round(e * 1e3, 1) for e in errs])
+        self.assertLess(max(yerrs), math.radians(5.0))
+
+    def test_2_hawk_within_5cm(self):
+        spots = []
+        while len(spots) < self.n:
+            x, y = self.rng.uniform(0.8, 3.2), self.rng.uniform(0.7, 2.3)
+            if min(math.hypot(x - a, y - b) for a, b in CALIBRATION_SPOTS) < 0.15:
+                continue  # test placements differ from the calibration set
+            if min(math.hypot(x - a, y - b) for a, b in KEEP_AWAY) < 0.2:
+                continue
+            if abs(x - 1.6) < 0.55 and abs(y - 1.2) < 0.4:
+                continue  # under Rose
+            spots.append((x, y, self.rng.uniform(-math.pi / 2, math.pi / 2)))
+        errs = []
+        for i, (x, y, yaw) in enumerate(spots):
+            gt = self.put(x, y, yaw)
+            rospy.loginfo("hawk %d: object placed at (%.3f, %.3f, yaw %.2f)", i, x, y, yaw)
+            res = self.client.call("hawk", "find_obj", {"object": OBJ}, timeout=40.0)
+            pos = res["position"]
+            self.assertEqual(pos["frame"], "map")
+            self.assertTrue(res["calibrated"])
+            err = math.hypot(pos["xyz"][0] - gt.pose.position.x, pos["xyz"][1] - gt.pose.position.y)
+            raw = math.hypot(res["raw_xy"][0] - gt.pose.position.x, res["raw_xy"][1] - gt.pose.position.y)
+            rospy.loginfo("hawk %d: (%.2f, %.2f) error %.1f cm (uncorrected %.1f cm)", i, x, y, err * 100, raw * 100)
+            errs.append(err)
+        rospy.loginfo("hawk over %d placements: mean %.1f cm, max %.1f cm", len(errs), 100 * np.mean(errs), 100 * max(errs))
+        self.assertLess(max(errs), 0.05, "hawk errors (cm): %s" % [round(e * 100, 1) for e in errs])
+
+
+if __name__ == "__main__":
+    rostest.rosrun("rats_perception", "perception_lab", PerceptionLab, sys.argv)
