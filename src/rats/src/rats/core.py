@@ -209,19 +209,21 @@ class Core:
                       agent_id=names.CORE_NODE, action_id=task.id, goal_id=run_id,
                       handover=lambda c, g, r, v, t: get_handover()(c, g, r, v, t))
         ctx.local["steps_total"] = len(task.steps())
-        self.progress({"event": "task_start", "task": task.id, "run": run_id, "steps": len(task.steps())})
+        self.progress({"event": "task_start", "task": task.id, "run": run_id, "steps": len(task.steps()),
+                       "members": sorted(involved)})
         self.log("info", "task %s started (%d steps)" % (run_id, len(task.steps())))
         try:
             result = task.execute(ctx)
         except RatsError as e:
             self.progress({"event": "task_end", "task": task.id, "run": run_id, "error_code": int(e.code),
-                           "error_message": e.message})
+                           "error_message": e.message, "members": sorted(involved)})
             self.log("error", "task %s aborted: %s" % (run_id, e))
             if e.code in (ErrorCode.MEMBER_LOST, ErrorCode.TIMEOUT, ErrorCode.ABORTED_BY_CORE):
                 lost = e.params.get("lost_member") if isinstance(e.params, dict) else None
                 self.make_safe(involved - {lost}, "task %s aborted: %s" % (run_id, e.message))
             raise
-        self.progress({"event": "task_end", "task": task.id, "run": run_id, "error_code": 0})
+        self.progress({"event": "task_end", "task": task.id, "run": run_id, "error_code": 0,
+                       "members": sorted(involved)})
         self.log("info", "task %s succeeded" % run_id)
         return result
 

@@ -5,6 +5,8 @@ Private parameters:
   ~lost_after    s wall time, a member silent this long is lost and a task using it aborts (5)
   ~bid_timeout   s, how long the contract net waits for /<member>/cost bids (2)
   ~connect_timeout  s, how long a step waits for a member's action server to connect (5)
+  ~handover_module  Python module imported at start that registers the handover core task with
+                    rats.handover.set_handover(fn) (default "": the stub in rats.handover)
 
 Serves /rats_core/register, /unregister, /memory/{get,set,delete,list}; publishes the latched
 /rats_core/epoch (new at every start), /rats_core/memory/changes, /rats_core/progress (JSON
@@ -80,6 +82,11 @@ class CoreNode:
 
         self.R = dict(get=MemoryGetResponse, set=MemorySetResponse, delete=MemoryDeleteResponse,
                       list=MemoryListResponse, register=RegisterResponse, unregister=UnregisterResponse)
+        handover_module = rospy.get_param("~handover_module", "")
+        if handover_module:
+            import importlib
+            importlib.import_module(handover_module)   # configured by the user, never by a task file
+            rospy.loginfo("rats_core: handover task from %s", handover_module)
         default_file = os.path.join(rospkg.get_ros_home(), "rats", "memory.json")
         self.memory_file = os.path.expanduser(rospy.get_param("~memory_file", default_file))
         lost_after = float(rospy.get_param("~lost_after", names.LOST_AFTER_S))

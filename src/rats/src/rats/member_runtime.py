@@ -4,6 +4,10 @@ Private parameters (all optional):
   ~inactivity_timeout  s, call safe_state() after this long without goals (0 = never; default 60)
   ~core_timeout        s, the core counts as gone after this long without its heartbeat (5)
   ~heartbeat_period    s, wall time between heartbeats (1)
+  ~status_list_timeout s, how long actionlib keeps finished goals in /<id>/rats/status (0.5)
+
+Inactivity never calls safe_state() while a core task that involves this member runs (the
+member follows /rats_core/progress); a vanished core ends that.
 """
 import json
 import os
@@ -170,6 +174,8 @@ class MemberRuntime:
         self.hb_pub = rospy.Publisher(names.HEARTBEAT, Heartbeat, queue_size=10)
         rospy.Subscriber(names.HEARTBEAT, Heartbeat, self._on_heartbeat, queue_size=50)
         rospy.Subscriber(names.EPOCH, String, self._on_epoch, queue_size=1)
+        self.tasks = set()   # core task runs that involve this member (from /rats_core/progress)
+        rospy.Subscriber(names.PROGRESS, String, self._on_progress, queue_size=100)
         self.cost_srv = rospy.Service(names.cost_service(member.id), Cost, self._on_cost)
         # terminal goals stay in actionlib's status array for this long (actionlib default 5 s);
         # every transition republishes the whole array, so keep it short under many goals
@@ -213,6 +219,7 @@ class MemberRuntime:
             self.last_core_heartbeat = time.monotonic()
             if msg.epoch and msg.epoch != self.epoch:
                 self.core_epoch = msg.epoch
+                self.tasks.clear()   # a new core runs none of the old core's tasks
                 self._register_now.set()
 
     def _on_epoch(self, msg):
@@ -220,6 +227,24 @@ class MemberRuntime:
         self.last_core_heartbeat = time.monotonic()
         if msg.data != self.epoch:
             self._register_now.set()
+
+    def _on_progress(self, msg):
+        try:
+            e = json.loads(msg.data)
+        except ValueError:
+            return
+        if not isinstance(e, dict) or self.member.id not in (e.get("members") or []):
+            return
+        if e.get("event") == "task_start":
+            self.tasks.add(e.get("run"))
+        elif e.get("event") == "task_end":
+            self.tasks.discard(e.get("run"))
+
+    @property
+    def in_task(self):
+        if self.tasks and self.core_gone():
+            self.tasks.clear()
+        return bool(self.tasks)
 
     def _register_loop(self):
         from rats_msgs.srv import Register
@@ -266,7 +291,7 @@ class MemberRuntime:
                 return
             idle_for = time.monotonic() - self.member.last_activity
             if (self.inactivity_timeout > 0 and not self.member.busy and not self.safe_since_activity
-                    and idle_for > self.inactivity_timeout):
+                    and idle_for > self.inactivity_timeout and not self.in_task):
                 self.safe_since_activity = self.in_safe_state = True
                 self.member.call_safe_state("inactive for %.0f s" % idle_for)
             # an epoch-less core (restarted) is noticed by the register loop

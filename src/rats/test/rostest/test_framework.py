@@ -275,5 +275,46 @@ class Framework(unittest.TestCase):
         self.assertIn("MISSING_PARAM", r.stderr)
 
 
+    def test_12_memory_changes_announced(self):
+        from rats_msgs.msg import MemoryChange
+        got = []
+        sub = rospy.Subscriber("/rats_core/memory/changes", MemoryChange, got.append)
+        try:
+            self.assertTrue(wait_for(lambda: sub.get_num_connections() > 0, 10.0))
+            rospy.ServiceProxy("/rats_core/memory/set", MemorySet)(path="objects/box/size", json="[1, 2, 3]")
+            self.assertTrue(wait_for(lambda: any(m.path == "objects/box/size" for m in got), 5.0))
+            m = [m for m in got if m.path == "objects/box/size"][0]
+            self.assertEqual((m.op, json.loads(m.json)), ("set", [1, 2, 3]))
+            with open(self.memory_file) as f:          # acknowledged = on disk
+                self.assertEqual(json.load(f)["objects"]["box"]["size"], [1, 2, 3])
+        finally:
+            sub.unregister()
+
+    def test_13_watch_shows_progress(self):
+        w = subprocess.Popen(["rats", "watch", "--duration", "8"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                             text=True, start_new_session=True)
+        PROCS.append(w)
+        time.sleep(3.0)
+        self.client.call("rats_core", "run_task", {"task": "task: watched\nsteps: [{agent: alpha, action: echo}]"},
+                         timeout=20)
+        out, _ = w.communicate(timeout=30)
+        self.assertEqual(w.returncode, 0, out)
+        self.assertIn("task_start", out)
+        self.assertIn("watched", out)
+        self.assertIn("step_end", out)
+
+
+    def test_14_killed_member_restarts_under_its_id_at_once(self):
+        log = os.path.join(self.tmp, "eps-%d.log")
+        eps = start(["rosrun", "rats", "toy_member", "__name:=epsilon"], log % 1)
+        self.assertTrue(wait_for(lambda: "epsilon" in self.registry()["members"], 20.0))
+        stop(eps, signal.SIGKILL)     # no unregister: master and core still list it
+        again = start(["rosrun", "rats", "toy_member", "__name:=epsilon"], log % 2)
+        self.assertTrue(wait_for(lambda: self.client.call("epsilon", "add", {"a": 2, "b": 2}, timeout=2) == {"sum": 4},
+                                 20.0), "a killed member could not come back under its id")
+        self.assertIsNone(again.poll())
+        stop(again)
+
+
 if __name__ == "__main__":
     rostest.rosrun("rats", "test_framework", Framework, sys.argv)
