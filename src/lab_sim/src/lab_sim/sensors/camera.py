@@ -204,20 +204,22 @@ def projection_matrix(cfg):
 
 def linearize_depth(buf, near_clip, far_clip):
     """OpenGL depth buffer values in [0, 1] -> metric depth z (m) along the optical axis."""
-    buf = np.asarray(buf, dtype=np.float64)
-    return far_clip * near_clip / (far_clip - (far_clip - near_clip) * buf)
+    buf = np.asarray(buf)
+    dtype = np.float32 if buf.dtype == np.float32 else np.float64
+    f, n = dtype(far_clip), dtype(near_clip)
+    return (f * n) / (f - (f - n) * buf)
 
 
 def pixel_rays(cfg):
-    """(H, W, 2) float32 of (x/z, y/z) for every pixel (cached per intrinsics)."""
+    """(2, H, W) float32 of (x/z, y/z) for every pixel (cached per intrinsics)."""
     key = (cfg["width"], cfg["height"], cfg["fx"], cfg["fy"], cfg["cx"], cfg["cy"])
     rays = _ray_cache.get(key)
     if rays is None:
         u = (np.arange(cfg["width"], dtype=np.float64) - cfg["cx"]) / cfg["fx"]
         v = (np.arange(cfg["height"], dtype=np.float64) - cfg["cy"]) / cfg["fy"]
-        rays = np.empty((cfg["height"], cfg["width"], 2), dtype=np.float32)
-        rays[..., 0] = u[None, :]
-        rays[..., 1] = v[:, None]
+        rays = np.empty((2, cfg["height"], cfg["width"]), dtype=np.float32)
+        rays[0] = u[None, :]
+        rays[1] = v[:, None]
         _ray_cache[key] = rays
     return rays
 
@@ -225,20 +227,36 @@ def pixel_rays(cfg):
 _ray_cache = {}
 
 
-def backproject(z, cfg):
-    """Metric depth (H, W) -> organized XYZ (H, W, 3) float32 in the optical frame.
+def backproject_planes(z, cfg):
+    """Metric depth (H, W) -> XYZ as three planes (3, H, W) float32 in the optical frame.
 
     Pixels with z outside [near, far] (or not finite) become NaN.
     """
     z = np.asarray(z, dtype=np.float32)
     rays = pixel_rays(cfg)
-    valid = np.isfinite(z) & (z >= cfg["near"]) & (z <= cfg["far"])
-    zz = np.where(valid, z, np.float32(np.nan))
-    xyz = np.empty(z.shape + (3,), dtype=np.float32)
-    xyz[..., 0] = rays[..., 0] * zz
-    xyz[..., 1] = rays[..., 1] * zz
-    xyz[..., 2] = zz
-    return xyz
+    planes = np.empty((3,) + z.shape, dtype=np.float32)
+    zz = planes[2]
+    zz[...] = z
+    zz[~((z >= cfg["near"]) & (z <= cfg["far"]))] = np.nan     # also catches inf / NaN
+    np.multiply(rays[0], zz, out=planes[0])
+    np.multiply(rays[1], zz, out=planes[1])
+    return planes
+
+
+def planes_to_xyz(planes):
+    """(3, H, W) planes -> contiguous (H, W, 3) float32."""
+    return np.ascontiguousarray(np.moveaxis(planes, 0, -1))
+
+
+def xyz_to_planes(xyz):
+    """(H, W, 3) -> contiguous (3, H, W) float32 planes."""
+    return np.ascontiguousarray(np.moveaxis(np.asarray(xyz, dtype=np.float32), -1, 0))
+
+
+def backproject(z, cfg):
+    """Metric depth (H, W) -> organized XYZ (H, W, 3) float32 in the optical frame (NaN outside
+    [near, far])."""
+    return planes_to_xyz(backproject_planes(z, cfg))
 
 
 def render_images(client, T_map_optical, cfg):
@@ -261,9 +279,19 @@ def render_images(client, T_map_optical, cfg):
                                shadow=0, physicsClientId=client)
     rgba = np.asarray(img[2], dtype=np.uint8).reshape(H, W, 4)
     buf = np.asarray(img[3], dtype=np.float32).reshape(H, W)
-    z = linearize_depth(buf, cfg["near_clip"], cfg["far_clip"]).astype(np.float32)
-    z[buf >= 1.0 - 1e-7] = np.inf          # background: nothing between the clip planes
+    z = linearize_depth(buf, cfg["near_clip"], cfg["far_clip"])
+    z[buf >= np.float32(1.0 - 1e-7)] = np.inf          # background: nothing between the clip planes
     return np.ascontiguousarray(rgba[..., :3]), z, _renderers[client]
+
+
+def render_planes(client, T_map_optical, cfg):
+    """One frame as (xyz planes (3, H, W) float32 in the optical frame, rgb uint8 (H, W, 3))."""
+    if "fx" not in cfg:
+        cfg = camera_config(cfg)
+    rgb, z, kind = render_images(client, T_map_optical, cfg)
+    if kind == TINY:
+        cfg = dict(cfg, cx=cfg["cx"] + TINY_PIXEL_OFFSET[0], cy=cfg["cy"] + TINY_PIXEL_OFFSET[1])
+    return backproject_planes(z, cfg), rgb
 
 
 def render(client, T_map_optical, cfg):
@@ -271,37 +299,46 @@ def render(client, T_map_optical, cfg):
 
     ``cfg`` is a camera config dict (raw lab.yaml block or ``camera_config``'s output).
     """
-    if "fx" not in cfg:
-        cfg = camera_config(cfg)
-    rgb, z, kind = render_images(client, T_map_optical, cfg)
-    if kind == TINY:
-        cfg = dict(cfg, cx=cfg["cx"] + TINY_PIXEL_OFFSET[0], cy=cfg["cy"] + TINY_PIXEL_OFFSET[1])
-    return backproject(z, cfg), rgb
+    planes, rgb = render_planes(client, T_map_optical, cfg)
+    return planes_to_xyz(planes), rgb
 
 
 # --- PointCloud2 -------------------------------------------------------------------------------
 
-def pack_points(xyz, rgb):
-    """(H, W, 3) float32 xyz + (H, W, 3) uint8 rgb -> bytes, 32 bytes per point (see module doc)."""
-    xyz = np.asarray(xyz, dtype=np.float32)
+def pack_points(xyz, rgb, planes=None):
+    """xyz (H, W, 3) float32 (or ``planes`` (3, H, W)) + rgb (H, W, 3) uint8 -> bytes, 32 bytes
+    per point (see the module doc)."""
     rgb = np.asarray(rgb, dtype=np.uint8)
-    if xyz.ndim != 3 or xyz.shape[2] != 3 or rgb.shape != xyz.shape:
-        raise ValueError("pack_points needs xyz (H, W, 3) and rgb of the same shape, got %s and %s"
-                         % (xyz.shape, rgb.shape))
-    H, W = xyz.shape[:2]
-    buf = np.zeros((H, W, POINT_STEP // 4), dtype=np.float32)
-    buf[..., 0:3] = xyz
+    if planes is None:
+        xyz = np.asarray(xyz, dtype=np.float32)
+        if xyz.ndim != 3 or xyz.shape[2] != 3 or rgb.shape != xyz.shape:
+            raise ValueError("pack_points needs xyz (H, W, 3) and rgb of the same shape, got %s and %s"
+                             % (xyz.shape, rgb.shape))
+        comps = (xyz[..., 0], xyz[..., 1], xyz[..., 2])
+    else:
+        if planes.ndim != 3 or planes.shape[0] != 3 or rgb.shape != planes.shape[1:] + (3,):
+            raise ValueError("pack_points needs planes (3, H, W) and rgb (H, W, 3), got %s and %s"
+                             % (planes.shape, rgb.shape))
+        comps = planes
+    H, W = rgb.shape[:2]
+    buf = np.empty((H, W, POINT_STEP // 4), dtype=np.float32)
+    for i in range(3):
+        buf[..., i] = comps[i]
     buf[..., 3] = 1.0
-    packed = ((rgb[..., 0].astype(np.uint32) << 16) | (rgb[..., 1].astype(np.uint32) << 8)
-              | rgb[..., 2].astype(np.uint32))
-    buf.view(np.uint32)[..., OFFSET_RGB // 4] = packed
+    buf[..., 5:] = 0.0
+    packed = buf.view(np.uint32)[..., OFFSET_RGB // 4]
+    np.left_shift(rgb[..., 0], 16, out=packed, dtype=np.uint32)
+    packed |= rgb[..., 1].astype(np.uint32) << 8
+    packed |= rgb[..., 2]
     return buf.tobytes()
 
 
-def to_cloud_msg(xyz, rgb, frame_id, stamp):
-    """sensor_msgs/PointCloud2, organized H x W, fields x y z rgb, point_step 32 (openni2 style)."""
+def to_cloud_msg(xyz, rgb, frame_id, stamp, planes=None):
+    """sensor_msgs/PointCloud2, organized H x W, fields x y z rgb, point_step 32 (openni2 style).
+
+    Pass ``planes`` (3, H, W) instead of ``xyz`` (None) to skip an interleaving copy."""
     from sensor_msgs.msg import PointCloud2, PointField
-    H, W = xyz.shape[:2]
+    H, W = np.asarray(rgb).shape[:2]
     msg = PointCloud2()
     msg.header.frame_id = frame_id
     msg.header.stamp = stamp
@@ -315,7 +352,7 @@ def to_cloud_msg(xyz, rgb, frame_id, stamp):
     msg.point_step = POINT_STEP
     msg.row_step = POINT_STEP * W
     msg.is_dense = False
-    msg.data = pack_points(xyz, rgb)
+    msg.data = pack_points(xyz, rgb, planes)
     return msg
 
 

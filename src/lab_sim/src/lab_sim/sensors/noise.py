@@ -130,6 +130,23 @@ def depth_sigma(z, cfg):
     return cfg["sigma_a"] + cfg["sigma_b"] * (z - cfg["z0"]) ** 2
 
 
+def add_depth_noise_planes(planes, rng, cfg):
+    """In place on xyz planes (3, H, W): axial noise sigma(z), each point moved along its ray."""
+    if not cfg["enabled"] or rng is None:
+        return planes
+    z = planes[2]
+    t = z - np.float32(cfg["z0"])
+    t *= t
+    t *= np.float32(cfg["sigma_b"])
+    t += np.float32(cfg["sigma_a"])                      # sigma(z)
+    t *= rng.standard_normal(z.shape, dtype=np.float32)  # dz
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t /= z
+    t += np.float32(1.0)                                 # (z + dz) / z
+    planes *= t[None]
+    return planes
+
+
 def add_depth_noise(xyz, rng, cfg):
     """Return a copy of the organized cloud ``xyz`` (H, W, 3, optical frame) with axial noise.
 
@@ -138,13 +155,9 @@ def add_depth_noise(xyz, rng, cfg):
     """
     if not cfg["enabled"] or rng is None:
         return xyz
-    z = xyz[..., 2]
-    dz = z - np.float32(cfg["z0"])
-    sigma = np.float32(cfg["sigma_b"]) * dz * dz + np.float32(cfg["sigma_a"])
-    noise = rng.standard_normal(z.shape, dtype=np.float32)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        scale = 1.0 + noise * sigma / z                      # (z + n * sigma) / z
-    return xyz * scale[..., None]
+    planes = np.ascontiguousarray(np.moveaxis(np.asarray(xyz, dtype=np.float32), -1, 0))
+    add_depth_noise_planes(planes, rng, cfg)
+    return np.ascontiguousarray(np.moveaxis(planes, 0, -1))
 
 
 # --- laser -------------------------------------------------------------------------------------
@@ -191,6 +204,30 @@ def hawk_bias_offset(points_map, cfg):
     return np.stack([_poly(u, v, cfg[a], dtype) for a in BIAS_AXES], axis=1)
 
 
+def apply_hawk_bias_planes(planes, T_map_optical, cfg):
+    """In place on xyz planes (3, H, W) in the optical frame: add the bias field (see below)."""
+    if not cfg["enabled"]:
+        return planes
+    T = np.asarray(T_map_optical, dtype=np.float64)
+    R = T[:3, :3].astype(np.float32)
+    X, Y, Z = planes
+    # the map x and y of each point (only those two enter the field)
+    u = R[0, 0] * X + R[0, 1] * Y
+    u += R[0, 2] * Z
+    u += np.float32(T[0, 3] - cfg["origin"][0])
+    v = R[1, 0] * X + R[1, 1] * Y
+    v += R[1, 2] * Z
+    v += np.float32(T[1, 3] - cfg["origin"][1])
+    for axis, coeffs in enumerate(cfg[a] for a in BIAS_AXES):
+        if not any(coeffs):
+            continue
+        d = _poly(u, v, coeffs, np.float32)               # offset along map axis ``axis``
+        for k in range(3):                                # optical component k = R[axis, k] * d
+            if R[axis, k] != 0.0:
+                planes[k] += R[axis, k] * d
+    return planes
+
+
 def apply_hawk_bias(xyz, T_map_optical, cfg):
     """Shift the organized cloud ``xyz`` (H, W, 3, optical frame) by the bias field.
 
@@ -199,15 +236,6 @@ def apply_hawk_bias(xyz, T_map_optical, cfg):
     """
     if not cfg["enabled"]:
         return xyz
-    shape = xyz.shape
-    pts = np.asarray(xyz, dtype=np.float32).reshape(-1, 3)
-    T = np.asarray(T_map_optical, dtype=np.float64)
-    R, t = T[:3, :3], T[:3, 3]
-    # only x and y of the map position are needed: two rows of R
-    x_map = pts @ R[0].astype(np.float32) + np.float32(t[0])
-    y_map = pts @ R[1].astype(np.float32) + np.float32(t[1])
-    u = x_map - np.float32(cfg["origin"][0])
-    v = y_map - np.float32(cfg["origin"][1])
-    off_map = np.stack([_poly(u, v, cfg[a], np.float32) for a in BIAS_AXES], axis=1)
-    off_opt = off_map @ R.astype(np.float32)          # R^T * offset, row by row
-    return (pts + off_opt).reshape(shape)
+    planes = np.ascontiguousarray(np.moveaxis(np.asarray(xyz, dtype=np.float32), -1, 0))
+    apply_hawk_bias_planes(planes, T_map_optical, cfg)
+    return np.ascontiguousarray(np.moveaxis(planes, 0, -1))

@@ -166,17 +166,22 @@ class CloudSensor(_Sensor):
         self.bias = bias or noise.hawk_bias_config(None)
         self.rng = rng
 
-    def frame(self):
-        """(xyz, rgb) as they would be published now (noise and bias applied)."""
+    def frame_planes(self):
+        """(xyz planes (3, H, W), rgb) as they would be published now (noise and bias applied)."""
         T = self.pose_fn()
-        xyz, rgb = camera.render(self.client, T, self.cfg)
-        xyz = noise.add_depth_noise(xyz, self.rng, self.depth_noise)
-        xyz = noise.apply_hawk_bias(xyz, T, self.bias)
-        return xyz, rgb
+        planes, rgb = camera.render_planes(self.client, T, self.cfg)
+        noise.add_depth_noise_planes(planes, self.rng, self.depth_noise)
+        noise.apply_hawk_bias_planes(planes, T, self.bias)
+        return planes, rgb
+
+    def frame(self):
+        """(xyz (H, W, 3), rgb) as they would be published now (noise and bias applied)."""
+        planes, rgb = self.frame_planes()
+        return camera.planes_to_xyz(planes), rgb
 
     def compute(self, t, stamp):
-        xyz, rgb = self.frame()
-        return camera.to_cloud_msg(xyz, rgb, self.frame_id, stamp)
+        planes, rgb = self.frame_planes()
+        return camera.to_cloud_msg(None, rgb, self.frame_id, stamp, planes=planes)
 
 
 class ScanSensor(_Sensor):
