@@ -42,17 +42,22 @@ def main(n=10):
             lambda: camera.render_images(w.client, T_eye, cfg), n)
         if kind == camera.EGL:
             rgb, z, _ = camera.render_images(w.client, T, cfg)
-            rows["backproject (z -> xyz, NaN gating)"] = median_ms(lambda: camera.backproject(z, cfg), n)
-            xyz = camera.backproject(z, cfg)
+            rows["backproject (z -> xyz planes, NaN gating)"] = median_ms(
+                lambda: camera.backproject_planes(z, cfg), n)
+            planes = camera.backproject_planes(z, cfg)
             dn, ln, bn = noise.noise_configs(w.config["noise"])
             rng = np.random.default_rng(0)
-            rows["depth noise sigma(z)"] = median_ms(lambda: noise.add_depth_noise(xyz, rng, dn), n)
-            rows["hawk bias field"] = median_ms(lambda: noise.apply_hawk_bias(xyz, T, bn), n)
+            rows["depth noise sigma(z)"] = median_ms(
+                lambda: noise.add_depth_noise_planes(planes.copy(), rng, dn), n)
+            rows["  (of which: planes.copy())"] = median_ms(lambda: planes.copy(), n)
+            rows["hawk bias field"] = median_ms(
+                lambda: noise.apply_hawk_bias_planes(planes.copy(), T, bn), n)
             stamp = rospy.Time(1, 0)
             rows["to_cloud_msg (pack 32 B/point)"] = median_ms(
-                lambda: camera.to_cloud_msg(xyz, rgb, "hawk_rgb_optical_frame", stamp), n)
+                lambda: camera.to_cloud_msg(None, rgb, "hawk_rgb_optical_frame", stamp,
+                                            planes=planes), n)
             import io
-            msg = camera.to_cloud_msg(xyz, rgb, "hawk_rgb_optical_frame", stamp)
+            msg = camera.to_cloud_msg(None, rgb, "hawk_rgb_optical_frame", stamp, planes=planes)
 
             def ser():
                 b = io.BytesIO()
