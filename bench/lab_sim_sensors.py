@@ -23,7 +23,7 @@ def median_ms(fn, n):
 def main(n=10):
     import rospy
     from lab_sim.world import World
-    from lab_sim.sensors import camera, laser, noise
+    from lab_sim.sensors import camera, noise
     from lab_sim.sensors import make_sensors
 
     rows = {}

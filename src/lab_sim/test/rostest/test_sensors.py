@@ -159,7 +159,8 @@ class Sensors(unittest.TestCase):
         dist = np.linalg.norm(pm - c_map, axis=1)
         half_diag = 0.5 * np.linalg.norm(self.obj_cfg["size"])
         self.assertGreater(len(pm), 0)
-        self.assertLess(np.percentile(dist, 95), half_diag + 0.005, "object-coloured points not on the object")
+        self.assertLess(np.percentile(dist, 95), half_diag + 0.005,
+                        "object-coloured points not on the object")
         return is_obj.sum()
 
     # ---------------------------------------------------------------------------------------

@@ -6,14 +6,11 @@
   medians within 2 mm) plus axial depth noise whose std follows sigma(z) = 1.2 mm + 1.9 mm (z - 0.4)^2;
 - Rose's scan: range noise sigma = 1 % of the range, never beyond 3 %.
 """
-import math
-import os
 import unittest
 
 import numpy as np
 import rospy
 import rostest
-import yaml
 from sensor_msgs.msg import LaserScan, PointCloud2
 
 from lab_sim.sensors import noise
@@ -102,7 +99,7 @@ class SensorNoise(unittest.TestCase):
         rospy.loginfo("scan noise: relative std %.4f, max |dev| %.4f", std, np.abs(rel).max())
         self.assertAlmostEqual(std, 0.01, delta=0.001)
         self.assertLess(np.abs(rel).max(), 0.03 + 0.01)       # 3 % clip (+ the mean's own error)
-        # consecutive scans differ (noise is drawn per scan), but never by more than 6 %
+        # noise is drawn per scan: consecutive scans differ
         self.assertFalse(np.array_equal(r[0], r[1]))
 
 

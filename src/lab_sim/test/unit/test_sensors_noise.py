@@ -32,7 +32,8 @@ def test_depth_noise_moves_points_along_their_rays():
     assert np.isnan(out[0, 0]).all()
     ok = np.isfinite(out[..., 2])
     ratio = out[ok] / xyz[ok]
-    assert np.allclose(ratio[:, 0], ratio[:, 2], rtol=1e-5) and np.allclose(ratio[:, 1], ratio[:, 2], rtol=1e-5)
+    assert np.allclose(ratio[:, 0], ratio[:, 2], rtol=1e-5)
+    assert np.allclose(ratio[:, 1], ratio[:, 2], rtol=1e-5)
     assert np.std(out[ok][:, 2] - 2.0) == pytest.approx(0.0012 + 0.0019 * 1.6 ** 2, rel=0.1)
 
 
