@@ -15,7 +15,8 @@ Private parameters (all optional):
   ~object_x, ~object_y   m in map, override the object's spawn position (unset / NaN = lab.yaml)
   ~map_frame, ~odom_frame, ~base_frame   frame names (map, rose/odom, rose/base_footprint)
   ~joint_state_rate  Hz of joint_states, odom, base/joint_states, ground truth (50)
-  ~clock_rate        Hz of /clock in sim time, at most 250 (250)
+  ~clock_rate        Hz of /clock in sim time, at most 250 (100: every node with use_sim_time
+                     receives each tick, so a lab of ten nodes at 3x real time gets 3000/s)
 """
 import collections
 import json
@@ -70,7 +71,7 @@ class Bridge:
         self.base_frame = p("~base_frame", frames.get("rose_base", "rose/base_footprint"))
         self.hawk_frame = frames.get("hawk", "hawk_rgb_optical_frame")
         self.js_period = 1.0 / max(1e-3, float(p("~joint_state_rate", 50.0)))
-        self.clock_period = 1.0 / min(250.0, max(1e-3, float(p("~clock_rate", 250.0))))
+        self.clock_period = 1.0 / min(250.0, max(1e-3, float(p("~clock_rate", 100.0))))
         rose_cfg = cfg["robots"]["rose"]
         self.max_speed = float(rose_cfg.get("max_speed", 0.8))
         self.max_yaw_rate = float(rose_cfg.get("max_yaw_rate", 1.5))
@@ -86,7 +87,8 @@ class Bridge:
         grip = geo["gripper"]["travel"]
         self.grip_limits = commands.JointLimits({f: (float(grip[0]), float(grip[1])) for f in FINGERS})
 
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        # queued (not synchronous) so that a slow /clock subscriber cannot stall the physics
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=5)
         self.pubs = {}
         for r in ROBOTS:
             ns = "/" + r + "/"
@@ -345,40 +347,68 @@ class Bridge:
         rospy = self.rospy
         w = self.world
         Clock = self.msg["Clock"]
-        next_clock = next_js = w.sim_time
-        wall0, sim0 = time.monotonic(), w.sim_time
+        self.own_clock = self._stop_clock_subscription()
+        self.next_clock = self.next_js = w.sim_time
+        self.wall0, self.sim0 = time.monotonic(), w.sim_time
         try:
             while not rospy.is_shutdown():
-                self._drain_jobs()
-                w.step(1)
-                wv = base_model.wheel_velocities(w.odom.twist)
-                self.wheel_pos = [p + v * w.dt for p, v in zip(self.wheel_pos, wv)]
-                if w.events:
-                    self._publish_events()
-                t = w.sim_time
-                if t >= next_clock - 1e-9:
-                    self.clock_pub.publish(Clock(clock=rospy.Time.from_sec(t)))
-                    next_clock += self.clock_period
-                    if next_clock < t:
-                        next_clock = t + self.clock_period
-                if t >= next_js - 1e-9:
-                    self._publish_states()
-                    next_js += self.js_period
-                    if next_js < t:
-                        next_js = t + self.js_period
-                for s in self.sensors:
-                    try:
-                        s.maybe_publish(t)
-                    except Exception as e:  # noqa: BLE001 - a sensor must not stop the physics
-                        rospy.logerr_throttle(5.0, "lab_sim: sensor failed: %s" % e)
-                if self.rtf > 0:
-                    ahead = (t - sim0) / self.rtf - (time.monotonic() - wall0)
-                    if ahead > 0:
-                        time.sleep(ahead)
-                    elif ahead < -0.5:  # fell behind (slow machine): do not try to catch up
-                        wall0, sim0 = time.monotonic(), t
+                try:
+                    self._step_once(Clock)
+                except rospy.ROSException:
+                    if rospy.is_shutdown():  # publishers closed under us while shutting down
+                        break
+                    raise
         finally:
             w.close()
+
+    def _stop_clock_subscription(self):
+        """The simulator is the clock source: instead of receiving its own /clock (costly at
+        several hundred messages per second), it sets rospy's time directly."""
+        try:
+            from rospy.impl import simtime
+            if simtime._clock_sub is None:
+                return False
+            simtime._clock_sub.unregister()
+            simtime._clock_sub = None
+            return True
+        except Exception as e:  # noqa: BLE001 - private rospy API: keep the subscription then
+            self.rospy.logdebug("lab_sim: keeping the /clock subscription (%s)", e)
+            return False
+
+    def _step_once(self, Clock):
+        """One physics step: queued commands, physics, the publications that are due, pacing."""
+        rospy, w = self.rospy, self.world
+        self._drain_jobs()
+        w.step(1)
+        wv = base_model.wheel_velocities(w.odom.twist)
+        self.wheel_pos = [p + v * w.dt for p, v in zip(self.wheel_pos, wv)]
+        if w.events:
+            self._publish_events()
+        t = w.sim_time
+        if t >= self.next_clock - 1e-9:
+            now = rospy.Time.from_sec(t)
+            self.clock_pub.publish(Clock(clock=now))
+            if self.own_clock:
+                rospy.rostime._set_rostime(now)
+            self.next_clock += self.clock_period
+            if self.next_clock < t:
+                self.next_clock = t + self.clock_period
+        if t >= self.next_js - 1e-9:
+            self._publish_states()
+            self.next_js += self.js_period
+            if self.next_js < t:
+                self.next_js = t + self.js_period
+        for s in self.sensors:
+            try:
+                s.maybe_publish(t)
+            except Exception as e:  # noqa: BLE001 - a sensor must not stop the physics
+                rospy.logerr_throttle(5.0, "lab_sim: sensor failed: %s" % e)
+        if self.rtf > 0:
+            ahead = (t - self.sim0) / self.rtf - (time.monotonic() - self.wall0)
+            if ahead > 0:
+                time.sleep(ahead)
+            elif ahead < -0.5:  # fell behind (slow machine): do not try to catch up
+                self.wall0, self.sim0 = time.monotonic(), t
 
 
 def main():

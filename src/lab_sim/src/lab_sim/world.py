@@ -148,18 +148,21 @@ class Arm:
     def step(self, dt):
         c = self.client
         if self.motors_on:
-            vel = np.zeros(5)
+            vel = [0.0] * 5
+            step = self.vmax * dt
+            sp = self.setpoint
             for k in range(5):
                 lo, hi = self.limits[self.names[k]]
+                s = float(sp[k])
                 if self.mode[k] == "position":
-                    d = np.clip(self.target[k] - self.setpoint[k], -self.vmax * dt, self.vmax * dt)
+                    d = min(step, max(-step, float(self.target[k]) - s))
                 else:
-                    d = self.velocity[k] * dt
-                new = min(hi, max(lo, self.setpoint[k] + d))
-                vel[k] = (new - self.setpoint[k]) / dt
-                self.setpoint[k] = new
+                    d = float(self.velocity[k]) * dt
+                new = min(hi, max(lo, s + d))
+                vel[k] = (new - s) / dt
+                sp[k] = new
             pb.setJointMotorControlArray(self.body, self.jidx, pb.POSITION_CONTROL,
-                                         targetPositions=list(self.setpoint), targetVelocities=list(vel),
+                                         targetPositions=sp.tolist(), targetVelocities=vel,
                                          forces=[self.force] * 5, positionGains=[self.kp] * 5,
                                          velocityGains=[1.0] * 5, physicsClientId=c)
         else:
@@ -186,6 +189,8 @@ class Arm:
         the gripper is not opening; release it when a finger opens or contact is lost."""
         if not self.assist:
             return
+        if self.constraint is None and not pb.getContactPoints(self.body, obj, physicsClientId=self.client):
+            return  # cheap early out: the robot does not touch the object at all
         both = all(self.finger_contacts(obj))
         if self.constraint is None:
             if both and not self.opening():

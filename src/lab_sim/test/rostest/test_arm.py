@@ -113,6 +113,8 @@ class Arm(unittest.TestCase):
     def test_7_velocity_command(self):
         c = self.c["rose"]
         self.assertTrue(c.move_arm(CANDLE))
+        # the position command travels on another connection: let it land before the velocity one
+        self.clock.sleep(0.3)
         start = c.joints()["arm_joint_1"]
         c.arm_velocity({"arm_joint_1": -0.5})
         self.clock.sleep(1.0)
