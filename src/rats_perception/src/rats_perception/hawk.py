@@ -25,12 +25,13 @@ from rats_perception.common import ACTION_SCHEMA, mean_yaw_mod_pi, object_data, 
 DEFAULTS = {
     "cloud_topic": "/hawk/depth_registered/points",
     "map_frame": "map",
-    "n_clouds": 3,                 # clouds averaged per request
+    "n_clouds": 3,                 # detections averaged per request ...
+    "max_clouds": 8,               # ... from at most this many clouds (far away, noise can hide it in one)
     "cloud_timeout": 10.0,         # s (wall) to wait for each fresh cloud
     "tf_timeout": 2.0,             # s (wall)
     "plane_threshold": 0.005,      # m, floor RANSAC (SPEC §7)
     "cluster_tolerance": 0.02,     # m: points lie ~5 mm apart at 2.5 m, with ~1 cm depth noise
-    "min_points": 15,
+    "min_points": 10,              # the eraser at 3 m: ~35 pixels, half of them lost in the floor band
     "match_tolerance": 0.3,        # relative size tolerance
     "match_abs_tolerance": 0.012,  # m, size slack for depth noise at range
     "calibration_file": "",        # '' = <package>/config/hawk_calibration.yaml
@@ -168,11 +169,16 @@ class FindObj(Action):
         try:
             after = io.now()
             n = max(1, int(cfg["n_clouds"]))
-            for i in range(n):
+            n_max = max(n, int(cfg["max_clouds"]))
+            for i in range(n_max):
+                if len(found) >= n:
+                    break
                 if ctx.cancel_requested():
                     raise RatsError(ErrorCode.ABORTED_BY_CORE, "find_obj cancelled")
                 cloud, frame, stamp = io.next_cloud(after, float(cfg["cloud_timeout"]))
                 if cloud is None:
+                    if seen:
+                        break  # the camera stopped; judge what was seen
                     raise RatsError(ErrorCode.TIMEOUT, "no cloud on %s within %.0f s" % (cfg["cloud_topic"], cfg["cloud_timeout"]))
                 after = stamp + 1e-6
                 seen += 1
@@ -181,7 +187,7 @@ class FindObj(Action):
                 if hit is not None:
                     hit["stamp"] = stamp
                     found.append(hit)
-                ctx.feedback((i + 1) / float(n), "cloud %d/%d: %s" % (i + 1, n, "found" if hit else "not found"))
+                ctx.feedback(len(found) / float(n), "cloud %d: %s" % (i + 1, "found" if hit else "not found"))
         finally:
             io.stop()
         if not found:

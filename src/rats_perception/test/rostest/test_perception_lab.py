@@ -122,6 +122,33 @@ class PerceptionLab(unittest.TestCase):
         rospy.loginfo("hawk over %d placements: mean %.1f cm, max %.1f cm", len(errs), 100 * np.mean(errs), 100 * max(errs))
         self.assertLess(max(errs), 0.05, "hawk errors (cm): %s" % [round(e * 100, 1) for e in errs])
 
+    def test_4_hawk_through_core_memory(self):
+        from rats.member_runtime import CoreMemory
+        mem = CoreMemory(timeout=10.0)
+        mem.set("objects/eraser", {"color": OBJ["color"], "size": OBJ["size"]})
+        gt = self.put(2.2, 1.7, 0.3)
+        # path form: hawk reads color/size and writes objects/eraser/position
+        res = self.call_when_registered("hawk", "find_obj", {"object": "objects/eraser"})
+        pos = mem.get("objects/eraser/position")
+        self.assertEqual(pos, res["position"])
+        self.assertEqual((pos["frame"], pos["source"]), ("map", "hawk"))
+        self.assertLess(math.hypot(pos["xyz"][0] - gt.pose.position.x, pos["xyz"][1] - gt.pose.position.y), 0.05)
+        # $ref form: the framework resolves it and writes the changed object back
+        mem.delete("objects/eraser/position")
+        self.client.call("hawk", "find_obj", {"object": {"$ref": "objects/eraser"}}, timeout=40.0)
+        self.assertEqual(mem.get("objects/eraser/position")["source"], "hawk")
+
+    def call_when_registered(self, member, action, params, timeout=30.0):
+        """The member finds the core within a few seconds of its start; retry until it does."""
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                return self.client.call(member, action, params, timeout=40.0)
+            except RatsError as e:
+                if e.code != ErrorCode.MEMBER_LOST or time.monotonic() > deadline:
+                    raise
+                time.sleep(0.5)
+
 
 if __name__ == "__main__":
     rostest.rosrun("rats_perception", "perception_lab", PerceptionLab, sys.argv)

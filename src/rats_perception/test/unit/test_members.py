@@ -113,7 +113,7 @@ def test_find_obj_calibrated_within_5cm_and_writes_memory():
     assert err < raw_err, "the correction must help (%.1f -> %.1f cm)" % (raw_err * 100, err * 100)
     assert pos["xyz"][2] == pytest.approx(ERASER[2] / 2)
     assert io.started == io.stopped == 1  # subscribed only while working
-    assert len(ctx.feedback_log) == 3
+    assert len(ctx.feedback_log) == 3 and ctx.feedback_log[-1][0] == 1.0
 
 
 def test_find_obj_with_resolved_ref_writes_back_through_params():
@@ -132,7 +132,7 @@ def test_find_obj_failures_are_clear():
     ctx = FakeContext({"object": {"color": COLOR, "size": ERASER}})
     with pytest.raises(RatsError) as e:
         FindObj(hawk).execute(ctx)
-    assert e.value.code == ErrorCode.PRECONDITION and "not found" in str(e.value)
+    assert e.value.code == ErrorCode.PRECONDITION and "not found in 1 wall camera cloud" in str(e.value)
     hawk = Hawk(io=FakeHawkIO([]), bias_model=BiasModel())
     with pytest.raises(RatsError) as e:
         FindObj(hawk).execute(FakeContext({"object": {"color": COLOR, "size": ERASER}}))
