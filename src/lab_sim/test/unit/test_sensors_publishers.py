@@ -172,3 +172,17 @@ def test_sim_time_going_back_restarts_the_schedule(sensors):
     assert las.maybe_publish(10.0) and not las.maybe_publish(10.05)
     assert las.maybe_publish(0.0)                          # /lab_sim/reset: time restarts
     assert not las.maybe_publish(0.05) and las.maybe_publish(0.1)
+
+
+def test_bad_sensor_config_leaves_the_others_running(world):
+    import copy
+    bad = copy.deepcopy(world.config)
+    bad["cameras"]["eye"]["near"] = -1.0                 # invalid: near must be > 0
+    good_cfg, world.config = world.config, bad
+    try:
+        sens = make_sensors(world, None, None, publisher_factory=FakePub)
+    finally:
+        world.config = good_cfg
+    assert sorted(s.name for s in sens) == ["hawk", "laser"]
+    with pytest.raises(ValueError, match="unknown keys"):
+        make_sensors(world, {"depth": {"sigma": 1.0}}, None, publisher_factory=FakePub)

@@ -228,41 +228,59 @@ def make_sensors(world, noise_cfg, rng, publisher_factory=None):
     ``noise_cfg``: lab.yaml's ``noise`` block (None/False or ``enabled: false`` = exact sensors);
     ``rng``: numpy.random.Generator for the random parts; ``publisher_factory(topic, type)``
     defaults to ``rospy.Publisher(topic, type, queue_size=1)`` (call after rospy.init_node).
+    A bad noise block raises ValueError; a sensor whose own config is bad is left out with a
+    logged error (the others still start).
     """
     from sensor_msgs.msg import LaserScan, PointCloud2
     make_pub = publisher_factory or _ros_publisher
     depth_n, laser_n, bias_n = noise.noise_configs(noise_cfg)
     cfg = world.config or {}
     cams = cfg.get("cameras", {}) or {}
-    sensors = []
     client = world.client
     camera.setup_renderer(client)      # EGL if the World called camera.init_renderer first
-    if "hawk" in cams:
+    has_rose = _has_body(world, ROSE)
+
+    def hawk():
         hawk_cfg = cams["hawk"]
         # the same pose the bridge broadcasts as map -> hawk_rgb_optical_frame
         T_hawk = (world.camera_pose("hawk") if hasattr(world, "camera_pose")
                   else pose_from_config(hawk_cfg))
-        sensors.append(CloudSensor(
-            "hawk", hawk_cfg.get("topic", HAWK_TOPIC), _frame(hawk_cfg, HAWK_FRAME),
-            hawk_cfg, lambda: T_hawk, client, make_pub(hawk_cfg.get("topic", HAWK_TOPIC),
-                                                       PointCloud2),
-            depth_noise=depth_n, bias=bias_n, rng=rng))
-    has_rose = _has_body(world, ROSE)
-    if "eye" in cams and has_rose:
+        topic = hawk_cfg.get("topic", HAWK_TOPIC)
+        return CloudSensor("hawk", topic, _frame(hawk_cfg, HAWK_FRAME), hawk_cfg,
+                           lambda: T_hawk, client, make_pub(topic, PointCloud2),
+                           depth_noise=depth_n, bias=bias_n, rng=rng)
+
+    def eye():
         eye_cfg = cams["eye"]
-        sensors.append(CloudSensor(
-            "eye", eye_cfg.get("topic", EYE_TOPIC), _frame(eye_cfg, EYE_FRAME), eye_cfg,
-            lambda: world.link_pose(ROSE, eye_cfg.get("link", EYE_LINK)), client,
-            make_pub(eye_cfg.get("topic", EYE_TOPIC), PointCloud2),
-            depth_noise=depth_n, bias=None, rng=rng))
-    if "laser" in cfg and has_rose:
+        link = eye_cfg.get("link", EYE_LINK)
+        if hasattr(world, "link"):
+            world.link(ROSE, link)          # a missing link fails here, not every frame
+        topic = eye_cfg.get("topic", EYE_TOPIC)
+        return CloudSensor("eye", topic, _frame(eye_cfg, EYE_FRAME), eye_cfg,
+                           lambda: world.link_pose(ROSE, link), client, make_pub(topic, PointCloud2),
+                           depth_noise=depth_n, bias=None, rng=rng)
+
+    def scan():
         las_cfg = cfg["laser"] or {}
-        sensors.append(ScanSensor(
-            "laser", las_cfg.get("topic", SCAN_TOPIC), _frame(las_cfg, SCAN_FRAME),
-            las_cfg, lambda: world.link_pose(ROSE, las_cfg.get("link", LASER_LINK)), client,
-            make_pub(las_cfg.get("topic", SCAN_TOPIC), LaserScan),
-            laser_noise=laser_n, rng=rng,
-            ignore_bodies=_rose_base_links(client, world.body(ROSE))))
+        link = las_cfg.get("link", LASER_LINK)
+        if hasattr(world, "link"):
+            world.link(ROSE, link)
+        topic = las_cfg.get("topic", SCAN_TOPIC)
+        return ScanSensor("laser", topic, _frame(las_cfg, SCAN_FRAME), las_cfg,
+                          lambda: world.link_pose(ROSE, link), client, make_pub(topic, LaserScan),
+                          laser_noise=laser_n, rng=rng,
+                          ignore_bodies=_rose_base_links(client, world.body(ROSE)))
+
+    sensors = []
+    for name, wanted, build in (("hawk camera", "hawk" in cams, hawk),
+                                ("eye camera", "eye" in cams and has_rose, eye),
+                                ("laser", "laser" in cfg and has_rose, scan)):
+        if not wanted:
+            continue
+        try:
+            sensors.append(build())
+        except Exception as exc:  # noqa: BLE001 - one bad sensor must not stop the others
+            _logerr("lab_sim: %s not started: %s" % (name, exc))
     return sensors
 
 
