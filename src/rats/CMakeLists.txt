@@ -13,7 +13,7 @@ catkin_install_python(PROGRAMS nodes/rats_core nodes/toy_member
 catkin_install_python(PROGRAMS scripts/rats
   DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 
-install(DIRECTORY tasks DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY tasks launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

@@ -71,6 +71,10 @@ class Member:
     def safe_state(self):
         """Hook: bring actuators to their safe state (SPEC §10). Default: nothing to do."""
 
+    def on_start(self):
+        """Hook: called by run_member after rospy.init_node, before the action server starts
+        (read ~params, create subscribers/tf listeners here). Default: nothing."""
+
     def lock(self, name):
         """The member-wide lock of a resource (``with self.lock("arm"): ...``)."""
         with self._locks_guard:

@@ -155,6 +155,7 @@ class MemberRuntime:
         self.heartbeat_period = float(rospy.get_param("~heartbeat_period", names.HEARTBEAT_PERIOD_S))
         member.log = _RospyLog(rospy)
         member.memory = CoreMemory()
+        member.on_start()
         self.client = RatsClient()
         member.caller = self._remote_call
         self.epoch = ""                 # the epoch we are registered under

@@ -1,0 +1,12 @@
+<launch>
+  <!-- RATSCore alone (SPEC §4): registry, global memory, task files, contract net. -->
+  <arg name="memory_file" default="$(env HOME)/.ros/rats/memory.json"
+       doc="where the global memory is persisted (atomically, on every acknowledged write)"/>
+  <arg name="lost_after" default="5.0" doc="s wall time: a silent member is lost; a task using it aborts"/>
+  <arg name="handover_module" default="" doc="Python module that registers the handover core task (rats.handover.set_handover)"/>
+  <node name="rats_core" pkg="rats" type="rats_core" output="screen" required="false">
+    <param name="memory_file" value="$(arg memory_file)"/>
+    <param name="lost_after" value="$(arg lost_after)"/>
+    <param name="handover_module" value="$(arg handover_module)"/>
+  </node>
+</launch>
