@@ -100,4 +100,4 @@ pip_install() {  # $1 = requirements file; skipped when its hash is unchanged si
 }
 pip_install "$here/requirements.txt"
 [ $bench -eq 1 ] && pip_install "$here/requirements-bench.txt"
-say "ready (venv: $venv)"
+say "ready in ${SECONDS}s (venv: $venv)"

@@ -5,6 +5,7 @@ import collections
 import os
 import re
 import sys
+import time
 
 root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 log_path = os.path.join(root, "build", "build.log")
@@ -12,6 +13,7 @@ os.makedirs(os.path.dirname(log_path), exist_ok=True)
 interesting = re.compile(r"(error|warning:|CMake Error|CMake Warning|failed|\*\*\*)", re.IGNORECASE)
 tail = collections.deque(maxlen=30)
 shown = 0
+t0 = time.monotonic()
 with open(log_path, "w") as log:
     for line in sys.stdin:
         log.write(line)
@@ -21,4 +23,4 @@ with open(log_path, "w") as log:
             shown += 1
         if "Invoking" in line and "failed" in line:
             sys.stdout.write("---- last lines of the build log ----\n" + "".join(tail))
-print("[build] catkin_make finished (full log: %s)" % os.path.relpath(log_path, os.getcwd()))
+print("[build] catkin_make finished in %.0f s (full log: %s)" % (time.monotonic() - t0, os.path.relpath(log_path, os.getcwd())))

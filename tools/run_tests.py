@@ -14,6 +14,7 @@ group) when it returns or times out. Results are JUnit XML files under ``test_re
 import argparse
 import glob
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -126,7 +127,10 @@ class Runner:
                                  capture_output=True, text=True, env=self.env)
         names = [l.split(":", 1)[1].strip() for l in listing.stdout.splitlines()
                  if l.strip().startswith("Test") and "#" in l]
-        names = [n for n in names if not self.only or self.only in n]
+        # --only matches a test name, or a package path (src/<pkg>...) matches the <pkg>_* tests
+        pkg = re.match(r"src/([^/]+)", self.only) if self.only else None
+        names = [n for n in names if not self.only or self.only in n
+                 or (pkg and n.startswith(pkg.group(1)))]
         if not names:
             return
         xml = os.path.join(self.results, "ctest.xml")
@@ -136,7 +140,7 @@ class Runner:
         cmd = ["ctest", "--test-dir", build, "-L", "gtest", "--output-on-failure",
                "--no-tests=ignore", "--timeout", "300", "--output-junit", xml]
         if self.only:
-            cmd += ["-R", self.only]
+            cmd += ["-R", "^(%s)$" % "|".join(re.escape(n) for n in names)]
         rc, timed_out = run_bounded(cmd, SUITE_TIMEOUT_S["ctest"], env=self.env, cwd=build)
         counts = junit_counts([xml]) if os.path.exists(xml) else (0, 0, 0)
         self.record("ctest (gtest)", counts, time.monotonic() - t0, rc, timed_out)
