@@ -162,6 +162,9 @@ class RatsClient:
                     cancel_event = None  # keep waiting for the canceled result
                 if rospy.is_shutdown():
                     raise RatsError(ErrorCode.ABORTED_BY_CORE, "ROS is shutting down")
+        except KeyboardInterrupt:   # Ctrl-C in the console: cancel the goal, then stop
+            conn.cancel_pub.publish(GoalID(stamp=rospy.Time(), id=gid))
+            raise
         finally:
             with conn.lock:
                 conn.pending.pop(gid, None)

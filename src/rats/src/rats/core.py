@@ -23,7 +23,7 @@ from rats.contract_net import contract
 from rats.errors import RatsError
 from rats.handover import get_handover
 from rats.memory import MemoryStore
-from rats.task import Handover, Step, load_task_text
+from rats.task import Handover, load_task_text
 
 REGISTRATION_SCHEMA = {
     "type": "object",

@@ -8,7 +8,6 @@ the bid service ``/<id>/cost``, registration with ``/rats_core`` (again whenever
 ``/rats_core/epoch`` changes), 1 Hz heartbeats on ``/rats/heartbeat``, and the ``safe_state()``
 hook after a finished action when the core is gone, and after inactivity.
 """
-import json
 import os
 import socket
 import sys
@@ -19,7 +18,7 @@ import traceback
 from rats_msgs.error_codes import ErrorCode
 
 from rats import names
-from rats.action import Action, Context, estimate, invoke
+from rats.action import Action, estimate, invoke
 from rats.errors import RatsError
 from rats.memory import UnavailableMemory
 from rats.protocol import encode, error_result, make_envelope, parse_message

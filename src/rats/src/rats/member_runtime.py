@@ -10,7 +10,6 @@ Inactivity never calls safe_state() while a core task that involves this member 
 member follows /rats_core/progress); a vanished core ends that.
 """
 import json
-import os
 import socket
 import sys
 import threading

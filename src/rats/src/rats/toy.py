@@ -91,7 +91,6 @@ class ToyMember(Member):
 
 def main():
     import sys
-    import rospy
     from rats.member import run_member
     name = "toy"
     for a in sys.argv:
