@@ -98,13 +98,19 @@ def test_topics_frames_and_types(sensors):
 def test_nothing_is_rendered_without_subscribers(sensors, monkeypatch):
     sens, pubs = sensors
     calls = []
-    monkeypatch.setattr(camera, "render", lambda *a, **k: calls.append(a) or (None, None))
-    from lab_sim.sensors import laser
-    monkeypatch.setattr(laser, "scan", lambda *a, **k: calls.append(a))
+    import pybullet
+    real_image, real_rays = pybullet.getCameraImage, pybullet.rayTestBatch
+    monkeypatch.setattr(pybullet, "getCameraImage",
+                        lambda *a, **k: calls.append("image") or real_image(*a, **k))
+    monkeypatch.setattr(pybullet, "rayTestBatch",
+                        lambda *a, **k: calls.append("rays") or real_rays(*a, **k))
     run(sens, 1.0)
     assert calls == []
     assert all(not p.msgs for p in pubs.values())
     assert sens["hawk"].skipped == 5 and sens["laser"].skipped == 10
+    pubs["/rose/scan"].connections = 1                     # the probe itself works
+    sens["laser"].maybe_publish(5.0)
+    assert calls == ["rays"]
 
 
 def test_rates_in_sim_time_and_stamps(sensors):
