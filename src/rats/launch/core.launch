@@ -1,7 +1,7 @@
 <launch>
   <!-- RATSCore alone (SPEC §4): registry, global memory, task files, contract net. -->
-  <arg name="memory_file" default="$(env HOME)/.ros/rats/memory.json"
-       doc="where the global memory is persisted (atomically, on every acknowledged write)"/>
+  <arg name="memory_file" default=""
+       doc="where the global memory is persisted, atomically on every acknowledged write ('' = $ROS_HOME/rats/memory.json)"/>
   <arg name="lost_after" default="5.0" doc="s wall time: a silent member is lost; a task using it aborts"/>
   <arg name="handover_module" default="" doc="Python module that registers the handover core task (rats.handover.set_handover)"/>
   <node name="rats_core" pkg="rats" type="rats_core" output="screen" required="false">

@@ -88,7 +88,7 @@ class CoreNode:
             importlib.import_module(handover_module)   # configured by the user, never by a task file
             rospy.loginfo("rats_core: handover task from %s", handover_module)
         default_file = os.path.join(rospkg.get_ros_home(), "rats", "memory.json")
-        self.memory_file = os.path.expanduser(rospy.get_param("~memory_file", default_file))
+        self.memory_file = os.path.expanduser(rospy.get_param("~memory_file", "") or default_file)
         lost_after = float(rospy.get_param("~lost_after", names.LOST_AFTER_S))
         bid_timeout = float(rospy.get_param("~bid_timeout", 2.0))
         self.client = RatsClient(connect_timeout=float(rospy.get_param("~connect_timeout", 5.0)))
