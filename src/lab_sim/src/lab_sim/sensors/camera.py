@@ -314,22 +314,19 @@ def pack_points(xyz, rgb, planes=None):
         if xyz.ndim != 3 or xyz.shape[2] != 3 or rgb.shape != xyz.shape:
             raise ValueError("pack_points needs xyz (H, W, 3) and rgb of the same shape, got %s and %s"
                              % (xyz.shape, rgb.shape))
-        comps = (xyz[..., 0], xyz[..., 1], xyz[..., 2])
     else:
         if planes.ndim != 3 or planes.shape[0] != 3 or rgb.shape != planes.shape[1:] + (3,):
             raise ValueError("pack_points needs planes (3, H, W) and rgb (H, W, 3), got %s and %s"
                              % (planes.shape, rgb.shape))
-        comps = planes
     H, W = rgb.shape[:2]
-    buf = np.empty((H, W, POINT_STEP // 4), dtype=np.float32)
-    for i in range(3):
-        buf[..., i] = comps[i]
+    buf = np.zeros((H, W, POINT_STEP // 4), dtype=np.float32)
+    if planes is None:
+        buf[..., :3] = xyz
+    else:
+        buf[..., :3] = np.moveaxis(planes, 0, -1)
     buf[..., 3] = 1.0
-    buf[..., 5:] = 0.0
-    packed = buf.view(np.uint32)[..., OFFSET_RGB // 4]
-    np.left_shift(rgb[..., 0], 16, out=packed, dtype=np.uint32)
-    packed |= rgb[..., 1].astype(np.uint32) << 8
-    packed |= rgb[..., 2]
+    # rgb float = uint32 0x00RRGGBB, little-endian: bytes B, G, R, 0 at offsets 16..19
+    buf.view(np.uint8)[..., OFFSET_RGB:OFFSET_RGB + 3] = rgb[..., ::-1]
     return buf.tobytes()
 
 
