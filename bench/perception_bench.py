@@ -165,13 +165,15 @@ def main():
               "   | box nearest the truth: %6.1f mm, %5.2f deg" % (name, t, exy * 1e3, eyaw, nxy * 1e3, nyaw))
     print("[perception] goal pipeline <= 40 ms: %s (%.1f ms)" % ("MET" if t_ours <= 40 else "MISSED", t_ours))
     if len(rows) > 1:
-        for name, t, (exy, _), _ in rows[1:]:
+        for name, t, (exy, _), (nxy, _) in rows[1:]:
             if math.isnan(e_ours[0]):
                 acc = "ours found no match"
             elif math.isnan(exy):
-                acc = "peer found no matching box (its OBB of the noisy cluster misses the size test)"
+                acc = ("peer's size match failed (its OBB of the noisy cluster is too wide); box nearest the "
+                       "truth: ours %.1f mm vs %.1f mm -> %s" % (rows[0][3][0] * 1e3, nxy * 1e3,
+                                                                 "equal or better" if rows[0][3][0] <= nxy + 0.002 else "WORSE"))
             else:
-                acc = "equal or better" if e_ours[0] <= exy + 0.002 else "WORSE"
+                acc = "%.1f mm vs %.1f mm -> %s" % (e_ours[0] * 1e3, exy * 1e3, "equal or better" if e_ours[0] <= exy + 0.002 else "WORSE")
             print("[perception] speed-up vs %-24s %5.2fx (goal >= 2x: %s); accuracy: %s"
                   % (name, t / t_ours, "MET" if t / t_ours >= 2 else "MISSED", acc))
     return 0
