@@ -192,3 +192,24 @@ def test_bad_sensor_config_leaves_the_others_running(world):
     assert sorted(s.name for s in sens) == ["hawk", "laser"]
     with pytest.raises(ValueError, match="unknown keys"):
         make_sensors(world, {"depth": {"sigma": 1.0}}, None, publisher_factory=FakePub)
+
+
+def test_noise_goes_where_the_lab_file_says(world):
+    lab_noise = {"depth": {}, "laser": {}, "hawk_bias": {"origin": [2.0, 1.5], "dx": [0.02]}}
+    sens = {s.name: s for s in make_sensors(world, lab_noise, np.random.default_rng(1),
+                                            publisher_factory=FakePub)}
+    assert sens["hawk"].bias["enabled"] and sens["hawk"].depth_noise["enabled"]
+    assert not sens["eye"].bias["enabled"] and sens["eye"].depth_noise["enabled"]
+    assert sens["laser"].laser_noise["enabled"]
+    off = {s.name: s for s in make_sensors(world, dict(lab_noise, enabled=False),
+                                           np.random.default_rng(1), publisher_factory=FakePub)}
+    assert not any([off["hawk"].bias["enabled"], off["hawk"].depth_noise["enabled"],
+                    off["laser"].laser_noise["enabled"]])
+    # the Hawk's published points, noise on vs off: shifted by the bias (2 cm in map x), and noisy
+    xyz_on, _ = sens["hawk"].frame()
+    xyz_off, _ = off["hawk"].frame()
+    T = world.hawk_T
+    both = np.isfinite(xyz_on[..., 2]) & np.isfinite(xyz_off[..., 2])
+    d_map = (xyz_on[both] - xyz_off[both]).astype(np.float64) @ T[:3, :3].T
+    assert np.median(d_map[:, 0]) == pytest.approx(0.02, abs=1e-3)
+    assert np.std(d_map[:, 2]) > 1e-3

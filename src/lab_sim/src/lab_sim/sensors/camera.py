@@ -16,7 +16,8 @@ Pinhole model (square pixels, principal point in the image centre):
 fields x, y, z (float32, offsets 0, 4, 8) and rgb (float32 bit pattern of the uint32
 0x00RRGGBB, offset 16), point_step 32, row_step 32 * W, height H, width W, is_dense False,
 little-endian.  The 32-byte point has the memory layout of pcl::PointXYZRGB (offset 12 holds
-1.0f, 20..31 are zero), so a PCL consumer can copy it as is.
+1.0f, 20..31 are zero), so a PCL consumer can copy it as is. Every point carries its pixel's
+colour, NaN points included (as depth_image_proc does).
 """
 import logging
 import math
