@@ -208,3 +208,82 @@ def test_random_spawn_is_seeded():
         assert reg["x"][0] <= a[0] <= reg["x"][1] and reg["y"][0] <= a[1] <= reg["y"][1]
     finally:
         w.close()
+
+
+def test_handover_between_grippers_is_physically_possible():
+    """Rose picks the eraser off-centre, holds it out horizontally towards Dummy (tool z along g,
+    tool x vertical); Dummy, opposed (its frame = Rose's turned by pi about x) and shifted 30 mm
+    along the object's long axis, approaches linearly, closes; Rose opens and retreats: Dummy
+    holds the object."""
+    import copy
+    from lab_sim import urdf
+    from lab_sim.world import load_config
+    cfg = copy.deepcopy(load_config())
+    cfg["robots"]["rose"]["base"] = {"xyz": [2.0, 2.56, 0.0], "yaw": math.pi / 2}
+    # long axis along Rose's arm plane: an arm lagging in its plane then slides along the object,
+    # never into it (the fingers clear the 18 mm width by only 2.5 mm per side)
+    cfg["object"]["spawn"] = {"mode": "fixed", "xy": [2.0, 2.95], "yaw": math.pi / 2}
+    w = World(cfg, seed=1, noise=False)
+    try:
+        geo = w.geometry
+        rose, dummy = w.arms["rose"], w.arms["dummy"]
+        w.step(50)
+        c0 = np.array(w.object_pose()[0])
+        t_rose = w.link_pose("rose", "arm_link_0")
+        t_dummy = w.link_pose("dummy", "arm_link_0")
+        # pick 15 mm off-centre along the tool x axis (= the object's long axis)
+        q = scripted.down_ik(geo, scripted.to_frame(t_rose, c0), yaw=0.0)
+        x_tool = (t_rose @ urdf.arm_fk(geo, list(q.values())))[:3, 0]
+        delta = 0.015
+
+        def pick_at(z):
+            p = c0 + delta * x_tool
+            p[2] = z
+            return scripted.down_ik(geo, scripted.to_frame(t_rose, p), yaw=0.0)
+        move(w, "rose", dict(zip(rose.names, geo["candle"])), 2.5)
+        grip(w, "rose", 0.0115, 0.7)
+        move(w, "rose", pick_at(0.06), 2.5)
+        for z in np.linspace(0.06, 0.007, 12):
+            move(w, "rose", pick_at(z), 0.1)
+        w.step(50)
+        grip(w, "rose", 0.0, 1.0)
+        for z in np.linspace(0.007, 0.15, 15):
+            move(w, "rose", pick_at(z), 0.1)
+        move(w, "rose", dict(zip(rose.names, geo["candle"])), 2.5)
+        assert w.holding("rose") and w.object_pose()[0][2] > 0.6
+
+        # handover point on g (x = 2.0), Rose's tool z towards Dummy (+y), tool x down
+        y_h, z_h = 3.00, 0.52
+
+        def rose_at(y):
+            return scripted.arm_ik(geo, scripted.to_frame(t_rose, [2.0, y, z_h]), math.pi / 2, 0.0)
+        move(w, "rose", rose_at(y_h), 3.0)
+        c = np.array(w.object_pose()[0])
+        t_r = w.link_pose("rose", "arm_tool_link")[:3, 3]
+        t_d = 2 * c - t_r                      # mirrored through the object's centre: +30 mm up
+        assert t_d[2] - t_r[2] == pytest.approx(2 * delta, abs=0.006)
+
+        def dummy_at(dy):
+            return scripted.arm_ik(geo, scripted.to_frame(t_dummy, t_d + [0.0, dy, 0.0]), math.pi / 2, 0.0)
+        grip(w, "dummy", 0.0115, 0.7)
+        move(w, "dummy", dict(zip(dummy.names, geo["candle"])), 2.5)
+        move(w, "dummy", dummy_at(0.04), 3.0)
+        for dy in np.linspace(0.04, 0.0, 9):    # linear approach along its z axis (5 mm steps)
+            move(w, "dummy", dummy_at(dy), 0.1)
+        w.step(50)
+        grip(w, "dummy", 0.0, 1.0)
+        assert w.holding("dummy") and w.holding("rose")
+        grip(w, "rose", 0.0115, 1.0)             # the giver opens ...
+        assert rose.constraint is None
+        for dy in np.linspace(0.0, -0.04, 9):    # ... and retreats linearly
+            move(w, "rose", rose_at(y_h + dy), 0.1)
+        for dy in np.linspace(0.0, 0.04, 9):
+            move(w, "dummy", dummy_at(dy), 0.1)
+        move(w, "dummy", dict(zip(dummy.names, geo["candle"])), 3.0)
+        w.step(100)
+        pos = np.array(w.object_pose()[0])
+        tool = w.link_pose("dummy", "arm_tool_link")[:3, 3]
+        assert w.holding("dummy") and not w.holding("rose")
+        assert pos[2] > 0.9 and np.linalg.norm(pos - tool) < 0.05
+    finally:
+        w.close()
