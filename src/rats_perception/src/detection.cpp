@@ -10,6 +10,7 @@
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PointIndices.h>
 #include <pcl/features/moment_of_inertia_estimation.h>
+#include <pcl/console/print.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
@@ -209,6 +210,9 @@ Detection describe(const Cloud::Ptr& cluster, const Plane& plane, const DetectPa
 }  // namespace
 
 DetectResult detectObjects(const CloudView& cloud, const DetectParams& params) {
+  // PCL prints an error per rejected RANSAC sample on degenerate input (thousands of lines):
+  // "nothing found" is reported through the result instead.
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // (process-wide)
   validate(params);
   DetectResult result;
   const std::size_t n = cloud.size();

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <pcl/console/print.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/ransac.h>
@@ -42,6 +43,9 @@ void tlsFit(const std::vector<Pt>& pts, double& cx, double& cy, double& dx, doub
 }  // namespace
 
 std::vector<Line2D> fitLines2D(const double* xy, std::size_t n, const LineFitParams& params) {
+  // PCL prints an error per rejected RANSAC sample on degenerate input (thousands of lines):
+  // "nothing found" is reported through the result instead.
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // (process-wide)
   if (!(params.threshold > 0)) throw std::invalid_argument("threshold must be > 0 m, got " + std::to_string(params.threshold));
   if (params.max_lines < 1) throw std::invalid_argument("max_lines must be >= 1, got " + std::to_string(params.max_lines));
   if (params.min_inliers < 2) throw std::invalid_argument("min_inliers must be >= 2, got " + std::to_string(params.min_inliers));

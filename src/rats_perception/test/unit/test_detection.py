@@ -161,3 +161,17 @@ def test_rgb_to_hsv_and_pack():
     assert 330 < h < 335 and s == pytest.approx(1 - 89 / 255, abs=1e-3) and v == pytest.approx(1.0)
     packed = rp.pack_rgb(1, 2, 3)
     assert packed.view(np.uint32) == 0x010203
+
+
+def test_degenerate_clouds_do_not_raise_or_spam(capfd):
+    rng = np.random.default_rng(0)
+    same = np.zeros((200, 6), np.float32)
+    same[:, 2], same[:, 3:] = 1.0, PINK
+    assert len(rp.detect_objects(same, PINK_MIN, PINK_MAX)) <= 1   # no floor: PCL's raw box
+    wild = rng.normal(size=(5000, 6)).astype(np.float32)
+    wild[:, 3:] = rng.uniform(0, 255, (5000, 3))
+    wild[::10, 0], wild[::7, 1] = np.inf, 1e30
+    for d in rp.detect_objects(wild, [0, 0, 0], [360, 1, 1], min_points=1):
+        assert np.isfinite(d["center"]).all()
+    assert rp.fit_lines_2d(np.zeros((50, 2))) == []
+    assert "isSampleGood" not in capfd.readouterr().err
