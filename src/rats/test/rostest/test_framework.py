@@ -316,5 +316,25 @@ class Framework(unittest.TestCase):
         stop(again)
 
 
+    def test_15_inactivity_safe_state_but_never_during_a_task(self):
+        zeta = start(["rosrun", "rats", "toy_member", "__name:=zeta", "_inactivity_timeout:=1.0"],
+                     os.path.join(self.tmp, "zeta.log"))
+        try:
+            self.assertTrue(wait_for(lambda: "zeta" in self.registry()["members"], 20.0))
+            self.client.call("zeta", "sleep", {"seconds": 0.1}, timeout=10)
+            # each count goal is activity itself: poll slower than the 1 s timeout (+1 s check period)
+            self.assertTrue(wait_for(lambda: self.client.call("zeta", "count", {}, timeout=5)["safe_calls"] >= 1, 10.0,
+                                     period=2.5), "no safe_state after 1 s of inactivity")
+            time.sleep(2.5)     # let the inactivity after the count goal pass too
+            before = self.client.call("zeta", "count", {}, timeout=5)["safe_calls"]
+            task = ("steps:\n  - {agent: zeta, action: sleep, params: {seconds: 0.1}}\n"
+                    "  - {agent: alpha, action: sleep, params: {seconds: 3.5}}\n  - {agent: zeta, action: echo}\n")
+            self.client.call("rats_core", "run_task", {"task": task}, timeout=30)
+            # zeta idled 3.5 s inside the task: no inactivity safe_state then
+            self.assertEqual(self.client.call("zeta", "count", {}, timeout=5)["safe_calls"], before)
+        finally:
+            stop(zeta)
+
+
 if __name__ == "__main__":
     rostest.rosrun("rats", "test_framework", Framework, sys.argv)
