@@ -195,3 +195,29 @@ def test_list_top_level_and_default_agent():
     assert [n.agent for n in t.steps()] == ["rose", "rose"]
     with pytest.raises(TaskFileError):
         parse_task([{"action": "open"}])
+
+
+def test_member_task_runs_its_own_actions_locally():
+    from rats.member import Member
+    from rats.protocol import encode, make_envelope
+    from rats.task import Task as T
+    from rats.toy import Add, Fail, Echo
+
+    class Rose(Member):
+        def __init__(self):
+            self.safe = 0
+            task = T("pick", parse_task([{"action": "add", "params": {"a": 1, "b": 2}},
+                                         {"try": {"action": "fail"}, "on_failure": {"action": "safe"}}],
+                                        default_agent="rose").root, "a member-local task")
+            super().__init__("rose", actions=[Add(self), Fail(self), Echo(self)], tasks=[task])
+            self.cost_scale = 1.0
+
+        def safe_state(self):
+            self.safe += 1
+
+    rose = Rose()
+    assert [t["id"] for t in rose.describe()["tasks"]] == ["pick"]
+    res = rose.handle_goal(encode(make_envelope("rose", "pick", {})))
+    assert res["header"]["error_code"] == ErrorCode.PRECONDITION      # fail → on_failure ran, error kept
+    assert rose.safe == 1
+    assert "steps[1].try" in res["header"]["error_message"]
