@@ -62,6 +62,8 @@ class Bridge:
             self.rtf = 0.0
         ox, oy = float(p("~object_x", float("nan"))), float(p("~object_y", float("nan")))
         object_xy = (ox, oy) if math.isfinite(ox) and math.isfinite(oy) else None
+        if object_xy is None and (math.isfinite(ox) or math.isfinite(oy)):
+            rospy.logwarn("lab_sim: ~object_x and ~object_y must both be given; using lab.yaml's spawn")
         self.world = World(cfg_path or None, seed=self.seed, noise=noise, gui=bool(p("~gui", False)),
                            object_xy=object_xy, on_connect=self._init_renderer)
         cfg = self.world.config

@@ -325,7 +325,7 @@ class World:
         for robot in ROBOTS:
             path = os.path.join(self._tmp, robot + ".urdf")
             with open(path, "w") as f:
-                f.write(urdf_gen.robot_urdf(robot, self.geometry))
+                f.write(urdf_gen.robot_urdf(robot, self.geometry, root_inertia=True))
             body = pb.loadURDF(path, useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE,
                                physicsClientId=c)
             self.bodies[robot] = body
