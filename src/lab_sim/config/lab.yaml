@@ -97,11 +97,11 @@ object:
     yaw: 0.3
     region: {x: [0.6, 3.4], y: [0.6, 2.4]}
 
-# other boxes on the floor (not the object's colour)
+# other boxes on the floor (not the object's colour); hsv = the rgba in HSV (h deg, s, v)
 distractors:
-  - {name: blue_block,   size: [0.05, 0.05, 0.05], mass: 0.05, xy: [2.6, 1.8], yaw: 0.5, rgba: [0.1, 0.25, 0.9, 1.0]}
-  - {name: green_block,  size: [0.08, 0.04, 0.03], mass: 0.05, xy: [3.2, 0.9], yaw: -0.4, rgba: [0.1, 0.75, 0.2, 1.0]}
-  - {name: yellow_block, size: [0.06, 0.02, 0.012], mass: 0.02, xy: [0.7, 2.2], yaw: 1.2, rgba: [0.95, 0.85, 0.1, 1.0]}
+  - {name: blue_block,   size: [0.05, 0.05, 0.05], mass: 0.05, xy: [2.6, 1.8], yaw: 0.5, rgba: [0.1, 0.25, 0.9, 1.0], hsv: [229, 0.89, 0.90]}
+  - {name: green_block,  size: [0.08, 0.04, 0.03], mass: 0.05, xy: [3.2, 0.9], yaw: -0.4, rgba: [0.1, 0.75, 0.2, 1.0], hsv: [129, 0.87, 0.75]}
+  - {name: yellow_block, size: [0.06, 0.02, 0.012], mass: 0.02, xy: [0.7, 2.2], yaw: 1.2, rgba: [0.95, 0.85, 0.1, 1.0], hsv: [53, 0.89, 0.95]}
 
 arm:
   position_gain: 0.6
