@@ -88,7 +88,9 @@ class Interfaces(unittest.TestCase):
         t0, w0 = self.clock.now(), time.monotonic()
         self.clock.sleep(1.0)
         ratio = (self.clock.now() - t0) / (time.monotonic() - w0)
-        self.assertGreater(ratio, 0.8)                            # real_time_factor 2 (loose: shared CPU)
+        # paced at real_time_factor 2: never faster; slower only when the CPU is shared (speed is bench/)
+        self.assertLess(ratio, 2.0 * 1.15)
+        self.assertGreater(ratio, 0.2)
 
     def test_tf_prefixed_links_from_robot_state_publisher(self):
         buf = tf2_ros.Buffer()
