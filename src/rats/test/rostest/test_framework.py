@@ -336,5 +336,21 @@ class Framework(unittest.TestCase):
             stop(zeta)
 
 
+    def test_16_repeated_core_restarts(self):
+        rospy.ServiceProxy("/rats_core/memory/set", MemorySet)(path="restarts/marker", json='"kept"')
+        worst = 0.0
+        for i in range(3):
+            epoch = self.registry()["epoch"]
+            stop(self.core, signal.SIGKILL if i % 2 else signal.SIGINT)
+            self.start_core()
+            self.assertIsNotNone(wait_for(lambda: self.client.call("rats_core", "members", {}, timeout=2.0), 20.0))
+            t_up = time.monotonic()
+            self.assertIsNotNone(wait_for(lambda: self.both_registered(epoch), 5.0), "restart %d: members not back" % i)
+            worst = max(worst, time.monotonic() - t_up)
+            get = rospy.ServiceProxy("/rats_core/memory/get", MemoryGet)
+            self.assertEqual(json.loads(get(path="restarts/marker").json), "kept")
+        print("3 core restarts: members back at most %.2f s after the core answered" % worst, file=sys.stderr)
+
+
 if __name__ == "__main__":
     rostest.rosrun("rats", "test_framework", Framework, sys.argv)
