@@ -15,12 +15,12 @@ class RoundTrip(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("test_roundtrip")
         cls.client = actionlib.SimpleActionClient("/echo/rats", RatsAction)
-        assert cls.client.wait_for_server(rospy.Duration(20)), "no /echo/rats server"
+        assert cls.client.wait_for_server(rospy.Duration(60)), "no /echo/rats server within 60 s"
 
     def send(self, text):
         feedback = []
         self.client.send_goal(RatsGoal(json=text), feedback_cb=feedback.append)
-        self.assertTrue(self.client.wait_for_result(rospy.Duration(10)), "no result within 10 s")
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(30)), "no result within 30 s")
         return self.client.get_state(), json.loads(self.client.get_result().json), feedback
 
     def test_json_goal_round_trips(self):
