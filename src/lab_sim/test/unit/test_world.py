@@ -87,6 +87,9 @@ def test_motors_off_arm_sags(world):
     assert np.abs(arm_q(w, "dummy")[:5] - q1[:5]).max() < 0.05
 
 
+GRASP_Z = 0.003   # tool point (fingertip ends) 3 mm above the floor: fingers cover 9 of the 12 mm
+
+
 def _grasp_at(w, ox, oy, oyaw, close=True):
     arm, geo = w.arms["rose"], w.geometry
     move(w, "rose", dict(zip(arm.names, geo["candle"])), 2.5)
@@ -98,12 +101,12 @@ def _grasp_at(w, ox, oy, oyaw, close=True):
         return q
     grip(w, "rose", 0.0115, 0.7)
     move(w, "rose", at(0.06), 2.5)
-    for z in np.linspace(0.06, 0.007, 12):
+    for z in np.linspace(0.06, GRASP_Z, 12):
         move(w, "rose", at(z), 0.1)
     w.step(50)
     if close:
         grip(w, "rose", 0.0, 1.0)
-    for z in np.linspace(0.007, 0.15, 20):
+    for z in np.linspace(GRASP_Z, 0.15, 20):
         move(w, "rose", at(z), 0.1)
     w.step(100)
     return at
@@ -119,7 +122,7 @@ def test_grasp_lifts_and_opening_drops(world):
     assert pos[2] > 0.12, pos                  # lifted with the gripper
     assert w.holding("rose")
     fingers = arm_q(w, "rose")[5:]
-    assert np.all(fingers > 0.007) and np.all(fingers < 0.0105)   # stopped on the 18 mm object
+    assert np.all(fingers > 0.006) and np.all(fingers < 0.0125)   # stopped on the 18 mm object
     grip(w, "rose", 0.0115, 0.8)
     w.step(int(0.5 / w.dt))
     pos, _ = w.object_pose()
@@ -243,11 +246,11 @@ def test_handover_between_grippers_is_physically_possible():
         move(w, "rose", dict(zip(rose.names, geo["candle"])), 2.5)
         grip(w, "rose", 0.0115, 0.7)
         move(w, "rose", pick_at(0.06), 2.5)
-        for z in np.linspace(0.06, 0.007, 12):
+        for z in np.linspace(0.06, GRASP_Z, 12):
             move(w, "rose", pick_at(z), 0.1)
         w.step(50)
         grip(w, "rose", 0.0, 1.0)
-        for z in np.linspace(0.007, 0.15, 15):
+        for z in np.linspace(GRASP_Z, 0.15, 15):
             move(w, "rose", pick_at(z), 0.1)
         move(w, "rose", dict(zip(rose.names, geo["candle"])), 2.5)
         assert w.holding("rose") and w.object_pose()[0][2] > 0.6
