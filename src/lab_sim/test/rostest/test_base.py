@@ -95,6 +95,17 @@ class Base(unittest.TestCase):
         self.assertAlmostEqual(self.truth()[0], x, delta=1e-6)   # stays stopped
         self.rose.drive(0.0, 0.0, 0.0)
 
+    def test_bad_twist_refused_node_keeps_running(self):
+        n0 = len(self.rose.rejected.all)
+        start = self.truth()
+        self.rose.drive(float("nan"), 0.0, 0.0)
+        self.assertTrue(wait_until(lambda: len(self.rose.rejected.all) > n0, 5), "no report on rejected")
+        self.assertIn("non-finite", json.loads(self.rose.rejected.all[-1].data)["message"])
+        self.clock.sleep(0.3)
+        self.assertAlmostEqual(self.truth()[0], start[0], delta=1e-6)
+        self.drive(0.2, 0.0, 0.0, 0.5)                    # still alive and obeying
+        self.assertLess(self.truth()[0], start[0] - 0.05)
+
     def test_base_motors_off_ignores_cmd_vel(self):
         rospy.ServiceProxy("/rose/base/switchOffMotors", Empty)()
         start = self.truth()
