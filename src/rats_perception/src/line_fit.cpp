@@ -40,6 +40,84 @@ void tlsFit(const std::vector<Pt>& pts, double& cx, double& cy, double& dx, doub
   dy = std::sin(t);
 }
 
+
+// Squared distance sum of pts to the line through (cx, cy) with unit direction (dx, dy).
+double sse(const std::vector<Pt>& pts, double cx, double cy, double dx, double dy) {
+  double s = 0;
+  for (const Pt& p : pts) {
+    const double e = -(p.x - cx) * dy + (p.y - cy) * dx;
+    s += e * e;
+  }
+  return s;
+}
+
+// A RANSAC band wide enough for the range noise can hold a slightly tilted line that bridges two
+// parallel pieces (a wall and the window recess behind it) and out-scores both. Split the inliers
+// into halves along the line and fit each: a straight segment gives two half-lines that agree;
+// a bridge gives two lines offset by the pieces' distance. Then keep the straighter half's line.
+bool bridged(const std::vector<Pt>& in, double cx, double cy, double dx, double dy, double threshold,
+             double& ncx, double& ncy, double& ndx, double& ndy) {
+  if (in.size() < 8) return false;
+  std::vector<std::pair<double, std::size_t>> order;
+  order.reserve(in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) order.emplace_back((in[i].x - cx) * dx + (in[i].y - cy) * dy, i);
+  std::sort(order.begin(), order.end());
+  std::vector<Pt> a, b;
+  for (std::size_t k = 0; k < order.size(); ++k) (k < order.size() / 2 ? a : b).push_back(in[order[k].second]);
+  double ax, ay, adx, ady, bx, by, bdx, bdy;
+  tlsFit(a, ax, ay, adx, ady);
+  tlsFit(b, bx, by, bdx, bdy);
+  // both half-lines evaluated at the midpoint between the halves' centroids
+  const double mx = 0.5 * (ax + bx), my = 0.5 * (ay + by);
+  const double da = -(mx - ax) * ady + (my - ay) * adx;  // signed offsets along each normal
+  const double db = -(mx - bx) * bdy + (my - by) * bdx;
+  // the two normals may point opposite ways; compare the points, not the signs
+  const double pax = mx - da * -ady, pay = my - da * adx;
+  const double pbx = mx - db * -bdy, pby = my - db * bdx;
+  if (std::hypot(pax - pbx, pay - pby) <= threshold) return false;
+  const bool take_a = sse(a, ax, ay, adx, ady) / a.size() <= sse(b, bx, by, bdx, bdy) / b.size();
+  ncx = take_a ? ax : bx;
+  ncy = take_a ? ay : by;
+  ndx = take_a ? adx : bdx;
+  ndy = take_a ? ady : bdy;
+  (void)cx;
+  return true;
+}
+
+// Tukey-weighted total least squares around the current line (scale c): points near the line
+// count fully, the edge of the band (e.g. the short side walls of a recess) fades out.
+void robustRefit(const std::vector<Pt>& pts, double c, double& cx, double& cy, double& dx, double& dy) {
+  for (int it = 0; it < 5; ++it) {
+    double sw = 0, mx = 0, my = 0;
+    std::vector<double> w(pts.size(), 0.0);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const double r = (-(pts[i].x - cx) * dy + (pts[i].y - cy) * dx) / c;
+      if (std::fabs(r) < 1.0) {
+        w[i] = (1 - r * r) * (1 - r * r);
+        sw += w[i];
+        mx += w[i] * pts[i].x;
+        my += w[i] * pts[i].y;
+      }
+    }
+    if (sw <= 0) return;
+    mx /= sw;
+    my /= sw;
+    double sxx = 0, syy = 0, sxy = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (w[i] <= 0) continue;
+      const double ex = pts[i].x - mx, ey = pts[i].y - my;
+      sxx += w[i] * ex * ex;
+      syy += w[i] * ey * ey;
+      sxy += w[i] * ex * ey;
+    }
+    const double t = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+    cx = mx;
+    cy = my;
+    dx = std::cos(t);
+    dy = std::sin(t);
+  }
+}
+
 }  // namespace
 
 std::vector<Line2D> fitLines2D(const double* xy, std::size_t n, const LineFitParams& params) {
@@ -84,7 +162,7 @@ std::vector<Line2D> fitLines2D(const double* xy, std::size_t n, const LineFitPar
     dy /= dn;
     std::vector<Pt> in;
     std::vector<char> is_in(remaining.size(), 0);
-    for (int pass = 0; pass < 3; ++pass) {
+    auto select = [&]() {
       in.clear();
       std::fill(is_in.begin(), is_in.end(), 0);
       for (std::size_t i = 0; i < remaining.size(); ++i) {
@@ -94,8 +172,23 @@ std::vector<Line2D> fitLines2D(const double* xy, std::size_t n, const LineFitPar
           is_in[i] = 1;
         }
       }
-      if (in.size() < 2 || pass == 2) break;
-      tlsFit(in, cx, cy, dx, dy);
+    };
+    for (int round = 0; round < 4; ++round) {
+      for (int pass = 0; pass < 3; ++pass) {
+        select();
+        if (in.size() < 2 || pass == 2) break;
+        tlsFit(in, cx, cy, dx, dy);
+      }
+      double ncx, ncy, ndx, ndy;
+      if (!bridged(in, cx, cy, dx, dy, params.threshold, ncx, ncy, ndx, ndy)) break;
+      cx = ncx;
+      cy = ncy;
+      dx = ndx;
+      dy = ndy;
+    }
+    if (in.size() >= 2) {
+      robustRefit(remaining, params.threshold, cx, cy, dx, dy);
+      select();
     }
     if (in.size() < static_cast<std::size_t>(params.min_inliers)) break;
 

@@ -189,6 +189,11 @@ def fit_lines_2d(points, threshold=0.02, max_lines=4, min_inliers=10, max_iterat
     inlier count as dicts: ``angle`` (rad, the normal's direction), ``distance`` (m, ≥ 0) with
     ``x cos(angle) + y sin(angle) = distance``; ``num_inliers``, ``start``/``end`` (extreme inliers),
     ``rms`` (m).
+
+    ``threshold`` should cover the range noise (Hokuyo: σ = 1 % of the range). A band that wide
+    can hold a slightly tilted line bridging a wall piece and the window recess behind it; each
+    line's inliers are therefore split in halves along it, and if the two half-lines are offset by
+    more than ``threshold`` the straighter half's line replaces it (then inliers are re-selected).
     """
     pts = np.asarray(points)
     if pts.dtype.kind not in "fiu":

@@ -138,6 +138,31 @@ class PerceptionLab(unittest.TestCase):
         self.client.call("hawk", "find_obj", {"object": {"$ref": "objects/eraser"}}, timeout=40.0)
         self.assertEqual(mem.get("objects/eraser/position")["source"], "hawk")
 
+    def test_5_laser_walls_from_rose_scan(self):
+        """fit_lines_2d on lab_sim's Hokuyo scan: the east and north walls where the truth says."""
+        from sensor_msgs.msg import LaserScan
+        import rats_perception as rp
+        scan = rospy.wait_for_message("/rose/scan", LaserScan, timeout=20.0)
+        r = np.array(scan.ranges, dtype=float)
+        a = scan.angle_min + scan.angle_increment * np.arange(len(r))
+        r[(r < scan.range_min) | (r > scan.range_max)] = np.nan
+        pts = np.column_stack([r * np.cos(a), r * np.sin(a)])
+        walls = rp.innermost_lines(rp.fit_lines_2d(pts, threshold=0.05, max_lines=4, min_inliers=30), min_inliers=30)
+        base, _ = pose_matrix(self.gt["rose"])
+        laser = base @ self.tf.lookup("rose/base_footprint", scan.header.frame_id, None, 5.0)
+        lx, ly, lyaw = laser[0, 3], laser[1, 3], math.atan2(laser[1, 0], laser[0, 0])
+        # east wall x = 0 and north wall y = 0 in map, seen from the laser: distances lx and ly
+        found = {}
+        for l in walls:
+            world_angle = l["angle"] + lyaw
+            if abs(math.cos(world_angle) + 1) < 0.05:     # normal towards -x: the east wall
+                found["east"] = l["distance"]
+            elif abs(math.sin(world_angle) + 1) < 0.05:   # normal towards -y: the north wall
+                found["north"] = l["distance"]
+        rospy.loginfo("laser walls: %s (truth east %.3f, north %.3f)", found, lx, ly)
+        self.assertAlmostEqual(found.get("east", -1), lx, delta=0.01)
+        self.assertAlmostEqual(found.get("north", -1), ly, delta=0.01)
+
     def call_when_registered(self, member, action, params, timeout=30.0):
         """The member finds the core within a few seconds of its start; retry until it does."""
         deadline = time.monotonic() + timeout

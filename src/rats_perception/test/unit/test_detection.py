@@ -102,6 +102,19 @@ def test_packed_pointcloud2_view_is_zero_copy_and_matches():
     np.testing.assert_allclose(a[0]["center"], b[0]["center"], atol=1e-6)
 
 
+def test_pointcloud2_view_equals_read_points():
+    import sensor_msgs.point_cloud2 as pc2
+    cloud = scene((1.0, 0.69), 0.3, 11)[100:110, 200:230]
+    cloud[0, :5, :3] = np.nan
+    msg = sy.make_pointcloud2(cloud)
+    arr = rp.pointcloud2_to_array(msg).reshape(-1)
+    ref = list(pc2.read_points(msg, field_names=("x", "y", "z", "rgb"), skip_nans=False))
+    assert len(ref) == arr.size
+    for (x, y, z, rgb), a in zip(ref, arr):
+        np.testing.assert_array_equal([x, y, z], [a["x"], a["y"], a["z"]])
+        assert np.float32(rgb).view(np.uint32) == a["rgb"].view(np.uint32)
+
+
 def test_pointcloud2_with_row_padding():
     cloud = scene((1.0, 0.69), 0.3, 10)[:200, :300]
     msg = sy.make_pointcloud2(cloud)

@@ -26,8 +26,10 @@ def close(line, angle, dist, tol, angle_tol=0.01):
 
 
 @pytest.mark.parametrize("pose,seed", [((2.5, 1.5, math.pi), 1), ((2.2, 1.1, math.pi - 0.1), 2),
-                                       ((2.8, 1.8, math.pi + 0.05), 3)])
+                                       ((2.8, 1.8, math.pi + 0.05), 3), ((1.32, 1.2, math.pi), 4)])
 def test_walls_not_recess(pose, seed):
+    # from (1.32, 1.2) a line tilted by 6° that bridges the 1 m wall piece and the 1 m recess
+    # behind it collects more inliers in a 5 cm band than either; the fit must split it
     pts = sy.scan_2d(sy.lab_walls(), pose, sigma_rel=0.01, seed=seed)
     lines = rp.fit_lines_2d(pts, threshold=0.05, max_lines=4, min_inliers=15)
     north = line_in_laser(pose, (0.0, 1.0), 0.0)     # y = 0
