@@ -164,6 +164,10 @@ def main():
         print("[perception] pipeline    %-24s %8.2f ms   matched: xy error %6.1f mm, yaw error %5.2f deg"
               "   | box nearest the truth: %6.1f mm, %5.2f deg" % (name, t, exy * 1e3, eyaw, nxy * 1e3, nyaw))
     print("[perception] goal pipeline <= 40 ms: %s (%.1f ms)" % ("MET" if t_ours <= 40 else "MISSED", t_ours))
+    from rats_perception import synthetic as sy
+    scan = sy.scan_2d(sy.lab_walls(), (1.32, 1.2, math.pi), sigma_rel=0.01, seed=1)
+    t_lines, lines = timeit(lambda: rp.fit_lines_2d(scan, threshold=0.05, max_lines=4, min_inliers=30), 50)
+    print("[perception] fit_lines_2d on a 682-step Hokuyo scan (Rose's start pose): %.2f ms, %d lines" % (t_lines, len(lines)))
     if len(rows) > 1:
         for name, t, (exy, _), (nxy, _) in rows[1:]:
             if math.isnan(e_ours[0]):
