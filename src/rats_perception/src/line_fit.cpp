@@ -80,7 +80,6 @@ bool bridged(const std::vector<Pt>& in, double cx, double cy, double dx, double 
   ncy = take_a ? ay : by;
   ndx = take_a ? adx : bdx;
   ndy = take_a ? ady : bdy;
-  (void)cx;
   return true;
 }
 
