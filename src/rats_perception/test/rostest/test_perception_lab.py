@@ -50,6 +50,13 @@ class PerceptionLab(unittest.TestCase):
                                      lambda m, k=k: cls.gt.__setitem__(k, m), queue_size=1) for k in ("object", "rose")]
         assert wait_until(lambda: "object" in cls.gt and "rose" in cls.gt, 30.0), "no ground truth"
 
+    @classmethod
+    def tearDownClass(cls):
+        import shutil
+        d = rospy.get_param("~memory_dir", "")
+        if d.startswith("/tmp/rats_perception_lab"):  # the core's temporary memory file
+            shutil.rmtree(d, ignore_errors=True)
+
     def put(self, x, y, yaw):
         r = self.place(x, y, yaw)
         self.assertTrue(r.success, r.message)
