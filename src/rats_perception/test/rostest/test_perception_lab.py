@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest: Hawk and Eye against lab_sim's ground truth over seeded placements."""
 import math
+import os
 import sys
 import time
 import unittest
@@ -53,8 +54,9 @@ class PerceptionLab(unittest.TestCase):
     @classmethod
     def tearDownClass(cls):
         import shutil
-        d = rospy.get_param("~memory_dir", "")
-        if d.startswith("/tmp/rats_perception_lab"):  # the core's temporary memory file
+        # the core's temporary memory file (perception_lab.test puts it in its own /tmp directory)
+        d = os.path.dirname(rospy.get_param("/rats_core/memory_file", ""))
+        if d.startswith("/tmp/rats_perception_lab"):
             shutil.rmtree(d, ignore_errors=True)
 
     def put(self, x, y, yaw):
