@@ -10,14 +10,23 @@
   <arg name="object_y" default="nan" doc="object spawn y in map [m]; nan = lab.yaml's spawn"/>
 
   <!-- the simulator (replace by the real drivers on hardware) -->
-  <include file="$(find lab_sim)/launch/sim.launch" pass_all_args="true"/>
+  <include file="$(find lab_sim)/launch/sim.launch">
+    <arg name="gui" value="$(arg gui)"/>
+    <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="noise" value="$(arg noise)"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="object_x" value="$(arg object_x)"/>
+    <arg name="object_y" value="$(arg object_y)"/>
+  </include>
 
-  <!-- ===== RATS core and members go here (issues for rats, rats_perception, rats_youbot) =====
-       e.g. <node name="rats_core" pkg="rats" type="rats_core" output="screen"/>
-            <node name="hawk" pkg="rats_perception" type="hawk" output="screen"/>
-            <node name="eye" pkg="rats_perception" type="eye" output="screen"/>
-            <node name="dummy" pkg="rats_youbot" type="dummy" output="screen"/>
-            <node name="rose" pkg="rats_youbot" type="rose" output="screen"/>
-            <node name="signal_light" pkg="rats" type="signal_light" output="screen"/>
-       ========================================================================================= -->
+  <!-- RATS: the core (registry, global memory, task files) and the members that exist so far.
+       Dummy's and Rose's members (rats_youbot) and the signal light join here when they exist. -->
+  <arg name="core" default="true" doc="start rats_core (coordinator and global memory)"/>
+  <arg name="memory_file" default="" doc="global memory file; '' = $ROS_HOME/rats/memory.json"/>
+  <arg name="members" default="true" doc="start the RATS members (hawk, eye)"/>
+  <include if="$(arg core)" file="$(find rats)/launch/core.launch">
+    <arg name="memory_file" value="$(arg memory_file)"/>
+  </include>
+  <include if="$(arg members)" file="$(find rats_perception)/launch/perception.launch"/>
 </launch>

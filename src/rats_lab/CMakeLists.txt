@@ -1,0 +1,9 @@
+cmake_minimum_required(VERSION 3.10)
+project(rats_lab)
+
+find_package(catkin REQUIRED)
+catkin_python_setup()
+catkin_package()
+
+catkin_install_python(PROGRAMS nodes/tidy_up DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY tasks DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
