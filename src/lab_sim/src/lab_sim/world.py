@@ -308,8 +308,10 @@ class World:
         room = cfg["room"]
         lx, ly = room["size"]
         floor_col = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c)
-        floor_vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[lx / 2 + 0.2, ly / 2 + 0.2, 0.001],
-                                         visualFramePosition=[lx / 2, ly / 2, -0.001],
+        # a 5 cm thick visual slab with its top at z = 0: a thin one z-fights in EGL's 16-bit depth
+        # buffer and renders the floor ~1.5 mm low
+        floor_vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[lx / 2 + 0.2, ly / 2 + 0.2, 0.025],
+                                         visualFramePosition=[lx / 2, ly / 2, -0.025],
                                          rgbaColor=room.get("floor_rgba", [0.45, 0.45, 0.47, 1]),
                                          physicsClientId=c)
         self.bodies["floor"] = pb.createMultiBody(0, floor_col, floor_vis, [0, 0, 0], physicsClientId=c)
