@@ -68,6 +68,19 @@ def junit_counts(paths):
     return passed, failed, skipped
 
 
+def junit_counts_by_name(path):
+    """{testcase name: (passed, failed, skipped)} of one JUnit file (ctest: a case per executable)."""
+    out = {}
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError):
+        return out
+    for case in root.iter("testcase"):
+        bad = case.find("failure") is not None or case.find("error") is not None
+        out[case.get("name")] = (0, 1, 0) if bad else ((0, 0, 1) if case.find("skipped") is not None else (1, 0, 0))
+    return out
+
+
 class Runner:
     def __init__(self, root, only):
         self.root = root
@@ -141,9 +154,19 @@ class Runner:
                "--no-tests=ignore", "--timeout", "300", "--output-junit", xml]
         if self.only:
             cmd += ["-R", "^(%s)$" % "|".join(re.escape(n) for n in names)]
+        gtest_dir = os.path.join(build, "gtest_results")  # rats_add_gtest: one XML per executable
+        for n in names:
+            if os.path.exists(os.path.join(gtest_dir, n + ".xml")):
+                os.remove(os.path.join(gtest_dir, n + ".xml"))
         rc, timed_out = run_bounded(cmd, SUITE_TIMEOUT_S["ctest"], env=self.env, cwd=build)
-        counts = junit_counts([xml]) if os.path.exists(xml) else (0, 0, 0)
-        self.record("ctest (gtest)", counts, time.monotonic() - t0, rc, timed_out)
+        # count GoogleTest cases where an executable wrote them, else ctest's one case per executable
+        per_exe = junit_counts_by_name(xml) if os.path.exists(xml) else {}
+        counts = [0, 0, 0]
+        for n in names:
+            g = os.path.join(gtest_dir, n + ".xml")
+            c = junit_counts([g]) if os.path.exists(g) else per_exe.get(n, (0, 1, 0))
+            counts = [a + b for a, b in zip(counts, c)]
+        self.record("ctest (gtest)", tuple(counts), time.monotonic() - t0, rc, timed_out)
 
     def rostests(self):
         files = sorted(glob.glob(os.path.join(self.root, "src/*/test/rostest/*.test"))

@@ -14,7 +14,7 @@ import numpy as np
 
 from rats_perception import _core
 
-__all__ = ["detect_objects", "pointcloud2_to_array", "match_object", "fit_lines_2d", "innermost_lines",
+__all__ = ["detect_objects", "pointcloud2_to_array", "match_object", "fit_lines_2d", "innermost_lines", "nearest_parallel_line",
            "yaw_of", "rgb_to_hsv", "pack_rgb"]
 
 # sensor_msgs/PointField datatypes -> numpy
@@ -227,6 +227,39 @@ def innermost_lines(lines, angle_tol=math.radians(5.0), min_inliers=1):
             continue
         kept.append(l)
     return sorted(kept, key=lambda l: -int(l["num_inliers"]))
+
+
+def nearest_parallel_line(points, angle, threshold=0.02, min_inliers=10, iterations=3):
+    """The nearest line with a KNOWN normal direction ``angle`` (rad), e.g. perpendicular to a
+    wall already fitted: the room's walls are perpendicular (SPEC §5: use the known geometry).
+
+    With the orientation fixed, a tilted RANSAC line can no longer bridge a wall's face and the
+    window recess behind it: the points' distances ``d = x cos(angle) + y sin(angle)`` form one
+    cluster per parallel line, and the nearest cluster with ``min_inliers`` points within
+    ``threshold`` is the face. Returns a line dict like :func:`fit_lines_2d` (``angle``,
+    ``distance``, ``num_inliers``, ``rms``) or ``None`` when no such cluster exists.
+    """
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError("points must have shape (N, 2), got %s" % (pts.shape,))
+    if not (math.isfinite(threshold) and threshold > 0) or int(min_inliers) < 2:
+        raise ValueError("threshold must be > 0 and min_inliers >= 2")
+    pts = pts[np.all(np.isfinite(pts), axis=1)]
+    d = np.sort(pts @ np.array([math.cos(angle), math.sin(angle)]))
+    d = d[d > 0]
+    # the first (nearest) window of width 2*threshold that holds min_inliers points ...
+    counts = np.searchsorted(d, d + 2 * threshold, side="right") - np.arange(len(d))
+    dense = np.nonzero(counts >= int(min_inliers))[0]
+    if len(dense) == 0:
+        return None
+    centre = float(np.mean(d[dense[0]:dense[0] + counts[dense[0]]]))
+    # ... then the mean of the points within threshold of it, a few times (converges on the cluster)
+    for _ in range(int(iterations)):
+        band = d[np.abs(d - centre) <= threshold]
+        centre = float(np.mean(band))
+    band = d[np.abs(d - centre) <= threshold]
+    return {"angle": float(angle), "distance": centre, "num_inliers": int(len(band)),
+            "rms": float(np.sqrt(np.mean((band - centre) ** 2)))}
 
 
 def yaw_of(rotation, frame_rotation=None):

@@ -148,7 +148,8 @@ class PerceptionLab(unittest.TestCase):
         self.assertEqual(mem.get("objects/eraser/position")["source"], "hawk")
 
     def test_5_laser_walls_from_rose_scan(self):
-        """fit_lines_2d on lab_sim's Hokuyo scan: the east and north walls where the truth says."""
+        """Rose's Hokuyo scan: fit_lines_2d finds the east wall, nearest_parallel_line the north wall
+        perpendicular to it (not the window recess), both where the truth says."""
         from sensor_msgs.msg import LaserScan
         import rats_perception as rp
         scan = rospy.wait_for_message("/rose/scan", LaserScan, timeout=20.0)
@@ -160,14 +161,19 @@ class PerceptionLab(unittest.TestCase):
         base, _ = pose_matrix(self.gt["rose"])
         laser = base @ self.tf.lookup("rose/base_footprint", scan.header.frame_id, None, 5.0)
         lx, ly, lyaw = laser[0, 3], laser[1, 3], math.atan2(laser[1, 0], laser[0, 0])
-        # east wall x = 0 and north wall y = 0 in map, seen from the laser: distances lx and ly
+        # east wall x = 0 and north wall y = 0 in map, seen from the laser: distances lx and ly.
+        # The east wall is the strong line; the north wall is perpendicular to it (the room's known
+        # geometry): fitting it with that normal fixed cannot bridge into the window recess.
         found = {}
         for l in walls:
             world_angle = l["angle"] + lyaw
             if abs(math.cos(world_angle) + 1) < 0.05:     # normal towards -x: the east wall
                 found["east"] = l["distance"]
-            elif abs(math.sin(world_angle) + 1) < 0.05:   # normal towards -y: the north wall
-                found["north"] = l["distance"]
+                north_angle = min((l["angle"] + s * math.pi / 2 for s in (-1, 1)),
+                                  key=lambda a: abs(math.sin(a + lyaw) + 1))
+                north = rp.nearest_parallel_line(pts, north_angle, threshold=0.03, min_inliers=30)
+                if north is not None:
+                    found["north"] = north["distance"]
         rospy.loginfo("laser walls: %s (truth east %.3f, north %.3f)", found, lx, ly)
         self.assertAlmostEqual(found.get("east", -1), lx, delta=0.01)
         self.assertAlmostEqual(found.get("north", -1), ly, delta=0.01)

@@ -83,3 +83,23 @@ def test_nothing_to_find_is_empty():
 def test_bad_input(points, kw, match):
     with pytest.raises(ValueError, match=match):
         rp.fit_lines_2d(points, **kw)
+
+
+def test_nearest_parallel_line_takes_the_face_not_the_recess():
+    """A tilted RANSAC line can bridge a wall face and the recess 0.15 m behind it (seen in the lab
+    ~1 scan in 5 with a 5 cm band); with the normal known, the face's cluster wins."""
+    import math
+    import numpy as np
+    import rats_perception as rp
+    rng = np.random.default_rng(3)
+    for trial in range(20):
+        face = np.column_stack([rng.uniform(-1.3, -0.3, 300), np.full(300, 1.2)])      # wall face, y = 1.2
+        recess = np.column_stack([rng.uniform(-0.3, 0.7, 250), np.full(250, 1.35)])    # niche behind it
+        side = np.column_stack([np.full(40, -0.3), rng.uniform(1.2, 1.35, 40)])         # niche's side wall
+        pts = np.vstack([face, recess, side])
+        r = np.hypot(pts[:, 0], pts[:, 1])
+        pts *= (1 + np.clip(rng.normal(0, 0.01, len(r)), -0.03, 0.03))[:, None]        # Hokuyo noise model
+        line = rp.nearest_parallel_line(pts, math.pi / 2, threshold=0.03, min_inliers=30)
+        assert line is not None and abs(line["distance"] - 1.2) < 0.005, (trial, line)
+    assert rp.nearest_parallel_line(np.zeros((0, 2)), 0.0) is None
+    assert rp.nearest_parallel_line(pts, -math.pi / 2, min_inliers=30) is None   # nothing on that side
