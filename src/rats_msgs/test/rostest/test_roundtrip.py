@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest: a hand-written JSON goal through a stock actionlib.SimpleActionClient."""
 import json
+import time
 import unittest
 
 import actionlib
@@ -32,7 +33,13 @@ class RoundTrip(unittest.TestCase):
         self.assertEqual(result["header"]["action_id"], "ping")
         self.assertEqual(result["header"]["goal_id"], "g1")
         self.assertEqual(result["params"], {"object": "eraser", "size": [0.06, 0.018, 0.012]})
-        self.assertTrue(feedback and isinstance(feedback[0], RatsFeedback))
+        # feedback and result travel on different topics: the feedback may land after the result
+        deadline = time.monotonic() + 5.0
+        while not feedback and time.monotonic() < deadline:
+            time.sleep(0.05)
+        self.assertTrue(feedback, "no feedback within 5 s of the result")
+        self.assertIsInstance(feedback[0], RatsFeedback)
+        self.assertEqual(json.loads(feedback[0].json)["params"]["progress"], 1.0)
 
     def test_malformed_json_is_aborted_with_code_and_server_lives(self):
         state, result, _ = self.send('{"header": ')
