@@ -15,6 +15,7 @@ import argparse
 import glob
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -66,6 +67,13 @@ def junit_counts(paths):
             else:
                 passed += 1
     return passed, failed, skipped
+
+
+def remove_stale(*paths):
+    """Results of an earlier run must not count for this one."""
+    for path in paths:
+        if os.path.exists(path):
+            os.remove(path)
 
 
 def junit_counts_by_name(path):
@@ -122,8 +130,7 @@ class Runner:
         if not files:
             return
         xml = os.path.join(self.results, "pytest.xml")
-        if os.path.exists(xml):
-            os.remove(xml)
+        remove_stale(xml)
         t0 = time.monotonic()
         cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:dash", "--timeout=300",
                "--junitxml", xml, "-o", "junit_family=xunit2"] + files
@@ -147,17 +154,13 @@ class Runner:
         if not names:
             return
         xml = os.path.join(self.results, "ctest.xml")
-        if os.path.exists(xml):
-            os.remove(xml)
+        gtest_dir = os.path.join(build, "gtest_results")  # rats_add_gtest: one XML per executable
+        remove_stale(xml, *[os.path.join(gtest_dir, n + ".xml") for n in names])
         t0 = time.monotonic()
         cmd = ["ctest", "--test-dir", build, "-L", "gtest", "--output-on-failure",
                "--no-tests=ignore", "--timeout", "300", "--output-junit", xml]
         if self.only:
             cmd += ["-R", "^(%s)$" % "|".join(re.escape(n) for n in names)]
-        gtest_dir = os.path.join(build, "gtest_results")  # rats_add_gtest: one XML per executable
-        for n in names:
-            if os.path.exists(os.path.join(gtest_dir, n + ".xml")):
-                os.remove(os.path.join(gtest_dir, n + ".xml"))
         rc, timed_out = run_bounded(cmd, SUITE_TIMEOUT_S["ctest"], env=self.env, cwd=build)
         # count GoogleTest cases where an executable wrote them, else ctest's one case per executable
         per_exe = junit_counts_by_name(xml) if os.path.exists(xml) else {}
@@ -176,7 +179,7 @@ class Runner:
                 continue
             rel = os.path.relpath(test_file, self.root)
             out = os.path.join(self.results, "rostest", rel.replace("/", "_").replace(".test", ""))
-            subprocess.run(["rm", "-rf", out])
+            shutil.rmtree(out, ignore_errors=True)
             os.makedirs(out)
             env = dict(self.env, ROS_TEST_RESULTS_DIR=out)
             t0 = time.monotonic()
