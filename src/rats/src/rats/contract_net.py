@@ -3,6 +3,7 @@ read-only ``cost()`` bids, award the cheapest. Pure Python; the core passes a ``
 that calls ``/<member>/cost``.
 """
 import threading
+import time
 
 from rats_msgs.error_codes import ErrorCode
 
@@ -43,8 +44,9 @@ def collect_bids(candidates, bid, timeout=2.0):
     threads = [threading.Thread(target=ask, args=(m,), daemon=True) for m in candidates]
     for t in threads:
         t.start()
+    deadline = time.monotonic() + timeout   # one timeout for the whole round, not per bidder
     for t in threads:
-        t.join(timeout)
+        t.join(max(0.0, deadline - time.monotonic()))
     with lock:
         return dict(results)
 

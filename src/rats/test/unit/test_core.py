@@ -46,6 +46,15 @@ def test_collect_bids_bounds_slow_bidders():
     assert bids["fast"] == 3.0 and isinstance(bids["slow"], RatsError)
 
 
+def test_collect_bids_timeout_bounds_the_whole_round_not_each_bidder():
+    # ten silent bidders must cost one timeout, not ten (threads are joined against one deadline)
+    silent = ["m%d" % i for i in range(10)]
+    t0 = time.monotonic()
+    bids = collect_bids(silent, lambda m: time.sleep(5.0), timeout=0.3)
+    assert time.monotonic() - t0 < 2.0
+    assert all(isinstance(b, RatsError) and b.code == ErrorCode.TIMEOUT for b in bids.values())
+
+
 def test_contract_net_step_goes_to_cheapest_member():
     sent = []
     costs = {"alpha": 5.0, "beta": 1.5, "gamma": 3.0}
