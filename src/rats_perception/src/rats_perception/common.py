@@ -9,6 +9,8 @@ import numpy as np
 from rats import RatsError
 from rats_msgs.error_codes import ErrorCode
 
+import rats_perception as rp
+
 OBJECT_SCHEMA = {
     "oneOf": [
         {"type": "string", "pattern": "^[a-z0-9_]+(/[a-z0-9_]+)*$"},
@@ -53,6 +55,25 @@ def object_data(ctx):
     if not (0 <= hsv_min[0] <= 360 and 0 <= hsv_max[0] <= 360 and all(0 <= v <= 1 for v in hsv_min[1:] + hsv_max[1:])):
         raise RatsError(ErrorCode.SCHEMA, "hsv: h in [0, 360] degrees, s and v in [0, 1]; got %r .. %r" % (hsv_min, hsv_max))
     return {"hsv_min": hsv_min, "hsv_max": hsv_max}, size, path
+
+
+def locate_object(cloud, T_target_cam, color, size, cfg, point="center"):
+    """The object in one cloud (SPEC §7 steps 2-6), the one pipeline of Hawk and Eye.
+
+    Detects with ``cfg``'s ``plane_threshold``, ``cluster_tolerance``, ``min_points``, matches by
+    size with ``match_tolerance``/``match_abs_tolerance``, and maps the detection's ``point``
+    (``"center"`` or ``"top_center"``) and yaw through ``T_target_cam`` (4x4 camera -> target).
+    Returns dict(xyz, yaw (mod π), extent, num_points, candidates) or None.
+    """
+    dets = rp.detect_objects(cloud, color["hsv_min"], color["hsv_max"], cfg["plane_threshold"],
+                             cfg["cluster_tolerance"], int(cfg["min_points"]))
+    best = rp.match_object(dets, size, cfg["match_tolerance"], cfg["match_abs_tolerance"])
+    if best is None:
+        return None
+    T = np.asarray(T_target_cam, dtype=float)
+    xyz = T[:3, :3] @ best[point] + T[:3, 3]
+    return {"xyz": xyz, "yaw": rp.yaw_of(best["rotation"], T[:3, :3]), "extent": best["extent"],
+            "num_points": int(best["num_points"]), "candidates": len(dets)}
 
 
 def transform_matrix(translation, quaternion):

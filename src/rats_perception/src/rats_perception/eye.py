@@ -15,8 +15,7 @@ import numpy as np
 from rats import Action, Member, RatsError
 from rats_msgs.error_codes import ErrorCode
 
-import rats_perception as rp
-from rats_perception.common import ACTION_SCHEMA, object_data
+from rats_perception.common import ACTION_SCHEMA, locate_object, object_data
 
 DEFAULTS = {
     "cloud_topic": "/rose/eye/depth_registered/points",
@@ -51,16 +50,7 @@ def check_view(T_base_cam, min_height, max_tilt_deg):
 def locate_near(cloud, T_local_cam, color, size, cfg=None):
     """dict(xyz = top-surface centre in the local frame, yaw about its z (mod π), extent,
     num_points) or None."""
-    c = dict(DEFAULTS, **(cfg or {}))
-    dets = rp.detect_objects(cloud, color["hsv_min"], color["hsv_max"], c["plane_threshold"],
-                             c["cluster_tolerance"], int(c["min_points"]))
-    best = rp.match_object(dets, size, c["match_tolerance"], c["match_abs_tolerance"])
-    if best is None:
-        return None
-    T = np.asarray(T_local_cam, dtype=float)
-    top = T[:3, :3] @ best["top_center"] + T[:3, 3]
-    return {"xyz": top, "yaw": rp.yaw_of(best["rotation"], T[:3, :3]), "extent": best["extent"],
-            "num_points": int(best["num_points"]), "candidates": len(dets)}
+    return locate_object(cloud, T_local_cam, color, size, dict(DEFAULTS, **(cfg or {})), "top_center")
 
 
 class FindObjNear(Action):
@@ -113,47 +103,9 @@ class Eye(Member):
 
     def get_io(self):
         if self._io is None and self._ros:
-            import rospy
-            self.config.update({k: rospy.get_param("~" + k, v) for k, v in DEFAULTS.items()})
+            from rats_perception.ros_io import load_params
+            self.config.update(load_params(DEFAULTS))
         if self._io is None:
-            self._io = RosEyeIO(self.config["cloud_topic"], bool(self.config["keep_subscribed"]))
+            from rats_perception.ros_io import RosCameraIO
+            self._io = RosCameraIO(self.config["cloud_topic"], bool(self.config["keep_subscribed"]))
         return self._io
-
-
-class _HeldCloud:
-    def __init__(self, held):
-        self.held = held
-
-    def __enter__(self):
-        msg = self.held.__enter__()
-        if msg is None:
-            return None
-        return rp.pointcloud2_to_array(msg), msg.header.frame_id, msg.header.stamp.to_sec()
-
-    def __exit__(self, *exc):
-        return self.held.__exit__(*exc)
-
-
-class RosEyeIO:
-    def __init__(self, topic, keep_subscribed=False):
-        from rats_perception.ros_io import CloudSource, TfLookup
-        self.source = CloudSource(topic, keep_subscribed)
-        self.tf = TfLookup()
-        if keep_subscribed:
-            self.source.acquire()
-
-    def start(self):
-        self.source.acquire()
-
-    def stop(self):
-        self.source.release()
-
-    def now(self):
-        return self.source.now()
-
-    def hold(self, after, timeout):
-        """Context manager: (array view, frame, stamp) of the newest cloud, held in the slot."""
-        return _HeldCloud(self.source.slot.hold(after, timeout))
-
-    def lookup(self, target, source, stamp, timeout):
-        return self.tf.lookup(target, source, stamp, timeout)

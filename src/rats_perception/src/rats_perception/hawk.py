@@ -7,11 +7,10 @@ position-dependent bias correction (:class:`BiasModel`, fitted by ``calibrate_ha
 ``objects/<name>/position`` = {frame: map, xyz, yaw, stamp, source: hawk}.
 
 The logic (:func:`locate`, :class:`BiasModel`, :class:`FindObj`) needs no ROS: the member gets
-its clouds and transforms from an ``io`` object (:class:`RosHawkIO` in the node, fakes in tests).
+its clouds and transforms from an ``io`` object (:class:`~rats_perception.ros_io.RosCameraIO` in
+the node, fakes in tests).
 """
-import math
 import os
-import time
 
 import numpy as np
 import yaml
@@ -19,8 +18,7 @@ import yaml
 from rats import Action, Member, RatsError
 from rats_msgs.error_codes import ErrorCode
 
-import rats_perception as rp
-from rats_perception.common import ACTION_SCHEMA, mean_yaw_mod_pi, object_data, yaw_mod_pi
+from rats_perception.common import ACTION_SCHEMA, locate_object, mean_yaw_mod_pi, object_data
 
 DEFAULTS = {
     "cloud_topic": "/hawk/depth_registered/points",
@@ -134,21 +132,13 @@ class BiasModel:
 
 
 def locate(cloud, T_map_cam, color, size, cfg=None):
-    """The object in one cloud: dict(xyz (map), yaw (map, mod π), extent, num_points) or None.
+    """The object in one cloud: dict(xyz (map, box centre), yaw (map, mod π), extent, num_points)
+    or None.
 
     ``cloud``: anything :func:`rats_perception.detect_objects` takes (in the camera frame);
     ``T_map_cam``: 4x4 camera → map.
     """
-    c = dict(DEFAULTS, **(cfg or {}))
-    dets = rp.detect_objects(cloud, color["hsv_min"], color["hsv_max"], c["plane_threshold"],
-                             c["cluster_tolerance"], int(c["min_points"]))
-    best = rp.match_object(dets, size, c["match_tolerance"], c["match_abs_tolerance"])
-    if best is None:
-        return None
-    T = np.asarray(T_map_cam, dtype=float)
-    xyz = T[:3, :3] @ best["center"] + T[:3, 3]
-    return {"xyz": xyz, "yaw": rp.yaw_of(best["rotation"], T[:3, :3]), "extent": best["extent"],
-            "num_points": int(best["num_points"]), "candidates": len(dets)}
+    return locate_object(cloud, T_map_cam, color, size, dict(DEFAULTS, **(cfg or {})), "center")
 
 
 class FindObj(Action):
@@ -237,38 +227,12 @@ class Hawk(Member):
             self.config.update(load_params())
             self.load_calibration(self.log.info)
         if self._io is None:
-            self._io = RosHawkIO(self.config["cloud_topic"])
+            from rats_perception.ros_io import RosCameraIO
+            self._io = RosCameraIO(self.config["cloud_topic"])
         return self._io
-
-
-class RosHawkIO:
-    """Clouds from the wall camera (subscribed only between start() and stop()) and tf."""
-
-    def __init__(self, topic):
-        from rats_perception.ros_io import CloudSource, TfLookup
-        self.source = CloudSource(topic)
-        self.tf = TfLookup()
-
-    def start(self):
-        self.source.acquire()
-
-    def stop(self):
-        self.source.release()
-
-    def now(self):
-        return self.source.now()
-
-    def next_cloud(self, after, timeout):
-        with self.source.slot.hold(after, timeout) as msg:
-            if msg is None:
-                return None, None, None
-            return rp.pointcloud2_to_array(msg), msg.header.frame_id, msg.header.stamp.to_sec()
-
-    def lookup(self, target, source, stamp, timeout):
-        return self.tf.lookup(target, source, stamp, timeout)
 
 
 def load_params(prefix="~"):
     """DEFAULTS overridden by the node's private params."""
-    import rospy
-    return {k: rospy.get_param(prefix + k, v) for k, v in DEFAULTS.items()}
+    from rats_perception.ros_io import load_params as load
+    return load(DEFAULTS, prefix)

@@ -3,6 +3,8 @@
 * :class:`CloudSource` — subscribes to a PointCloud2 topic only while an action needs clouds
   (a simulated camera renders only while someone listens), feeding a :class:`CloudSlot`.
 * :class:`TfLookup` — tf2 buffer + listener; ``lookup(target, source, stamp_s, timeout)`` → 4x4.
+* :class:`RosCameraIO` — both, as the ``io`` object the Hawk and Eye members take.
+* :func:`load_params` — a member's DEFAULTS overridden by its node's private params.
 
 Every wait is bounded by wall-clock time, so a dead simulator cannot hang an action.
 """
@@ -12,7 +14,14 @@ import time
 from rats import RatsError
 from rats_msgs.error_codes import ErrorCode
 
+import rats_perception as rp
 from rats_perception.common import CloudSlot, transform_matrix
+
+
+def load_params(defaults, prefix="~"):
+    """``defaults`` overridden by the node's private params."""
+    import rospy
+    return {k: rospy.get_param(prefix + k, v) for k, v in defaults.items()}
 
 
 class CloudSource:
@@ -77,3 +86,52 @@ class TfLookup:
                 raise RatsError(ErrorCode.PRECONDITION, "no transform %s -> %s within %.1f s: %s"
                                 % (source, target, timeout, last))
             time.sleep(0.02)
+
+
+class _HeldCloud:
+    """Context manager over a held slot: (array view, frame, stamp) of the cloud, or None."""
+
+    def __init__(self, held):
+        self.held = held
+
+    def __enter__(self):
+        msg = self.held.__enter__()
+        if msg is None:
+            return None
+        return rp.pointcloud2_to_array(msg), msg.header.frame_id, msg.header.stamp.to_sec()
+
+    def __exit__(self, *exc):
+        return self.held.__exit__(*exc)
+
+
+class RosCameraIO:
+    """A camera member's clouds (subscribed only between start() and stop(), unless
+    ``keep_subscribed``) and transforms."""
+
+    def __init__(self, topic, keep_subscribed=False):
+        self.source = CloudSource(topic, keep_subscribed)
+        self.tf = TfLookup()
+        if keep_subscribed:
+            self.source.acquire()
+
+    def start(self):
+        self.source.acquire()
+
+    def stop(self):
+        self.source.release()
+
+    def now(self):
+        return self.source.now()
+
+    def hold(self, after, timeout):
+        """Context manager: (array view, frame, stamp) of the newest cloud, held in the slot
+        (None after ``timeout`` s without a cloud stamped at or after ``after``)."""
+        return _HeldCloud(self.source.slot.hold(after, timeout))
+
+    def next_cloud(self, after, timeout):
+        """(array view, frame, stamp) of the next cloud, or (None, None, None)."""
+        with self.hold(after, timeout) as held:
+            return held if held is not None else (None, None, None)
+
+    def lookup(self, target, source, stamp, timeout):
+        return self.tf.lookup(target, source, stamp, timeout)
