@@ -1,0 +1,371 @@
+"""Arm and gripper control against the youbot driver topics, without ROS (SPEC §5, §10).
+
+The driver's position commands have no feedback, so :class:`ArmWatcher` sends one command and
+watches the joint states until every joint is within ``tolerance`` of the target AND the sum of
+squared errors is at most ``sum_sq_tolerance``. When the arm stalls short of the target (no
+joint moved more than ``stall_motion`` in ``stall_time``) the same command is sent again, up to
+``max_resends`` times; the motion times out after ``timeout_factor`` × (largest |Δq| /
+``velocity``) + ``timeout_margin`` (motion time: sim time in the lab). Every motion-time wait also
+has a wall-clock bound (``wall_factor`` × timeout + ``wall_margin``), and a clock that stops
+advancing for ``clock_stall`` wall seconds (a dead simulator) or joint states older than
+``state_timeout`` wall seconds (a dead driver) end the wait with a HARDWARE failure.
+
+Limits are checked BEFORE anything is sent (:func:`check_arm_limits`, the driver limits of
+rats_ik); an out-of-range command is an error in the real driver.
+
+The watcher takes plain callables, so unit tests drive it with a fake arm and a fake clock:
+
+    w = ArmWatcher(send=lambda q: pub.publish(arm_command(q)),
+                   joints=lambda: (q_now_array, wall_stamp),   # or None before the first reading
+                   clock=RosClock())                           # now() motion time, wall(), sleep(s)
+    result = w.move(q_target, cancel=ctx.cancel_requested, progress=lambda f, q: ...)
+    result.reached, result.reason, result.q, result.resends
+
+Messages (:func:`arm_command`, :func:`gripper_command`) are ``brics_actuator/JointPositions``
+with joint_uri ``arm_joint_1..5`` (unit ``rad``) and ``gripper_finger_joint_l/_r`` (unit ``m``).
+"""
+import collections
+import math
+import time
+
+import numpy as np
+
+ARM_JOINTS = tuple("arm_joint_%d" % i for i in range(1, 6))
+FINGERS = ("gripper_finger_joint_l", "gripper_finger_joint_r")
+GRIPPER_MIN = 0.0        # m per finger (closed)
+GRIPPER_MAX = 0.0115     # m per finger (open: ~23 mm between the fingers)
+VELOCITY_LIMIT = math.pi / 2   # rad/s, every joint (SPEC §2)
+
+WATCHER_DEFAULTS = {
+    "tolerance": 0.01,          # rad, per joint
+    "sum_sq_tolerance": 1e-4,   # rad², Σ Δq²
+    "stall_motion": 0.001,      # rad: a joint that moved less than this did not move ...
+    "stall_time": 0.5,          # s (motion time) ... for this long = stalled
+    "max_resends": 5,           # same command again when stalled short of the target
+    "velocity": VELOCITY_LIMIT,  # rad/s, for the timeout
+    "timeout_factor": 2.0,      # timeout = factor × max|Δq| / velocity + margin
+    "timeout_margin": 5.0,      # s
+    "wall_factor": 3.0,         # wall bound = wall_factor × timeout + wall_margin
+    "wall_margin": 5.0,         # s
+    "clock_stall": 5.0,         # s wall: motion clock did not advance (dead simulator)
+    "state_timeout": 2.0,       # s wall: newest joint state older than this (dead driver)
+    "period": 0.01,             # s wall, polling period
+}
+
+GRIPPER_DEFAULTS = {
+    "tolerance": 0.0005,        # m per finger: reached
+    "stall_motion": 0.0002,     # m: a finger that moved less than this ...
+    "stall_time": 0.3,          # s (motion time) ... did not move: stopped (on the object)
+    "timeout": 5.0,             # s motion time
+    "wall_factor": 3.0,
+    "wall_margin": 5.0,
+    "clock_stall": 5.0,
+    "state_timeout": 2.0,
+    "period": 0.01,
+    "holding_min_width": 0.002,  # m, both fingers together: closed on something wider = holding
+}
+
+# reasons a motion ends
+REACHED = "reached"
+TIMEOUT = "timeout"            # motion-time timeout
+WALL_TIMEOUT = "wall_timeout"  # the wall-clock bound
+STALLED = "stalled"            # stalled again after max_resends
+CANCELED = "canceled"
+NO_STATE = "no_joint_states"   # driver unreachable / silent
+CLOCK_STOPPED = "clock_stopped"
+STOPPED = "stopped"            # gripper: fingers stopped short of the target (on an object)
+
+MoveResult = collections.namedtuple("MoveResult", "reached reason q target resends elapsed max_error sum_sq")
+MoveResult.__doc__ = """Outcome of one watched motion: reached (bool), reason (REACHED, TIMEOUT, ...),
+q (last joint reading or None), target, resends (how often the command was sent again), elapsed
+(motion-time s), max_error (rad or m), sum_sq (rad²)."""
+
+
+class LimitError(ValueError):
+    """A target outside the driver limits (or not finite); nothing was sent."""
+
+
+# ---- limits and conversions --------------------------------------------------------------------
+def as_joints(q, n=5, what="q"):
+    """A float array of n finite values, or ValueError with a message."""
+    try:
+        a = np.asarray(q, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("%s must be %d numbers, got %r" % (what, n, q))
+    if a.shape != (n,):
+        raise ValueError("%s must be %d numbers, got shape %s" % (what, n, a.shape))
+    if not np.isfinite(a).all():
+        raise ValueError("%s contains NaN or infinity: %s" % (what, a.tolist()))
+    return a
+
+
+def check_arm_limits(q, lower, upper, names=ARM_JOINTS):
+    """Raise LimitError naming every joint of q outside [lower, upper] (rad); return q as array."""
+    try:
+        q = as_joints(q, len(names), "joint target")
+    except ValueError as e:
+        raise LimitError(str(e))
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    bad = ["%s = %.5f rad not in [%.5f, %.5f]" % (n, v, lo, hi)
+           for n, v, lo, hi in zip(names, q, lower, upper) if not lo <= v <= hi]
+    if bad:
+        raise LimitError("beyond the driver limits (nothing sent): " + "; ".join(bad))
+    return q
+
+
+def check_gripper(left, right):
+    """Raise LimitError unless both finger targets are finite and in [0, 0.0115] m."""
+    try:
+        v = as_joints([left, right], 2, "finger targets")
+    except ValueError as e:
+        raise LimitError(str(e))
+    bad = ["%s = %.5f m not in [%.4f, %.4f]" % (n, x, GRIPPER_MIN, GRIPPER_MAX)
+           for n, x in zip(FINGERS, v) if not GRIPPER_MIN <= x <= GRIPPER_MAX]
+    if bad:
+        raise LimitError("gripper target beyond the driver limits (nothing sent): " + "; ".join(bad))
+    return v
+
+
+def motion_timeout(q_from, q_to, cfg=None):
+    """timeout_factor × (largest |Δq| / velocity) + timeout_margin (s, motion time)."""
+    c = dict(WATCHER_DEFAULTS, **(cfg or {}))
+    dq = float(np.max(np.abs(np.asarray(q_to, float) - np.asarray(q_from, float))))
+    return c["timeout_factor"] * dq / c["velocity"] + c["timeout_margin"]
+
+
+def motion_time(q_from, q_to, velocity=VELOCITY_LIMIT):
+    """Estimated duration (s) of a joint motion at the velocity limit: largest |Δq| / velocity."""
+    return float(np.max(np.abs(np.asarray(q_to, float) - np.asarray(q_from, float)))) / velocity
+
+
+def errors(q, target):
+    """(largest |Δq|, Σ Δq²)."""
+    d = np.asarray(q, float) - np.asarray(target, float)
+    return float(np.max(np.abs(d))), float(np.sum(d * d))
+
+
+def within(q, target, tolerance, sum_sq_tolerance):
+    m, s = errors(q, target)
+    return m <= tolerance and s <= sum_sq_tolerance
+
+
+# ---- brics_actuator messages -------------------------------------------------------------------
+def _brics():
+    from brics_actuator.msg import JointPositions, JointValue
+    return JointPositions, JointValue
+
+
+def arm_command(q, names=ARM_JOINTS, stamp=None):
+    """brics_actuator/JointPositions for the arm joints (unit rad). No limit check here."""
+    JointPositions, JointValue = _brics()
+    kw = {} if stamp is None else {"timeStamp": stamp}
+    return JointPositions(positions=[JointValue(joint_uri=n, unit="rad", value=float(v), **kw)
+                                     for n, v in zip(names, q)])
+
+
+def gripper_command(left, right=None, stamp=None):
+    """brics_actuator/JointPositions for both fingers (unit m, 0..0.0115 each)."""
+    JointPositions, JointValue = _brics()
+    right = left if right is None else right
+    kw = {} if stamp is None else {"timeStamp": stamp}
+    return JointPositions(positions=[JointValue(joint_uri=FINGERS[0], unit="m", value=float(left), **kw),
+                                     JointValue(joint_uri=FINGERS[1], unit="m", value=float(right), **kw)])
+
+
+def split_joint_state(names, positions):
+    """(arm q (5,) or None, fingers (2,) or None) from a JointState's names and positions."""
+    d = dict(zip(names, positions))
+    arm = [d.get(n) for n in ARM_JOINTS]
+    fing = [d.get(n) for n in FINGERS]
+    return (np.array(arm, float) if None not in arm else None,
+            np.array(fing, float) if None not in fing else None)
+
+
+# ---- clocks ------------------------------------------------------------------------------------
+class WallClock:
+    """Motion time = wall time (a real robot without /clock)."""
+
+    def now(self):
+        return time.monotonic()
+
+    def wall(self):
+        return time.monotonic()
+
+    def sleep(self, seconds):
+        time.sleep(seconds)
+
+
+# ---- the watcher -------------------------------------------------------------------------------
+class _Wait:
+    """The shared loop of arm and gripper waits: motion-time timeout, wall bound, dead clock,
+    stale joint states, cancel."""
+
+    def __init__(self, clock, cfg, timeout):
+        self.clock, self.cfg = clock, cfg
+        self.t0 = clock.now()
+        self.w0 = clock.wall()
+        self.timeout = timeout
+        self.wall_bound = cfg["wall_factor"] * timeout + cfg["wall_margin"]
+        self.last_t, self.last_t_wall = self.t0, self.w0
+
+    def elapsed(self):
+        return self.clock.now() - self.t0
+
+    def check(self, reading, cancel):
+        """None to keep waiting, else the reason to stop (CANCELED, NO_STATE, ...)."""
+        if cancel is not None and cancel():
+            return CANCELED
+        t, w = self.clock.now(), self.clock.wall()
+        if t != self.last_t:
+            self.last_t, self.last_t_wall = t, w
+        elif w - self.last_t_wall > self.cfg["clock_stall"]:
+            return CLOCK_STOPPED
+        if reading is None or w - reading[1] > self.cfg["state_timeout"]:
+            if w - self.w0 > self.cfg["state_timeout"]:
+                return NO_STATE
+        if t - self.t0 > self.timeout:
+            return TIMEOUT
+        if w - self.w0 > self.wall_bound:
+            return WALL_TIMEOUT
+        return None
+
+
+class ArmWatcher:
+    """Send a joint target and block until reached, re-sending when stalled (SPEC §5, §10).
+
+    ``send(q)``: publish one arm command (5 values, rad). ``joints()``: the newest reading as
+    ``(q (5,), wall_stamp)`` or None. ``clock``: ``now()`` motion time (s), ``wall()`` monotonic
+    wall time (s), ``sleep(s)`` wall sleep. ``lower``/``upper``: the driver limits (rad).
+    ``config``: overrides of WATCHER_DEFAULTS.
+    """
+
+    def __init__(self, send, joints, clock=None, lower=None, upper=None, config=None):
+        unknown = set(config or {}) - set(WATCHER_DEFAULTS)
+        if unknown:
+            raise ValueError("ArmWatcher: unknown parameters %s" % sorted(unknown))
+        self.send = send
+        self.joints = joints
+        self.clock = clock or WallClock()
+        if lower is None or upper is None:
+            import rats_ik
+            lower, upper = rats_ik.LOWER, rats_ik.UPPER
+        self.lower, self.upper = np.asarray(lower, float), np.asarray(upper, float)
+        self.cfg = dict(WATCHER_DEFAULTS, **(config or {}))
+
+    def current(self):
+        r = self.joints()
+        return None if r is None else np.asarray(r[0], float)
+
+    def move(self, target, cancel=None, progress=None, q_start=None):
+        """Watch one motion to ``target`` (5 rad). Raises LimitError (nothing sent) for a target
+        beyond the limits; otherwise returns a MoveResult (reached or why not).
+
+        ``cancel()`` → True stops the wait (the arm is then told to hold where it is);
+        ``progress(fraction, q)`` is called on every reading."""
+        c = self.cfg
+        target = check_arm_limits(target, self.lower, self.upper)
+        reading = self.joints()
+        start = np.asarray(reading[0], float) if reading is not None else (
+            np.asarray(q_start, float) if q_start is not None else None)
+        if start is None:
+            # no reading yet: the timeout cannot be computed from the distance; assume the worst
+            span = self.upper - self.lower
+            timeout = c["timeout_factor"] * float(np.max(span)) / c["velocity"] + c["timeout_margin"]
+        else:
+            timeout = motion_timeout(start, target, c)
+        d0 = errors(start, target)[0] if start is not None else None
+        wait = _Wait(self.clock, c, timeout)
+        self.send(target)
+        resends = 0
+        ref_q, ref_t = start, wait.t0
+        q = start
+        while True:
+            reading = self.joints()
+            if reading is not None:
+                q = np.asarray(reading[0], float)
+                m, s = errors(q, target)
+                if d0 is None:
+                    d0 = m
+                if progress is not None:
+                    progress(1.0 if d0 <= 0 else max(0.0, min(1.0, 1.0 - m / d0)), q)
+                if m <= c["tolerance"] and s <= c["sum_sq_tolerance"]:
+                    return MoveResult(True, REACHED, q, target, resends, wait.elapsed(), m, s)
+            why = wait.check(reading, cancel)
+            if why is not None:
+                if why == CANCELED and q is not None:
+                    self._hold(q)
+                return self._result(why, q, target, resends, wait)
+            if reading is not None:
+                t = self.clock.now()
+                if ref_q is None or np.max(np.abs(q - ref_q)) > c["stall_motion"]:
+                    ref_q, ref_t = q, t
+                elif t - ref_t >= c["stall_time"]:
+                    if resends >= c["max_resends"]:
+                        return self._result(STALLED, q, target, resends, wait)
+                    resends += 1
+                    self.send(target)
+                    ref_q, ref_t = q, t
+            self.clock.sleep(c["period"])
+
+    def _hold(self, q):
+        """Command the current position (stop moving), clipped into the limits."""
+        try:
+            self.send(np.clip(q, self.lower, self.upper))
+        except Exception:
+            pass
+
+    @staticmethod
+    def _result(why, q, target, resends, wait):
+        m, s = errors(q, target) if q is not None else (float("nan"), float("nan"))
+        return MoveResult(False, why, q, target, resends, wait.elapsed(), m, s)
+
+
+class GripperWatcher:
+    """Open/close the two fingers and wait until they reach the target or stop (on an object).
+
+    ``send(left, right)``: publish one gripper command (m). ``fingers()``: ``((l, r), wall_stamp)``
+    or None. ``clock`` as for :class:`ArmWatcher`.
+    """
+
+    def __init__(self, send, fingers, clock=None, config=None):
+        unknown = set(config or {}) - set(GRIPPER_DEFAULTS)
+        if unknown:
+            raise ValueError("GripperWatcher: unknown parameters %s" % sorted(unknown))
+        self.send = send
+        self.fingers = fingers
+        self.clock = clock or WallClock()
+        self.cfg = dict(GRIPPER_DEFAULTS, **(config or {}))
+
+    def holding(self, fingers):
+        """True if fingers (l, r) stand on something at least holding_min_width wide (and are
+        not fully open)."""
+        if fingers is None:
+            return False
+        width = float(np.sum(fingers))
+        return self.cfg["holding_min_width"] <= width < 2 * (GRIPPER_MAX - self.cfg["tolerance"]) - 1e-9
+
+    def move(self, left, right=None, cancel=None):
+        """MoveResult: reached (REACHED), stopped short of it (STOPPED, e.g. on the object; counts
+        as reached=False) or a failure (TIMEOUT, NO_STATE, ...). LimitError before sending."""
+        c = self.cfg
+        right = left if right is None else right
+        target = check_gripper(left, right)
+        wait = _Wait(self.clock, c, c["timeout"])
+        self.send(float(target[0]), float(target[1]))
+        ref_f, ref_t, f = None, wait.t0, None
+        while True:
+            reading = self.fingers()
+            if reading is not None:
+                f = np.asarray(reading[0], float)
+                m, s = errors(f, target)
+                if m <= c["tolerance"]:
+                    return MoveResult(True, REACHED, f, target, 0, wait.elapsed(), m, s)
+                t = self.clock.now()
+                if ref_f is None or np.max(np.abs(f - ref_f)) > c["stall_motion"]:
+                    ref_f, ref_t = f, t
+                elif t - ref_t >= c["stall_time"]:
+                    return MoveResult(False, STOPPED, f, target, 0, wait.elapsed(), m, s)
+            why = wait.check(reading, cancel)
+            if why is not None:
+                return ArmWatcher._result(why, f, target, 0, wait)
+            self.clock.sleep(c["period"])

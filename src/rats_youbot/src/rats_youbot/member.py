@@ -1,0 +1,427 @@
+"""The arm members Dummy and Rose (SPEC §5, §10): one generic :class:`ArmMember`, parametrised
+by its member id / robot namespace.
+
+Actions (params → result; joint vectors in the driver convention, rad; poses in
+``<robot>/arm_link_0`` = "local"):
+
+| id | params | result |
+|---|---|---|
+| ``candle``, ``fold`` | {} | ``{q, resends}`` (fold refuses while holding: PRECONDITION) |
+| ``move_joints`` | ``{q: [5]}`` | ``{q, resends}``; beyond the driver limits → UNREACHABLE, nothing sent |
+| ``move_to_pose`` | ``{pose: [x,y,z,roll,pitch,yaw] or 4×4, frame: "local", symmetric_gripper: false}`` | ``{q, config, pose, projected, resends}``; unreachable → UNREACHABLE, no motion |
+| ``approach`` | ``{distance: 0.04, step: 0.005}`` (m along the gripper z axis; < 0 retreats) | ``{q, waypoints, pose}`` |
+| ``gripper_open`` | {} | ``{fingers, width, holding: false}`` |
+| ``gripper_close`` | {} | ``{fingers, width, holding}`` (stops on the object) |
+
+Every action takes the arm lock (``member.lock("arm")``; the gripper actions ``"gripper"``),
+reports progress, and has a read-only ``cost()`` (s, largest |Δq| / velocity limit + overhead).
+``safe_state()``: fold when the gripper is empty, candle (and keep holding) when it holds.
+
+The member talks to the arm through an ``io`` object (``joints()``, ``fingers()``,
+``send_arm(q)``, ``send_gripper(l, r)``, ``clock``, ``lookup(target, source, timeout)``):
+:class:`rats_youbot.ros_io.RosArmIO` on ROS, :class:`rats_youbot.testing.FakeIO` in unit tests.
+"""
+import time
+
+import numpy as np
+
+import rats_ik
+from rats import Action, Member, RatsError
+from rats_msgs.error_codes import ErrorCode
+
+from rats_youbot import arm as A
+
+COST_OVERHEAD = 0.5          # s per motion: command latency, settling
+GRIPPER_TIME = 1.0           # s, open or close (0.0115 m at ~0.02 m/s, plus settling)
+
+MEMBER_DEFAULTS = {
+    "lock_timeout": 1.0,             # s wall: another goal holds the arm this long → BUSY
+    "safe_lock_timeout": 30.0,       # s wall: safe_state() waits this long for the arm
+    "approach_distance": 0.04,       # m, default of approach
+    "approach_step": 0.005,          # m, waypoint spacing
+    "feedback_period": 0.2,          # s wall between progress messages
+    "projection_tolerance": 0.001,   # m / rad: a pose moved more than this by the 5-DOF projection is "projected"
+}
+
+_NUM = {"type": "number"}
+POSE_SCHEMA = {
+    "oneOf": [
+        {"type": "array", "items": _NUM, "minItems": 6, "maxItems": 6},
+        {"type": "array", "minItems": 4, "maxItems": 4,
+         "items": {"type": "array", "items": _NUM, "minItems": 4, "maxItems": 4}},
+    ]
+}
+EMPTY_SCHEMA = {"type": "object", "additionalProperties": False, "properties": {}}
+
+_FAIL_CODES = {
+    A.TIMEOUT: ErrorCode.TIMEOUT,
+    A.WALL_TIMEOUT: ErrorCode.TIMEOUT,
+    A.STALLED: ErrorCode.HARDWARE,
+    A.NO_STATE: ErrorCode.HARDWARE,
+    A.CLOCK_STOPPED: ErrorCode.HARDWARE,
+    A.CANCELED: ErrorCode.ABORTED_BY_CORE,
+}
+_FAIL_TEXT = {
+    A.TIMEOUT: "did not reach the target in time",
+    A.WALL_TIMEOUT: "did not reach the target within the wall-clock bound",
+    A.STALLED: "stalled short of the target after re-sending the command",
+    A.NO_STATE: "no joint states from the driver (driver unreachable?)",
+    A.CLOCK_STOPPED: "the clock stopped advancing (simulator dead?)",
+    A.CANCELED: "canceled; the arm holds where it is",
+}
+
+
+def to_pose_matrix(value):
+    """[x, y, z, roll, pitch, yaw] or a 4×4 → 4×4 numpy (ValueError with a message)."""
+    a = np.asarray(value, dtype=float)
+    if a.shape == (6,):
+        if not np.isfinite(a).all():
+            raise ValueError("pose contains NaN or infinity")
+        return rats_ik.pose(*a)
+    if a.shape == (4, 4):
+        if not np.isfinite(a).all():
+            raise ValueError("pose contains NaN or infinity")
+        R = a[:3, :3]
+        if np.max(np.abs(R @ R.T - np.eye(3))) > 1e-6 or np.linalg.det(R) < 0:
+            raise ValueError("pose rotation is not orthonormal and right-handed")
+        if np.max(np.abs(a[3] - [0, 0, 0, 1])) > 1e-9:
+            raise ValueError("pose last row must be [0, 0, 0, 1]")
+        return a
+    raise ValueError("pose must be [x, y, z, roll, pitch, yaw] or a 4x4 matrix, got shape %s" % (a.shape,))
+
+
+def _pose_list(T):
+    return [round(float(v), 6) for v in rats_ik.pose_to_xyzrpy(T)]
+
+
+def _qlist(q):
+    return [round(float(v), 6) for v in q]
+
+
+# ---- actions -----------------------------------------------------------------------------------
+class ArmAction(Action):
+    """Base of the arm actions: ``target(ctx, q_now)`` → joint vector; move with the watcher."""
+
+    schema = EMPTY_SCHEMA
+
+    def target(self, ctx, q_now):
+        raise NotImplementedError
+
+    def cost(self, ctx):
+        m = self.member
+        q_now = m.current_q(default=rats_ik.FOLD)
+        try:
+            q = self.target(ctx, q_now)
+        except RatsError:
+            raise
+        return A.motion_time(q_now, q) + COST_OVERHEAD
+
+    def execute(self, ctx):
+        m = self.member
+        with m.arm_locked(ctx):
+            q_now = m.require_q()
+            q = self.target(ctx, q_now)
+            res = m.move_arm(q, ctx)
+            return self.result(res)
+
+    def result(self, res):
+        return {"q": _qlist(res.q), "resends": res.resends, "time": round(res.elapsed, 3)}
+
+
+class Candle(ArmAction):
+    id = "candle"
+    description = "arm to the candle pose (straight up)"
+
+    def target(self, ctx, q_now):
+        return rats_ik.CANDLE
+
+
+class Fold(ArmAction):
+    id = "fold"
+    description = "arm to the fold (rest) pose; refused while the gripper holds something"
+
+    def target(self, ctx, q_now):
+        if self.member.holding:
+            raise RatsError(ErrorCode.PRECONDITION, "%s: the gripper holds an object; open it before folding"
+                            % self.member.id)
+        return rats_ik.FOLD
+
+
+class MoveJoints(ArmAction):
+    id = "move_joints"
+    description = "arm to 5 joint angles (rad, youbot driver convention, fold = 0)"
+    schema = {"type": "object", "required": ["q"], "additionalProperties": False,
+              "properties": {"q": {"type": "array", "items": _NUM, "minItems": 5, "maxItems": 5}}}
+
+    def target(self, ctx, q_now):
+        m = self.member
+        try:
+            return A.check_arm_limits(ctx.params["q"], m.lower, m.upper)
+        except A.LimitError as e:
+            raise RatsError(ErrorCode.UNREACHABLE, "%s move_joints: %s" % (m.id, e))
+
+
+class MoveToPose(ArmAction):
+    id = "move_to_pose"
+    description = "gripper tool point to a 6-D pose [x,y,z,roll,pitch,yaw] or 4x4 (local = <robot>/arm_link_0)"
+    schema = {"type": "object", "required": ["pose"], "additionalProperties": False,
+              "properties": {"pose": POSE_SCHEMA, "frame": {"type": "string", "default": "local"},
+                             "symmetric_gripper": {"type": "boolean", "default": False}}}
+
+    def plan(self, ctx, q_now):
+        """(q, config, T_local) or RatsError; read-only."""
+        m = self.member
+        try:
+            T = to_pose_matrix(ctx.params["pose"])
+        except ValueError as e:
+            raise RatsError(ErrorCode.SCHEMA, "%s move_to_pose: %s" % (m.id, e))
+        T = m.to_local(T, ctx.params.get("frame", "local"))
+        try:
+            p = rats_ik.plan(q_now, [T], symmetric_gripper=bool(ctx.params.get("symmetric_gripper", False)),
+                             details=True)
+        except rats_ik.UnreachableError as e:
+            raise RatsError(ErrorCode.UNREACHABLE, "%s move_to_pose: %s" % (m.id, e))
+        except ValueError as e:
+            raise RatsError(ErrorCode.SCHEMA, "%s move_to_pose: %s" % (m.id, e))
+        return p.q[0], p.configs[0], T
+
+    def target(self, ctx, q_now):
+        return self.plan(ctx, q_now)[0]
+
+    def execute(self, ctx):
+        m = self.member
+        with m.arm_locked(ctx):
+            q_now = m.require_q()
+            q, config, T = self.plan(ctx, q_now)
+            res = m.move_arm(q, ctx)
+            reached = rats_ik.fk(q)
+            dp, dr = rats_ik.pose_error(T, reached)
+            tol = m.config["projection_tolerance"]
+            out = self.result(res)
+            out.update({"config": config, "pose": _pose_list(reached),
+                        "projected": bool(np.max(np.abs(dp)) > tol or np.max(np.abs(dr)) > tol)})
+            return out
+
+
+class Approach(ArmAction):
+    id = "approach"
+    description = "move the gripper linearly along its z axis (default 4 cm in 5 mm steps; negative = retreat)"
+    schema = {"type": "object", "additionalProperties": False,
+              "properties": {"distance": {"type": "number", "minimum": -0.2, "maximum": 0.2},
+                             "step": {"type": "number", "minimum": 0.001, "maximum": 0.05}}}
+
+    def waypoints(self, ctx, q_now):
+        m = self.member
+        d = float(ctx.params.get("distance", m.config["approach_distance"]))
+        step = float(ctx.params.get("step", m.config["approach_step"]))
+        T0 = rats_ik.fk(m.intended_q(q_now))
+        T1 = T0.copy()
+        T1[:3, 3] = T0[:3, 3] + d * T0[:3, 2]
+        if abs(d) < 1e-9:
+            return np.zeros((0, 5)), T1
+        path = rats_ik.linear_path(T0, T1, step)
+        try:
+            qs = rats_ik.plan(q_now, path)
+        except rats_ik.UnreachableError as e:
+            raise RatsError(ErrorCode.UNREACHABLE, "%s approach %.3f m: waypoint %d of %d: %s"
+                            % (m.id, d, e.index + 1, len(path), e))
+        return qs, T1
+
+    def cost(self, ctx):
+        q_now = self.member.current_q(default=rats_ik.CANDLE)
+        qs, _ = self.waypoints(ctx, q_now)
+        prev, t = q_now, 0.0
+        for q in qs:
+            t += A.motion_time(prev, q) + 0.1
+            prev = q
+        return t + COST_OVERHEAD
+
+    def execute(self, ctx):
+        m = self.member
+        with m.arm_locked(ctx):
+            q_now = m.require_q()
+            qs, T1 = self.waypoints(ctx, q_now)
+            n = len(qs)
+            res, resends, elapsed = None, 0, 0.0
+            for i, q in enumerate(qs):
+                res = m.move_arm(q, ctx, progress_range=(i / n, (i + 1) / n), what="waypoint %d/%d" % (i + 1, n))
+                resends += res.resends
+                elapsed += res.elapsed
+            q_end = res.q if res is not None else q_now
+            return {"q": _qlist(q_end), "waypoints": n, "resends": resends, "time": round(elapsed, 3),
+                    "pose": _pose_list(rats_ik.fk(q_end)), "target": _pose_list(T1)}
+
+
+class GripperAction(Action):
+    schema = EMPTY_SCHEMA
+    opening = True
+
+    def cost(self, ctx):
+        return GRIPPER_TIME
+
+    def execute(self, ctx):
+        m = self.member
+        with m.locked("gripper", ctx):
+            v = A.GRIPPER_MAX if self.opening else A.GRIPPER_MIN
+            ctx.feedback(0.0, "%s gripper" % ("opening" if self.opening else "closing"))
+            try:
+                res = m.gripper_watcher().move(v, v, cancel=ctx.cancel_requested)
+            except A.LimitError as e:
+                raise RatsError(ErrorCode.PRECONDITION, str(e))
+            if not res.reached and res.reason != A.STOPPED:
+                m.fail(res, "gripper")
+            if self.opening and not res.reached:
+                raise RatsError(ErrorCode.HARDWARE, "%s: the gripper stopped at %s m before opening fully"
+                                % (m.id, _qlist(res.q)))
+            holding = (not self.opening) and m.gripper_watcher().holding(res.q)
+            m.holding = holding
+            ctx.feedback(1.0, "gripper %s" % ("open" if self.opening else ("holding" if holding else "closed")))
+            return {"fingers": _qlist(res.q), "width": round(float(np.sum(res.q)), 6), "holding": holding}
+
+
+class GripperOpen(GripperAction):
+    id = "gripper_open"
+    description = "open both fingers fully (0.0115 m each)"
+    opening = True
+
+
+class GripperClose(GripperAction):
+    id = "gripper_close"
+    description = "close the fingers towards zero; they stop on the object (result: holding)"
+    opening = False
+
+
+ACTION_CLASSES = (Candle, Fold, MoveJoints, MoveToPose, Approach, GripperOpen, GripperClose)
+
+
+# ---- the member --------------------------------------------------------------------------------
+class ArmMember(Member):
+    """A youBot arm as a RATS member. ``io``: the arm I/O (see the module doc); with ``ros=True``
+    :meth:`on_start` builds :class:`rats_youbot.ros_io.RosArmIO` from the ~params.
+    ``config``: MEMBER_DEFAULTS overrides; ``watcher``/``gripper``: watcher overrides."""
+
+    def __init__(self, member_id, io=None, ros=False, config=None, watcher=None, gripper=None):
+        super().__init__(member_id, actions=[cls(self) for cls in ACTION_CLASSES])
+        self.io = io
+        self.ros = ros
+        self.robot = member_id
+        self.config = dict(MEMBER_DEFAULTS, **(config or {}))
+        self.watcher_config = dict(watcher or {})
+        self.gripper_config = dict(gripper or {})
+        self.lower, self.upper = rats_ik.LOWER.copy(), rats_ik.UPPER.copy()
+        self.holding = False
+        self.last_target = None
+
+    def on_start(self):
+        if not self.ros:
+            return
+        import rospy
+        from rats_youbot.ros_io import RosArmIO, read_params
+        self.robot, cfg, wcfg, gcfg, topics = read_params(rospy, self.id)
+        self.config.update(cfg)
+        self.watcher_config.update(wcfg)
+        self.gripper_config.update(gcfg)
+        self.io = RosArmIO(self.robot, **topics)
+        rospy.loginfo("%s: arm of robot /%s (%s)", self.id, self.robot, ", ".join("%s=%s" % kv for kv in sorted(topics.items())))
+
+    # -- state ---------------------------------------------------------------------------------
+    def current_q(self, default=None):
+        r = self.io.joints() if self.io is not None else None
+        return np.asarray(r[0], float) if r is not None else (None if default is None else np.asarray(default, float))
+
+    def require_q(self):
+        q = self.current_q()
+        if q is None:
+            raise RatsError(ErrorCode.HARDWARE, "%s: no joint states from the driver yet (is /%s's driver running?)"
+                            % (self.id, self.robot))
+        return q
+
+    def intended_q(self, q_now):
+        """The last reached target while the arm is still within tolerance of it (the pose the
+        arm is converging to), else q_now: linear motions start from the intended pose."""
+        t = self.last_target
+        c = dict(A.WATCHER_DEFAULTS, **self.watcher_config)
+        if t is not None and A.within(q_now, t, c["tolerance"], c["sum_sq_tolerance"]):
+            return t
+        return np.asarray(q_now, float)
+
+    def watcher(self):
+        return A.ArmWatcher(self.io.send_arm, self.io.joints, self.io.clock, self.lower, self.upper,
+                            self.watcher_config)
+
+    def gripper_watcher(self):
+        return A.GripperWatcher(self.io.send_gripper, self.io.fingers, self.io.clock, self.gripper_config)
+
+    def to_local(self, T, frame):
+        local = getattr(self.io, "local_frame", "arm_link_0")
+        if frame in ("local", "", local):
+            return T
+        try:
+            T_local_frame = self.io.lookup(local, frame, 2.0)
+        except Exception as e:
+            raise RatsError(ErrorCode.PRECONDITION, "%s: cannot transform %s into %s: %s" % (self.id, frame, local, e))
+        return np.asarray(T_local_frame, float) @ T
+
+    # -- locks ---------------------------------------------------------------------------------
+    def locked(self, name, ctx=None, timeout=None):
+        member = self
+        lk = self.lock(name)
+        timeout = self.config["lock_timeout"] if timeout is None else timeout
+
+        class _Held:
+            def __enter__(self_):
+                if not lk.acquire(timeout=max(0.0, float(timeout))):
+                    raise RatsError(ErrorCode.BUSY, "%s: the %s is busy with another goal" % (member.id, name))
+                return self_
+
+            def __exit__(self_, *exc):
+                lk.release()
+                return False
+        return _Held()
+
+    def arm_locked(self, ctx=None):
+        return self.locked("arm", ctx)
+
+    # -- motion --------------------------------------------------------------------------------
+    def move_arm(self, q, ctx=None, progress_range=(0.0, 1.0), what="moving"):
+        """Watch one arm motion; RatsError on any failure. Returns the MoveResult."""
+        lo, hi = progress_range
+        last = [-1e9]
+
+        def progress(f, q_now):
+            now = self.io.clock.wall()
+            if ctx is not None and (now - last[0] >= self.config["feedback_period"] or f >= 1.0):
+                last[0] = now
+                ctx.feedback(lo + (hi - lo) * f, what, q=_qlist(q_now))
+
+        try:
+            res = self.watcher().move(q, cancel=ctx.cancel_requested if ctx is not None else None,
+                                      progress=progress)
+        except A.LimitError as e:
+            raise RatsError(ErrorCode.UNREACHABLE, "%s: %s" % (self.id, e))
+        if not res.reached:
+            self.last_target = None
+            self.fail(res, "arm")
+        self.last_target = np.asarray(res.target, float)
+        return res
+
+    def fail(self, res, what):
+        code = _FAIL_CODES.get(res.reason, ErrorCode.HARDWARE)
+        detail = "" if res.q is None else " (largest error %.4f, %d re-sends, %.1f s)" % (res.max_error, res.resends, res.elapsed)
+        raise RatsError(code, "%s %s: %s%s" % (self.id, what, _FAIL_TEXT.get(res.reason, res.reason), detail))
+
+    def safe_state(self):
+        """Holding → candle and keep holding; empty → fold (SPEC §10). Never raises."""
+        if self.io is None:
+            return
+        target = rats_ik.CANDLE if self.holding else rats_ik.FOLD
+        name = "candle (holding)" if self.holding else "fold"
+        try:
+            with self.locked("arm", timeout=self.config["safe_lock_timeout"]):
+                self.move_arm(target, None, what="safe state: " + name)
+        except RatsError as e:
+            self.log.error("%s: safe state %s failed: %s" % (self.id, name, e.message))
+
+
+def make_member(member_id, **kw):
+    return ArmMember(member_id, **kw)
