@@ -171,6 +171,36 @@ double nowNs()
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
 }
 
+// Times solve(i) for i < n without the GIL: (mean ns per call of the best of `repeats` whole
+// loops, ns of each call timed alone). solve returns a value that is summed into a sink so the
+// optimiser cannot drop the work.
+template <class Solve>
+py::tuple timeSolves(py::ssize_t n, int repeats, Solve solve)
+{
+  py::array_t<double> each(n);
+  double* e = each.mutable_data();
+  double best_total = 1e300;
+  volatile double sink = 0.0;
+  {
+    py::gil_scoped_release release;
+    for (int r = 0; r < std::max(1, repeats); ++r)
+    {
+      const double t0 = nowNs();
+      for (py::ssize_t i = 0; i < n; ++i)
+        sink = sink + solve(i);
+      best_total = std::min(best_total, nowNs() - t0);
+    }
+    for (py::ssize_t i = 0; i < n; ++i)
+    {
+      const double t0 = nowNs();
+      const double v = solve(i);
+      e[i] = nowNs() - t0;
+      sink = sink + v;
+    }
+  }
+  return py::make_tuple(best_total / std::max<py::ssize_t>(1, n), each);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m)
@@ -195,8 +225,16 @@ PYBIND11_MODULE(_core, m)
         try { p.validate(); } catch (const std::invalid_argument& e) { throw py::value_error(e.what()); }
       });
 
-  m.attr("CONFIG_NAMES") = py::make_tuple("front_elbow_up", "front_elbow_down", "back_elbow_up", "back_elbow_down");
-  m.attr("STATUS_NAMES") = py::make_tuple("ok", "out_of_reach", "joint_limits", "unreachable_orientation");
+  // the names come from the core, so Python and C++ cannot disagree on the order
+  py::tuple config_names(kNumConfigs);
+  for (int c = 0; c < kNumConfigs; ++c)
+    config_names[c] = rats_ik::configName(static_cast<Config>(c));
+  m.attr("CONFIG_NAMES") = config_names;
+  const int num_statuses = static_cast<int>(Status::UnreachableOrientation) + 1;
+  py::tuple status_names(num_statuses);
+  for (int s = 0; s < num_statuses; ++s)
+    status_names[s] = rats_ik::statusName(static_cast<Status>(s));
+  m.attr("STATUS_NAMES") = status_names;
   m.def("status_message", [](int s) { return std::string(rats_ik::statusMessage(static_cast<Status>(s))); });
 
   py::class_<YoubotKinematics>(m, "Kinematics")
@@ -355,66 +393,22 @@ PYBIND11_MODULE(_core, m)
            [](const YoubotKinematics& k, const py::object& Ts, int config, int repeats) {
              const auto frames = framesArg(Ts, "poses");
              const Config c = configArg(config);
-             const py::ssize_t n = frames.size();
-             py::array_t<double> each(n);
-             double* e = each.mutable_data();
-             double best_total = 1e300;
-             volatile double sink = 0.0;
-             {
-               py::gil_scoped_release release;
-               JointVector q;
-               for (int r = 0; r < std::max(1, repeats); ++r)
-               {
-                 const double t0 = nowNs();
-                 for (py::ssize_t i = 0; i < n; ++i)
-                 {
-                   k.ik(frames[i], c, &q);
-                   sink = sink + q[0];
-                 }
-                 best_total = std::min(best_total, nowNs() - t0);
-               }
-               for (py::ssize_t i = 0; i < n; ++i)
-               {
-                 const double t0 = nowNs();
-                 k.ik(frames[i], c, &q);
-                 e[i] = nowNs() - t0;
-                 sink = sink + q[0];
-               }
-             }
-             return py::make_tuple(best_total / std::max<py::ssize_t>(1, n), each);
+             JointVector q;
+             return timeSolves(frames.size(), repeats, [&](py::ssize_t i) {
+               k.ik(frames[i], c, &q);
+               return q[0];
+             });
            },
            py::arg("poses"), py::arg("config"), py::arg("repeats") = 5,
            "(mean ns per solve of the best batch loop, per-solve ns array)")
       .def("time_ik_all",
            [](const YoubotKinematics& k, const py::object& Ts, int repeats) {
              const auto frames = framesArg(Ts, "poses");
-             const py::ssize_t n = frames.size();
-             py::array_t<double> each(n);
-             double* e = each.mutable_data();
-             double best_total = 1e300;
-             volatile double sink = 0.0;
-             {
-               py::gil_scoped_release release;
-               std::array<rats_ik::IkSolution, kNumConfigs> sols;
-               for (int r = 0; r < std::max(1, repeats); ++r)
-               {
-                 const double t0 = nowNs();
-                 for (py::ssize_t i = 0; i < n; ++i)
-                 {
-                   k.ikAll(frames[i], &sols);
-                   sink = sink + sols[0].q[0];
-                 }
-                 best_total = std::min(best_total, nowNs() - t0);
-               }
-               for (py::ssize_t i = 0; i < n; ++i)
-               {
-                 const double t0 = nowNs();
-                 k.ikAll(frames[i], &sols);
-                 e[i] = nowNs() - t0;
-                 sink = sink + sols[0].q[0];
-               }
-             }
-             return py::make_tuple(best_total / std::max<py::ssize_t>(1, n), each);
+             std::array<rats_ik::IkSolution, kNumConfigs> sols;
+             return timeSolves(frames.size(), repeats, [&](py::ssize_t i) {
+               k.ikAll(frames[i], &sols);
+               return sols[0].q[0];
+             });
            },
            py::arg("poses"), py::arg("repeats") = 5,
            "all four configurations per pose: (mean ns per pose of the best batch loop, per-pose ns array)")
