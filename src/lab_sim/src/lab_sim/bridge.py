@@ -240,11 +240,19 @@ class Bridge:
         return ok, text
 
     def _run_job(self, fn):
-        """Run fn() in the physics loop; wait (wall time, bounded) for its (ok, text)."""
+        """Run fn() in the physics loop; wait (wall time, bounded) for its (ok, text). A job
+        that raises answers (False, the error) — it did not succeed."""
         done = threading.Event()
         box = {}
+
+        def job(_arg):
+            try:
+                box["result"] = fn()
+            except Exception as e:
+                box["result"] = (False, "lab_sim: %s" % e)
+                raise  # _drain_jobs logs it
         with self.lock:
-            self.jobs.append((lambda _arg: box.update(result=fn()), None, done))
+            self.jobs.append((job, None, done))
         if not done.wait(SERVICE_WAIT_S):
             return False, "lab_sim: physics loop did not answer within %.0f s" % SERVICE_WAIT_S
         res = box.get("result", (True, ""))

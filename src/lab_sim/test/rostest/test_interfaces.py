@@ -130,6 +130,9 @@ class Interfaces(unittest.TestCase):
         dummy = self.dummy.truth.get()
         self.assertAlmostEqual(dummy.pose.position.z, 0.40, delta=1e-3)
         reset = rospy.ServiceProxy("/lab_sim/reset", Reset)
+        bad = reset(-1)  # the seed must be >= 0: a failure with the reason, not a success
+        self.assertFalse(bad.success)
+        self.assertTrue(bad.message.strip(), "a failed reset says why")
         res = reset(5)
         self.assertTrue(res.success, res.message)
 
