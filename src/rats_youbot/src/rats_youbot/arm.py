@@ -10,6 +10,13 @@ has a wall-clock bound (``wall_factor`` × timeout + ``wall_margin``), and a clo
 advancing for ``clock_stall`` wall seconds (a dead simulator) or joint states older than
 ``state_timeout`` wall seconds (a dead driver) end the wait with a HARDWARE failure.
 
+Beyond the thesis (parameters): ``settle_time`` — the readings must stay within tolerance this
+long (an arm swinging through the target is not "reached"); ``correct_droop`` — a position
+controller that sags under gravity (lab_sim's j2/j4 settle ~0.01 rad low) stalls at the same
+error after every identical re-send, so, when stalled within ``droop_band`` of the target, the
+re-sent command is the target plus the accumulated remaining error (clipped into the limits);
+the target and the tolerance check stay unchanged.
+
 Limits are checked BEFORE anything is sent (:func:`check_arm_limits`, the driver limits of
 rats_ik); an out-of-range command is an error in the real driver.
 
@@ -42,6 +49,9 @@ WATCHER_DEFAULTS = {
     "stall_motion": 0.001,      # rad: a joint that moved less than this did not move ...
     "stall_time": 0.5,          # s (motion time) ... for this long = stalled
     "max_resends": 5,           # same command again when stalled short of the target
+    "settle_time": 0.2,         # s (motion time) within tolerance before "reached" (0 = at once)
+    "correct_droop": False,     # stalled within droop_band: re-send target + accumulated error
+    "droop_band": 0.05,         # rad, largest error that counts as droop (not a blocked arm)
     "velocity": VELOCITY_LIMIT,  # rad/s, for the timeout
     "timeout_factor": 2.0,      # timeout = factor × max|Δq| / velocity + margin
     "timeout_margin": 5.0,      # s
@@ -275,10 +285,12 @@ class ArmWatcher:
             timeout = motion_timeout(start, target, c)
         d0 = errors(start, target)[0] if start is not None else None
         wait = _Wait(self.clock, c, timeout)
-        self.send(target)
+        command = target.copy()
+        self.send(command)
         resends = 0
         ref_q, ref_t = start, wait.t0
         q = start
+        inside_since = None
         while True:
             reading = self.joints()
             if reading is not None:
@@ -289,7 +301,13 @@ class ArmWatcher:
                 if progress is not None:
                     progress(1.0 if d0 <= 0 else max(0.0, min(1.0, 1.0 - m / d0)), q)
                 if m <= c["tolerance"] and s <= c["sum_sq_tolerance"]:
-                    return MoveResult(True, REACHED, q, target, resends, wait.elapsed(), m, s)
+                    t = self.clock.now()
+                    if inside_since is None:
+                        inside_since = t
+                    if t - inside_since >= c["settle_time"]:
+                        return MoveResult(True, REACHED, q, target, resends, wait.elapsed(), m, s)
+                else:
+                    inside_since = None
             why = wait.check(reading, cancel)
             if why is not None:
                 if why == CANCELED and q is not None:
@@ -303,7 +321,9 @@ class ArmWatcher:
                     if resends >= c["max_resends"]:
                         return self._result(STALLED, q, target, resends, wait)
                     resends += 1
-                    self.send(target)
+                    if c["correct_droop"] and errors(q, target)[0] <= c["droop_band"]:
+                        command = np.clip(command + (target - q), self.lower, self.upper)
+                    self.send(command)
                     ref_q, ref_t = q, t
             self.clock.sleep(c["period"])
 

@@ -27,7 +27,7 @@ def test_converges_within_both_tolerances():
     assert len(fake.arm_commands) == 1
     # at π/2 rad/s the largest joint (j3, 2.03 rad) needs ~1.3 s of motion time
     expected = np.max(np.abs(Q1 - rats_ik.FOLD)) / (math.pi / 2)
-    assert expected - 0.05 < clock.now() - t0 < expected + 0.1
+    assert expected - 0.05 < clock.now() - t0 < expected + 0.2 + 0.1   # + settle_time
 
 
 def test_partial_tolerance_every_joint_close_but_sum_too_big():
@@ -63,6 +63,45 @@ def test_resend_after_a_blocked_joint():
     fake.block(2, until_resends=1)    # j3 stuck until the command is sent once more
     r = w.move(Q1)
     assert r.reached and r.resends == 1
+
+
+def test_droop_correction():
+    # an arm that settles 0.014 rad short on j4 (gravity): identical re-sends cannot help ...
+    clock, fake, w = make()
+    fake.offset = np.array([0, -0.008, 0, -0.014, 0])
+    r = w.move(Q1)
+    assert not r.reached and r.reason == A.STALLED and r.resends == 5
+    assert all(np.array_equal(c, Q1) for c in fake.arm_commands)
+    # ... the corrected re-send (target + remaining error) settles on the target
+    clock, fake, w = make(config={"correct_droop": True})
+    fake.offset = np.array([0, -0.008, 0, -0.014, 0])
+    r = w.move(Q1)
+    assert r.reached and r.resends >= 1
+    assert np.allclose(fake.arm_commands[-1], Q1 - fake.offset, atol=1e-3)
+    for _ in range(100):
+        clock.sleep(0.01)
+    assert np.abs(fake.q - Q1).max() < 1e-3
+    # a blocked arm far from the target is not "droop": the same command again
+    clock, fake, w = make(config={"correct_droop": True})
+    fake.frozen = True
+    w.move(Q1)
+    assert all(np.array_equal(c, Q1) for c in fake.arm_commands)
+
+
+def test_settle_time_ignores_a_swing_through_the_target():
+    # readings that pass through the tolerance band for less than settle_time are not "reached"
+    clock = FakeClock()
+    seq = {"n": 0}
+
+    def joints():
+        seq["n"] += 1
+        d = 0.0 if seq["n"] % 20 < 10 else 0.05    # inside 0.1 s, outside 0.1 s, ...
+        return Q1 + [d, 0, 0, 0, 0], clock.wall()
+    w = A.ArmWatcher(lambda q: None, joints, clock, rats_ik.LOWER, rats_ik.UPPER, {"max_resends": 0})
+    r = w.move(Q1)
+    assert not r.reached
+    w = A.ArmWatcher(lambda q: None, joints, clock, rats_ik.LOWER, rats_ik.UPPER, {"settle_time": 0.0})
+    assert w.move(Q1).reached
 
 
 def test_stall_gives_up_after_max_resends():

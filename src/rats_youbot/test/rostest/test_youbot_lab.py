@@ -1,0 +1,146 @@
+#!/usr/bin/env python3
+"""rostest: the dummy and rose arm members against lab_sim's driver topics (noise off)."""
+import json
+import math
+import os
+import shutil
+import sys
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+
+import rats_ik
+from lab_sim.testing import LabClient, wait_until
+from rats import RatsError
+from rats.client import RatsClient
+from rats_msgs.error_codes import ErrorCode
+from rats_youbot.arm import ARM_JOINTS, FINGERS
+
+# reachable for Dummy (front, elbow up): the pose of a joint vector inside the limits, as a 6-vector
+REACHABLE = [float(v) for v in rats_ik.pose_to_xyzrpy(rats_ik.fk([2.2, 1.2, -2.0, 2.6, 2.0]))]
+UNREACHABLE = [1.0, 0.0, 0.1, 0.0, math.pi, 0.0]   # 1 m away: beyond a2 + a3 + tool
+
+
+class YoubotLab(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_youbot_lab")
+        cls.client = RatsClient(connect_timeout=30.0)
+        cls.lab = {r: LabClient(r) for r in ("dummy", "rose")}
+        for r, c in cls.lab.items():
+            assert wait_until(lambda: c.js.msg is not None, 60.0), "no joint states from lab_sim for " + r
+        # both members registered with the core
+        assert wait_until(lambda: cls._members() >= {"dummy", "rose"}, 60.0), "members not registered"
+
+    @classmethod
+    def _members(cls):
+        try:
+            return set(cls.client.call("rats_core", "members", {}, timeout=5.0).get("members", {}))
+        except RatsError:
+            return set()
+
+    @classmethod
+    def tearDownClass(cls):
+        d = os.path.dirname(rospy.get_param("/rats_core/memory_file", ""))
+        if d.startswith("/tmp/rats_youbot_lab"):
+            shutil.rmtree(d, ignore_errors=True)
+
+    def q(self, robot):
+        j = self.lab[robot].joints()
+        return np.array([j[n] for n in ARM_JOINTS]), np.array([j[n] for n in FINGERS])
+
+    def bid(self, member, action, params):
+        from rats.protocol import encode, make_envelope
+        from rats_msgs.srv import Cost
+        rospy.wait_for_service("/%s/cost" % member, timeout=10.0)
+        r = rospy.ServiceProxy("/%s/cost" % member, Cost)(json=encode(make_envelope(member, action, params)))
+        return r.error_code, r.error_message, r.cost
+
+    def settle(self, robot, seconds=0.5):
+        t0 = rospy.get_time()
+        wait_until(lambda: rospy.get_time() > t0 + seconds, 10.0)
+
+    def test_1_rose_candle(self):
+        res = self.client.call("rose", "candle", {}, timeout=60.0)
+        q, _ = self.q("rose")
+        err = np.abs(q - rats_ik.CANDLE)
+        rospy.loginfo("rose candle: joint errors %s rad, %d re-sends", np.round(err, 4).tolist(), res["resends"])
+        self.assertLessEqual(err.max(), 0.01)
+        self.assertLessEqual(float(np.sum(err ** 2)), 1e-4)
+        self.assertEqual(len(res["q"]), 5)
+
+    def test_2_dummy_move_to_pose(self):
+        target = rats_ik.pose(*REACHABLE)
+        q_before, _ = self.q("dummy")
+        code, msg, cost = self.bid("dummy", "move_to_pose", {"pose": REACHABLE})
+        self.assertEqual(code, 0, msg)
+        expected = np.abs(rats_ik.ik_nearest(target, q_before)[1] - q_before).max() / (math.pi / 2)
+        self.assertGreater(cost, expected)
+        self.assertLess(cost, expected + 2.0)
+        self.assertLess(np.abs(self.q("dummy")[0] - q_before).max(), 1e-3, "a bid moved the arm")
+        self.assertEqual(self.bid("dummy", "move_to_pose", {"pose": UNREACHABLE})[0], ErrorCode.UNREACHABLE)
+        res = self.client.call("dummy", "move_to_pose", {"pose": REACHABLE}, timeout=60.0)
+        self.assertFalse(res["projected"])
+        self.settle("dummy")
+        q, _ = self.q("dummy")
+        dp, dr = rats_ik.pose_error(target, rats_ik.fk(q))
+        rospy.loginfo("dummy move_to_pose: FK of joint_states vs target: %s mm, %s deg (config %s)",
+                      np.round(dp * 1e3, 2).tolist(), np.round(np.degrees(dr), 3).tolist(), res["config"])
+        self.assertLess(np.abs(dp).max(), 0.005)
+        self.assertLess(np.degrees(np.abs(dr)).max(), 1.0)
+        # 4x4 form, same pose: already there, nearly no motion
+        res2 = self.client.call("dummy", "move_to_pose", {"pose": target.tolist(), "frame": "local"}, timeout=60.0)
+        self.assertLess(np.abs(np.array(res2["q"]) - q).max(), 0.011)
+
+    def test_3_unreachable_does_not_move(self):
+        q0, _ = self.q("dummy")
+        n_rej = len(self.lab["dummy"].rejected.all)
+        with self.assertRaises(RatsError) as e:
+            self.client.call("dummy", "move_to_pose", {"pose": UNREACHABLE}, timeout=30.0)
+        self.assertEqual(e.exception.code, ErrorCode.UNREACHABLE)
+        self.assertIn("unreachable", e.exception.message)
+        with self.assertRaises(RatsError) as e:
+            self.client.call("dummy", "move_joints", {"q": [6.5, 1.0, -1.0, 1.0, 1.0]}, timeout=30.0)
+        self.assertEqual(e.exception.code, ErrorCode.UNREACHABLE)
+        self.assertIn("arm_joint_1", e.exception.message)
+        self.settle("dummy", 1.0)
+        q1, _ = self.q("dummy")
+        self.assertLess(np.abs(q1 - q0).max(), 1e-3, "the arm moved after an unreachable target")
+        self.assertEqual(len(self.lab["dummy"].rejected.all), n_rej, "a command reached the driver and was refused")
+
+    def test_4_gripper_open_close(self):
+        res = self.client.call("rose", "gripper_open", {}, timeout=30.0)
+        _, f = self.q("rose")
+        self.assertGreater(f.min(), 0.0115 - 0.001)
+        self.assertFalse(res["holding"])
+        res = self.client.call("rose", "gripper_close", {}, timeout=30.0)
+        _, f = self.q("rose")
+        self.assertLess(f.max(), 0.001)
+        self.assertFalse(res["holding"], "closed on nothing, yet holding")
+
+    def test_5_move_joints_and_approach(self):
+        # Dummy straight down above the table plate, then a 4 cm approach in 8 steps of 5 mm
+        start = rats_ik.pose(0.15, 0.0, 0.09, 0.0, math.pi, 0.0)
+        self.client.call("dummy", "move_to_pose", {"pose": start.tolist()}, timeout=60.0)
+        res = self.client.call("dummy", "approach", {}, timeout=60.0)
+        self.assertEqual(res["waypoints"], 8)
+        self.settle("dummy")
+        q, _ = self.q("dummy")
+        dp, dr = rats_ik.pose_error(rats_ik.fk(q), start)
+        rospy.loginfo("dummy approach: moved %s mm", np.round(dp * 1e3, 2).tolist())
+        # moved 4 cm down along the gripper z axis (= map -z here), nothing sideways
+        self.assertAlmostEqual(float(-dp[2]), -0.04, delta=0.005)
+        self.assertLess(abs(dp[0]) + abs(dp[1]), 0.005)
+
+    def test_6_fold_via_move_joints(self):
+        res = self.client.call("dummy", "move_joints", {"q": rats_ik.FOLD.tolist()}, timeout=60.0)
+        q, _ = self.q("dummy")
+        self.assertLessEqual(np.abs(q - rats_ik.FOLD).max(), 0.01)
+        self.assertEqual(len(res["q"]), 5)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("rats_youbot", "youbot_lab", YoubotLab, sys.argv)
