@@ -12,39 +12,13 @@ import json
 import jsonschema
 
 from rats_msgs import MAX_MESSAGE_BYTES, MAX_NESTING_DEPTH, envelope_schema
+from rats_msgs.envelope import nesting_depth_exceeds
 from rats_msgs.error_codes import ErrorCode
 
 from rats.errors import RatsError
 
 PROTOCOL = 1
 _VALIDATOR = jsonschema.Draft202012Validator(envelope_schema())
-
-
-def nesting_depth_exceeds(text, limit=MAX_NESTING_DEPTH):
-    """True if the JSON text nests arrays/objects deeper than ``limit`` (scan, no parse).
-
-    Brackets inside strings are skipped, so it is exact for valid JSON and safe for any text.
-    """
-    depth = 0
-    in_string = False
-    escape = False
-    for ch in text:
-        if in_string:
-            if escape:
-                escape = False
-            elif ch == "\\":
-                escape = True
-            elif ch == '"':
-                in_string = False
-        elif ch == '"':
-            in_string = True
-        elif ch in "[{":
-            depth += 1
-            if depth > limit:
-                return True
-        elif ch in "]}":
-            depth -= 1
-    return False
 
 
 def value_depth(value):

@@ -5,4 +5,4 @@ generated ``__init__`` joins them with this source package.
 """
 from rats_msgs.error_codes import ErrorCode, describe  # noqa: F401
 from rats_msgs.envelope import (ENVELOPE_SCHEMA_FILE, MAX_MESSAGE_BYTES, MAX_NESTING_DEPTH,  # noqa: F401
-                                envelope_schema)
+                                envelope_schema, nesting_depth_exceeds)

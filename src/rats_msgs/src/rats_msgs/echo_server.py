@@ -14,7 +14,7 @@ import sys
 
 import jsonschema
 
-from rats_msgs import MAX_MESSAGE_BYTES, envelope_schema
+from rats_msgs import MAX_MESSAGE_BYTES, MAX_NESTING_DEPTH, envelope_schema, nesting_depth_exceeds
 from rats_msgs.error_codes import ErrorCode
 
 _VALIDATOR = jsonschema.Draft202012Validator(envelope_schema())
@@ -35,6 +35,9 @@ def answer(goal_json, agent_id="echo"):
     if len(goal_json.encode("utf-8")) > MAX_MESSAGE_BYTES:
         return make_envelope(agent_id, "unknown", {}, error_code=ErrorCode.INVALID_JSON,
                              error_message="message larger than %d bytes" % MAX_MESSAGE_BYTES)
+    if nesting_depth_exceeds(goal_json):
+        return make_envelope(agent_id, "unknown", {}, error_code=ErrorCode.INVALID_JSON,
+                             error_message="message nests deeper than %d levels" % MAX_NESTING_DEPTH)
     try:
         goal = json.loads(goal_json)
     except (ValueError, RecursionError) as e:

@@ -11,3 +11,30 @@ def envelope_schema():
     """The JSON schema (a dict) every RATS goal, feedback and result must match."""
     with open(ENVELOPE_SCHEMA_FILE) as f:
         return json.load(f)
+
+
+def nesting_depth_exceeds(text, limit=MAX_NESTING_DEPTH):
+    """True if the JSON text nests arrays/objects deeper than ``limit`` (scan, no parse).
+
+    Brackets inside strings are skipped, so it is exact for valid JSON and safe for any text.
+    """
+    depth = 0
+    in_string = False
+    escape = False
+    for ch in text:
+        if in_string:
+            if escape:
+                escape = False
+            elif ch == "\\":
+                escape = True
+            elif ch == '"':
+                in_string = False
+        elif ch == '"':
+            in_string = True
+        elif ch in "[{":
+            depth += 1
+            if depth > limit:
+                return True
+        elif ch in "]}":
+            depth -= 1
+    return False

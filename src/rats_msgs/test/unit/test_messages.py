@@ -79,3 +79,12 @@ def test_echo_answer_codes():
     assert echo_server.answer('{"params": {}}')["header"]["error_code"] == ErrorCode.SCHEMA
     big = '{"header": {}, "params": {"x": "%s"}}' % ("a" * rats_msgs.MAX_MESSAGE_BYTES)
     assert echo_server.answer(big)["header"]["error_code"] == ErrorCode.INVALID_JSON
+
+
+def test_echo_refuses_nesting_deeper_than_the_limit():
+    def goal(depth):   # the envelope is 2 levels, params/p adds the rest
+        inner = "[" * (depth - 2) + "1" + "]" * (depth - 2)
+        return '{"header": {"protocol": 1, "agent_id": "echo", "action_id": "x"}, "params": {"p": %s}}' % inner
+    assert echo_server.answer(goal(rats_msgs.MAX_NESTING_DEPTH))["header"]["error_code"] == 0
+    deep = echo_server.answer(goal(rats_msgs.MAX_NESTING_DEPTH + 1))["header"]
+    assert deep["error_code"] == ErrorCode.INVALID_JSON and "nest" in deep["error_message"]
