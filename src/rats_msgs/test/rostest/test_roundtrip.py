@@ -8,7 +8,7 @@ import actionlib
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
-from rats_msgs.msg import RatsAction, RatsGoal, RatsFeedback
+from rats_msgs.msg import RatsAction, RatsActionFeedback, RatsGoal
 
 
 class RoundTrip(unittest.TestCase):
@@ -17,38 +17,58 @@ class RoundTrip(unittest.TestCase):
         rospy.init_node("test_roundtrip")
         cls.client = actionlib.SimpleActionClient("/echo/rats", RatsAction)
         assert cls.client.wait_for_server(rospy.Duration(60)), "no /echo/rats server within 60 s"
+        # Feedback is watched on the raw topic: SimpleActionClient drops feedback that lands after
+        # the result (another topic, another thread), and the echo server sends both at once.
+        cls.feedback = []
+        cls.feedback_sub = rospy.Subscriber("/echo/rats/feedback", RatsActionFeedback,
+                                            lambda m: cls.feedback.append(json.loads(m.feedback.json)))
+        # rospy's publisher adds a link a moment after the handshake the client sees, and drops what
+        # it publishes before that: warm up until a goal's feedback came through (≤ 30 s)
+        deadline = time.monotonic() + 30.0
+        while not cls.feedback_for("warm", 0.5):
+            if time.monotonic() > deadline:
+                raise AssertionError("no feedback on /echo/rats/feedback within 30 s of warm-up goals")
+            cls.client.send_goal_and_wait(RatsGoal(json='{"header": {"protocol": 1, "agent_id": "echo",'
+                                                        ' "action_id": "x", "goal_id": "warm"}, "params": {}}'),
+                                          rospy.Duration(5))
+
+    @classmethod
+    def feedback_for(cls, goal_id, timeout):
+        """The echo's feedback envelopes for ``goal_id`` seen within ``timeout`` s (may be [])."""
+        deadline = time.monotonic() + timeout
+        while True:
+            got = [f for f in list(cls.feedback) if f["header"].get("goal_id") == goal_id]
+            if got or time.monotonic() > deadline:
+                return got
+            time.sleep(0.02)
 
     def send(self, text):
-        feedback = []
-        self.client.send_goal(RatsGoal(json=text), feedback_cb=feedback.append)
+        self.client.send_goal(RatsGoal(json=text))
         self.assertTrue(self.client.wait_for_result(rospy.Duration(30)), "no result within 30 s")
-        return self.client.get_state(), json.loads(self.client.get_result().json), feedback
+        return self.client.get_state(), json.loads(self.client.get_result().json)
 
     def test_json_goal_round_trips(self):
         text = '{"header": {"protocol": 1, "agent_id": "echo", "action_id": "ping", "goal_id": "g1"},' \
                ' "params": {"object": "eraser", "size": [0.06, 0.018, 0.012]}}'
-        state, result, feedback = self.send(text)
+        state, result = self.send(text)
         self.assertEqual(state, GoalStatus.SUCCEEDED)
         self.assertEqual(result["header"]["error_code"], 0)
         self.assertEqual(result["header"]["action_id"], "ping")
         self.assertEqual(result["header"]["goal_id"], "g1")
         self.assertEqual(result["params"], {"object": "eraser", "size": [0.06, 0.018, 0.012]})
         # feedback and result travel on different topics: the feedback may land after the result
-        deadline = time.monotonic() + 5.0
-        while not feedback and time.monotonic() < deadline:
-            time.sleep(0.05)
-        self.assertTrue(feedback, "no feedback within 5 s of the result")
-        self.assertIsInstance(feedback[0], RatsFeedback)
-        self.assertEqual(json.loads(feedback[0].json)["params"]["progress"], 1.0)
+        feedback = self.feedback_for("g1", 5.0)
+        self.assertTrue(feedback, "no feedback for goal g1 within 5 s of the result")
+        self.assertEqual(feedback[0]["params"]["progress"], 1.0)
 
     def test_malformed_json_is_aborted_with_code_and_server_lives(self):
-        state, result, _ = self.send('{"header": ')
+        state, result = self.send('{"header": ')
         self.assertEqual(state, GoalStatus.ABORTED)
         self.assertEqual(result["header"]["error_code"], 1)  # INVALID_JSON
-        state, result, _ = self.send('{"header": {"protocol": 1}, "params": {}}')
+        state, result = self.send('{"header": {"protocol": 1}, "params": {}}')
         self.assertEqual(result["header"]["error_code"], 2)  # SCHEMA
         # still alive
-        state, result, _ = self.send('{"header": {"protocol": 1, "agent_id": "echo", "action_id": "ping"}, "params": {}}')
+        state, result = self.send('{"header": {"protocol": 1, "agent_id": "echo", "action_id": "ping"}, "params": {}}')
         self.assertEqual(state, GoalStatus.SUCCEEDED)
 
 
