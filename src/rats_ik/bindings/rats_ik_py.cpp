@@ -41,14 +41,22 @@ std::string shapeOf(const py::array& a)
   return s.str();
 }
 
-// Reads one 4x4 row-major pose; throws py::value_error naming `what` when it is no rigid transform.
-KDL::Frame toFrame(const double* d, const std::string& what)
+// "what" or "what[index]" (index >= 0): the argument an error message names. Built only when
+// there is an error, so the batch loops do not format a string per element.
+std::string argName(const char* what, py::ssize_t index)
+{
+  return index < 0 ? std::string(what) : std::string(what) + "[" + std::to_string(index) + "]";
+}
+
+// Reads one 4x4 row-major pose; throws py::value_error naming the argument when it is no rigid
+// transform.
+KDL::Frame toFrame(const double* d, const char* what, py::ssize_t index = -1)
 {
   for (int i = 0; i < 16; ++i)
     if (!std::isfinite(d[i]))
-      throw py::value_error(what + " contains NaN or infinity");
+      throw py::value_error(argName(what, index) + " contains NaN or infinity");
   if (std::fabs(d[12]) > 1e-9 || std::fabs(d[13]) > 1e-9 || std::fabs(d[14]) > 1e-9 || std::fabs(d[15] - 1.0) > 1e-9)
-    throw py::value_error(what + " is not a homogeneous transform: its last row must be [0, 0, 0, 1]");
+    throw py::value_error(argName(what, index) + " is not a homogeneous transform: its last row must be [0, 0, 0, 1]");
   double worst = 0.0;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
@@ -63,7 +71,7 @@ KDL::Frame toFrame(const double* d, const std::string& what)
   if (worst > kOrthoTol || det < 0.0)
   {
     std::ostringstream s;
-    s << what << ": the rotation part is not orthonormal (max |R^T R - I| = " << worst << ", det = " << det
+    s << argName(what, index) << ": the rotation part is not orthonormal (max |R^T R - I| = " << worst << ", det = " << det
       << "; tolerance " << kOrthoTol << ")";
     throw py::value_error(s.str());
   }
@@ -91,16 +99,16 @@ std::vector<KDL::Frame> framesArg(const py::object& obj, const char* what)
     throw py::value_error(std::string(what) + " must have shape (N, 4, 4), got " + shapeOf(a));
   std::vector<KDL::Frame> out(a.shape(0));
   for (py::ssize_t i = 0; i < a.shape(0); ++i)
-    out[i] = toFrame(a.data() + 16 * i, std::string(what) + "[" + std::to_string(i) + "]");
+    out[i] = toFrame(a.data() + 16 * i, what, i);
   return out;
 }
 
-void jointsFrom(const double* d, JointVector* q, const std::string& what)
+void jointsFrom(const double* d, JointVector* q, const char* what, py::ssize_t index = -1)
 {
   for (int i = 0; i < kNumJoints; ++i)
   {
     if (!std::isfinite(d[i]))
-      throw py::value_error(what + " contains NaN or infinity");
+      throw py::value_error(argName(what, index) + " contains NaN or infinity");
     (*q)[i] = d[i];
   }
 }
@@ -256,7 +264,7 @@ PYBIND11_MODULE(_core, m)
              JointVector q;
              for (py::ssize_t i = 0; i < n; ++i)
              {
-               jointsFrom(a.data() + kNumJoints * i, &q, "q[" + std::to_string(i) + "]");
+               jointsFrom(a.data() + kNumJoints * i, &q, "q", i);
                frameOut(k.fk(q), out.mutable_data() + 16 * i);
              }
              return out;

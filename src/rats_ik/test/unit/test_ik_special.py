@@ -222,6 +222,8 @@ def test_other_bad_input(arm):
         arm.ik(GOOD_T, "sideways")
     with pytest.raises(ValueError, match=r"\(N, 5\)"):
         arm.fk_batch(np.zeros((3, 4)))
+    with pytest.raises(ValueError, match=r"q\[2\] contains NaN"):
+        arm.fk_batch(np.vstack([arm.candle, arm.candle, [np.nan] * 5]))
     with pytest.raises(ValueError, match=r"\(N, 4, 4\)"):
         arm.ik_batch(np.zeros((3, 4)), rats_ik.FRONT_ELBOW_UP)
     with pytest.raises(ValueError, match=r"poses\[1\].*not orthonormal"):
