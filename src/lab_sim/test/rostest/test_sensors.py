@@ -9,10 +9,10 @@
 - a camera nobody subscribes to is not rendered: the bridge's CPU time per simulated second
   rises by the render cost only while a subscriber is connected.
 """
+import functools
 import math
 import os
 import threading
-import time
 import unittest
 import xmlrpc.client
 
@@ -27,7 +27,9 @@ from geometry_msgs.msg import PoseStamped
 from lab_sim.srv import PlaceObject
 from sensor_msgs.msg import JointState, LaserScan, PointCloud2
 
+from lab_sim import testing
 from lab_sim.sensors.camera import camera_config, from_cloud_msg
+from lab_sim.sensors.publishers import quat_to_matrix
 from lab_sim.sensors.testing import rgb_to_hsv
 
 LAB = yaml.safe_load(open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
@@ -37,24 +39,16 @@ EYE_TOPIC = "/rose/eye/depth_registered/points"
 WALL_S = 60.0   # every wait is bounded in wall-clock seconds
 
 
-def wait_until(pred, timeout, period=0.05):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end and not rospy.is_shutdown():
-        if pred():
-            return True
-        time.sleep(period)
-    return pred()
+# lab_sim.testing's bounded poll, at 20 Hz here (some predicates ask the master)
+wait_until = functools.partial(testing.wait_until, period=0.05)
 
 
 def matrix(tr):
     """geometry_msgs Transform or Pose -> 4x4."""
     t = getattr(tr, "translation", None) or tr.position
     q = getattr(tr, "rotation", None) or tr.orientation
-    x, y, z, w = q.x, q.y, q.z, q.w
     T = np.eye(4)
-    T[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                 [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                 [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+    T[:3, :3] = quat_to_matrix((q.x, q.y, q.z, q.w))
     T[:3, 3] = [t.x, t.y, t.z]
     return T
 

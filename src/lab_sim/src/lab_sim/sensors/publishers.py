@@ -9,6 +9,7 @@ import time
 import numpy as np
 
 from lab_sim.sensors import camera, laser, noise
+from lab_sim.urdf import rot_rpy
 
 HAWK_TOPIC = "/hawk/depth_registered/points"
 HAWK_FRAME = "hawk_rgb_optical_frame"
@@ -49,13 +50,9 @@ def quat_to_matrix(q):
 
 
 def rpy_to_matrix(rpy):
-    """R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    """R = Rz(yaw) Ry(pitch) Rx(roll) from [roll, pitch, yaw] (the URDF generator's rot_rpy)."""
     r, pch, y = [float(c) for c in rpy]
-    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(pch), math.sin(pch),
-                              math.cos(y), math.sin(y))
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
+    return rot_rpy(r, pch, y)
 
 
 def pose_from_config(cfg):
