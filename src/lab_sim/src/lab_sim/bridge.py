@@ -38,7 +38,7 @@ class Bridge:
         import rospy
         import tf2_ros
         from brics_actuator.msg import JointPositions, JointVelocities
-        from geometry_msgs.msg import PoseStamped, Twist
+        from geometry_msgs.msg import PoseStamped, TransformStamped, Twist
         from nav_msgs.msg import Odometry
         from rosgraph_msgs.msg import Clock
         from sensor_msgs.msg import JointState
@@ -48,7 +48,7 @@ class Bridge:
 
         self.rospy = rospy
         self.msg = dict(JointState=JointState, PoseStamped=PoseStamped, Odometry=Odometry, Clock=Clock,
-                        String=String)
+                        String=String, TransformStamped=TransformStamped)
         self.EmptyResponse = EmptyResponse
         p = rospy.get_param
         cfg_path = p("~config", "")
@@ -83,6 +83,7 @@ class Bridge:
         self.base_motors = {r: True for r in ROBOTS}
         self.limits = {}
         self.wheel_pos = [0.0] * 4
+        self.wheel_vel = [0.0] * 4
         geo = self.world.geometry
         arm_lim = {j["name"]: (float(j["lower"]), float(j["upper"])) for j in geo["joints"]}
         self.arm_limits = commands.JointLimits(arm_lim, vmax=float(geo["velocity_limit"]))
@@ -160,8 +161,7 @@ class Bridge:
             return []
 
     # -- callbacks: validate, queue ----------------------------------------------------------
-    def _report(self, robot, topic, verdict_or_text, refused):
-        text = verdict_or_text
+    def _report(self, robot, topic, text, refused):
         doc = {"robot": robot, "topic": topic, "refused": refused, "message": text}
         self.pubs[robot]["rejected"].publish(self.msg["String"](json.dumps(doc)))
 
@@ -277,9 +277,8 @@ class Bridge:
         return self.rospy.Time.from_sec(self.world.sim_time)
 
     def _tf_msg(self, parent, child, t, stamp):
-        from geometry_msgs.msg import TransformStamped
         pos, q = matrix_to_pos_quat(t)
-        m = TransformStamped()
+        m = self.msg["TransformStamped"]()
         m.header.stamp, m.header.frame_id, m.child_frame_id = stamp, parent, child
         m.transform.translation.x, m.transform.translation.y, m.transform.translation.z = pos
         (m.transform.rotation.x, m.transform.rotation.y, m.transform.rotation.z,
@@ -313,11 +312,10 @@ class Bridge:
             for pub in self.pubs[r]["js"]:
                 pub.publish(js)
         # Rose's odometry (commanded velocity x time) and its tf
-        from nav_msgs.msg import Odometry
         x, y, yaw = w.odom.pose
         vx, vy, wz = w.odom.twist
         qz, qw = math.sin(yaw / 2), math.cos(yaw / 2)
-        od = Odometry()
+        od = self.msg["Odometry"]()
         od.header.stamp, od.header.frame_id, od.child_frame_id = stamp, self.odom_frame, self.base_frame
         od.pose.pose.position.x, od.pose.pose.position.y = x, y
         od.pose.pose.orientation.z, od.pose.pose.orientation.w = qz, qw
@@ -327,12 +325,11 @@ class Bridge:
         t[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
         t[:2, 3] = (x, y)
         self.tf.sendTransform(self._tf_msg(self.odom_frame, self.base_frame, t, stamp))
-        wv = base_model.wheel_velocities(w.odom.twist)
         bj = JointState()
         bj.header.stamp = stamp
         bj.name = list(base_model.WHEEL_NAMES)
         bj.position = list(self.wheel_pos)
-        bj.velocity = wv
+        bj.velocity = list(self.wheel_vel)
         bj.effort = [0.0] * 4
         self.pubs["rose"]["base_js"].publish(bj)
         # ground truth (tests and reports only)
@@ -390,8 +387,8 @@ class Bridge:
         rospy, w = self.rospy, self.world
         self._drain_jobs()
         w.step(1)
-        wv = base_model.wheel_velocities(w.odom.twist)
-        self.wheel_pos = [p + v * w.dt for p, v in zip(self.wheel_pos, wv)]
+        self.wheel_vel = base_model.wheel_velocities(w.odom.twist)
+        self.wheel_pos = [p + v * w.dt for p, v in zip(self.wheel_pos, self.wheel_vel)]
         if w.events:
             self._publish_events()
         t = w.sim_time
