@@ -86,9 +86,11 @@ class Interfaces(unittest.TestCase):
         self.assertAlmostEqual(rate, 50.0, delta=2.0)           # the driver's 50 Hz, in sim time
         self.assertTrue(rospy.get_param("/use_sim_time"))
         t0, w0 = self.clock.now(), time.monotonic()
-        self.clock.sleep(1.0)
+        self.clock.sleep(3.0)
         ratio = (self.clock.now() - t0) / (time.monotonic() - w0)
-        # paced at real_time_factor 2: never faster; slower only when the CPU is shared (speed is bench/)
+        # paced at real_time_factor 2: never faster; slower only when the CPU is shared (speed is bench/).
+        # 3 s of sim time: after a stall the loop catches up (up to 0.5 s wall), which over a short
+        # window on a loaded machine reads as faster than the factor.
         self.assertLess(ratio, 2.0 * 1.15)
         self.assertGreater(ratio, 0.2)
 
