@@ -28,7 +28,7 @@ from rats.action import Action
 from rats.core import Core
 from rats.errors import RatsError
 from rats.member import Member
-from rats.member_runtime import _ping_node
+from rats.member_runtime import GoalThreads, node_alive
 from rats.memory import MemoryStore, decode_value
 
 
@@ -118,10 +118,9 @@ class CoreNode:
         self.front.core = self.core
         self.front.memory = memory
         self.front.log = _Log()
-        self._cancel = {}
-        self._lock = threading.Lock()
-        self.server = actionlib.ActionServer(names.action_ns(names.CORE_NODE), RatsAction, self._on_goal,
-                                             self._on_cancel, auto_start=False)
+        self.goals = GoalThreads(names.CORE_NODE, self.front.handle_goal)
+        self.server = actionlib.ActionServer(names.action_ns(names.CORE_NODE), RatsAction, self.goals.on_goal,
+                                             self.goals.on_cancel, auto_start=False)
         self.server.start()
         self.epoch_pub.publish(String(data=self.core.epoch))
         self._stop = threading.Event()
@@ -149,12 +148,7 @@ class CoreNode:
             pass
 
     def _node_alive(self, member_id):
-        import rosgraph
-        try:
-            uri = rosgraph.Master(rospy.get_name()).lookupNode("/" + member_id)
-        except Exception:
-            return False
-        return _ping_node(uri, 1.0)
+        return node_alive(member_id, rospy.get_name(), 1.0)
 
     def _send(self, agent, action, params, timeout, cancel):
         return self.client.call(agent, action, params, timeout=timeout, cancel_event=cancel)
@@ -226,49 +220,6 @@ class CoreNode:
 
     def _on_list(self, req):
         return self._mem("list", lambda: self.R["list"](error_code=0, error_message="", paths=self.core.memory.list(req.path)))
-
-    # ---- action server ----------------------------------------------------------------------
-    def _on_goal(self, handle):
-        gid = handle.get_goal_id().id
-        ev = threading.Event()
-        with self._lock:
-            self._cancel[gid] = ev
-        handle.set_accepted()
-        threading.Thread(target=self._run_goal, args=(handle, gid, ev), daemon=True).start()
-
-    def _on_cancel(self, handle):
-        with self._lock:
-            ev = self._cancel.get(handle.get_goal_id().id)
-        if ev is not None:
-            ev.set()
-
-    def _run_goal(self, handle, gid, ev):
-        from rats_msgs.msg import RatsFeedback, RatsResult
-        from rats.protocol import encode, error_result
-
-        def feedback(env):
-            try:
-                handle.publish_feedback(RatsFeedback(json=encode(env)))
-            except Exception:
-                pass
-        try:
-            env = self.front.handle_goal(handle.get_goal().json, feedback, ev, gid)
-            try:
-                text = encode(env)
-            except RatsError as e:
-                text = encode(error_result(names.CORE_NODE, env["header"]["action_id"], e.code, e.message, gid))
-            msg = RatsResult(json=text)
-            code = env["header"].get("error_code", 0)
-            if code == 0:
-                handle.set_succeeded(msg)
-            elif ev.is_set():
-                handle.set_canceled(msg, env["header"].get("error_message", ""))
-            else:
-                handle.set_aborted(msg, env["header"].get("error_message", ""))
-        finally:
-            with self._lock:
-                self._cancel.pop(gid, None)
-
 
 class _Log:
     def info(self, msg):

@@ -21,7 +21,7 @@ from rats_msgs.error_codes import ErrorCode
 from rats import names
 from rats.errors import RatsError
 from rats.memory import decode_value
-from rats.protocol import encode
+from rats.protocol import encode, error_result
 
 
 def _ping_node(uri, timeout=1.0):
@@ -35,6 +35,80 @@ def _ping_node(uri, timeout=1.0):
         return False
     finally:
         socket.setdefaulttimeout(old)
+
+
+def node_alive(node_name, caller_id, timeout=1.0):
+    """True if the master knows ``/<node_name>`` and its XML-RPC server answers within ``timeout``."""
+    import rosgraph
+    try:
+        uri = rosgraph.Master(caller_id).lookupNode("/" + node_name)
+    except Exception:
+        return False
+    return _ping_node(uri, timeout)
+
+
+class GoalThreads:
+    """The actionlib ``ActionServer`` callbacks of members and the core alike.
+
+    Every goal runs in its own thread through ``handle_goal(text, feedback, cancel_event,
+    goal_id) -> result envelope`` (an error boundary, never raises); a cancel request sets that
+    goal's event. The result ends SUCCEEDED (code 0), PREEMPTED (canceled) or ABORTED.
+    ``on_start()`` / ``on_end()`` (optional) run in the goal's thread around it.
+    """
+
+    def __init__(self, agent_id, handle_goal, on_start=None, on_end=None):
+        self.agent_id = agent_id
+        self.handle_goal = handle_goal
+        self.on_start = on_start
+        self.on_end = on_end
+        self._cancel = {}
+        self._lock = threading.Lock()
+
+    def on_goal(self, handle):
+        gid = handle.get_goal_id().id
+        ev = threading.Event()
+        with self._lock:
+            self._cancel[gid] = ev
+        handle.set_accepted()
+        threading.Thread(target=self._run, args=(handle, gid, ev), name="rats-goal", daemon=True).start()
+
+    def on_cancel(self, handle):
+        with self._lock:
+            ev = self._cancel.get(handle.get_goal_id().id)
+        if ev is not None:
+            ev.set()
+
+    def _run(self, handle, gid, ev):
+        from rats_msgs.msg import RatsFeedback, RatsResult
+
+        def feedback(env):
+            try:
+                handle.publish_feedback(RatsFeedback(json=encode(env)))
+            except Exception:
+                pass
+
+        if self.on_start is not None:
+            self.on_start()
+        try:
+            env = self.handle_goal(handle.get_goal().json, feedback, ev, gid)
+            try:
+                text = encode(env)
+            except RatsError as e:
+                env = error_result(self.agent_id, env["header"]["action_id"], e.code, "result: " + e.message, gid)
+                text = encode(env)
+            code = env["header"].get("error_code", 0)
+            msg = RatsResult(json=text)
+            if code == 0:
+                handle.set_succeeded(msg)
+            elif ev.is_set():
+                handle.set_canceled(msg, env["header"].get("error_message", ""))
+            else:
+                handle.set_aborted(msg, env["header"].get("error_message", ""))
+        finally:
+            with self._lock:
+                self._cancel.pop(gid, None)
+            if self.on_end is not None:
+                self.on_end()
 
 
 def id_in_use(member_id, check_core=True, timeout=2.0):
@@ -163,8 +237,6 @@ class MemberRuntime:
         self.refused = ""
         self.safe_since_activity = True   # nothing to make safe before the first goal
         self.in_safe_state = False         # safe_state() ran and no goal since (heartbeat "safe")
-        self._cancel = {}
-        self._lock = threading.Lock()
         self._stop = threading.Event()
         self._register_now = threading.Event()
         self._CostResponse = CostResponse
@@ -182,8 +254,9 @@ class MemberRuntime:
         status_timeout = names.action_ns(member.id) + "/status_list_timeout"
         if not rospy.has_param(status_timeout):
             rospy.set_param(status_timeout, float(rospy.get_param("~status_list_timeout", 0.5)))
-        self.server = actionlib.ActionServer(names.action_ns(member.id), RatsAction, self._on_goal,
-                                             self._on_cancel, auto_start=False)
+        self.goals = GoalThreads(member.id, member.handle_goal, self._goal_started, self._goal_ended)
+        self.server = actionlib.ActionServer(names.action_ns(member.id), RatsAction, self.goals.on_goal,
+                                             self.goals.on_cancel, auto_start=False)
         self.server.start()
         # low latency (bench/rats_rtt.py): ask for TCP_NODELAY on the goal/cancel links, and write
         # results/feedback/status from the publishing thread instead of a per-link queue thread
@@ -207,12 +280,7 @@ class MemberRuntime:
             return False
         if not self.core_alive():
             return True
-        import rosgraph
-        try:
-            uri = rosgraph.Master(self.rospy.get_name()).lookupNode("/" + names.CORE_NODE)
-        except Exception:
-            return True
-        return not _ping_node(uri, 0.5)
+        return not node_alive(names.CORE_NODE, self.rospy.get_name(), 0.5)
 
     def _on_heartbeat(self, msg):
         if msg.member_id == names.CORE_NODE:
@@ -297,52 +365,13 @@ class MemberRuntime:
             # an epoch-less core (restarted) is noticed by the register loop
 
     # ---- actionlib --------------------------------------------------------------------------
-    def _on_goal(self, handle):
-        gid = handle.get_goal_id().id
-        ev = threading.Event()
-        with self._lock:
-            self._cancel[gid] = ev
-        handle.set_accepted()
-        threading.Thread(target=self._run_goal, args=(handle, gid, ev), name="rats-goal", daemon=True).start()
-
-    def _on_cancel(self, handle):
-        with self._lock:
-            ev = self._cancel.get(handle.get_goal_id().id)
-        if ev is not None:
-            ev.set()
-
-    def _run_goal(self, handle, gid, ev):
-        from rats_msgs.msg import RatsFeedback, RatsResult
+    def _goal_started(self):
         self.safe_since_activity = self.in_safe_state = False
 
-        def feedback(env):
-            try:
-                handle.publish_feedback(RatsFeedback(json=encode(env)))
-            except Exception:
-                pass
-
-        try:
-            env = self.member.handle_goal(handle.get_goal().json, feedback, ev, gid)
-            try:
-                text = encode(env)
-            except RatsError as e:
-                from rats.protocol import error_result
-                env = error_result(self.member.id, env["header"]["action_id"], e.code, "result: " + e.message, gid)
-                text = encode(env)
-            code = env["header"].get("error_code", 0)
-            msg = RatsResult(json=text)
-            if code == 0:
-                handle.set_succeeded(msg)
-            elif ev.is_set():
-                handle.set_canceled(msg, env["header"].get("error_message", ""))
-            else:
-                handle.set_aborted(msg, env["header"].get("error_message", ""))
-        finally:
-            with self._lock:
-                self._cancel.pop(gid, None)
-            if not self.member.busy and self.core_gone():
-                self.safe_since_activity = self.in_safe_state = True
-                self.member.call_safe_state("action finished and the core is gone")
+    def _goal_ended(self):
+        if not self.member.busy and self.core_gone():
+            self.safe_since_activity = self.in_safe_state = True
+            self.member.call_safe_state("action finished and the core is gone")
 
     def _on_cost(self, req):
         code, message, cost = self.member.handle_cost(req.json)
