@@ -13,7 +13,11 @@ import rospy
 import rostest
 
 import rats_ik
-from lab_sim.testing import LabClient, wait_until
+from brics_actuator.msg import JointPositions
+from geometry_msgs.msg import PoseStamped
+from lab_sim import urdf
+from lab_sim.srv import PlaceObject
+from lab_sim.testing import LabClient, Latest, wait_until
 from rats import RatsError
 from rats.client import RatsClient
 from rats_msgs.error_codes import ErrorCode
@@ -22,6 +26,8 @@ from rats_youbot.arm import ARM_JOINTS, FINGERS
 # reachable for Dummy (front, elbow up): the pose of a joint vector inside the limits, as a 6-vector
 REACHABLE = [float(v) for v in rats_ik.pose_to_xyzrpy(rats_ik.fk([2.2, 1.2, -2.0, 2.6, 2.0]))]
 UNREACHABLE = [1.0, 0.0, 0.1, 0.0, math.pi, 0.0]   # 1 m away: beyond a2 + a3 + tool
+OBJ = (1.21, 1.18, 0.3)    # map x, y, yaw: in front of Rose's start pose (lab_sim's grasp test)
+GRASP_Z = 0.003            # tool point 3 mm above the floor (the fingers cover 9 of the 12 mm)
 
 
 class YoubotLab(unittest.TestCase):
@@ -30,6 +36,7 @@ class YoubotLab(unittest.TestCase):
         rospy.init_node("test_youbot_lab")
         cls.client = RatsClient(connect_timeout=30.0)
         cls.lab = {r: LabClient(r) for r in ("dummy", "rose")}
+        cls.commands = Latest("/dummy/arm_1/arm_controller/position_command", JointPositions, keep_all=True)
         for r, c in cls.lab.items():
             assert wait_until(lambda: c.js.msg is not None, 60.0), "no joint states from lab_sim for " + r
         # both members registered with the core
@@ -98,6 +105,7 @@ class YoubotLab(unittest.TestCase):
     def test_3_unreachable_does_not_move(self):
         q0, _ = self.q("dummy")
         n_rej = len(self.lab["dummy"].rejected.all)
+        n_cmd = len(self.commands.all)
         with self.assertRaises(RatsError) as e:
             self.client.call("dummy", "move_to_pose", {"pose": UNREACHABLE}, timeout=30.0)
         self.assertEqual(e.exception.code, ErrorCode.UNREACHABLE)
@@ -108,7 +116,9 @@ class YoubotLab(unittest.TestCase):
         self.assertIn("arm_joint_1", e.exception.message)
         self.settle("dummy", 1.0)
         q1, _ = self.q("dummy")
-        self.assertLess(np.abs(q1 - q0).max(), 1e-3, "the arm moved after an unreachable target")
+        self.assertEqual(len(self.commands.all), n_cmd, "an arm command was sent for an unreachable target")
+        # (the sim's position control creeps by ~1 mrad/s after a motion; a move would be far larger)
+        self.assertLess(np.abs(q1 - q0).max(), 0.005, "the arm moved after an unreachable target")
         self.assertEqual(len(self.lab["dummy"].rejected.all), n_rej, "a command reached the driver and was refused")
 
     def test_4_gripper_open_close(self):
@@ -134,6 +144,55 @@ class YoubotLab(unittest.TestCase):
         # moved 4 cm down along the gripper z axis (= map -z here), nothing sideways
         self.assertAlmostEqual(float(-dp[2]), -0.04, delta=0.005)
         self.assertLess(abs(dp[0]) + abs(dp[1]), 0.005)
+
+    def rose_arm_base(self):
+        """rose/arm_link_0 in map from Rose's ground truth and the URDF mount (test only)."""
+        p = self.lab["rose"].truth.get().pose
+        yaw = 2 * math.atan2(p.orientation.z, p.orientation.w)
+        t = np.eye(4)
+        t[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
+        t[:3, 3] = (p.position.x + math.cos(yaw) * urdf.ARM_MOUNT_X,
+                    p.position.y + math.sin(yaw) * urdf.ARM_MOUNT_X, urdf.PLATE_TOP)
+        return t
+
+    def test_7_rose_picks_the_object_and_safe_state_keeps_it(self):
+        obj = Latest("/lab_sim/ground_truth/object", PoseStamped)
+        place = rospy.ServiceProxy("/lab_sim/place_object", PlaceObject)
+        self.assertTrue(place(*OBJ).success)
+        self.settle("rose", 0.5)
+        # gripper straight down, fingers across the object's long axis, in rose/arm_link_0
+        grasp_map = rats_ik.pose(OBJ[0], OBJ[1], GRASP_Z, 0.0, math.pi, OBJ[2])
+        grasp = np.linalg.inv(self.rose_arm_base()) @ grasp_map
+        above = grasp.copy()
+        above[:3, 3] -= 0.04 * grasp[:3, 2]        # 4 cm back along the gripper z axis
+        c = self.client
+        c.call("rose", "candle", {}, timeout=60.0)
+        c.call("rose", "gripper_open", {}, timeout=30.0)
+        c.call("rose", "move_to_pose", {"pose": above.tolist(), "symmetric_gripper": True}, timeout=60.0)
+        res = c.call("rose", "approach", {"distance": 0.04}, timeout=60.0)
+        self.assertEqual(res["waypoints"], 8)
+        res = c.call("rose", "gripper_close", {}, timeout=30.0)
+        rospy.loginfo("rose gripper_close on the object: fingers %s m, holding %s", res["fingers"], res["holding"])
+        self.assertTrue(res["holding"], res)
+        self.assertGreater(res["width"], 0.010)
+        c.call("rose", "candle", {}, timeout=60.0)
+        self.assertTrue(wait_until(lambda: obj.get().pose.position.z > 0.6, 10.0), obj.get().pose.position.z)
+        # holding: fold is refused, and the safe state is candle, still holding
+        with self.assertRaises(RatsError) as e:
+            c.call("rose", "fold", {}, timeout=30.0)
+        self.assertEqual(e.exception.code, ErrorCode.PRECONDITION)
+        c.call("rose", "safe", {}, timeout=60.0)
+        q, _ = self.q("rose")
+        self.assertLessEqual(np.abs(q - rats_ik.CANDLE).max(), 0.01)
+        self.assertGreater(obj.get().pose.position.z, 0.6)
+        # back down above the spot (in candle the open gripper would be a cup), open: it drops
+        c.call("rose", "move_to_pose", {"pose": above.tolist(), "symmetric_gripper": True}, timeout=60.0)
+        res = c.call("rose", "gripper_open", {}, timeout=30.0)
+        self.assertFalse(res["holding"])
+        self.assertTrue(wait_until(lambda: obj.get().pose.position.z < 0.03, 10.0), obj.get().pose.position.z)
+        c.call("rose", "safe", {}, timeout=60.0)
+        q, _ = self.q("rose")
+        self.assertLessEqual(np.abs(q - rats_ik.FOLD).max(), 0.01)
 
     def test_6_fold_via_move_joints(self):
         res = self.client.call("dummy", "move_joints", {"q": rats_ik.FOLD.tolist()}, timeout=60.0)
