@@ -16,6 +16,7 @@ from rats_msgs.envelope import nesting_depth_exceeds
 from rats_msgs.error_codes import ErrorCode
 
 from rats.errors import RatsError
+from rats.names import ID_RE
 
 PROTOCOL = 1
 _VALIDATOR = jsonschema.Draft202012Validator(envelope_schema())
@@ -97,11 +98,13 @@ def encode(envelope):
     return text
 
 
+def _valid_id(value):
+    return isinstance(value, str) and len(value) <= 64 and bool(ID_RE.match(value))
+
+
 def error_result(agent_id, action_id, code, message, goal_id="", params=None):
     """A failed result envelope (dict). Ids that break the schema are replaced by 'unknown'."""
-    import re
-    ok = re.compile(r"^[a-z][a-z0-9_]*$")
-    agent_id = agent_id if isinstance(agent_id, str) and ok.match(agent_id) and len(agent_id) <= 64 else "unknown"
-    action_id = action_id if isinstance(action_id, str) and ok.match(action_id) and len(action_id) <= 64 else "unknown"
+    agent_id = agent_id if _valid_id(agent_id) else "unknown"
+    action_id = action_id if _valid_id(action_id) else "unknown"
     return make_envelope(agent_id, action_id, params or {}, goal_id=goal_id if isinstance(goal_id, str) else "",
                          error_code=int(code), error_message=message)
