@@ -223,17 +223,23 @@ class Action:
         return {"id": self.id, "description": self.description, "schema": self.schema}
 
 
+def _prepare(action, params, memory):
+    """Check the references, resolve them from memory, validate: (resolved params, refs)."""
+    if not isinstance(params, dict):
+        raise RatsError(ErrorCode.SCHEMA, "%s: params must be an object" % action.id)
+    check_refs(params)
+    resolved, refs = resolve_refs(params, memory)
+    action.validate(resolved)
+    return resolved, refs
+
+
 def invoke(action, params, memory, logger=None, **context_kw):
     """The life of one goal; returns the result params (dict) or raises RatsError.
 
     Any other exception from user code is logged with its traceback and becomes
     RatsError(HARDWARE, "unexpected ...") — the caller (a member) keeps running.
     """
-    if not isinstance(params, dict):
-        raise RatsError(ErrorCode.SCHEMA, "%s: params must be an object" % action.id)
-    check_refs(params)
-    resolved, refs = resolve_refs(params, memory) if find_refs(params) else (copy.deepcopy(params), [])
-    action.validate(resolved)
+    resolved, refs = _prepare(action, params, memory)
     ctx = Context(resolved, memory, action_id=action.id, **context_kw)
     try:
         result = action.execute(ctx)
@@ -253,9 +259,7 @@ def invoke(action, params, memory, logger=None, **context_kw):
 
 def estimate(action, params, memory):
     """Read-only bid: resolve references, validate, ``cost(ctx)`` (seconds, float ≥ 0)."""
-    check_refs(params)
-    resolved, _ = resolve_refs(params, memory) if find_refs(params) else (copy.deepcopy(params), [])
-    action.validate(resolved)
+    resolved, _ = _prepare(action, params, memory)
     ctx = Context(resolved, memory, action_id=action.id)
     try:
         c = float(action.cost(ctx))
