@@ -203,7 +203,7 @@ class Hawk(Member):
     def __init__(self, io=None, config=None, bias_model=None, member_id="hawk", ros=False):
         self.config = dict(DEFAULTS, **(config or {}))
         self._io = io
-        self._ros = ros  # node: read ~params and the calibration at the first goal (after init_node)
+        self._ros = ros  # node: read ~params and the calibration in on_start (after init_node)
         self.bias_model = bias_model if bias_model is not None else BiasModel()
         super().__init__(member_id, actions=[FindObj(self)])
         if bias_model is None and not ros:
@@ -222,10 +222,15 @@ class Hawk(Member):
             if log:
                 log("hawk: no usable calibration (%s): positions are uncorrected" % e)
 
-    def get_io(self):
-        if self._io is None and self._ros:
+    def on_start(self):
+        """Node start (after init_node): ~params, the calibration, and the camera io, so tf is
+        listening before the first goal."""
+        if self._ros:
             self.config.update(load_params())
             self.load_calibration(self.log.info)
+            self.get_io()
+
+    def get_io(self):
         if self._io is None:
             from rats_perception.ros_io import RosCameraIO
             self._io = RosCameraIO(self.config["cloud_topic"])
