@@ -21,7 +21,7 @@
   </include>
 
   <!-- RATS: the core (registry, global memory, task files) and the members that exist so far.
-       Dummy's and Rose's members (rats_youbot) and the signal light join here when they exist. -->
+       Dummy's and Rose's arm members (rats_youbot) are here; the signal light joins when it exists. -->
   <arg name="core" default="true" doc="start rats_core (coordinator and global memory)"/>
   <arg name="memory_file" default="" doc="global memory file; '' = $ROS_HOME/rats/memory.json"/>
   <arg name="members" default="true" doc="start the RATS members (hawk, eye)"/>
@@ -29,4 +29,6 @@
     <arg name="memory_file" value="$(arg memory_file)"/>
   </include>
   <include if="$(arg members)" file="$(find rats_perception)/launch/perception.launch"/>
+  <arg name="youbot_members" default="true" doc="start the arm members dummy and rose (rats_youbot: candle, fold, move_joints, move_to_pose, approach, gripper_open/close)"/>
+  <include if="$(arg youbot_members)" file="$(find rats_youbot)/launch/youbot.launch"/>
 </launch>
