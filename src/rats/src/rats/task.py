@@ -204,10 +204,15 @@ class Fallback(Node):
             return self.alternative.run(ctx)
 
 
+def check_retry_count(times):
+    """ValueError unless ``times`` is an integer 1..MAX_RETRIES (bools are not counts)."""
+    if not isinstance(times, int) or isinstance(times, bool) or not 1 <= times <= MAX_RETRIES:
+        raise ValueError("retry count must be an integer 1..%d, not %r" % (MAX_RETRIES, times))
+
+
 class Retry(Node):
     def __init__(self, body, times, delay=0.0, name=""):
-        if not isinstance(times, int) or isinstance(times, bool) or not 1 <= times <= MAX_RETRIES:
-            raise ValueError("retry count must be an integer 1..%d, not %r" % (MAX_RETRIES, times))
+        check_retry_count(times)
         self.body = body
         self.times = times
         self.delay = float(delay)
@@ -294,6 +299,12 @@ def _number(value, where, key, minimum=0.0):
     return float(value)
 
 
+def _timeout(data, where):
+    """The step's optional ``timeout`` (s, > 0) or None."""
+    timeout = data.get("timeout")
+    return None if timeout is None else _number(timeout, where, "timeout", 0.001)
+
+
 def _ident(value, where, key, allow_any=False):
     if allow_any and value == "any":
         return value
@@ -339,9 +350,7 @@ def _parse_node(data, where, default_agent):
             check_refs(params)
         except RatsError as e:
             raise TaskFileError(where, e.message)
-        timeout = data.get("timeout")
-        if timeout is not None:
-            timeout = _number(timeout, where, "timeout", 0.001)
+        timeout = _timeout(data, where)
         store = data.get("store")
         if store is not None:
             try:
@@ -367,8 +376,10 @@ def _parse_node(data, where, default_agent):
     elif kind == "retry":
         extra({"retry", "do", "delay"})
         times = data["retry"]
-        if isinstance(times, bool) or not isinstance(times, int) or not 1 <= times <= MAX_RETRIES:
-            raise TaskFileError(where, "retry must be an integer 1..%d, not %r" % (MAX_RETRIES, times))
+        try:
+            check_retry_count(times)
+        except ValueError as e:
+            raise TaskFileError(where, str(e))
         if "do" not in data:
             raise TaskFileError(where, "retry needs 'do' (the steps to repeat)")
         delay = _number(data.get("delay", 0.0), where, "delay")
@@ -391,10 +402,7 @@ def _parse_node(data, where, default_agent):
         variant = h.get("variant", "give")
         if variant not in HANDOVER_VARIANTS:
             raise TaskFileError(where, "handover variant must be one of %s, not %r" % (", ".join(HANDOVER_VARIANTS), variant))
-        timeout = data.get("timeout")
-        if timeout is not None:
-            timeout = _number(timeout, where, "timeout", 0.001)
-        node = Handover(giver, receiver, variant, timeout, name)
+        node = Handover(giver, receiver, variant, _timeout(data, where), name)
     return _tag(node, where)
 
 
