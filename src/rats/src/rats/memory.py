@@ -112,20 +112,34 @@ class MemoryStore:
         except OSError:
             pass
 
+    def _node_at(self, segs):
+        """The node at the path ``segs`` (not a copy: hold the lock), or _MISSING."""
+        node = self._tree
+        for s in segs:
+            if not (isinstance(node, dict) and s in node):
+                return _MISSING
+            node = node[s]
+        return node
+
+    def _persist_or_roll_back(self, old):
+        """Persist the changed tree; on failure restore ``old`` and raise RatsError(HARDWARE)."""
+        try:
+            self._persist()
+        except OSError as e:
+            self._tree = old
+            raise RatsError(ErrorCode.HARDWARE, "memory not persisted to %s: %s" % (self.path, e))
+
     # ---- API --------------------------------------------------------------------------------
     def get(self, path, default=_MISSING):
         """The value (a deep copy) at ``path``; ``default`` or RatsError(MISSING_PARAM) if absent."""
         segs = check_path(path, allow_root=True)
         with self._lock:
-            node = self._tree
-            for s in segs:
-                if isinstance(node, dict) and s in node:
-                    node = node[s]
-                else:
-                    if default is not _MISSING:
-                        return default
-                    raise RatsError(ErrorCode.MISSING_PARAM, "memory has nothing at %r" % path)
-            return copy.deepcopy(node)
+            node = self._node_at(segs)
+            if node is not _MISSING:
+                return copy.deepcopy(node)
+        if default is not _MISSING:
+            return default
+        raise RatsError(ErrorCode.MISSING_PARAM, "memory has nothing at %r" % path)
 
     def set(self, path, value):
         """Store a JSON value at ``path`` (persisted before returning)."""
@@ -144,11 +158,7 @@ class MemoryStore:
                     node[s] = nxt
                 node = nxt
             node[segs[-1]] = value
-            try:
-                self._persist()
-            except OSError as e:
-                self._tree = old
-                raise RatsError(ErrorCode.HARDWARE, "memory not persisted to %s: %s" % (self.path, e))
+            self._persist_or_roll_back(old)
         if self.on_change:
             self.on_change("set", path, value)
 
@@ -156,20 +166,12 @@ class MemoryStore:
         """Remove ``path`` (and its subtree); RatsError(MISSING_PARAM) if absent."""
         segs = check_path(path)
         with self._lock:
-            old = copy.deepcopy(self._tree)
-            node = self._tree
-            for s in segs[:-1]:
-                node = node.get(s) if isinstance(node, dict) else None
-                if not isinstance(node, dict):
-                    raise RatsError(ErrorCode.MISSING_PARAM, "memory has nothing at %r" % path)
-            if segs[-1] not in node:
+            parent = self._node_at(segs[:-1])
+            if not isinstance(parent, dict) or segs[-1] not in parent:
                 raise RatsError(ErrorCode.MISSING_PARAM, "memory has nothing at %r" % path)
-            del node[segs[-1]]
-            try:
-                self._persist()
-            except OSError as e:
-                self._tree = old
-                raise RatsError(ErrorCode.HARDWARE, "memory not persisted to %s: %s" % (self.path, e))
+            old = copy.deepcopy(self._tree)
+            del parent[segs[-1]]
+            self._persist_or_roll_back(old)
         if self.on_change:
             self.on_change("delete", path, None)
 
@@ -177,12 +179,9 @@ class MemoryStore:
         """Leaf paths under ``prefix`` ("" = all), sorted; [] if nothing is there."""
         segs = check_path(prefix, allow_root=True)
         with self._lock:
-            node = self._tree
-            for s in segs:
-                if isinstance(node, dict) and s in node:
-                    node = node[s]
-                else:
-                    return []
+            node = self._node_at(segs)
+            if node is _MISSING:
+                return []
             if not _is_branch(node):
                 return [prefix] if segs else []
             return leaf_paths(node, "/".join(segs))

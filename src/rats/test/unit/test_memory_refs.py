@@ -55,6 +55,18 @@ def test_persisted_atomically_and_survives_reload(tmp_path):
     assert again.get("count", "gone") == "gone"
 
 
+def test_write_that_cannot_be_persisted_is_refused_and_rolled_back(tmp_path):
+    m = MemoryStore(str(tmp_path / "m.json"))
+    m.set("objects/eraser", ERASER)
+    (tmp_path / "blocker").write_text("a file, not a directory")
+    m.path = str(tmp_path / "blocker" / "m.json")        # the disk refuses every write now
+    for write in (lambda: m.set("objects/eraser/size", [1, 1, 1]), lambda: m.delete("objects/eraser")):
+        with pytest.raises(RatsError) as e:
+            write()
+        assert e.value.code == ErrorCode.HARDWARE and "not persisted" in e.value.message
+        assert m.get("objects/eraser") == ERASER        # nothing unacknowledged is kept
+
+
 def test_corrupt_file_is_moved_aside(tmp_path):
     f = tmp_path / "memory.json"
     f.write_text("{not json")
