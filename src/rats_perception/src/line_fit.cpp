@@ -19,27 +19,41 @@ struct Pt {
   double x, y;
 };
 
-// Line through c with unit direction (dx, dy), fitted to pts by total least squares.
-void tlsFit(const std::vector<Pt>& pts, double& cx, double& cy, double& dx, double& dy) {
-  cx = cy = 0;
-  for (const Pt& p : pts) {
-    cx += p.x;
-    cy += p.y;
+// Total least squares line of pts, weighted by w (nullptr: every weight 1; points of weight <= 0
+// do not count): the weighted centroid (cx, cy) and the unit direction (dx, dy). False (and the
+// line unchanged) when no point has a positive weight.
+bool tls(const std::vector<Pt>& pts, const double* w, double& cx, double& cy, double& dx, double& dy) {
+  double sw = 0, mx = 0, my = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const double wi = w ? w[i] : 1.0;
+    if (wi <= 0) continue;
+    sw += wi;
+    mx += wi * pts[i].x;
+    my += wi * pts[i].y;
   }
-  cx /= static_cast<double>(pts.size());
-  cy /= static_cast<double>(pts.size());
+  if (sw <= 0) return false;
+  mx /= sw;
+  my /= sw;
   double sxx = 0, syy = 0, sxy = 0;
-  for (const Pt& p : pts) {
-    const double ex = p.x - cx, ey = p.y - cy;
-    sxx += ex * ex;
-    syy += ey * ey;
-    sxy += ex * ey;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const double wi = w ? w[i] : 1.0;
+    if (wi <= 0) continue;
+    const double ex = pts[i].x - mx, ey = pts[i].y - my;
+    sxx += wi * ex * ex;
+    syy += wi * ey * ey;
+    sxy += wi * ex * ey;
   }
   const double t = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+  cx = mx;
+  cy = my;
   dx = std::cos(t);
   dy = std::sin(t);
+  return true;
 }
 
+void tlsFit(const std::vector<Pt>& pts, double& cx, double& cy, double& dx, double& dy) {
+  tls(pts, nullptr, cx, cy, dx, dy);
+}
 
 // Squared distance sum of pts to the line through (cx, cy) with unit direction (dx, dy).
 double sse(const std::vector<Pt>& pts, double cx, double cy, double dx, double dy) {
@@ -86,34 +100,13 @@ bool bridged(const std::vector<Pt>& in, double cx, double cy, double dx, double 
 // Tukey-weighted total least squares around the current line (scale c): points near the line
 // count fully, the edge of the band (e.g. the short side walls of a recess) fades out.
 void robustRefit(const std::vector<Pt>& pts, double c, double& cx, double& cy, double& dx, double& dy) {
+  std::vector<double> w(pts.size());
   for (int it = 0; it < 5; ++it) {
-    double sw = 0, mx = 0, my = 0;
-    std::vector<double> w(pts.size(), 0.0);
     for (std::size_t i = 0; i < pts.size(); ++i) {
       const double r = (-(pts[i].x - cx) * dy + (pts[i].y - cy) * dx) / c;
-      if (std::fabs(r) < 1.0) {
-        w[i] = (1 - r * r) * (1 - r * r);
-        sw += w[i];
-        mx += w[i] * pts[i].x;
-        my += w[i] * pts[i].y;
-      }
+      w[i] = std::fabs(r) < 1.0 ? (1 - r * r) * (1 - r * r) : 0.0;
     }
-    if (sw <= 0) return;
-    mx /= sw;
-    my /= sw;
-    double sxx = 0, syy = 0, sxy = 0;
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      if (w[i] <= 0) continue;
-      const double ex = pts[i].x - mx, ey = pts[i].y - my;
-      sxx += w[i] * ex * ex;
-      syy += w[i] * ey * ey;
-      sxy += w[i] * ex * ey;
-    }
-    const double t = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
-    cx = mx;
-    cy = my;
-    dx = std::cos(t);
-    dy = std::sin(t);
+    if (!tls(pts, w.data(), cx, cy, dx, dy)) return;
   }
 }
 
