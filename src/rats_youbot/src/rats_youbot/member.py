@@ -309,7 +309,7 @@ class ArmMember(Member):
         self.watcher_config = dict(watcher or {})
         self.gripper_config = dict(gripper or {})
         self.lower, self.upper = rats_ik.LOWER.copy(), rats_ik.UPPER.copy()
-        self.holding = False
+        self._holding = None
         self.last_target = None
 
     def on_start(self):
@@ -330,11 +330,30 @@ class ArmMember(Member):
         return np.asarray(r[0], float) if r is not None else (None if default is None else np.asarray(default, float))
 
     def require_q(self):
-        q = self.current_q()
-        if q is None:
+        """The current joints, or HARDWARE when the driver is silent (nothing is sent then)."""
+        r = self.io.joints() if self.io is not None else None
+        if r is None:
             raise RatsError(ErrorCode.HARDWARE, "%s: no joint states from the driver yet (is /%s's driver running?)"
                             % (self.id, self.robot))
-        return q
+        age = self.io.clock.wall() - r[1]
+        limit = dict(A.WATCHER_DEFAULTS, **self.watcher_config)["state_timeout"]
+        if age > limit:
+            raise RatsError(ErrorCode.HARDWARE, "%s: the newest joint state is %.1f s old (driver of /%s unreachable?); "
+                            "not commanding" % (self.id, age, self.robot))
+        return np.asarray(r[0], float)
+
+    @property
+    def holding(self):
+        """True after gripper_close stopped on something; unknown (after a start) is inferred
+        from the finger width — a half-closed gripper counts as holding (candle is safe)."""
+        if self._holding is None:
+            f = self.io.fingers() if self.io is not None else None
+            return bool(f is not None and self.gripper_watcher().holding(f[0]))
+        return self._holding
+
+    @holding.setter
+    def holding(self, value):
+        self._holding = None if value is None else bool(value)
 
     def intended_q(self, q_now):
         """The last reached target while the arm is still within tolerance of it (the pose the
@@ -411,7 +430,7 @@ class ArmMember(Member):
         raise RatsError(code, "%s %s: %s%s" % (self.id, what, _FAIL_TEXT.get(res.reason, res.reason), detail))
 
     def safe_state(self):
-        """Holding → candle and keep holding; empty → fold (SPEC §10). Never raises."""
+        """Holding → candle and keep holding; empty → fold (SPEC §10). RatsError if it failed."""
         if self.io is None:
             return
         target = rats_ik.CANDLE if self.holding else rats_ik.FOLD
@@ -421,6 +440,7 @@ class ArmMember(Member):
                 self.move_arm(target, None, what="safe state: " + name)
         except RatsError as e:
             self.log.error("%s: safe state %s failed: %s" % (self.id, name, e.message))
+            raise   # the `safe` action reports it; the runtime's call_safe_state logs and goes on
 
 
 def make_member(member_id, **kw):

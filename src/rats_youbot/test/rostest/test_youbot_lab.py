@@ -71,8 +71,15 @@ class YoubotLab(unittest.TestCase):
         wait_until(lambda: rospy.get_time() > t0 + seconds, 10.0)
 
     def test_1_rose_candle(self):
-        res = self.client.call("rose", "candle", {}, timeout=60.0)
+        fb = []
+        res = self.client.call("rose", "candle", {}, timeout=60.0, feedback_cb=lambda env: fb.append(env["params"]))
         q, _ = self.q("rose")
+        # progress feedback while moving (feedback travels on another topic: allow it a moment)
+        wait_until(lambda: len(fb) >= 3, 5.0)
+        prog = [f["progress"] for f in fb]
+        self.assertGreaterEqual(len(prog), 3, fb)
+        self.assertLess(prog[0], 0.5)
+        self.assertEqual(len(fb[-1]["q"]), 5)
         err = np.abs(q - rats_ik.CANDLE)
         rospy.loginfo("rose candle: joint errors %s rad, %d re-sends", np.round(err, 4).tolist(), res["resends"])
         self.assertLessEqual(err.max(), 0.01)

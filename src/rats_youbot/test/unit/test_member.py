@@ -18,9 +18,9 @@ Q_REACH = np.array([2.2, 1.2, -2.0, 2.6, 2.0])
 APPROACH_START = rats_ik.pose(0.15, 0.0, 0.09, 0.0, math.pi, 0.0)
 
 
-def make(q=None, **kw):
+def make(q=None, fingers=(0.0, 0.0), **kw):
     clock = FakeClock()
-    arm = FakeArm(clock, q=q)
+    arm = FakeArm(clock, q=q, fingers=fingers)
     return ArmMember("dummy", io=arm.io(), **kw), arm
 
 
@@ -233,3 +233,30 @@ def test_to_pose_matrix_errors():
     with pytest.raises(ValueError, match="NaN"):
         to_pose_matrix([0, 0, float("nan"), 0, 0, 0])
     assert np.allclose(to_pose_matrix([0.1, 0.2, 0.3, 0, 0, 0])[:3, 3], [0.1, 0.2, 0.3])
+
+
+def test_stale_joint_states_refused_before_sending():
+    m, arm = make()
+    orig = arm.joints
+    arm.joints = lambda: (orig()[0], arm.clock.wall() - 3.0)    # newest reading 3 s old
+    code, msg = code_of(lambda: run(m, "candle"))
+    assert code == ErrorCode.HARDWARE and "3.0 s old" in msg
+    assert arm.arm_commands == []
+
+
+def test_holding_inferred_after_a_restart():
+    m, arm = make(fingers=(0.009, 0.009))       # a member (re)started with the fingers on something
+    assert m.holding
+    m.safe_state()
+    assert np.abs(arm.q - rats_ik.CANDLE).max() <= 0.01
+    m2, arm2 = make()                           # fingers closed on nothing
+    assert not m2.holding
+
+
+def test_safe_action_reports_a_failed_safe_state():
+    m, arm = make()
+    run(m, "candle")
+    arm.frozen = True
+    env = m.handle_goal(encode(make_envelope("dummy", "safe", {})))
+    assert env["header"]["error_code"] == ErrorCode.HARDWARE
+    m.call_safe_state("test")                   # the runtime's path logs and does not raise
