@@ -351,11 +351,6 @@ PYBIND11_MODULE(_core, m)
            py::arg("pose"), py::arg("q_current") = py::none())
       .def("config_of", [](const YoubotKinematics& k, const py::object& q) { return static_cast<int>(k.configOf(jointsArg(q, "q"))); },
            py::arg("q"))
-      .def("to_candle_zero", [](const YoubotKinematics& k, const py::object& q) { return jointsOut(k.toCandleZero(jointsArg(q, "q"))); },
-           py::arg("q"))
-      .def("from_candle_zero",
-           [](const YoubotKinematics& k, const py::object& t) { return jointsOut(k.fromCandleZero(jointsArg(t, "theta"))); },
-           py::arg("theta"))
       .def("within_limits",
            [](const YoubotKinematics& k, const py::object& q, double tol) { return k.withinLimits(jointsArg(q, "q"), tol); },
            py::arg("q"), py::arg("tolerance") = 0.0)
