@@ -15,7 +15,7 @@ import numpy as np
 from rats_perception import _core
 
 __all__ = ["detect_objects", "pointcloud2_to_array", "match_object", "fit_lines_2d", "innermost_lines", "nearest_parallel_line",
-           "yaw_of", "rgb_to_hsv", "pack_rgb"]
+           "yaw_of", "yaw_mod_pi", "rgb_to_hsv", "pack_rgb"]
 
 # sensor_msgs/PointField datatypes -> numpy
 _PF_DTYPES = {1: "i1", 2: "u1", 3: "i2", 4: "u2", 5: "i4", 6: "u4", 7: "f4", 8: "f8"}
@@ -268,12 +268,17 @@ def yaw_of(rotation, frame_rotation=None):
     axis = np.asarray(rotation, dtype=float)[:, 0]
     if frame_rotation is not None:
         axis = np.asarray(frame_rotation, dtype=float) @ axis
-    yaw = math.atan2(axis[1], axis[0])
-    while yaw <= -math.pi / 2:
-        yaw += math.pi
-    while yaw > math.pi / 2:
-        yaw -= math.pi
-    return yaw
+    return yaw_mod_pi(math.atan2(axis[1], axis[0]))
+
+
+def yaw_mod_pi(yaw):
+    """A box's yaw is defined modulo π: map to (-π/2, π/2]."""
+    y = math.fmod(yaw, math.pi)
+    if y <= -math.pi / 2:
+        y += math.pi
+    elif y > math.pi / 2:
+        y -= math.pi
+    return y
 
 
 def rgb_to_hsv(r, g, b):

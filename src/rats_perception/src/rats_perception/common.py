@@ -91,14 +91,7 @@ def transform_matrix(translation, quaternion):
     return t
 
 
-def yaw_mod_pi(yaw):
-    """A box's yaw is defined modulo π: map to (-π/2, π/2]."""
-    y = math.fmod(yaw, math.pi)
-    if y <= -math.pi / 2:
-        y += math.pi
-    elif y > math.pi / 2:
-        y -= math.pi
-    return y
+yaw_mod_pi = rp.yaw_mod_pi  # (-π/2, π/2]; here too for the members' callers
 
 
 def mean_yaw_mod_pi(yaws):
