@@ -85,19 +85,14 @@ class ToyMember(Member):
         self.sleeps = 0
         super().__init__(member_id, actions=[Echo(self), Add(self), Sleep(self), Fail(self), Count(self)])
 
+    def on_start(self):
+        import rospy
+        self.cost_scale = float(rospy.get_param("~cost_scale", self.cost_scale))   # bids scale with it
+
     def safe_state(self):
         self.safe_calls += 1
 
 
 def main():
-    import sys
     from rats.member import run_member
-    name = "toy"
-    for a in sys.argv:
-        if a.startswith("__name:="):
-            name = a.split(":=", 1)[1]
-    scale = 1.0
-    for a in sys.argv:
-        if a.startswith("_cost_scale:="):
-            scale = float(a.split(":=", 1)[1])
-    run_member(lambda: ToyMember(name, scale))
+    run_member(ToyMember)   # the id comes from __name:= (run_member), ~cost_scale from on_start
