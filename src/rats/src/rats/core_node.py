@@ -28,7 +28,7 @@ from rats.action import Action
 from rats.core import Core
 from rats.errors import RatsError
 from rats.member import Member
-from rats.member_runtime import GoalThreads, node_alive
+from rats.member_runtime import GoalThreads, _RospyLog, node_alive
 from rats.memory import MemoryStore, decode_value
 
 
@@ -113,11 +113,10 @@ class CoreNode:
             rospy.Service(names.MEMORY_DELETE, MemoryDelete, self._on_delete),
             rospy.Service(names.MEMORY_LIST, MemoryList, self._on_list),
         ]
-        self.front = Member(names.CORE_NODE, actions=[RunTask(), CheckTask(), Members()])
-        self.front.actions["safe"] = CoreSafe(self.front)
+        self.front = Member(names.CORE_NODE, actions=[RunTask(), CheckTask(), Members(), CoreSafe()])
         self.front.core = self.core
         self.front.memory = memory
-        self.front.log = _Log()
+        self.front.log = _RospyLog(rospy)
         self.goals = GoalThreads(names.CORE_NODE, self.front.handle_goal)
         self.server = actionlib.ActionServer(names.action_ns(names.CORE_NODE), RatsAction, self.goals.on_goal,
                                              self.goals.on_cancel, auto_start=False)
@@ -220,17 +219,6 @@ class CoreNode:
 
     def _on_list(self, req):
         return self._mem("list", lambda: self.R["list"](error_code=0, error_message="", paths=self.core.memory.list(req.path)))
-
-class _Log:
-    def info(self, msg):
-        rospy.loginfo(msg)
-
-    def warn(self, msg):
-        rospy.logwarn(msg)
-
-    def error(self, msg):
-        rospy.logerr(msg)
-
 
 def main(argv=None):
     import sys
