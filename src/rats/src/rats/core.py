@@ -29,11 +29,11 @@ REGISTRATION_SCHEMA = {
     "type": "object",
     "required": ["member_id"],
     "properties": {
-        "member_id": {"type": "string", "pattern": "^[a-z][a-z0-9_]*$", "maxLength": 64},
+        "member_id": {"type": "string", "pattern": names.ID_RE.pattern, "maxLength": 64},
         "check_only": {"type": "boolean"},
         "actions": {"type": "array", "items": {
             "type": "object", "required": ["id"],
-            "properties": {"id": {"type": "string", "pattern": "^[a-z][a-z0-9_]*$"},
+            "properties": {"id": {"type": "string", "pattern": names.ID_RE.pattern},
                            "description": {"type": "string"}, "schema": {"type": "object"}}}},
         "tasks": {"type": "array", "items": {"type": "object", "required": ["id"]}},
         "pid": {"type": "integer"},
