@@ -145,15 +145,16 @@ class Framework(unittest.TestCase):
         fb = []
 
         def one(m):
-            out[m] = self.client.call(m, "sleep", {"seconds": 1.0}, timeout=10, feedback_cb=fb.append)
+            out[m] = self.client.call(m, "sleep", {"seconds": 2.0}, timeout=15, feedback_cb=fb.append)
 
         t0 = time.monotonic()
         ts = [threading.Thread(target=one, args=(m,)) for m in ("alpha", "alpha", "beta")]
         for t in ts:
             t.start()
         for t in ts:
-            t.join(15)
-        self.assertLess(time.monotonic() - t0, 2.5, "goals did not run concurrently")
+            t.join(20)
+        # 2 s each: alpha running its two goals one after the other would take >= 4 s
+        self.assertLess(time.monotonic() - t0, 3.5, "goals did not run concurrently")
         self.assertEqual(set(out), {"alpha", "beta"})
         self.assertTrue(fb and "progress" in fb[0]["params"])
 

@@ -61,11 +61,11 @@ def test_serial_aborts_on_first_failure():
 
 
 def test_parallel_runs_at_once_and_reports_failure_after_all_end():
-    rec = Recorder(delay=0.2)
+    rec = Recorder(delay=0.5)
     t = Task("t", Parallel([s("a", "x"), s("b", "y"), s("c", "z")]))
     t0 = time.monotonic()
     out = run(t, rec)
-    assert time.monotonic() - t0 < 0.5
+    assert time.monotonic() - t0 < 1.25      # one after the other would take 1.5 s
     assert rec.max_active == 3
     assert len(out["result"]["branches"]) == 3
     rec = Recorder(fail={("b", "y"): ErrorCode.HARDWARE})
