@@ -52,6 +52,9 @@ def load(path=None):
     if not isinstance(joints, list) or len(joints) != 5:
         raise ValueError("%s: 'joints' must list the 5 arm joints" % path)
     for i, j in enumerate(joints):
+        if not isinstance(j, dict):
+            raise ValueError("%s: joints[%d] must be a mapping (name, xyz, rpy, axis, lower, upper, candle), got %r"
+                             % (path, i, j))
         what = "%s: joints[%d] (%s)" % (path, i, j.get("name"))
         xyz = _vec(j.get("xyz"), 3, what + " xyz")
         rpy = _vec(j.get("rpy"), 3, what + " rpy")
@@ -79,6 +82,8 @@ def load(path=None):
         if i >= 2 and (xyz[0] or xyz[1]):
             raise ValueError("%s: links 2..4 must lie along z, got xyz %r" % (what, xyz))
     tool = geo["tool"]
+    if not isinstance(tool, dict):
+        raise ValueError("%s: 'tool' must be a mapping with xyz (and rpy), got %r" % (path, tool))
     txyz = _vec(tool.get("xyz"), 3, "tool xyz")
     trpy = _vec(tool.get("rpy", [0, 0, 0]), 3, "tool rpy")
     if txyz[0] or txyz[1] or any(trpy):

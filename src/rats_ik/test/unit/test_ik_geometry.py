@@ -88,6 +88,8 @@ def test_from_yaml_with_override():
     (lambda g: g["joints"][0].__setitem__("lower", 7.0), "lower limit"),
     (lambda g: g["tool"].__setitem__("xyz", [0, 0.01, 0.105]), "tool point"),
     (lambda g: g["joints"].pop(), "5 arm joints"),
+    (lambda g: g["joints"].__setitem__(2, [0, 0, 0.135]), r"joints\[2\] must be a mapping"),
+    (lambda g: g.__setitem__("tool", 0.105), "'tool' must be a mapping"),
 ])
 def test_yaml_that_is_no_youbot_is_refused(tmp_path, geo_raw, mutate, match):
     g = copy.deepcopy(geo_raw)
