@@ -201,6 +201,25 @@ class YoubotLab(unittest.TestCase):
         q, _ = self.q("rose")
         self.assertLessEqual(np.abs(q - rats_ik.FOLD).max(), 0.01)
 
+    def test_8_motors_off_fails_clearly_then_recovers(self):
+        from std_srvs.srv import Empty
+        off = rospy.ServiceProxy("/dummy/arm_1/switchOffMotors", Empty)
+        on = rospy.ServiceProxy("/dummy/arm_1/switchOnMotors", Empty)
+        self.client.call("dummy", "candle", {}, timeout=60.0)
+        off()
+        try:
+            t0 = time.monotonic()
+            with self.assertRaises(RatsError) as e:
+                self.client.call("dummy", "move_joints", {"q": [2.5, 1.0, -2.0, 2.0, 2.5]}, timeout=60.0)
+            rospy.loginfo("dummy with motors off: %s after %.1f s", e.exception, time.monotonic() - t0)
+            self.assertIn(e.exception.code, (ErrorCode.HARDWARE, ErrorCode.TIMEOUT))
+            self.assertIn("re-send", e.exception.message)
+        finally:
+            on()
+        res = self.client.call("dummy", "candle", {}, timeout=60.0)
+        q, _ = self.q("dummy")
+        self.assertLessEqual(np.abs(q - rats_ik.CANDLE).max(), 0.01)
+
     def test_6_fold_via_move_joints(self):
         res = self.client.call("dummy", "move_joints", {"q": rats_ik.FOLD.tolist()}, timeout=60.0)
         q, _ = self.q("dummy")
