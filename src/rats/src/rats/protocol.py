@@ -12,13 +12,12 @@ import json
 import jsonschema
 
 from rats_msgs import MAX_MESSAGE_BYTES, MAX_NESTING_DEPTH, envelope_schema
-from rats_msgs.envelope import nesting_depth_exceeds
+from rats_msgs.envelope import PROTOCOL, make_envelope, nesting_depth_exceeds  # noqa: F401 (rats.protocol API)
 from rats_msgs.error_codes import ErrorCode
 
 from rats.errors import RatsError
 from rats.names import ID_RE
 
-PROTOCOL = 1
 _VALIDATOR = jsonschema.Draft202012Validator(envelope_schema())
 
 
@@ -72,17 +71,6 @@ def parse_message(text):
     msg = decode_json(text)
     validate_envelope(msg)
     return msg
-
-
-def make_envelope(agent_id, action_id, params=None, goal_id="", error_code=None, error_message=None):
-    """Build an envelope dict. Results pass ``error_code`` (0 = OK)."""
-    header = {"protocol": PROTOCOL, "agent_id": agent_id, "action_id": action_id}
-    if goal_id:
-        header["goal_id"] = str(goal_id)[:256]
-    if error_code is not None:
-        header["error_code"] = int(error_code)
-        header["error_message"] = "" if error_message is None else str(error_message)
-    return {"header": header, "params": {} if params is None else params}
 
 
 def encode(envelope):

@@ -15,19 +15,10 @@ import sys
 import jsonschema
 
 from rats_msgs import MAX_MESSAGE_BYTES, MAX_NESTING_DEPTH, envelope_schema, nesting_depth_exceeds
+from rats_msgs.envelope import make_envelope
 from rats_msgs.error_codes import ErrorCode
 
 _VALIDATOR = jsonschema.Draft202012Validator(envelope_schema())
-
-
-def make_envelope(agent_id, action_id, params, goal_id="", error_code=None, error_message=None):
-    header = {"protocol": 1, "agent_id": agent_id, "action_id": action_id}
-    if goal_id:
-        header["goal_id"] = goal_id
-    if error_code is not None:
-        header["error_code"] = int(error_code)
-        header["error_message"] = error_message or ""
-    return {"header": header, "params": params}
 
 
 def answer(goal_json, agent_id="echo"):

@@ -5,6 +5,18 @@ import os
 ENVELOPE_SCHEMA_FILE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "envelope.schema.json")
 MAX_MESSAGE_BYTES = 64 * 1024   # larger messages are refused (INVALID_JSON)
 MAX_NESTING_DEPTH = 32          # deeper nesting is refused (INVALID_JSON)
+PROTOCOL = 1                    # header.protocol
+
+
+def make_envelope(agent_id, action_id, params=None, goal_id="", error_code=None, error_message=None):
+    """Build an envelope dict. Results pass ``error_code`` (0 = OK)."""
+    header = {"protocol": PROTOCOL, "agent_id": agent_id, "action_id": action_id}
+    if goal_id:
+        header["goal_id"] = str(goal_id)[:256]
+    if error_code is not None:
+        header["error_code"] = int(error_code)
+        header["error_message"] = "" if error_message is None else str(error_message)
+    return {"header": header, "params": {} if params is None else params}
 
 
 def envelope_schema():
