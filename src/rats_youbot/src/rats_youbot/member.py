@@ -21,7 +21,6 @@ The member talks to the arm through an ``io`` object (``joints()``, ``fingers()`
 ``send_arm(q)``, ``send_gripper(l, r)``, ``clock``, ``lookup(target, source, timeout)``):
 :class:`rats_youbot.ros_io.RosArmIO` on ROS, :class:`rats_youbot.testing.FakeIO` in unit tests.
 """
-import time
 
 import numpy as np
 
@@ -108,13 +107,9 @@ class ArmAction(Action):
         raise NotImplementedError
 
     def cost(self, ctx):
-        m = self.member
-        q_now = m.current_q(default=rats_ik.FOLD)
-        try:
-            q = self.target(ctx, q_now)
-        except RatsError:
-            raise
-        return A.motion_time(q_now, q) + COST_OVERHEAD
+        """Read-only: largest |Δq| / velocity limit + overhead (s); from fold without joint states."""
+        q_now = self.member.current_q(default=rats_ik.FOLD)
+        return A.motion_time(q_now, self.target(ctx, q_now)) + COST_OVERHEAD
 
     def execute(self, ctx):
         m = self.member
@@ -442,6 +437,3 @@ class ArmMember(Member):
             self.log.error("%s: safe state %s failed: %s" % (self.id, name, e.message))
             raise   # the `safe` action reports it; the runtime's call_safe_state logs and goes on
 
-
-def make_member(member_id, **kw):
-    return ArmMember(member_id, **kw)

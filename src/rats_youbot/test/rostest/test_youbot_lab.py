@@ -1,6 +1,5 @@
 #!/usr/bin/env python3
 """rostest: the dummy and rose arm members against lab_sim's driver topics (noise off)."""
-import json
 import math
 import os
 import shutil

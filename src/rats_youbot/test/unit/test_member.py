@@ -1,7 +1,6 @@
 """The arm member's actions with rats.testing.FakeContext and a fake arm (no ROS, no master)."""
 import json
 import math
-import threading
 
 import numpy as np
 import pytest
