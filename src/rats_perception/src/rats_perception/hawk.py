@@ -113,9 +113,12 @@ class BiasModel:
         if not isinstance(d, dict) or d.get("model", "quadratic_xy") != "quadratic_xy":
             raise ValueError("not a hawk calibration (model quadratic_xy): %r" % (d,))
         for k in ("dx", "dy"):
-            if len(d.get(k, [])) > cls.TERMS:
-                raise ValueError("%s has more than %d terms" % (k, cls.TERMS))
-        return cls(d.get("origin", (2.0, 1.5)), d.get("dx", []), d.get("dy", []), d.get("info"))
+            if not isinstance(d.get(k, []), (list, tuple)) or len(d.get(k, [])) > cls.TERMS:
+                raise ValueError("%s must be a list of at most %d coefficients, got %r" % (k, cls.TERMS, d.get(k)))
+        try:
+            return cls(d.get("origin", (2.0, 1.5)), d.get("dx", []), d.get("dy", []), d.get("info"))
+        except (TypeError, ValueError, IndexError) as e:
+            raise ValueError("hawk calibration: origin must be [x0, y0] and dx/dy numbers (%s)" % e)
 
     def save(self, path):
         tmp = path + ".tmp"

@@ -88,6 +88,12 @@ def test_bias_model_fit_recovers_the_field_and_roundtrips(tmp_path):
         BiasModel.fit(measured[:2], true[:3])
     with pytest.raises(ValueError):
         BiasModel.from_dict({"model": "spline"})
+    for bad in ({"dx": 0.5}, {"origin": 2.0}, {"dy": ["a"]}):
+        with pytest.raises(ValueError):
+            BiasModel.from_dict(bad)
+    # a malformed calibration file: the member starts uncorrected (no exception out of it)
+    f.write_text("model: quadratic_xy\ndx: 0.5\n")
+    assert Hawk(config={"calibration_file": str(f)}).bias_model.identity
 
 
 def test_find_obj_calibrated_within_5cm_and_writes_memory():
