@@ -65,7 +65,8 @@ class YoubotLab(unittest.TestCase):
         r = rospy.ServiceProxy("/%s/cost" % member, Cost)(json=encode(make_envelope(member, action, params)))
         return r.error_code, r.error_message, r.cost
 
-    def settle(self, robot, seconds=0.5):
+    def settle(self, seconds=0.5):
+        """Let sim time pass (wall-bounded)."""
         t0 = rospy.get_time()
         wait_until(lambda: rospy.get_time() > t0 + seconds, 10.0)
 
@@ -97,7 +98,7 @@ class YoubotLab(unittest.TestCase):
         self.assertEqual(self.bid("dummy", "move_to_pose", {"pose": UNREACHABLE})[0], ErrorCode.UNREACHABLE)
         res = self.client.call("dummy", "move_to_pose", {"pose": REACHABLE}, timeout=60.0)
         self.assertFalse(res["projected"])
-        self.settle("dummy")
+        self.settle()
         q, _ = self.q("dummy")
         dp, dr = rats_ik.pose_error(target, rats_ik.fk(q))
         rospy.loginfo("dummy move_to_pose: FK of joint_states vs target: %s mm, %s deg (config %s)",
@@ -120,7 +121,7 @@ class YoubotLab(unittest.TestCase):
             self.client.call("dummy", "move_joints", {"q": [6.5, 1.0, -1.0, 1.0, 1.0]}, timeout=30.0)
         self.assertEqual(e.exception.code, ErrorCode.UNREACHABLE)
         self.assertIn("arm_joint_1", e.exception.message)
-        self.settle("dummy", 1.0)
+        self.settle(1.0)
         q1, _ = self.q("dummy")
         self.assertEqual(len(self.commands.all), n_cmd, "an arm command was sent for an unreachable target")
         # (the sim's position control creeps by ~1 mrad/s after a motion; a move would be far larger)
@@ -143,7 +144,7 @@ class YoubotLab(unittest.TestCase):
         self.client.call("dummy", "move_to_pose", {"pose": start.tolist()}, timeout=60.0)
         res = self.client.call("dummy", "approach", {}, timeout=60.0)
         self.assertEqual(res["waypoints"], 8)
-        self.settle("dummy")
+        self.settle()
         q, _ = self.q("dummy")
         dp, dr = rats_ik.pose_error(rats_ik.fk(q), start)
         rospy.loginfo("dummy approach: moved %s mm", np.round(dp * 1e3, 2).tolist())
@@ -165,7 +166,7 @@ class YoubotLab(unittest.TestCase):
         obj = Latest("/lab_sim/ground_truth/object", PoseStamped)
         place = rospy.ServiceProxy("/lab_sim/place_object", PlaceObject)
         self.assertTrue(place(*OBJ).success)
-        self.settle("rose", 0.5)
+        self.settle(0.5)
         # gripper straight down, fingers across the object's long axis, in rose/arm_link_0
         grasp_map = rats_ik.pose(OBJ[0], OBJ[1], GRASP_Z, 0.0, math.pi, OBJ[2])
         grasp = np.linalg.inv(self.rose_arm_base()) @ grasp_map
