@@ -295,9 +295,13 @@ class Framework(unittest.TestCase):
         w = subprocess.Popen(["rats", "watch", "--duration", "8"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                              text=True, start_new_session=True)
         PROCS.append(w)
-        time.sleep(3.0)
-        self.client.call("rats_core", "run_task", {"task": "task: watched\nsteps: [{agent: alpha, action: echo}]"},
-                         timeout=20)
+        # the console needs a moment to start and subscribe (longer under load): run the task again
+        # and again until the watch ends, instead of guessing how long that moment is
+        deadline = time.monotonic() + 30.0
+        while w.poll() is None and time.monotonic() < deadline:
+            self.client.call("rats_core", "run_task", {"task": "task: watched\nsteps: [{agent: alpha, action: echo}]"},
+                             timeout=20)
+            time.sleep(0.5)
         out, _ = w.communicate(timeout=30)
         self.assertEqual(w.returncode, 0, out)
         self.assertIn("task_start", out)
