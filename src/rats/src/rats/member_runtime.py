@@ -399,6 +399,10 @@ def main(member_factory, argv=None):
     for a in argv:
         if a.startswith("__name:="):
             member.id = a.split(":=", 1)[1]
+    if not names.ID_RE.match(member.id) or len(member.id) > 64:   # Member() checked its own id; a remap is new
+        print("rats: member id %r (from __name:=) must match [a-z][a-z0-9_]* (at most 64 characters)" % member.id,
+              file=sys.stderr)
+        return 2
     try:
         why = id_in_use(member.id)
     except RatsError as e:
