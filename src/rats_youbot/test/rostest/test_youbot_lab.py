@@ -220,6 +220,43 @@ class YoubotLab(unittest.TestCase):
         q, _ = self.q("dummy")
         self.assertLessEqual(np.abs(q - rats_ik.CANDLE).max(), 0.01)
 
+    def test_9_busy_arm_and_cancel(self):
+        import threading
+        c = self.client
+        c.call("rose", "fold", {}, timeout=60.0)
+        fb, out, cancel = [], {}, threading.Event()
+
+        def run():
+            try:
+                out["result"] = c.call("rose", "candle", {}, timeout=60.0, cancel_event=cancel,
+                                       feedback_cb=lambda env: fb.append(env["params"]))
+            except RatsError as e:
+                out["error"] = e
+        t = threading.Thread(target=run, daemon=True)
+        t.start()
+        self.assertTrue(wait_until(lambda: len(fb) >= 1, 10.0), "no feedback from the moving arm")
+        # a second goal for the same arm while it moves: BUSY, and it sends nothing
+        with self.assertRaises(RatsError) as e:
+            c.call("rose", "fold", {}, timeout=30.0)
+        self.assertEqual(e.exception.code, ErrorCode.BUSY)
+        cancel.set()
+        t.join(30.0)
+        self.assertFalse(t.is_alive())
+        self.assertIn("error", out, out)
+        self.assertEqual(out["error"].code, ErrorCode.ABORTED_BY_CORE)
+        q0, _ = self.q("rose")
+        self.settle(1.0)
+        q1, _ = self.q("rose")
+        self.settle(0.5)
+        q2, _ = self.q("rose")
+        rospy.loginfo("rose canceled: %.3f rad from candle; moved %.3f rad after the result, then %.4f rad",
+                      np.abs(q1 - rats_ik.CANDLE).max(), np.abs(q1 - q0).max(), np.abs(q2 - q1).max())
+        self.assertGreater(np.abs(q1 - rats_ik.CANDLE).max(), 0.1, "the canceled motion went on to candle")
+        # the hold command (the position at the cancel) lags the moving arm by a few cycles
+        self.assertLess(np.abs(q1 - q0).max(), 0.4, "the arm did not stop after the cancel")
+        self.assertLess(np.abs(q2 - q1).max(), 0.005, "the arm does not hold still after the cancel")
+        c.call("rose", "fold", {}, timeout=60.0)
+
     def test_6_fold_via_move_joints(self):
         res = self.client.call("dummy", "move_joints", {"q": rats_ik.FOLD.tolist()}, timeout=60.0)
         q, _ = self.q("dummy")
