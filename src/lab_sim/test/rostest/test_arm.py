@@ -7,7 +7,6 @@ import unittest
 import rospy
 import rosservice
 import rostest
-import yaml
 from std_srvs.srv import Empty
 
 from lab_sim.testing import ARM_JOINTS, FINGERS, LabClient, SimClock, wait_until
@@ -117,11 +116,19 @@ class Arm(unittest.TestCase):
         self.clock.sleep(0.3)
         start = c.joints()["arm_joint_1"]
         c.arm_velocity({"arm_joint_1": -0.5})
-        self.clock.sleep(1.0)
+        # the rate between two joint_states 0.5 s (their sim stamps) apart once the joint moves:
+        # the displacement over a fixed window also counted how late (in sim time, at
+        # real_time_factor 2 on a loaded machine) the start and stop commands landed
+        self.assertTrue(wait_until(lambda: c.joints()["arm_joint_1"] < start - 0.02, 10), "no motion")
+        m0 = c.js.get()
+        self.clock.sleep(0.5)
+        m1 = c.js.get()
         c.arm_velocity({"arm_joint_1": 0.0})
+        i = m0.name.index("arm_joint_1")
+        rate = (m1.position[i] - m0.position[i]) / (m1.header.stamp - m0.header.stamp).to_sec()
+        rospy.loginfo("arm_joint_1 rate under -0.5 rad/s velocity command: %.4f rad/s", rate)
+        self.assertAlmostEqual(rate, -0.5, delta=0.05)
         self.clock.sleep(0.2)
-        moved = c.joints()["arm_joint_1"] - start
-        self.assertAlmostEqual(moved, -0.5, delta=0.08)
 
     def test_8_gripper_opens_and_closes(self):
         c = self.c["rose"]
