@@ -20,7 +20,6 @@ import numpy as np
 import PyKDL
 
 import rats_ik
-from rats_ik import _core
 
 POS_TOL, ROT_TOL = 1e-5, 1e-4
 

@@ -5,7 +5,6 @@ import json
 import math
 import unittest
 
-import numpy as np
 import rospy
 import rosservice
 import rostest

@@ -1,6 +1,5 @@
 #!/usr/bin/env python3
 """rostest: the driver interface of both simulated youBots (SPEC §3, §10)."""
-import math
 import time
 import unittest
 

@@ -10,7 +10,6 @@ from rats import RatsError
 from rats.testing import FakeContext
 from rats_msgs.error_codes import ErrorCode
 
-import rats_perception as rp
 from rats_perception import synthetic as sy
 from rats_perception.common import CloudSlot, transform_matrix, yaw_mod_pi
 from rats_perception.eye import Eye, FindObjNear, check_view
