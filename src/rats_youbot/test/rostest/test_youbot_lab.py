@@ -109,6 +109,28 @@ class YoubotLab(unittest.TestCase):
         res2 = self.client.call("dummy", "move_to_pose", {"pose": target.tolist(), "frame": "local"}, timeout=60.0)
         self.assertLess(np.abs(np.array(res2["q"]) - q).max(), 0.011)
 
+    def test_2b_dummy_move_to_pose_in_map(self):
+        """A pose given in map goes through tf (map -> dummy/arm_link_0 is static in the lab)."""
+        import tf2_ros
+        buf = tf2_ros.Buffer()
+        tf2_ros.TransformListener(buf)
+        t = buf.lookup_transform("map", "dummy/arm_link_0", rospy.Time(0), rospy.Duration(10.0))
+        tr, r = t.transform.translation, t.transform.rotation
+        yaw = 2 * math.atan2(r.z, r.w)        # the arm base stands upright: a yaw only
+        self.assertLess(abs(r.x) + abs(r.y), 1e-6)
+        T_map_arm = rats_ik.pose(tr.x, tr.y, tr.z, 0.0, 0.0, yaw)
+        local = rats_ik.fk([2.6, 1.0, -1.8, 2.4, 2.5])
+        res = self.client.call("dummy", "move_to_pose", {"pose": (T_map_arm @ local).tolist(), "frame": "map"},
+                               timeout=60.0)
+        self.settle()
+        q, _ = self.q("dummy")
+        dp, dr = rats_ik.pose_error(local, rats_ik.fk(q))
+        rospy.loginfo("dummy move_to_pose in map: %s mm, %s deg", np.round(dp * 1e3, 2).tolist(),
+                      np.round(np.degrees(dr), 3).tolist())
+        self.assertLess(np.abs(dp).max(), 0.005)
+        self.assertLess(np.degrees(np.abs(dr)).max(), 1.0)
+        self.assertLess(np.abs(np.array(res["pose"][:3]) - local[:3, 3]).max(), 1e-4)
+
     def test_3_unreachable_does_not_move(self):
         q0, _ = self.q("dummy")
         n_rej = len(self.lab["dummy"].rejected.all)
