@@ -54,8 +54,14 @@ class _Connection:
 
     def connected(self):
         # no /status subscription: the server's status array grows with every recent goal and
-        # decoding it per goal costs more than the round trip itself
-        return self.goal_pub.get_num_connections() > 0 and self.result_sub.get_num_connections() > 0
+        # decoding it per goal costs more than the round trip itself.
+        # rospy counts a subscriber's link before its TCP handshake (it adds the transport first);
+        # a result published before the handshake is lost for good (the server ignores the re-sent
+        # goal id while it remembers the goal), so the result link counts once its handshake is done.
+        impl = self.result_sub.impl
+        links = list((impl.connections if impl is not None else None) or [])
+        return self.goal_pub.get_num_connections() > 0 and any(
+            getattr(c, "header", None) is not None and not c.done for c in links)
 
     def wait_connected(self, timeout):
         deadline = time.monotonic() + timeout
