@@ -306,6 +306,11 @@ class Core:
                 self.busy[agent] -= 1
         if "error" in box:
             e = box["error"]
+            if e.code != ErrorCode.MEMBER_LOST and not self.node_alive(agent):
+                # died before its heartbeat went silent (e.g. while the core connected to it): the
+                # transport's error must not hide the loss, which makes the others go safe
+                e = RatsError(ErrorCode.MEMBER_LOST, "member %s died during the step (%s)" % (agent, e.message),
+                              {"lost_member": agent})
             self.progress({"event": "step_end", "run": run_id, "agent": agent, "action": action,
                            "error_code": int(e.code), "error_message": e.message})
             raise e

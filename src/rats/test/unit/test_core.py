@@ -140,6 +140,29 @@ def test_member_lost_mid_step_aborts_task_and_others_go_safe():
     assert core.check_lost() == ["alpha"]
 
 
+def test_member_dead_before_its_step_connects_is_member_lost_and_others_go_safe():
+    # killed while the core still connects to it: the transport error must not hide the loss
+    safe = []
+    alive = {"alpha": True, "beta": True}
+
+    def send(agent, action, params, timeout, cancel):
+        if action == "safe":
+            safe.append(agent)
+            return {}
+        if agent == "alpha":
+            alive["alpha"] = False
+            raise RatsError(ErrorCode.UNKNOWN_ACTION, "no RATS member serves /alpha/rats (waited 5.0 s)")
+        return {}
+
+    core = Core(DictMemory(), send=send, node_alive=lambda m: alive[m])
+    reg(core, "alpha", ["work"])
+    reg(core, "beta", ["work"])
+    with pytest.raises(RatsError) as e:
+        core.run_task_text("steps:\n  - {agent: beta, action: work}\n  - {agent: alpha, action: work}\n")
+    assert e.value.code == ErrorCode.MEMBER_LOST and "alpha" in e.value.message
+    assert safe == ["beta"]
+
+
 def test_step_failure_is_reported_with_step_name():
     def send(agent, action, params, timeout, cancel):
         raise RatsError(ErrorCode.UNREACHABLE, "too far")
