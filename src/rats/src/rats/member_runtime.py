@@ -235,6 +235,7 @@ class MemberRuntime:
         self.core_epoch = ""            # the latest epoch seen on /rats_core/epoch
         self.last_core_heartbeat = 0.0  # monotonic
         self.refused = ""
+        self.register_sent = False
         self.safe_since_activity = True   # nothing to make safe before the first goal
         self.in_safe_state = False         # safe_state() ran and no goal since (heartbeat "safe")
         self._stop = threading.Event()
@@ -325,6 +326,7 @@ class MemberRuntime:
             if need:
                 try:
                     rospy.wait_for_service(names.REGISTER, timeout=0.5)
+                    self.register_sent = True    # the core may list us before we read its answer
                     resp = proxy(member_id=self.member.id, json=payload)
                     if resp.error_code == 0:
                         self.epoch = resp.epoch
@@ -384,7 +386,7 @@ class MemberRuntime:
     def shutdown(self):
         self._stop.set()
         self._register_now.set()
-        if self.epoch:
+        if self.epoch or self.register_sent:   # a shutdown right after registering must unregister too
             try:
                 from rats_msgs.srv import Unregister
                 self.rospy.ServiceProxy(names.UNREGISTER, Unregister)(member_id=self.member.id)
