@@ -17,6 +17,7 @@ import yaml
 TASK_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
                          "tasks", "tidy_up.yaml")
 HAWK_GOAL_M = 0.05   # SPEC §1: Hawk's rough global position, 5 cm
+EYE_GOAL_M = 0.005   # SPEC §1: Eye's precise local position, 5 mm
 
 
 def object_data(lab_config):
@@ -46,15 +47,25 @@ def wait_for_members(client, members, timeout):
     raise TimeoutError("after %.0f s still not registered with /rats_core: %s" % (timeout, ", ".join(missing)))
 
 
+def memory_or_none(memory, path):
+    try:
+        return memory.get(path)
+    except Exception:
+        return None
+
+
 def planar_error(xyz, truth_xy):
     return math.hypot(xyz[0] - truth_xy[0], xyz[1] - truth_xy[1])
 
 
-def run(lab_config, client, memory, ground_truth=None, members=("hawk", "eye"), timeout=120.0, log=print):
+def run(lab_config, client, memory, ground_truth=None, members=("hawk", "eye", "rose"), timeout=120.0, log=print,
+        eye_truth=None):
     """Run the scenario; returns a report dict (``ok`` plus one row per step).
 
     ``client``: a rats.client.RatsClient; ``memory``: rats.member_runtime.CoreMemory;
-    ``ground_truth``: optional callable returning the object's true (x, y) in map (report only)."""
+    ``ground_truth``: optional callable returning the object's true (x, y) in map (report only);
+    ``eye_truth``: optional callable returning the true top-face centre (x, y, z) in Rose's
+    arm_link_0 (report only)."""
     report = {"ok": False, "steps": []}
     t0 = time.monotonic()
     registry = wait_for_members(client, members, timeout)
@@ -81,22 +92,33 @@ def run(lab_config, client, memory, ground_truth=None, members=("hawk", "eye"), 
         result, task_ok, task_detail = {}, False, "task failed: %s" % e
     log("[tidy_up] %s" % task_detail)
 
-    position = None
-    try:
-        position = memory.get("objects/%s/position" % name)
-    except Exception as e:
-        task_detail += "; no position in memory (%s)" % e
-    row = {"step": "2 hawk find_obj", "ok": bool(task_ok and position), "detail": task_detail, "position": position}
+    position = memory_or_none(memory, "objects/%s/position" % name)
+    report["steps"].append({"step": "task " + os.path.basename(TASK_FILE), "ok": task_ok, "detail": task_detail})
+    row = {"step": "2 hawk find_obj", "ok": bool(position), "detail": "" if position else "no position",
+           "position": position}
     if position and ground_truth is not None:
         truth = ground_truth()
         if truth is not None:
             row["error_m"] = planar_error(position["xyz"], truth)
             row["ok"] = row["ok"] and row["error_m"] <= HAWK_GOAL_M
-            row["detail"] += "; xy (%.3f, %.3f) vs truth (%.3f, %.3f): error %.1f cm (goal %.0f cm)" % (
+            row["detail"] += "xy (%.3f, %.3f) vs truth (%.3f, %.3f): error %.1f cm (goal %.0f cm)" % (
                 position["xyz"][0], position["xyz"][1], truth[0], truth[1], 100 * row["error_m"], 100 * HAWK_GOAL_M)
     report["steps"].append(row)
-    report["steps"].append({"step": "3-6 drive, pick up, handover, place", "ok": None,
-                            "detail": "not run: needs the rats_youbot members (Dummy, Rose), not built yet"})
+
+    eye = memory_or_none(memory, "scenario/eye_result")
+    row = {"step": "3 rose candle + eye find_obj_near", "ok": bool(eye),
+           "detail": "no result" if not eye else "", "position": eye and eye.get("position")}
+    if eye:
+        p = eye["position"]
+        row["detail"] = "xyz (%.4f, %.4f, %.4f) in %s, yaw %.1f deg" % (tuple(p["xyz"]) + (p["frame"], math.degrees(p["yaw"])))
+        truth = eye_truth() if eye_truth is not None else None
+        if truth is not None:
+            row["error_m"] = math.dist(p["xyz"], truth)
+            row["ok"] = row["error_m"] <= EYE_GOAL_M
+            row["detail"] += "; error %.1f mm (goal %.0f mm)" % (1000 * row["error_m"], 1000 * EYE_GOAL_M)
+    report["steps"].append(row)
+    report["steps"].append({"step": "4-6 drive, pick up, handover, place", "ok": None,
+                            "detail": "not run yet: needs Rose's base driving/localization, pickup and the handover"})
     report["ok"] = all(s["ok"] is not False for s in report["steps"])
     report["task_result"] = result
     return report

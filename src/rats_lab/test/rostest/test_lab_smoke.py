@@ -20,6 +20,10 @@ class LabSmoke(unittest.TestCase):
         self.assertIsNotNone(hawk["position"], hawk["detail"])
         self.assertEqual(hawk["position"]["frame"], "map")
         self.assertLessEqual(hawk["error_m"], scenario.HAWK_GOAL_M, hawk["detail"])
+        eye = rows["3"]
+        self.assertIsNotNone(eye["position"], eye["detail"])
+        self.assertEqual(eye["position"]["frame"], "rose/arm_link_0")
+        self.assertLessEqual(eye["error_m"], scenario.EYE_GOAL_M, eye["detail"])
         self.assertTrue(report["ok"])
 
 
