@@ -14,22 +14,15 @@ Run: make bench   (or: source devel/setup.bash; .venv/bin/python bench/rats_rtt.
 """
 import argparse
 import os
-import signal
-import socket
 import subprocess
 import sys
 import tempfile
 import time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tools"))
+from procs import free_port, stop_group as stop  # noqa: E402
+
 GOAL_P95_MS = 10.0
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
 
 
 def pct(xs, q):
@@ -41,16 +34,6 @@ def row(name, ts):
     ms = [t * 1e3 for t in ts]
     print("%-49s %8.2f %8.2f %8.2f %8.2f" % (name, pct(ms, 50), pct(ms, 95), pct(ms, 99), max(ms)), flush=True)
     return pct(ms, 50), pct(ms, 95)
-
-
-def stop(p):
-    if p.poll() is None:
-        os.killpg(p.pid, signal.SIGINT)
-        try:
-            p.wait(10)
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            p.wait(5)
 
 
 def main():

@@ -9,20 +9,16 @@ Goal (issue 3): >= 3x real time without cameras. Prints both figures. Starts its
 """
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tools"))
+from procs import free_port  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MEASURE_S = float(os.environ.get("SIM_RTF_SECONDS", "15"))
 GOAL = 3.0
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def main():

@@ -14,8 +14,6 @@ Run: make bench   (or: source devel/setup.bash; .venv/bin/python bench/youbot_ar
 import argparse
 import math
 import os
-import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -23,25 +21,10 @@ import time
 
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tools"))
+from procs import free_port, stop_group as stop  # noqa: E402
+
 GOAL_MM, GOAL_DEG = 5.0, 1.0
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
-
-
-def stop(p):
-    if p.poll() is None:
-        os.killpg(p.pid, signal.SIGINT)
-        try:
-            p.wait(15)
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            p.wait(5)
 
 
 def poses(n, seed):

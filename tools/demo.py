@@ -9,20 +9,13 @@ Options: --seed N, --gui, --keep (leave the lab running until Ctrl-C).
 """
 import argparse
 import os
-import signal
-import socket
 import subprocess
 import sys
 import tempfile
 import time
+from procs import free_port, stop_group as stop
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def wait_for_master(uri, lab, timeout):
@@ -34,21 +27,6 @@ def wait_for_master(uri, lab, timeout):
             return True
         time.sleep(0.2)
     return False
-
-
-def stop(proc, timeout=20):
-    """SIGINT the process group (roslaunch shuts its nodes down), then escalate."""
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-        if proc.poll() is not None:
-            return
-        try:
-            os.killpg(proc.pid, sig)
-        except ProcessLookupError:
-            return
-        try:
-            proc.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            continue
 
 
 def main():
