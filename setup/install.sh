@@ -21,12 +21,15 @@ die() { echo "[setup] ERROR: $*" >&2; exit 1; }
 [ -r /etc/debian_version ] || die "this installer targets Debian 12 (bookworm); /etc/debian_version not found."
 
 # --- Debian packages ---------------------------------------------------------------------------
+not_installed() {  # prints those of the given packages that dpkg does not have installed
+  local p status
+  for p in "$@"; do
+    status=$(dpkg-query -W -f='${db:Status-Abbrev}' "$p" 2>/dev/null || true)
+    [[ "$status" == ii* ]] || echo "$p"
+  done
+}
 mapfile -t wanted < <(grep -v -E '^\s*(#|$)' "$here/debian-packages.txt" | awk '{print $1}')
-missing=()
-for p in "${wanted[@]}"; do
-  status=$(dpkg-query -W -f='${db:Status-Abbrev}' "$p" 2>/dev/null || true)
-  [[ "$status" == ii* ]] || missing+=("$p")
-done
+mapfile -t missing < <(not_installed "${wanted[@]}")
 if [ ${#missing[@]} -gt 0 ]; then
   say "installing ${#missing[@]} Debian package(s): ${missing[*]}"
   if [ "$(id -u)" -ne 0 ]; then
@@ -46,11 +49,7 @@ if [ ${#missing[@]} -gt 0 ]; then
     # apt also fails when a post-install script of an indirect dependency fails (e.g.
     # ca-certificates-java, pulled in by VTK through libpcl-dev, on a read-only /etc/ssl/certs).
     # What counts is whether every package RATS lists is installed now.
-    still=()
-    for p in "${missing[@]}"; do
-      status=$(dpkg-query -W -f='${db:Status-Abbrev}' "$p" 2>/dev/null || true)
-      [[ "$status" == ii* ]] || still+=("$p")
-    done
+    mapfile -t still < <(not_installed "${missing[@]}")
     if [ ${#still[@]} -eq 0 ]; then
       say "WARNING: apt reported errors, but every listed package is installed; continuing."
       say "         Not configured (not used by RATS directly): $(dpkg --audit 2>/dev/null | awk '/^ [a-z0-9]/{print $1}' | tr '\n' ' ')"

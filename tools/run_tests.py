@@ -13,6 +13,7 @@ group) when it returns or times out. Results are JUnit XML files under ``test_re
 """
 import argparse
 import glob
+import json
 import os
 import re
 import shutil
@@ -67,6 +68,25 @@ def junit_counts(paths):
             else:
                 passed += 1
     return passed, failed, skipped
+
+
+def gtests_with_sources(build, env):
+    """{gtest name: the files of its CMake backtrace} from ctest's JSON listing."""
+    listing = subprocess.run(["ctest", "--test-dir", build, "-L", "gtest", "--show-only=json-v1"],
+                             capture_output=True, text=True, env=env)
+    try:
+        data = json.loads(listing.stdout)
+    except ValueError:
+        return {}
+    graph, out = data.get("backtraceGraph", {}), {}
+    for test in data.get("tests", []):
+        files, node = set(), test.get("backtrace")
+        while node is not None:
+            entry = graph["nodes"][node]
+            files.add(graph["files"][entry["file"]])
+            node = entry.get("parent")
+        out[test["name"]] = files
+    return out
 
 
 def remove_stale(*paths):
@@ -143,14 +163,10 @@ class Runner:
         build = os.path.join(self.root, "build")
         if not os.path.exists(os.path.join(build, "CTestTestfile.cmake")):
             return
-        listing = subprocess.run(["ctest", "--test-dir", build, "-L", "gtest", "-N"],
-                                 capture_output=True, text=True, env=self.env)
-        names = [l.split(":", 1)[1].strip() for l in listing.stdout.splitlines()
-                 if l.strip().startswith("Test") and "#" in l]
-        # --only matches a test name, or a package path (src/<pkg>...) matches the <pkg>_* tests
-        pkg = re.match(r"src/([^/]+)", self.only) if self.only else None
-        names = [n for n in names if not self.only or self.only in n
-                 or (pkg and n.startswith(pkg.group(1)))]
+        # --only matches a test name or the path of the CMakeLists.txt that defines the test
+        names = [n for n, files in gtests_with_sources(build, self.env).items()
+                 if not self.only or self.only in n
+                 or any(self.selected(f) for f in files if f.endswith("CMakeLists.txt"))]
         if not names:
             return
         xml = os.path.join(self.results, "ctest.xml")

@@ -100,7 +100,9 @@ class Step(Node):
         return result
 
 
-class Serial(Node):
+class _Group(Node):
+    """A node made of child nodes (Serial, Parallel)."""
+
     def __init__(self, nodes, name=""):
         self.nodes = list(nodes)
         self.name = name
@@ -108,6 +110,8 @@ class Serial(Node):
     def children(self):
         return self.nodes
 
+
+class Serial(_Group):
     def run(self, ctx):
         result = {}
         for n in self.nodes:
@@ -116,14 +120,7 @@ class Serial(Node):
         return result
 
 
-class Parallel(Node):
-    def __init__(self, nodes, name=""):
-        self.nodes = list(nodes)
-        self.name = name
-
-    def children(self):
-        return self.nodes
-
+class Parallel(_Group):
     def run(self, ctx):
         branch_cancel = threading.Event()
         parent_cancel = ctx.cancel_event
