@@ -15,6 +15,21 @@ ARM_JOINTS = ["arm_joint_%d" % i for i in range(1, 6)]
 FINGERS = ["gripper_finger_joint_l", "gripper_finger_joint_r"]
 
 
+def rose_arm_base_from_truth(pose):
+    """rose/arm_link_0 in map (4x4) from Rose's ground-truth base pose and the URDF mount (tests only)."""
+    import math
+
+    import numpy as np
+
+    from lab_sim import urdf
+    yaw = 2 * math.atan2(pose.orientation.z, pose.orientation.w)
+    t = np.eye(4)
+    t[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
+    t[:3, 3] = (pose.position.x + math.cos(yaw) * urdf.ARM_MOUNT_X,
+                pose.position.y + math.sin(yaw) * urdf.ARM_MOUNT_X, urdf.PLATE_TOP)
+    return t
+
+
 def wait_until(pred, timeout, period=0.01):
     """Poll pred() until true or `timeout` wall seconds passed; returns the last pred() value."""
     deadline = time.monotonic() + timeout

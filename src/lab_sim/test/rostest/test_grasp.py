@@ -12,7 +12,7 @@ import rostest
 
 from lab_sim import scripted, urdf
 from lab_sim.srv import PlaceObject, Reset
-from lab_sim.testing import ARM_JOINTS, FINGERS, LabClient, Latest, SimClock, wait_until
+from lab_sim.testing import rose_arm_base_from_truth, ARM_JOINTS, FINGERS, LabClient, Latest, SimClock, wait_until
 from geometry_msgs.msg import PoseStamped
 
 GEO = urdf.load_geometry()
@@ -34,14 +34,7 @@ class Grasp(unittest.TestCase):
         cls.reset = rospy.ServiceProxy("/lab_sim/reset", Reset)
 
     def arm_base(self):
-        """rose/arm_link_0 in map from Rose's ground truth and the URDF mount."""
-        p = self.rose.truth.get().pose
-        yaw = 2 * math.atan2(p.orientation.z, p.orientation.w)
-        t = np.eye(4)
-        t[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
-        t[:3, 3] = (p.position.x + math.cos(yaw) * urdf.ARM_MOUNT_X,
-                    p.position.y + math.sin(yaw) * urdf.ARM_MOUNT_X, urdf.PLATE_TOP)
-        return t
+        return rose_arm_base_from_truth(self.rose.truth.get().pose)
 
     def at(self, x, y, yaw, z):
         q = scripted.down_ik(GEO, scripted.to_frame(self.arm_base(), [x, y, z]), yaw=yaw - math.pi)

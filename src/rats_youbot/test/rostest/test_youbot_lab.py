@@ -14,9 +14,8 @@ import rostest
 import rats_ik
 from brics_actuator.msg import JointPositions
 from geometry_msgs.msg import PoseStamped
-from lab_sim import urdf
 from lab_sim.srv import PlaceObject
-from lab_sim.testing import LabClient, Latest, wait_until
+from lab_sim.testing import rose_arm_base_from_truth, LabClient, Latest, wait_until
 from rats import RatsError
 from rats.client import RatsClient
 from rats_msgs.error_codes import ErrorCode
@@ -175,14 +174,7 @@ class YoubotLab(unittest.TestCase):
         self.assertLess(abs(dp[0]) + abs(dp[1]), 0.005)
 
     def rose_arm_base(self):
-        """rose/arm_link_0 in map from Rose's ground truth and the URDF mount (test only)."""
-        p = self.lab["rose"].truth.get().pose
-        yaw = 2 * math.atan2(p.orientation.z, p.orientation.w)
-        t = np.eye(4)
-        t[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
-        t[:3, 3] = (p.position.x + math.cos(yaw) * urdf.ARM_MOUNT_X,
-                    p.position.y + math.sin(yaw) * urdf.ARM_MOUNT_X, urdf.PLATE_TOP)
-        return t
+        return rose_arm_base_from_truth(self.lab["rose"].truth.get().pose)
 
     def test_7_rose_picks_the_object_and_safe_state_keeps_it(self):
         obj = Latest("/lab_sim/ground_truth/object", PoseStamped)
