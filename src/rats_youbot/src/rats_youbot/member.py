@@ -397,6 +397,13 @@ class ArmMember(Member):
         return self.locked("arm", ctx)
 
     # -- motion --------------------------------------------------------------------------------
+    def before_motion(self, ctx, what):
+        """Hook called before every arm, gripper and base motion (``what``: "arm", "gripper",
+        "base"): the signal light's announcement (SPEC §10) — blocks until the light allows the
+        motion, RatsError(PRECONDITION) without a light unless ``~require_light`` is false.
+        ``ctx`` may be None (safe state). A no-op until the signal light lands (issue 9)."""
+        return None
+
     def move_arm(self, q, ctx=None, progress_range=(0.0, 1.0), what="moving"):
         """Watch one arm motion; RatsError on any failure. Returns the MoveResult."""
         lo, hi = progress_range
