@@ -26,5 +26,13 @@
   <exec_depend>brics_actuator</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>rats_ik</exec_depend>
+  <exec_depend>rviz</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
+  <exec_depend>python3-pybullet-pip</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>rosgraph</test_depend>
+  <test_depend>rosservice</test_depend>
+  <test_depend>python3-pytest</test_depend>
 </package>

@@ -14,5 +14,11 @@
   <depend>actionlib_msgs</depend>
   <depend>rats_msgs</depend>
   <exec_depend>rosgraph</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-jsonschema</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
 </package>

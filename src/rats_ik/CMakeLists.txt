@@ -15,8 +15,8 @@ catkin_package(
 
 # ROS-free C++ core: closed-form FK/IK, linear paths, the path graph.
 add_library(rats_ik src/youbot_kinematics.cpp)
-target_include_directories(rats_ik PUBLIC include ${orocos_kdl_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
-target_link_libraries(rats_ik PUBLIC ${orocos_kdl_LIBRARIES})
+target_include_directories(rats_ik PUBLIC include)
+target_link_libraries(rats_ik PUBLIC ${orocos_kdl_LIBRARIES} Eigen3::Eigen)
 target_compile_options(rats_ik PRIVATE -Wall -Wextra)
 set_target_properties(rats_ik PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -16,6 +16,9 @@
   <build_depend>pybind11-dev</build_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
   <test_depend>python3-pykdl</test_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
 </package>

@@ -15,5 +15,10 @@
   <exec_depend>lab_sim</exec_depend>
   <exec_depend>rats_perception</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>python3-pytest</test_depend>
 </package>

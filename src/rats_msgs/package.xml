@@ -14,5 +14,10 @@
   <depend>std_msgs</depend>
   <depend>actionlib_msgs</depend>
   <exec_depend>message_runtime</exec_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>actionlib</exec_depend>
+  <exec_depend>python3-jsonschema</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>brics_actuator</test_depend>
+  <test_depend>python3-pytest</test_depend>
 </package>
