@@ -356,6 +356,41 @@ class Framework(unittest.TestCase):
             self.assertEqual(json.loads(get(path="restarts/marker").json), "kept")
         print("3 core restarts: members back at most %.2f s after the core answered" % worst, file=sys.stderr)
 
+    def test_17_lost_result_resent_goal_runs_once(self):
+        """At most once (issue 12 item 3): a goal sent by a client that never hears the result (no
+        result subscription: the link 'dropped'), re-sent with the same id after actionlib forgot
+        it, is answered with the stored result; the action ran once."""
+        from actionlib_msgs.msg import GoalID, GoalStatusArray
+        from rats_msgs.msg import RatsActionGoal
+        from rats.protocol import encode, make_envelope
+        sleeps0 = self.client.call("alpha", "count", {}, timeout=5.0)["sleeps"]
+        gid = "test-lost-result-%d" % os.getpid()
+        text = encode(make_envelope("alpha", "sleep", {"seconds": 0.2}, goal_id=gid))
+        statuses = []
+        status_sub = rospy.Subscriber("/alpha/rats/status", GoalStatusArray,
+                                      lambda m: statuses.append({s.goal_id.id: s.status for s in m.status_list}))
+        pub = rospy.Publisher("/alpha/rats/goal", RatsActionGoal, queue_size=10)
+        try:
+            self.assertTrue(wait_for(lambda: pub.get_num_connections() > 0, 10.0), "no goal link to alpha")
+            msg = RatsActionGoal()
+            msg.goal_id = GoalID(stamp=rospy.Time.now(), id=gid)
+            msg.goal.json = text
+            pub.publish(msg)
+            # the goal ran (the counter moved) ...
+            self.assertTrue(wait_for(lambda: self.client.call("alpha", "count", {}, timeout=5.0)["sleeps"] > sleeps0, 15.0),
+                            "the goal never ran")
+            # ... and actionlib has forgotten it (gone from the status list after status_list_timeout)
+            seen = wait_for(lambda: any(gid in st for st in statuses) and gid not in statuses[-1], 15.0)
+            self.assertTrue(seen, "the goal did not leave /alpha/rats/status")
+        finally:
+            status_sub.unregister()
+            pub.unregister()
+        status, result = self.client.send_text("alpha", text, timeout=10.0, goal_id=gid)
+        self.assertEqual(status, GoalStatus.SUCCEEDED)
+        self.assertEqual(json.loads(result)["params"]["slept"], 0.2)
+        self.assertEqual(self.client.call("alpha", "count", {}, timeout=5.0)["sleeps"], sleeps0 + 1,
+                         "the re-sent goal ran a second time")
+
 
 if __name__ == "__main__":
     rostest.rosrun("rats", "test_framework", Framework, sys.argv)
