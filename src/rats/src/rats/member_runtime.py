@@ -2,6 +2,7 @@
 
 Private parameters (all optional):
   ~inactivity_timeout  s, call safe_state() after this long without goals (0 = never; default 60)
+                       an idle member whose core is gone calls it at once (within ~2-6 s of the loss)
   ~core_timeout        s, the core counts as gone after this long without its heartbeat (5)
   ~heartbeat_period    s, wall time between heartbeats (1)
   ~status_list_timeout s, how long actionlib keeps finished goals in /<id>/rats/status (0.5)
@@ -341,6 +342,17 @@ class MemberRuntime:
             return True
         return not node_alive(names.CORE_NODE, self.rospy.get_name(), 0.5)
 
+    def core_lost(self):
+        """Cheap check for the heartbeat loop: the core was seen, and its heartbeat is older than
+        ``~core_timeout`` — or late by half a period and its node no longer answers (a killed core
+        is noticed within ~2 s instead of 5)."""
+        if self.last_core_heartbeat <= 0:
+            return False
+        age = time.monotonic() - self.last_core_heartbeat
+        if age >= self.core_timeout:
+            return True
+        return age > 1.5 * self.heartbeat_period and not node_alive(names.CORE_NODE, self.rospy.get_name(), 0.5)
+
     def _on_heartbeat(self, msg):
         if msg.member_id == names.CORE_NODE:
             self.last_core_heartbeat = time.monotonic()
@@ -422,6 +434,11 @@ class MemberRuntime:
                     and idle_for > self.inactivity_timeout and not self.in_task):
                 self.safe_since_activity = self.in_safe_state = True
                 self.member.call_safe_state("inactive for %.0f s" % idle_for)
+            elif not self.member.busy and not self.safe_since_activity and self.core_lost():
+                # SPEC §10 / issue 12: an idle member whose core is gone is safe within 10 s, not
+                # after the inactivity timer (a running action finishes first: _goal_ended)
+                self.safe_since_activity = self.in_safe_state = True
+                self.member.call_safe_state("the core is gone (idle)")
             # an epoch-less core (restarted) is noticed by the register loop
 
     # ---- actionlib --------------------------------------------------------------------------

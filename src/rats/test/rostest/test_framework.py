@@ -391,6 +391,22 @@ class Framework(unittest.TestCase):
         self.assertEqual(self.client.call("alpha", "count", {}, timeout=5.0)["sleeps"], sleeps0 + 1,
                          "the re-sent goal ran a second time")
 
+    def test_18_idle_member_safe_within_10s_of_losing_the_core(self):
+        """Issue 12 item 2: an idle member (no inactivity timer here: inactivity_timeout 0) whose
+        core is killed reaches its safe state within 10 s (wall)."""
+        self.client.call("beta", "sleep", {"seconds": 0.1}, timeout=10)   # activity: not safe any more
+        before = self.client.call("beta", "count", {}, timeout=5)["safe_calls"]
+        time.sleep(0.2)
+        t0 = time.monotonic()
+        stop(self.core, signal.SIGKILL)
+        try:
+            went = wait_for(lambda: self.client.call("beta", "count", {}, timeout=5)["safe_calls"] > before, 10.0)
+            dt = time.monotonic() - t0
+            self.assertTrue(went, "beta did not go safe within 10 s of the core's death")
+            print("idle member safe %.1f s after the core was killed" % dt, file=sys.stderr)
+        finally:
+            self.start_core()
+
 
 if __name__ == "__main__":
     rostest.rosrun("rats", "test_framework", Framework, sys.argv)
