@@ -25,9 +25,12 @@
   <arg name="core" default="true" doc="start rats_core (coordinator and global memory)"/>
   <arg name="memory_file" default="" doc="global memory file; '' = $ROS_HOME/rats/memory.json"/>
   <arg name="members" default="true" doc="start the RATS members (hawk, eye)"/>
+  <arg name="negotiation" default="ours" doc="handover-point negotiation: ours (step from the reach shortfall) | thesis (halve, back off 10 %)"/>
   <include if="$(arg core)" file="$(find rats)/launch/core.launch">
     <arg name="memory_file" value="$(arg memory_file)"/>
+    <arg name="handover_module" value="rats_youbot.handover_core"/>
   </include>
+  <param if="$(arg core)" name="rats_core/negotiation" value="$(arg negotiation)"/>
   <include if="$(arg members)" file="$(find rats_perception)/launch/perception.launch"/>
   <arg name="youbot_members" default="true" doc="start the arm members dummy and rose (rats_youbot: candle, fold, move_joints, move_to_pose, approach, gripper_open/close)"/>
   <include if="$(arg youbot_members)" file="$(find rats_youbot)/launch/youbot.launch"/>

@@ -21,7 +21,7 @@ from rats import names
 from rats.action import Context
 from rats.contract_net import contract
 from rats.errors import RatsError
-from rats.handover import get_handover
+from rats.handover import get_handover, required_actions
 from rats.memory import MemoryStore
 from rats.task import Handover, load_task_text
 
@@ -167,6 +167,10 @@ class Core:
                     if who not in self.members:
                         raise RatsError(ErrorCode.UNKNOWN_ACTION, "task file: %s: handover member %r is not registered"
                                         % (node.label(), who))
+                    missing = [a for a in required_actions() if a not in self.members[who]["actions"]]
+                    if missing:
+                        raise RatsError(ErrorCode.UNKNOWN_ACTION, "task file: %s: handover member %r lacks %s"
+                                        % (node.label(), who, ", ".join(missing)))
                 continue
             if node.agent == "any":
                 if not self.candidates(node.action):

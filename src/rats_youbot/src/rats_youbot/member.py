@@ -306,6 +306,8 @@ class ArmMember(Member):
         self.lower, self.upper = rats_ik.LOWER.copy(), rats_ik.UPPER.copy()
         self._holding = None
         self.last_target = None
+        from rats_youbot.handover import add_handover_actions   # late: rats_youbot.handover builds on this module
+        add_handover_actions(self)
 
     def on_start(self):
         if not self.ros:
