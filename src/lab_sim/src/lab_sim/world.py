@@ -20,6 +20,12 @@ from lab_sim import urdf as urdf_gen
 
 ROBOTS = ("dummy", "rose")
 FINGERS = ("gripper_finger_joint_l", "gripper_finger_joint_r")
+# A mounted arm never collides with its mount (SPEC §10): arm_link_0 stands on the mounting surface
+# and arm_link_1 turns on it (its tilted collision cylinder reaches ~12 mm below the surface), so
+# their pairs with the mount are disabled; the links above them still hit the mount like any body.
+MOUNT_LINKS = ("arm_link_0", "arm_link_1")
+MOUNTS = {"dummy": "table"}   # Rose's arm is part of Rose's own body (no self-collision in pybullet)
+LIMIT_SLACK = 1e-6            # rad or m a joint may sit beyond a limit before the sim puts it back
 
 
 def default_config_path():
@@ -115,6 +121,18 @@ class Arm:
         self.mode = ["position"] * 5
         self.finger_target = np.asarray(fingers, float)
         self.motors_on = True
+
+    def enforce_limits(self):
+        """Hard stops: a joint pushed beyond its limits (by contacts, external forces) is put back
+        onto the limit with zero velocity - pybullet's soft joint limits alone let a finger run
+        away under large contact forces."""
+        c = self.client
+        idx = self.jidx + self.fidx
+        names = self.names + list(FINGERS)
+        for k, s in enumerate(pb.getJointStates(self.body, idx, physicsClientId=c)):
+            lo, hi = self.limits[names[k]]
+            if s[0] < lo - LIMIT_SLACK or s[0] > hi + LIMIT_SLACK:
+                pb.resetJointState(self.body, idx[k], min(hi, max(lo, s[0])), 0.0, physicsClientId=c)
 
     def joint_positions(self):
         states = pb.getJointStates(self.body, self.jidx + self.fidx, physicsClientId=self.client)
@@ -332,6 +350,10 @@ class World:
                                physicsClientId=c)
             self.bodies[robot] = body
             self.arms[robot] = Arm(self, robot, body, self.geometry, cfg)
+        for robot, mount in MOUNTS.items():
+            for link in MOUNT_LINKS:
+                pb.setCollisionFilterPair(self.bodies[robot], self.bodies[mount], self.link(robot, link), -1, 0,
+                                          physicsClientId=c)
         # object and distractors
         ob = cfg["object"]
         half = [s / 2 for s in ob["size"]]
@@ -542,6 +564,8 @@ class World:
                 arm.step(self.dt)
                 arm.update_assist(obj)
             pb.stepSimulation(physicsClientId=c)
+            for arm in self.arms.values():
+                arm.enforce_limits()
             self.sim_time += self.dt
 
     def holding(self, robot):

@@ -87,6 +87,39 @@ def test_motors_off_arm_sags(world):
     assert np.abs(arm_q(w, "dummy")[:5] - q1[:5]).max() < 0.05
 
 
+def test_mounted_arm_does_not_collide_with_its_mount(world):
+    """Regression: Dummy's arm_link_1 sat 12 mm inside the table top; the contact made Dummy's
+    joints hold with steady errors (j4 up to 14 mrad) and its fingers run away (-0.58 m)."""
+    import pybullet as pb
+    w = world
+    arm = w.arms["dummy"]
+    q = [1.0, 1.0, -1.0, 1.0, 1.0]
+    move(w, "dummy", dict(zip(arm.names, q)), 20.0)
+    reading = arm_q(w, "dummy")
+    assert np.abs(reading[:5] - q).max() < 1e-3, reading
+    assert np.all(reading[5:] >= -1e-6) and np.all(reading[5:] <= 0.0115 + 1e-6), reading
+    for pose in (q, w.geometry["candle"], w.geometry["fold"]):
+        move(w, "dummy", dict(zip(arm.names, pose)), 4.0)
+        assert not pb.getContactPoints(w.body("dummy"), w.body("table"), physicsClientId=w.client), pose
+
+
+def test_fingers_stay_within_travel_whatever_pushes_them(world):
+    """300 N on each finger, outwards then inwards: the sim's hard stops keep 0..0.0115 m."""
+    import pybullet as pb
+    w = world
+    arm, body, c = w.arms["rose"], w.body("rose"), w.client
+    seen = []
+    for k in range(500):
+        for sign, i in zip((1.0, -1.0), arm.fidx):
+            ls = pb.getLinkState(body, i, physicsClientId=c)
+            axis = np.array(pb.getMatrixFromQuaternion(ls[1])).reshape(3, 3)[:, 1]
+            force = 300.0 * sign * (1 if k < 250 else -1) * axis
+            pb.applyExternalForce(body, i, force.tolist(), ls[0], pb.WORLD_FRAME, physicsClientId=c)
+        w.step(1)
+        seen.extend(arm_q(w, "rose")[5:])
+    assert min(seen) >= -1e-6 and max(seen) <= 0.0115 + 1e-6, (min(seen), max(seen))
+
+
 GRASP_Z = 0.003   # tool point (fingertip ends) 3 mm above the floor: fingers cover 9 of the 12 mm
 
 
