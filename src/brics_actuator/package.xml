@@ -3,7 +3,10 @@
   <name>brics_actuator</name>
   <version>0.7.0</version>
   <description>
-    Message-only copy of the BRICS actuator messages used by youbot_driver_ros_interface.
+    Message-only copy of the twelve BRICS actuator messages (JointPositions, JointVelocities,
+    JointTorques, JointAccelerations, JointImpedances, JointConstraint, JointValue, Poison,
+    CartesianPose, CartesianTwist, CartesianVector, CartesianWrench) used by
+    youbot_driver_ros_interface and its clients.
     The definitions are wire-identical to the upstream package (same field order, types and
     names, hence the same md5sums), so a real youBot driver accepts what RATS publishes.
   </description>
@@ -13,4 +16,5 @@
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
   <depend>std_msgs</depend>
+  <depend>geometry_msgs</depend>
 </package>

@@ -14,8 +14,18 @@ from rats_msgs.error_codes import ErrorCode
 
 # md5sums of the upstream brics_actuator messages (as in the upstream generated headers).
 UPSTREAM_MD5 = {
+    "CartesianPose": "0fe287468091771914ed98dea2d2a5a5",
+    "CartesianTwist": "e86336d0ca57e442a1f55b8cb29e1a22",
+    "CartesianVector": "fd973c0064b8c462dbcc9784beb041ca",
+    "CartesianWrench": "9db8d24ea10e69de8feff86a9b0fa93d",
+    "JointAccelerations": "f904d45aa2c1d97ea9e99a3ba4e3610e",
+    "JointConstraint": "f77db04949b26b64f80564df22f00ecb",
+    "JointImpedances": "14fdbb76121290f17525acd99e7242c6",
     "JointPositions": "2b7638f5c85f5257bef140a00cd0eec3",
+    "JointTorques": "75ccec429fa95e6b178bb9f3d06583e1",
+    "JointValue": "c8dad5a006889ad7de711a684999f0c6",
     "JointVelocities": "9786afc900be50b3ba4113fcb65c9363",
+    "Poison": "b16420a6fd4cc18f64b776ee10e98bb0",
 }
 LAYOUT = {
     "Poison": [("originator", "string"), ("description", "string"), ("qos", "float32")],
@@ -23,7 +33,27 @@ LAYOUT = {
     "JointPositions": [("poisonStamp", "brics_actuator/Poison"), ("positions", "brics_actuator/JointValue[]")],
     "JointVelocities": [("poisonStamp", "brics_actuator/Poison"), ("velocities", "brics_actuator/JointValue[]")],
     "JointTorques": [("poisonStamp", "brics_actuator/Poison"), ("torques", "brics_actuator/JointValue[]")],
+    "JointAccelerations": [("poisonStamp", "brics_actuator/Poison"),
+                           ("accelerations", "brics_actuator/JointValue[]")],
+    "JointImpedances": [("poisonStamp", "brics_actuator/Poison"), ("dampings", "brics_actuator/JointValue[]"),
+                        ("stiffnesses", "brics_actuator/JointValue[]")],
+    "JointConstraint": [("type", "string"), ("value", "brics_actuator/JointValue")],
+    "CartesianVector": [("unit", "string"), ("x", "float64"), ("y", "float64"), ("z", "float64")],
+    "CartesianPose": [("timeStamp", "time"), ("poisonStamp", "brics_actuator/Poison"), ("base_frame_uri", "string"),
+                      ("target_frame_uri", "string"), ("position", "brics_actuator/CartesianVector"),
+                      ("orientation", "geometry_msgs/Quaternion")],
+    "CartesianTwist": [("timeStamp", "time"), ("poisonStamp", "brics_actuator/Poison"),
+                       ("base_frame_uri", "string"), ("target_frame_uri", "string"),
+                       ("translation", "brics_actuator/CartesianVector"),
+                       ("rotation", "brics_actuator/CartesianVector")],
+    "CartesianWrench": [("timeStamp", "time"), ("poisonStamp", "brics_actuator/Poison"),
+                        ("base_frame_uri", "string"), ("target_frame_uri", "string"),
+                        ("force", "brics_actuator/CartesianVector"), ("torque", "brics_actuator/CartesianVector")],
 }
+
+
+def test_brics_has_all_twelve_upstream_messages():
+    assert set(LAYOUT) == set(UPSTREAM_MD5) and len(UPSTREAM_MD5) == 12
 
 
 @pytest.mark.parametrize("name", sorted(LAYOUT))

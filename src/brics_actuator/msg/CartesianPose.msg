@@ -1,0 +1,6 @@
+time timeStamp
+Poison poisonStamp
+string base_frame_uri
+string target_frame_uri
+CartesianVector position
+geometry_msgs/Quaternion orientation

@@ -1,0 +1,4 @@
+string unit
+float64 x
+float64 y
+float64 z

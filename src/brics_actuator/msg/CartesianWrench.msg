@@ -1,0 +1,7 @@
+time timeStamp
+Poison poisonStamp
+string base_frame_uri
+string target_frame_uri
+# need some more frames?
+CartesianVector force
+CartesianVector torque

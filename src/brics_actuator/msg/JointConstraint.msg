@@ -1,0 +1,3 @@
+#smaller, greater, equal or <, >, =
+string type
+JointValue value

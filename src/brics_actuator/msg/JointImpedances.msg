@@ -1,0 +1,3 @@
+Poison poisonStamp
+JointValue[] dampings
+JointValue[] stiffnesses
