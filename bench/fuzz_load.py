@@ -1,0 +1,63 @@
+#!/usr/bin/env python3
+"""Fuzzing and load through ROS (issue 12 item 5): runs the rats fuzz rostest
+(src/rats/test/rostest/fuzz.test: a toy member and rats_core on their own master) with the
+bench's sizes — 2500 inputs of each of four kinds (any goal text, mutated envelopes, memory
+paths/values, task files: 10 000 in all) and 8 clients × 1000 goals + 4 writers × 1000 memory
+writes — and prints what it measured: inputs, crashes/hangs (any failed case), error codes,
+p50/p99 round trip and throughput under load. Peer: the CI run of the same suite (1400 inputs,
+8 × 50 goals). Ends every process it started (rostest owns its master and nodes).
+
+Run: make bench   (or: source devel/setup.bash; .venv/bin/python bench/fuzz_load.py [--examples N --goals M])
+"""
+import argparse
+import glob
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--examples", type=int, default=2500, help="hypothesis examples per input kind (4 kinds)")
+    ap.add_argument("--clients", type=int, default=8)
+    ap.add_argument("--goals", type=int, default=1000, help="goals per client")
+    ap.add_argument("--writers", type=int, default=4)
+    ap.add_argument("--writes", type=int, default=1000, help="memory writes per writer")
+    args = ap.parse_args()
+    env = dict(os.environ, RATS_FUZZ_EXAMPLES=str(args.examples), RATS_LOAD_CLIENTS=str(args.clients),
+               RATS_LOAD_GOALS=str(args.goals), RATS_LOAD_WRITERS=str(args.writers),
+               RATS_LOAD_WRITES=str(args.writes))
+    home = tempfile.mkdtemp(prefix="rats_fuzz_bench_")
+    env["ROS_HOME"] = home
+    t0 = time.monotonic()
+    proc = subprocess.run(["rostest", "--text", "rats", "fuzz.test", "time_limit:=3000"], env=env, cwd=ROOT,
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True, timeout=3300)
+    wall = time.monotonic() - t0
+    text = proc.stdout
+    for f in glob.glob(os.path.join(home, "**", "*"), recursive=True):
+        if os.path.isfile(f):
+            with open(f, errors="replace") as fh:
+                text += fh.read()
+    fuzz = re.search(r"fuzz: (\d+) inputs, (\d+) answered with a result, error codes (\{.*\})", text)
+    load = re.search(r"load: .*", text)
+    failures = re.search(r"\* FAILURES: (\d+)", text)
+    errors = re.search(r"\* ERRORS: (\d+)", text)
+    print("fuzz + load bench (rats fuzz rostest), %.0f s wall" % wall)
+    print("  inputs            %s" % (fuzz.group(1) if fuzz else "?"))
+    print("  answered ok       %s; error codes %s" % ((fuzz.group(2), fuzz.group(3)) if fuzz else ("?", "?")))
+    print("  failed cases      %s (errors %s) -> crashes/hangs/wrong answers: %s"
+          % (failures.group(1) if failures else "?", errors.group(1) if errors else "?",
+             "none" if proc.returncode == 0 else "SEE LOG"))
+    print("  %s" % (load.group(0) if load else "load: no figures (suite failed early)"))
+    if proc.returncode != 0:
+        print(proc.stdout[-4000:])
+    return proc.returncode
+
+
+if __name__ == "__main__":
+    sys.exit(main())
