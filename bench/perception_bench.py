@@ -49,9 +49,19 @@ def load():
     # a lab_sim capture carries the Hawk bias field (lab.yaml); errors are reported after removing
     # it exactly (a perfect calibration), so they measure the detection, equally for both pipelines
     bias = json.loads(str(f["bias_json"])) if "bias_json" in f else {}
-    from rats_perception.hawk import BiasModel
-    truth["bias"] = BiasModel(bias.get("origin", (2.0, 1.5)), bias.get("dx", []), bias.get("dy", []))
+    truth["bias_xy"] = bias_at_truth(bias, f["cam_xyz"], f["cam_rot"], truth)
     return msg, f["cam_xyz"], f["cam_rot"], f["hsv_min"].tolist(), f["hsv_max"].tolist(), truth, str(f["source"])
+
+
+def bias_at_truth(bias, cam_xyz, cam_rot, truth):
+    """lab.yaml's Hawk bias (the fixture's copy of noise.hawk_bias) at the object: (dx, dy) in map."""
+    if not bias:
+        return np.zeros(2)
+    from lab_sim.sensors import noise
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = cam_rot, cam_xyz
+    p = [[truth["xy"][0], truth["xy"][1], truth["size"][2] / 2.0]]
+    return noise.hawk_bias_offset(p, noise.hawk_bias_config(bias), T)[0, :2]
 
 
 def yaw_err(a, b):
@@ -118,7 +128,7 @@ def errors(det, cam_xyz, cam_rot, truth):
     if det is None:
         return float("nan"), float("nan")
     c = cam_xyz + cam_rot @ det["center"]
-    c = truth["bias"].correct(c[:2])
+    c = c[:2] - truth["bias_xy"]
     return (float(np.hypot(c[0] - truth["xy"][0], c[1] - truth["xy"][1])),
             math.degrees(yaw_err(yaw_of(det["rotation"], cam_rot), truth["yaw"])))
 

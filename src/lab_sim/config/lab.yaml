@@ -148,10 +148,16 @@ noise:
     clip_rel: 0.03          # clipped at 3 %
     bias: 0.0
   hawk_bias:
-    # position-dependent bias of the wall camera's points, fixed by this file (not the seed):
-    # an offset in map added to every Hawk point p, evaluated at p's (x, y):
-    #   d = c0 + c1 u + c2 v + c3 u^2 + c4 u v + c5 v^2,  u = x - x0, v = y - y0  (metres)
-    # per axis dx, dy, dz (lists may be shorter: missing terms are 0; no dz = no z bias)
-    origin: [2.0, 1.5]
-    dx: [0.015, 0.010, -0.008]
-    dy: [-0.020, 0.006, 0.012]
+    # the wall camera's position-dependent bias, fixed by this file (not the seed): an
+    # uncorrected lens distortion (OpenCV radial k1, k2 / tangential p1, p2, normalized image
+    # coordinates) and an RGB/IR registration shift (normalized units = rad, 1 px = 0.0017) bend
+    # each pixel's ray; a point at depth Z moves sideways by Z * delta, parallel to the floor.
+    # On the floor: 3-16 cm, smooth, not separable; the thesis' per-direction linear factors
+    # leave ~3 cm (its table 4: median 3.4 cm). lab_sim.sensors.noise documents both models
+    # (model: polynomial = an offset field in map, origin/dx/dy/dz).
+    model: lens
+    k1: -0.10
+    k2: 0.0
+    p1: 0.014
+    p2: -0.012
+    shift: [0.022, 0.014]

@@ -51,11 +51,11 @@ class SensorNoise(unittest.TestCase):
         t = -o[2] / d_map[..., 2]                        # = the true optical z of the floor hit
         p_true = o + d_map * t[..., None]
         meas = xyz.astype(np.float64) @ T[:3, :3].T + o
-        b = noise.hawk_bias_offset(p_true.reshape(-1, 3), bias_cfg).reshape(H, W, 3)
+        b = noise.hawk_bias_offset(p_true.reshape(-1, 3), bias_cfg, T).reshape(H, W, 3)
         floor = (np.isfinite(meas[..., 2]) & (t > cam["near"] + 0.05) & (t < cam["far"] - 0.05)
-                 & (np.linalg.norm(meas - p_true, axis=-1) < 0.08) & (np.abs(meas[..., 2]) < 0.05))
+                 & (np.linalg.norm(meas - p_true, axis=-1) < 0.2) & (np.abs(meas[..., 2]) < 0.05))
         self.assertGreater(floor.mean(), 0.5)
-        # bias field: compare 4 x 4 image blocks' median residuals with the field's block means
+        # bias field: in 4 x 4 image blocks, the median of (residual - field) is ~0
         # (the depth noise is symmetric along each ray; the median ignores the few pixels on the
         # low distractor blocks that pass the floor test)
         resid = meas - p_true
@@ -65,9 +65,10 @@ class SensorNoise(unittest.TestCase):
                 m = floor[np.ix_(rows, cols)]
                 if m.sum() < 2000:
                     continue
-                got = np.median(resid[np.ix_(rows, cols)][m], axis=0)
-                want = b[np.ix_(rows, cols)][m].mean(axis=0)
-                worst = max(worst, float(np.abs(got[:2] - want[:2]).max()))
+                want = b[np.ix_(rows, cols)][m]
+                got = np.median(resid[np.ix_(rows, cols)][m] - want, axis=0)   # ~0 if as modelled
+                want = want.mean(axis=0)
+                worst = max(worst, float(np.abs(got[:2]).max()))
                 biggest = max(biggest, float(np.linalg.norm(want[:2])))
         rospy.loginfo("hawk bias: largest block bias %.1f mm, worst block error %.2f mm",
                       1e3 * biggest, 1e3 * worst)

@@ -56,30 +56,68 @@ def test_lab_yaml_noise_blocks_parse():
     assert b["enabled"]
 
 
+WALL_T = np.eye(4)
+WALL_T[:3, :3] = rpy_to_matrix([-np.radians(90 + 62), 0.0, 0.0])   # the wall camera
+WALL_T[:3, 3] = [2.0, 0.1, 2.2]
+
+
 def floor_grid():
     """The wall camera's floor footprint, roughly: x 0.3..3.7, y 0.3..2.8."""
     x, y = np.meshgrid(np.linspace(0.3, 3.7, 35), np.linspace(0.3, 2.8, 26))
     return np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], axis=1)
 
 
-def test_hawk_bias_is_a_few_cm_and_smooth():
+def in_view(pts_map, T=WALL_T, half_fov=(np.tan(np.radians(29.0)), 0.75 * np.tan(np.radians(29.0)))):
+    opt = (pts_map - T[:3, 3]) @ T[:3, :3]
+    return (np.abs(opt[:, 0] / opt[:, 2]) < half_fov[0]) & (np.abs(opt[:, 1] / opt[:, 2]) < half_fov[1])
+
+
+def test_hawk_bias_is_a_few_cm_smooth_and_on_the_floor():
     cfg = noise.hawk_bias_config(lab_noise()["hawk_bias"])
-    off = noise.hawk_bias_offset(floor_grid(), cfg)
-    mag = np.linalg.norm(off, axis=1)
-    assert 0.005 < mag.mean() < 0.06 and mag.max() < 0.08, (mag.mean(), mag.max())
-    # position dependent: it varies over the floor by more than a centimetre
-    assert np.ptp(off[:, 0]) > 0.01 and np.ptp(off[:, 1]) > 0.01
-    # smooth: neighbours 10 cm apart differ by less than 5 mm
-    grid = off.reshape(26, 35, 3)
-    assert np.abs(np.diff(grid, axis=1)).max() < 0.005 and np.abs(np.diff(grid, axis=0)).max() < 0.005
+    assert cfg["model"] == "lens"
+    pts = floor_grid()
+    off = noise.hawk_bias_offset(pts, cfg, WALL_T)
+    mag = np.linalg.norm(off, axis=1)[in_view(pts)]
+    assert 0.02 < np.median(mag) < 0.08 and mag.max() < 0.2, (np.median(mag), mag.max())
+    assert np.abs(off[:, 2]).max() < 1e-9          # parallel to the floor: the floor stays planar
+    # position dependent: it varies over the floor by several centimetres
+    assert np.ptp(off[in_view(pts), 0]) > 0.03 and np.ptp(off[in_view(pts), 1]) > 0.03
+    # smooth: neighbours 10 cm apart in view differ by less than 1.5 cm
+    grid, seen = off.reshape(26, 35, 3), in_view(pts).reshape(26, 35)
+    assert np.abs(np.diff(grid, axis=1)[seen[:, 1:] & seen[:, :-1]]).max() < 0.015
+    assert np.abs(np.diff(grid, axis=0)[seen[1:] & seen[:-1]]).max() < 0.015
+    # not separable: the x offset's change along x depends on y (and vice versa)
+    gx = np.diff(grid[..., 0], axis=1)
+    assert np.ptp(gx[[5, 20], 10:25].mean(axis=1)) > 1e-3
+    with pytest.raises(ValueError, match="camera pose"):
+        noise.hawk_bias_offset(pts, cfg)
+    with pytest.raises(ValueError, match="model"):
+        noise.hawk_bias_config({"model": "spline"})
+    with pytest.raises(ValueError, match="shift"):
+        noise.hawk_bias_config({"shift": [0.1]})
+
+
+def test_lens_bias_moves_the_published_points_as_documented():
+    cfg = noise.hawk_bias_config(lab_noise()["hawk_bias"])
+    pts_map = floor_grid()
+    xyz = ((pts_map - WALL_T[:3, 3]) @ WALL_T[:3, :3]).reshape(26, 35, 3).astype(np.float32)
+    out = noise.apply_hawk_bias(xyz, WALL_T, cfg)
+    meas = out.reshape(-1, 3).astype(np.float64) @ WALL_T[:3, :3].T + WALL_T[:3, 3]
+    assert np.allclose(meas - pts_map, noise.hawk_bias_offset(pts_map, cfg, WALL_T), atol=2e-5)
+    # sideways by Z * delta in the optical frame, before the floor-normal part is removed
+    opt = xyz.reshape(-1, 3).astype(np.float64)
+    dx, dy = noise.lens_delta(opt[:, 0] / opt[:, 2], opt[:, 1] / opt[:, 2], cfg)
+    o = np.stack([dx, dy, 0 * dx], 1) * opt[:, 2:3]
+    o_map = o @ WALL_T[:3, :3].T
+    assert np.allclose((meas - pts_map)[:, :2], o_map[:, :2], atol=2e-5)
 
 
 def test_hawk_bias_is_deterministic_and_learnable():
-    """Same field whatever the seed (it comes from the lab file); a quadratic fit recovers it."""
-    cfg = noise.hawk_bias_config(lab_noise()["hawk_bias"])
-    T = np.eye(4)
-    T[:3, :3] = rpy_to_matrix([-np.radians(90 + 62), 0.0, 0.0])   # the wall camera
-    T[:3, 3] = [2.0, 0.1, 2.2]
+    """Same field whatever the seed (it comes from the lab file); a quadratic fit recovers the
+    polynomial model."""
+    cfg = noise.hawk_bias_config({"origin": [2.0, 1.5], "dx": [0.015, 0.010, -0.008], "dy": [-0.020, 0.006, 0.012]})
+    assert cfg["model"] == "polynomial"
+    T = WALL_T
     pts_map = floor_grid()
     pts_opt = (pts_map - T[:3, 3]) @ T[:3, :3]
     xyz = pts_opt.reshape(26, 35, 3).astype(np.float32)

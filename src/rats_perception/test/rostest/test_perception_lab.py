@@ -17,13 +17,16 @@ from rats import RatsError
 from rats.client import RatsClient
 from rats_msgs.error_codes import ErrorCode
 
-from rats_perception.calibration import CALIBRATION_SPOTS
+from rats_perception import hawk_correction as hc
+from rats_perception.calibration import disjoint_placements
+from rats_perception.hawk import default_calibration_file
 from rats_perception.common import yaw_mod_pi
 from rats_perception.ros_io import TfLookup
 
 OBJ = {"color": {"hsv_min": [310.0, 0.45, 0.55], "hsv_max": [350.0, 1.0, 1.0]}, "size": [0.060, 0.018, 0.012]}
 CANDLE = dict(zip(["arm_joint_%d" % i for i in range(1, 6)], [2.94961, 1.13446, -2.54818, 1.78896, 2.92343]))
 KEEP_AWAY = [(2.6, 1.8), (3.2, 0.9), (0.7, 2.2)]  # lab.yaml's distractors
+UNDER_ROSE = (1.6, 1.2, 0.55, 0.4)                 # (cx, cy, half x, half y): Rose's start
 
 
 def pose_matrix(p):
@@ -106,17 +109,13 @@ class PerceptionLab(unittest.TestCase):
         self.assertLess(max(yerrs), math.radians(5.0))
 
     def test_2_hawk_within_5cm(self):
-        spots = []
-        while len(spots) < self.n:
-            x, y = self.rng.uniform(0.8, 3.2), self.rng.uniform(0.7, 2.3)
-            if min(math.hypot(x - a, y - b) for a, b in CALIBRATION_SPOTS) < 0.15:
-                continue  # test placements differ from the calibration set
-            if min(math.hypot(x - a, y - b) for a, b in KEEP_AWAY) < 0.2:
-                continue
-            if abs(x - 1.6) < 0.55 and abs(y - 1.2) < 0.4:
-                continue  # under Rose
-            spots.append((x, y, self.rng.uniform(-math.pi / 2, math.pi / 2)))
-        errs = []
+        """Seeded placements disjoint from the calibration spots (lab.yaml's lens field, noise on):
+        every one within the 5 cm goal, median <= 1.5 cm with our correction; the thesis' model
+        (same calibration data, reported for comparison) leaves more."""
+        spots = disjoint_placements(self.rng, self.n, keep_away=KEEP_AWAY, exclude_boxes=[UNDER_ROSE])
+        calib = hc.Calibration.load(default_calibration_file())
+        thesis = calib.model("thesis")
+        errs, thesis_errs = [], []
         for i, (x, y, yaw) in enumerate(spots):
             gt = self.put(x, y, yaw)
             rospy.loginfo("hawk %d: object placed at (%.3f, %.3f, yaw %.2f)", i, x, y, yaw)
@@ -124,12 +123,20 @@ class PerceptionLab(unittest.TestCase):
             pos = res["position"]
             self.assertEqual(pos["frame"], "map")
             self.assertTrue(res["calibrated"])
-            err = math.hypot(pos["xyz"][0] - gt.pose.position.x, pos["xyz"][1] - gt.pose.position.y)
-            raw = math.hypot(res["raw_xy"][0] - gt.pose.position.x, res["raw_xy"][1] - gt.pose.position.y)
-            rospy.loginfo("hawk %d: (%.2f, %.2f) error %.1f cm (uncorrected %.1f cm)", i, x, y, err * 100, raw * 100)
+            self.assertEqual(res["correction"], "tps")
+            tx, ty = gt.pose.position.x, gt.pose.position.y
+            err = math.hypot(pos["xyz"][0] - tx, pos["xyz"][1] - ty)
+            raw = math.hypot(res["raw_xy"][0] - tx, res["raw_xy"][1] - ty)
+            th = float(hc.residuals(thesis, [res["raw_xy"]], [[tx, ty]])[0])
+            rospy.loginfo("hawk %d: (%.2f, %.2f) error %.1f cm (thesis model %.1f cm, uncorrected %.1f cm)",
+                          i, x, y, err * 100, th * 100, raw * 100)
             errs.append(err)
-        rospy.loginfo("hawk over %d placements: mean %.1f cm, max %.1f cm", len(errs), 100 * np.mean(errs), 100 * max(errs))
+            thesis_errs.append(th)
+        rospy.loginfo("hawk over %d placements: median %.1f cm, max %.1f cm; thesis model median %.1f cm, max %.1f cm",
+                      len(errs), 100 * np.median(errs), 100 * max(errs), 100 * np.median(thesis_errs), 100 * max(thesis_errs))
         self.assertLess(max(errs), 0.05, "hawk errors (cm): %s" % [round(e * 100, 1) for e in errs])
+        self.assertLessEqual(np.median(errs), 0.015, "hawk errors (cm): %s" % [round(e * 100, 1) for e in errs])
+        self.assertGreater(np.median(thesis_errs), np.median(errs))
 
     def test_4_hawk_through_core_memory(self):
         from rats.member_runtime import CoreMemory

@@ -1,5 +1,6 @@
 """Hawk and Eye logic with fake clouds and transforms (no master): FakeContext + fake io."""
 import math
+import os
 import threading
 import time
 
@@ -13,7 +14,9 @@ from rats_msgs.error_codes import ErrorCode
 from rats_perception import synthetic as sy
 from rats_perception.common import CloudSlot, transform_matrix, yaw_mod_pi
 from rats_perception.eye import Eye, FindObjNear, check_view
-from rats_perception.hawk import BiasModel, FindObj, Hawk, locate
+from rats_perception import hawk_correction as hc
+from rats_perception.calibration import CALIBRATION_SPOTS
+from rats_perception.hawk import FindObj, Hawk, locate
 
 PINK = (255, 89, 166)
 ERASER = [0.060, 0.018, 0.012]
@@ -21,8 +24,19 @@ COLOR = {"hsv_min": [310.0, 0.45, 0.55], "hsv_max": [350.0, 1.0, 1.0]}
 NOISE = (0.0012, 0.0019, 0.4)
 HAWK_XYZ = np.array([2.0, 0.1, 2.2])
 HAWK_ROT = sy.looking_down_rotation(math.radians(62.0))
-# lab.yaml's hawk_bias (linear): dx, dy = c0 + cx u + cy v, u = x - 2.0, v = y - 1.5
-BIAS = BiasModel((2.0, 1.5), [0.015, 0.010, -0.008], [-0.020, 0.006, 0.012])
+
+
+
+def lab_bias():
+    """lab.yaml's Hawk bias field (lab_sim.sensors.noise), as lab_sim applies it."""
+    import rospkg
+    import yaml
+    from lab_sim.sensors import noise
+    with open(os.path.join(rospkg.RosPack().get_path("lab_sim"), "config", "lab.yaml")) as f:
+        return noise.hawk_bias_config(yaml.safe_load(f)["noise"]["hawk_bias"])
+
+
+BIAS = "lab"
 
 
 def T_of(xyz, rot):
@@ -32,17 +46,14 @@ def T_of(xyz, rot):
 
 
 def hawk_cloud(x, y, yaw, seed=0, bias=BIAS):
-    """The wall camera's view with the object at (x, y, yaw); points shifted by the bias field
-    in map, like lab_sim does."""
+    """The wall camera's view with the object at (x, y, yaw), with lab.yaml's bias field applied
+    as lab_sim does (``bias=None``: exact)."""
     c = sy.render(HAWK_XYZ, HAWK_ROT, [sy.Box(x, y, yaw, ERASER, PINK),
                                        sy.Box(x + 0.3, y + 0.2, 0.2, (0.12, 0.06, 0.04), PINK)],
                   noise=NOISE, near=0.8, seed=seed)
     if bias is not None:
-        pts = c[..., :3].reshape(-1, 3).astype(float)
-        world = pts @ HAWK_ROT.T + HAWK_XYZ
-        b = np.zeros_like(world)
-        b[:, :2] = bias.bias(world[:, :2])
-        c[..., :3] = ((world + b - HAWK_XYZ) @ HAWK_ROT).reshape(c.shape[:2] + (3,)).astype(np.float32)
+        from lab_sim.sensors import noise
+        c[..., :3] = noise.apply_hawk_bias(c[..., :3], T_of(HAWK_XYZ, HAWK_ROT), lab_bias())
     return c.reshape(-1, 6)
 
 
@@ -70,60 +81,53 @@ class FakeHawkIO:
         return T_of(HAWK_XYZ, HAWK_ROT)
 
 
-def test_bias_model_fit_recovers_the_field_and_roundtrips(tmp_path):
-    rng = np.random.default_rng(0)
-    true = np.column_stack([rng.uniform(0.7, 3.3, 12), rng.uniform(0.6, 2.5, 12)])
-    measured = true + BIAS.bias(true)
-    model = BiasModel.fit(measured, true)
-    test = np.array([[1.2, 2.2], [2.9, 0.8]])
-    np.testing.assert_allclose(model.correct(test + BIAS.bias(test)), test, atol=2e-3)
-    assert model.info["rms_after_m"] < 1e-3 < model.info["rms_before_m"]
+def calibrate_synthetic(spots, seed0=100):
+    """calibrate_hawk on rendered clouds: commanded spots and Hawk's uncorrected measurements."""
+    meas, cmd = [], []
+    for i, (x, y) in enumerate(spots):
+        r = locate(hawk_cloud(x, y, 0.7 * i, seed=seed0 + i), T_of(HAWK_XYZ, HAWK_ROT), COLOR, ERASER)
+        if r is not None:
+            meas.append(r["xyz"][:2])
+            cmd.append((x, y))
+    return hc.Calibration(cmd, meas, hc.floor_axes(T_of(HAWK_XYZ, HAWK_ROT)))
+
+
+def test_malformed_calibration_file_leaves_hawk_uncorrected(tmp_path):
     f = tmp_path / "cal.yaml"
-    model.save(str(f))
-    again = BiasModel.load(str(f))
-    np.testing.assert_allclose(again.correct([1.0, 1.0]), model.correct([1.0, 1.0]))
-    assert BiasModel().identity and not model.identity
-    with pytest.raises(ValueError):
-        BiasModel.fit(measured[:2], true[:3])
-    with pytest.raises(ValueError):
-        BiasModel.from_dict({"model": "spline"})
-    for bad in ({"dx": 0.5}, {"origin": 2.0}, {"dy": ["a"]}):
-        with pytest.raises(ValueError):
-            BiasModel.from_dict(bad)
-    # a malformed calibration file: the member starts uncorrected (no exception out of it)
     f.write_text("model: quadratic_xy\ndx: 0.5\n")
-    assert Hawk(config={"calibration_file": str(f)}).bias_model.identity
+    assert Hawk(config={"calibration_file": str(f)}).correction.identity
+    assert Hawk(config={"calibration_file": str(tmp_path / "missing.yaml")}).correction.identity
 
 
-def test_find_obj_calibrated_within_5cm_and_writes_memory():
-    # calibration placements (a grid) differ from the test placement
-    cal_true, cal_meas = [], []
-    for i, (x, y) in enumerate([(1.0, 0.8), (2.0, 0.8), (3.0, 0.8), (1.0, 1.8), (2.0, 1.8), (3.0, 1.8)]):
-        r = locate(hawk_cloud(x, y, 0.4 * i, seed=i), T_of(HAWK_XYZ, HAWK_ROT), COLOR, ERASER)
-        assert r is not None
-        cal_true.append((x, y))
-        cal_meas.append(r["xyz"][:2])
-    model = BiasModel.fit(np.array(cal_meas), np.array(cal_true))
-    x, y, yaw = 1.45, 1.25, 0.7
-    io = FakeHawkIO([hawk_cloud(x, y, yaw, seed=20 + k) for k in range(3)])
-    hawk = Hawk(io=io, bias_model=model)
-    ctx = FakeContext({"object": "objects/eraser"},
-                      memory={"objects/eraser/color": COLOR, "objects/eraser/size": ERASER})
-    res = FindObj(hawk).execute(ctx)
-    pos = ctx.memory.get("objects/eraser/position")
-    assert pos["frame"] == "map" and pos["source"] == "hawk" and res["detections"] == 3
-    err = math.hypot(pos["xyz"][0] - x, pos["xyz"][1] - y)
-    raw_err = math.hypot(res["raw_xy"][0] - x, res["raw_xy"][1] - y)
-    assert err < 0.05, "hawk error %.1f cm" % (err * 100)
-    assert err < raw_err, "the correction must help (%.1f -> %.1f cm)" % (raw_err * 100, err * 100)
-    assert pos["xyz"][2] == pytest.approx(ERASER[2] / 2)
-    assert io.started == io.stopped == 1  # subscribed only while working
-    assert len(ctx.feedback_log) == 3 and ctx.feedback_log[-1][0] == 1.0
+def test_find_obj_calibrated_and_writes_memory(tmp_path):
+    # calibration on the marked grid; the test placement is not one of its spots
+    calib = calibrate_synthetic(CALIBRATION_SPOTS)
+    assert len(calib.commanded) >= 20
+    f = tmp_path / "cal.yaml"
+    calib.save(str(f))
+    x, y, yaw = 1.7, 1.35, 0.7
+    errs = {}
+    for kind in ("tps", "thesis", "none"):
+        io = FakeHawkIO([hawk_cloud(x, y, yaw, seed=20 + k) for k in range(3)])
+        hawk = Hawk(io=io, config={"calibration_file": str(f), "correction": kind})
+        ctx = FakeContext({"object": "objects/eraser"},
+                          memory={"objects/eraser/color": COLOR, "objects/eraser/size": ERASER})
+        res = FindObj(hawk).execute(ctx)
+        pos = ctx.memory.get("objects/eraser/position")
+        assert pos["frame"] == "map" and pos["source"] == "hawk" and res["detections"] == 3
+        assert res["correction"] == kind and res["calibrated"] == (kind != "none")
+        errs[kind] = math.hypot(pos["xyz"][0] - x, pos["xyz"][1] - y)
+        assert pos["xyz"][2] == pytest.approx(ERASER[2] / 2)
+        assert io.started == io.stopped == 1  # subscribed only while working
+        assert len(ctx.feedback_log) == 3 and ctx.feedback_log[-1][0] == 1.0
+    assert errs["none"] > 0.03, errs          # the lab's field is several cm here
+    assert errs["tps"] < 0.015, errs
+    assert errs["tps"] < errs["thesis"], errs
 
 
 def test_find_obj_with_resolved_ref_writes_back_through_params():
     io = FakeHawkIO([hawk_cloud(2.2, 1.6, 0.1, bias=None)])
-    hawk = Hawk(io=io, bias_model=BiasModel(), config={"n_clouds": 1})
+    hawk = Hawk(io=io, correction=hc.NoCorrection(), config={"n_clouds": 1})
     ctx = FakeContext({"object": {"$ref": "objects/eraser"}},
                       memory={"objects/eraser": {"color": COLOR, "size": ERASER}})
     res = FindObj(hawk).execute(ctx)
@@ -132,13 +136,13 @@ def test_find_obj_with_resolved_ref_writes_back_through_params():
 
 
 def test_find_obj_failures_are_clear():
-    hawk = Hawk(io=FakeHawkIO([hawk_cloud(9.0, 9.0, 0.0, bias=None)]), bias_model=BiasModel(),
+    hawk = Hawk(io=FakeHawkIO([hawk_cloud(9.0, 9.0, 0.0, bias=None)]), correction=hc.NoCorrection(),
                 config={"n_clouds": 1})
     ctx = FakeContext({"object": {"color": COLOR, "size": ERASER}})
     with pytest.raises(RatsError) as e:
         FindObj(hawk).execute(ctx)
     assert e.value.code == ErrorCode.PRECONDITION and "not found in 1 wall camera cloud" in str(e.value)
-    hawk = Hawk(io=FakeHawkIO([]), bias_model=BiasModel())
+    hawk = Hawk(io=FakeHawkIO([]), correction=hc.NoCorrection())
     with pytest.raises(RatsError) as e:
         FindObj(hawk).execute(FakeContext({"object": {"color": COLOR, "size": ERASER}}))
     assert e.value.code == ErrorCode.TIMEOUT

@@ -20,9 +20,37 @@ Config blocks (lab.yaml ``noise:``; every key optional, defaults below):
     clip_rel: 0.03     # the error is clipped at 3 % of the range
     bias: 0.0          # m, constant range bias (none unless configured)
 
-``hawk_bias`` (wall camera, position dependent, NOT seeded)::
+``hawk_bias`` (wall camera, position dependent, NOT seeded). Two models:
+
+``model: lens`` (the default) — what the thesis suspected (6.2: "a distortion of the camera
+lens or a wrong parameter when registering the RGB image onto the IR image"): the driver
+reprojects every pixel with a pinhole model, but the camera's rays are bent by an uncorrected
+lens distortion (OpenCV's radial k1, k2 and tangential p1, p2 in normalized image coordinates)
+and shifted by an RGB/IR registration error (``shift``, normalized units = rad; 1 px of the
+640 x 480 XTion = 1/577 = 0.0017). A point at normalized image position (x, y) and optical
+depth Z moves sideways by Z * delta(x, y)::
+
+    r2 = x^2 + y^2,  rad = k1 r2 + k2 r2^2
+    delta_x = x rad + 2 p1 x y + p2 (r2 + 2 x^2) + shift[0]
+    delta_y = y rad + p1 (r2 + 2 y^2) + 2 p2 x y + shift[1]
+
+The displacement is kept parallel to the floor (its component along map z is removed), so the
+floor stays planar, as the thesis' 5 mm floor RANSAC found it: a warped floor would hide the
+12 mm eraser. On the floor the field is smooth and not separable in x and y, a few cm (more
+towards the image corners), so per-direction linear factors (the thesis' correction) leave
+centimetres and a denser calibration with interpolation is needed::
 
     enabled: true
+    model: lens
+    k1: -0.10
+    k2: 0.0
+    p1: 0.014
+    p2: -0.012
+    shift: [0.022, 0.014]
+
+``model: polynomial`` — an offset in map evaluated at each point's true (x, y) (the old field;
+tests use it for exact checks)::
+
     origin: [2.0, 1.5]       # m, (x0, y0) in map; u = x - x0, v = y - y0
     # offset in map (m) per axis: coefficients of [1, u, v, u^2, u*v, v^2] (shorter lists are
     # padded with zeros; an axis left out has no bias)
@@ -30,8 +58,8 @@ Config blocks (lab.yaml ``noise:``; every key optional, defaults below):
     dy: [-0.020, 0.006, 0.012]
     dz: [0.0]
 
-The field is evaluated at each point's true map (x, y) and added in map, i.e. the published
-point is T_optical_map * (p + b(p)); a calibration that fits a quadratic in (x, y) learns it.
+A block that gives dx/dy/dz without ``model`` is a polynomial one. Either way the published
+point is T_optical_map * (p + b(p)) with b(p) in map.
 """
 import numpy as np
 
@@ -39,11 +67,17 @@ DEPTH_DEFAULTS = {"enabled": True, "sigma_a": 0.0012, "sigma_b": 0.0019, "z0": 0
 LASER_DEFAULTS = {"enabled": True, "sigma_rel": 0.01, "clip_rel": 0.03, "bias": 0.0}
 HAWK_BIAS_DEFAULTS = {
     "enabled": True,
+    "model": "lens",
+    # lens: distortion and registration shift in normalized image coordinates
+    "k1": -0.10, "k2": 0.0, "p1": 0.014, "p2": -0.012, "shift": [0.022, 0.014],
+    # polynomial: offset in map (m)
     "origin": [2.0, 1.5],
     "dx": [0.015, 0.010, -0.008],
     "dy": [-0.020, 0.006, 0.012],
     "dz": [0.0],
 }
+HAWK_BIAS_MODELS = ("lens", "polynomial")
+LENS_KEYS = ("k1", "k2", "p1", "p2")
 BIAS_AXES = ("dx", "dy", "dz")
 N_BIAS_TERMS = 6
 
@@ -88,8 +122,21 @@ def laser_config(cfg):
 def hawk_bias_config(cfg):
     out = _block(cfg, HAWK_BIAS_DEFAULTS, "hawk_bias")
     if cfg and any(a in cfg for a in BIAS_AXES):
+        out["model"] = cfg.get("model", "polynomial")   # the old form: a map polynomial
         for axis in BIAS_AXES:          # a configured field: axes left out have no bias
             out[axis] = cfg.get(axis, [0.0])
+    if out["model"] not in HAWK_BIAS_MODELS:
+        raise ValueError("noise.hawk_bias.model must be one of %s, got %r" % (HAWK_BIAS_MODELS, out["model"]))
+    try:
+        for key in LENS_KEYS:
+            out[key] = float(out[key])
+        shift = [float(c) for c in out["shift"]]
+    except (TypeError, ValueError):
+        raise ValueError("noise.hawk_bias: %s must be numbers and shift [sx, sy], got %r"
+                         % (", ".join(LENS_KEYS), {k: out[k] for k in LENS_KEYS + ("shift",)}))
+    if len(shift) != 2:
+        raise ValueError("noise.hawk_bias.shift must be [sx, sy], got %r" % (out["shift"],))
+    out["shift"] = shift
     origin = [float(c) for c in out["origin"]]
     if len(origin) != 2:
         raise ValueError("noise.hawk_bias.origin must be [x0, y0], got %r" % (out["origin"],))
@@ -192,23 +239,61 @@ def _poly(u, v, c, dtype):
     return out
 
 
-def hawk_bias_offset(points_map, cfg):
-    """Bias offset (N, 3) in map (m) for points (N, 3) in map: a quadratic field over (x, y)."""
+def lens_delta(x, y, cfg):
+    """Sideways ray error (delta_x, delta_y) per unit optical depth at normalized image
+    coordinates (x, y) (arrays of one dtype): the ``lens`` model's distortion + shift."""
+    dt = x.dtype.type
+    r2 = x * x + y * y
+    rad = dt(cfg["k1"]) * r2 + dt(cfg["k2"]) * r2 * r2
+    p1, p2 = dt(cfg["p1"]), dt(cfg["p2"])
+    dx = x * rad + dt(2) * p1 * x * y + p2 * (r2 + dt(2) * x * x) + dt(cfg["shift"][0])
+    dy = y * rad + p1 * (r2 + dt(2) * y * y) + dt(2) * p2 * x * y + dt(cfg["shift"][1])
+    return dx, dy
+
+
+def hawk_bias_offset(points_map, cfg, T_map_optical=None):
+    """Bias offset (N, 3) in map (m) for true points (N, 3) in map. The ``lens`` model needs the
+    camera pose ``T_map_optical`` (4x4); the ``polynomial`` one is a field over map (x, y)."""
     pts = np.asarray(points_map).reshape(-1, 3)
     dtype = np.float32 if pts.dtype == np.float32 else np.float64
     pts = pts.astype(dtype, copy=False)
     if not cfg["enabled"]:
         return np.zeros_like(pts)
+    if cfg["model"] == "lens":
+        if T_map_optical is None:
+            raise ValueError("the lens hawk_bias model needs the camera pose T_map_optical")
+        T = np.asarray(T_map_optical, dtype=np.float64)
+        opt = ((pts - T[:3, 3]) @ T[:3, :3]).T.astype(dtype)
+        planes = opt.copy()
+        _apply_lens_planes(planes, T, cfg)
+        return ((planes - opt).T @ T[:3, :3].T).astype(dtype)
     u = pts[:, 0] - dtype(cfg["origin"][0])
     v = pts[:, 1] - dtype(cfg["origin"][1])
     return np.stack([_poly(u, v, cfg[a], dtype) for a in BIAS_AXES], axis=1)
 
 
+def _apply_lens_planes(planes, T, cfg):
+    """In place: every point moves by Z * delta(X/Z, Y/Z) sideways, kept parallel to the floor."""
+    X, Y, Z = planes
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dx, dy = lens_delta(X / Z, Y / Z, cfg)
+    dx *= Z
+    dy *= Z                                               # optical offset (dx, dy, 0)
+    R = T[:3, :3].astype(np.float32)
+    dz_map = R[2, 0] * dx + R[2, 1] * dy                  # its map z component, removed:
+    planes[0] += dx - R[2, 0] * dz_map                    # offset - R^T (0, 0, dz_map)
+    planes[1] += dy - R[2, 1] * dz_map
+    planes[2] -= R[2, 2] * dz_map
+    return planes
+
+
 def apply_hawk_bias_planes(planes, T_map_optical, cfg):
-    """In place on xyz planes (3, H, W) in the optical frame: add the bias field (see below)."""
+    """In place on xyz planes (3, H, W) in the optical frame: add the bias field (see above)."""
     if not cfg["enabled"]:
         return planes
     T = np.asarray(T_map_optical, dtype=np.float64)
+    if cfg["model"] == "lens":
+        return _apply_lens_planes(planes, T, cfg)
     R = T[:3, :3].astype(np.float32)
     X, Y, Z = planes
     # the map x and y of each point (only those two enter the field)
@@ -229,11 +314,8 @@ def apply_hawk_bias_planes(planes, T_map_optical, cfg):
 
 
 def apply_hawk_bias(xyz, T_map_optical, cfg):
-    """Shift the organized cloud ``xyz`` (H, W, 3, optical frame) by the bias field.
-
-    The field is evaluated at each point's true map position and the map-frame offset is rotated
-    into the optical frame, so in map the measured point is true + offset(true).
-    """
+    """Shift the organized cloud ``xyz`` (H, W, 3, optical frame) by the bias field: in map the
+    measured point is true + offset(true) (:func:`hawk_bias_offset`)."""
     if not cfg["enabled"]:
         return xyz
     planes = np.ascontiguousarray(np.moveaxis(np.asarray(xyz, dtype=np.float32), -1, 0))
