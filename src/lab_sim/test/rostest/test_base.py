@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """rostest: Rose's base via cmd_vel. ~noise false: odometry within 1 mm of ground truth, stops at
-the wall with a report; ~noise true: x short by 3-8 %, y error inside the configured band."""
+the wall with a report; ~noise true: the true travel inside the band of the model (start-up, x 3-8 % short, y gain)."""
 import json
 import math
 import unittest
@@ -11,7 +11,7 @@ import rostest
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Empty
 
-from lab_sim.base import expected_y_band
+from lab_sim.base import expected_band
 from lab_sim.srv import Reset
 from lab_sim.testing import LabClient, SimClock, wait_until
 from lab_sim.world import load_config
@@ -115,16 +115,17 @@ class Base(unittest.TestCase):
         self.assertLess(self.truth()[0], start[0] - 0.05)
 
     def test_noise_x_short_and_y_in_band(self):
+        """The true travel lies inside the band the model gives for the commanded one (its own
+        start-up, x shortfall, y gain and stop slide); odometry is ahead on x, behind on y."""
         if not self.noise:
             self.skipTest("noise off")
         cfg = CFG["noise"]["base"]
         start = self.truth()
         self.drive(0.2, 0.0, 0.0, 3.0)
         odo, true = self.odom(), self.in_start_frame(start, self.truth())
-        short = 1.0 - true[0] / odo[0]
-        slide = cfg["stop_slip_s"] * 0.2 / odo[0]
-        self.assertGreaterEqual(short, cfg["x_short"][0] - slide - 0.002, (odo, true))
-        self.assertLessEqual(short, cfg["x_short"][1] + 0.002, (odo, true))
+        lo, hi = expected_band(cfg, [((0.2, 0.0, 0.0), odo[0] / 0.2)], 0, dt=0.004)
+        self.assertTrue(lo - 0.003 <= true[0] <= hi + 0.003, (odo, true, lo, hi))
+        self.assertLess(true[0], odo[0] - 0.02)             # start-up + 3-8 %: centimetres short
         self.assertLessEqual(abs(math.degrees(true[2])), cfg["yaw_per_m_deg"] * abs(true[0]) + 0.01)
         # y: a long move (1.2 m at 0.25 m/s) along base -y (= map +y for yaw pi, into the room)
         self.assertTrue(self.reset(9).success)
@@ -134,13 +135,13 @@ class Base(unittest.TestCase):
         self.drive(0.0, -0.25, 0.0, 4.8)
         self.assertEqual(len(self.rose.contact.all), n0)    # free path, no wall contact
         odo, true = self.odom(), self.in_start_frame(start, self.truth())
-        lo, hi = expected_y_band(cfg, abs(odo[1]), 0.25)
-        excess = true[1] / odo[1] - 1.0
-        self.assertGreater(lo, 0.1)
-        self.assertTrue(lo - 0.005 <= excess <= hi + 0.005, (excess, lo, hi))
+        lo, hi = expected_band(cfg, [((0.0, -0.25, 0.0), abs(odo[1]) / 0.25)], 1, dt=0.004)
+        lo, hi = -hi, -lo                                   # travel along -y: the band mirrored
+        self.assertTrue(lo - 0.005 <= -true[1] <= hi + 0.005, (true, odo, lo, hi))
+        self.assertGreater(abs(true[1]) - abs(odo[1]), 0.1)  # odometry more than 10 cm behind
         err = abs(true[1] - odo[1])
-        rospy.loginfo("noise: odometry y %.3f m, true %.3f m, error %.1f cm (band %.0f..%.0f %%)",
-                      odo[1], true[1], 100 * err, 100 * lo, 100 * hi)
+        rospy.loginfo("noise: odometry y %.3f m, true %.3f m, error %.1f cm (band %.3f..%.3f m)",
+                      odo[1], true[1], 100 * err, lo, hi)
 
 
 if __name__ == "__main__":
