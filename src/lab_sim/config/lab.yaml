@@ -69,7 +69,10 @@ cameras:
     hfov_deg: 58.0
     near: 0.8               # the XTion sees nothing nearer (SPEC §2): Rose's own plate is NaN
     far: 3.5
-    rate_hz: 5.0
+    # on Rose's mobile PC the thesis saw > 1 s delay and < 1 frame/s: a frame is captured every
+    # 1 / rate_hz s of sim time and published latency_s later, stamped with its capture time
+    rate_hz: 2.0
+    latency_s: 0.5
 
 laser:
   frame: rose/laser_link
@@ -121,32 +124,66 @@ gripper:
 noise:
   enabled: true
   base:
-    # TRUE motion deviates from the command; odometry = commanded velocity x time.
-    # along base x the robot falls x_short short (drawn per motion episode, uniform)
+    # TRUE motion deviates from the command; odometry = commanded velocity x time (lab_sim.base;
+    # calibrated against the thesis' table 4, config/thesis_table4.yaml, by bench/fidelity.py).
+    # Per motion episode (standstill -> moving -> zero command), ranges [lo, hi] drawn uniformly.
+    # start-up: the controller starts start_delay_s late, then the wheels spin for start_slip_s
+    # moving the base at start_traction of the speed; speeding up is limited to accel (m/s^2),
+    # the stop is abrupt (a slide of up to stop_slip_s x speed)
+    start_delay_s: [0.05, 0.15]
+    start_slip_s: [0.05, 0.25]
+    start_traction: 0.5
+    accel: 0.8
+    stop_slip_s: 0.03
+    # per-axis commands slower than min_speed (m/s) do not turn the wheels (odometry counts them)
+    min_speed: 0.01
+    # along base x the robot falls x_short short
     x_short: [0.03, 0.08]
     # along base y the true motion exceeds the command (odometry under-reports y) by
     #   y_gain = y_base + y_per_m * |commanded y travel so far in the episode| + y_per_mps * |v_y|
     # capped at y_max, times a per-episode factor drawn uniformly in y_scale; the sign of the
     # deviation is +1 (true > commanded)
-    y_base: 0.06
-    y_per_m: 0.12
+    y_base: 0.2
+    y_per_m: 0.1
     y_per_mps: 0.25
-    y_max: 0.35
+    y_max: 0.45
     y_scale: [0.8, 1.2]
     y_sign: 1.0
+    # combined x+y moves: while both axes move, the x speed gains xy_coupling (1/m) x the y
+    # travel so far (m) x |v_y| and the y gain rises by xy_y_gain
+    xy_coupling: 0.1
+    xy_y_gain: 0.02
     # yaw drift per metre travelled, drawn per episode uniformly in [-yaw_per_m, yaw_per_m]
     yaw_per_m_deg: 0.8
-    # abrupt stop: on a stop the base slides on for up to stop_slip_s x speed (uniform)
-    stop_slip_s: 0.03
   depth:
-    # Kinect-class axial noise: sigma(z) = sigma_a + sigma_b * (z - z0)^2  (m)
+    # structured light (XTion / Kinect), both cameras (lab_sim.sensors.noise):
+    # white axial noise sigma(z) = sigma_a + sigma_b * (z - z0)^2  (m) ...
     sigma_a: 0.0012
     sigma_b: 0.0019
     z0: 0.4
+    # ... plus corr_rel * sigma(z) spatially correlated over corr_px-pixel cells
+    corr_rel: 0.5
+    corr_px: 16
+    # disparity quantization: steps of disparity_step_px with the projector baseline (m):
+    # depth steps z^2 * step / (f * baseline), 1.8 cm at 2.5 m
+    baseline: 0.075
+    disparity_step_px: 0.125
+    # missing pixels: within edge_px of a depth jump > edge_jump (m), and the projector's shadow
+    edge_jump: 0.05
+    edge_px: 1
+    shadow: true
   laser:
     sigma_rel: 0.01         # sigma = 1 % of the range
     clip_rel: 0.03          # clipped at 3 %
-    bias: 0.0
+    bias: 0.0               # m, constant range bias
+    scan_bias_sigma: 0.01   # m, a range bias drawn per scan, N(0, sigma)
+    # grazing walls read long: incidence_k * (1 / cos(incidence) - 1), at most incidence_max (m)
+    incidence_k: 0.01
+    incidence_max: 0.05
+    # mixed pixels: a beam beside a range jump > mixed_jump (m) returns, with probability
+    # mixed_prob, a range between the near and the far surface
+    mixed_jump: 0.1
+    mixed_prob: 0.5
   hawk_bias:
     # the wall camera's position-dependent bias, fixed by this file (not the seed): an
     # uncorrected lens distortion (OpenCV radial k1, k2 / tangential p1, p2, normalized image

@@ -3,8 +3,11 @@
 
 - Hawk: every floor pixel's true point is where its ray meets z = 0 (pose from tf, intrinsics
   from lab.yaml); the published point minus that point is the lab file's bias field (block
-  medians within 2 mm) plus axial depth noise whose std follows sigma(z) = 1.2 mm + 1.9 mm (z - 0.4)^2;
-- Rose's scan: range noise sigma = 1 % of the range, never beyond 3 %.
+  medians within 2 mm plus the correlated noise's share) plus the depth model's error, whose std
+  is the model's own (white sigma(z) = 1.2 mm + 1.9 mm (z - 0.4)^2, correlated part,
+  disparity quantization);
+- Rose's scan: a per-scan bias of sigma scan_bias_sigma, and range noise sigma = 1 % of the range,
+  never beyond 3 % (beams beside range jumps, where mixed returns live, left out).
 """
 import unittest
 
@@ -59,6 +62,8 @@ class SensorNoise(unittest.TestCase):
         # (the depth noise is symmetric along each ray; the median ignores the few pixels on the
         # low distractor blocks that pass the floor test)
         resid = meas - p_true
+        n_cells = (H // 4 / depth_cfg["corr_px"]) * (W // 4 / depth_cfg["corr_px"])
+        slack = 3.0 * depth_cfg["corr_rel"] * float(noise.depth_sigma(2.5, depth_cfg)) / np.sqrt(n_cells)
         worst, biggest = 0.0, 0.0
         for rows in np.array_split(np.arange(H), 4):
             for cols in np.array_split(np.arange(W), 4):
@@ -73,7 +78,7 @@ class SensorNoise(unittest.TestCase):
         rospy.loginfo("hawk bias: largest block bias %.1f mm, worst block error %.2f mm",
                       1e3 * biggest, 1e3 * worst)
         self.assertGreater(biggest, 0.01, "the lab's bias field is a few cm")
-        self.assertLess(worst, 0.002)
+        self.assertLess(worst, 0.002 + slack)
         # depth noise: the optical-z residual after removing the bias' z component
         b_opt_z = (b @ T[:3, :3])[..., 2]
         dz = xyz[..., 2].astype(np.float64) - t - b_opt_z
@@ -81,25 +86,37 @@ class SensorNoise(unittest.TestCase):
             m = floor & (t >= lo) & (t < hi)
             if m.sum() < 5000:
                 continue
-            sigma = noise.depth_sigma(t[m], depth_cfg)
-            ratio = np.std(dz[m] / sigma)
-            rospy.loginfo("depth noise z in [%.1f, %.1f): std / sigma(z) = %.3f over %d px",
-                          lo, hi, ratio, m.sum())
-            self.assertAlmostEqual(ratio, 1.0, delta=0.1)
+            want = float(np.mean(noise.depth_error_std(t[m], depth_cfg, cam["fx"])))
+            ratio = np.std(dz[m]) / want
+            rospy.loginfo("depth noise z in [%.1f, %.1f): std %.1f mm = %.3f x the model's over %d px",
+                          lo, hi, 1e3 * np.std(dz[m]), ratio, m.sum())
+            self.assertAlmostEqual(ratio, 1.0, delta=0.15)
 
     def test_scan_noise_band(self):
+        _, laser_cfg, _ = noise.noise_configs(LAB["noise"])
         scans = []
         for _ in range(30):
             scans.append(np.array(rospy.wait_for_message("/rose/scan", LaserScan, ts.WALL_S).ranges))
         r = np.array(scans)
         fin = np.all(np.isfinite(r), axis=0) & np.all(r < 3.8, axis=0)
+        mean = r.mean(axis=0)
+        jump = np.zeros_like(fin)
+        step = np.abs(np.diff(np.where(np.isfinite(mean), mean, 10.0))) > 0.5 * laser_cfg["mixed_jump"]
+        jump[:-1] |= step
+        jump[1:] |= step
+        fin &= ~np.convolve(jump, np.ones(5), "same").astype(bool)   # 2 beams either side of edges
         self.assertGreater(fin.sum(), 300)
-        mean = r[:, fin].mean(axis=0)
-        rel = (r[:, fin] - mean) / mean
+        dev = r[:, fin] - mean[fin]
+        scan_bias = np.median(dev, axis=1)               # one offset per scan
+        rospy.loginfo("scan bias per scan: std %.1f mm (model %.1f mm)", 1e3 * np.std(scan_bias),
+                      1e3 * laser_cfg["scan_bias_sigma"])
+        self.assertAlmostEqual(np.std(scan_bias), laser_cfg["scan_bias_sigma"],
+                               delta=0.4 * laser_cfg["scan_bias_sigma"] + 0.001)
+        rel = (dev - scan_bias[:, None]) / mean[fin]
         std = np.sqrt(np.sum(rel ** 2) / (rel.size - fin.sum()))   # per-beam means removed
         rospy.loginfo("scan noise: relative std %.4f, max |dev| %.4f", std, np.abs(rel).max())
-        self.assertAlmostEqual(std, 0.01, delta=0.001)
-        self.assertLess(np.abs(rel).max(), 0.03 + 0.01)       # 3 % clip (+ the mean's own error)
+        self.assertAlmostEqual(std, laser_cfg["sigma_rel"], delta=0.0015)
+        self.assertLess(np.abs(rel).max(), laser_cfg["clip_rel"] + 0.015)   # clip (+ mean/bias estimates)
         # noise is drawn per scan: consecutive scans differ
         self.assertFalse(np.array_equal(r[0], r[1]))
 

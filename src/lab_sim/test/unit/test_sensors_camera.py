@@ -184,26 +184,27 @@ def test_exact_when_noise_is_off(oblique):
 
 
 def test_depth_noise_statistics_match_the_model(scene):
-    """Floor seen straight down from 1, 2 and 3 m: std(z) = 1.2 mm + 1.9 mm (z - 0.4)^2 +- 5 %."""
+    """Floor seen straight down from 1, 2 and 3 m: the depth error's std is the model's own
+    (white sigma(z) = 1.2 mm + 1.9 mm (z - 0.4)^2, the correlated part, the disparity
+    quantization) within 15 %, unbiased, and the floor keeps its pixels (no edges there)."""
     client = scene[0]
     cfg = noise.depth_config({})
     rng = np.random.default_rng(7)
+    fx = CFG["fx"] if "fx" in CFG else camera.camera_config(CFG)["fx"]
     for h in (1.0, 2.0, 3.0):
         T = st.look_at([2.5, 2.0, h], [2.5, 2.0, 0.0], up=(0, 1, 0))
-        # hide the boxes' influence: take the central region away from them
         xyz, _ = camera.render(client, T, CFG)
         z0 = xyz[..., 2]
-        zn = noise.add_depth_noise(xyz, rng, cfg)[..., 2]
+        zn = noise.add_depth_noise(xyz, rng, cfg, fx)[..., 2]
         pm = to_map(T, xyz)
         flat = np.isfinite(z0) & (np.abs(pm[..., 2]) < 1e-3)
         assert flat.sum() > 50000
-        dz = (zn - z0)[flat].astype(np.float64)
-        sigma = 1.2e-3 + 1.9e-3 * (z0[flat].astype(np.float64) - 0.4) ** 2
-        # normalised residuals are standard normal
-        r = dz / sigma
-        assert abs(r.mean()) < 0.02, (h, r.mean())
-        assert r.std() == pytest.approx(1.0, abs=0.05), (h, r.std())
-        assert np.std(dz) == pytest.approx(np.mean(sigma), rel=0.1)
+        assert np.isfinite(zn[flat]).mean() > 0.99
+        ok = flat & np.isfinite(zn)
+        dz = (zn - z0)[ok].astype(np.float64)
+        want = noise.depth_error_std(z0[ok].astype(np.float64), cfg, fx)
+        assert np.std(dz) == pytest.approx(np.mean(want), rel=0.15), (h, np.std(dz), np.mean(want))
+        assert abs(dz.mean()) < 0.15 * np.mean(want), (h, dz.mean())
 
 
 def test_cloud_msg_layout_and_round_trip(oblique):

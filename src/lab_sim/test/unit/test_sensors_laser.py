@@ -127,12 +127,25 @@ def test_own_robot_is_looked_through(room):
         p.removeBody(robot, physicsClientId=room)
 
 
+RANGE_ONLY = {"scan_bias_sigma": 0.0, "incidence_k": 0.0, "mixed_prob": 0.0}
+
+
+def expected_cos_incidence(origin, yaw, cfg, size=(5.0, 4.0)):
+    """|cos| between each beam and the normal of the wall it hits in the rectangle room."""
+    a = yaw + laser.scan_angles(cfg)
+    dx, dy = np.cos(a), np.sin(a)
+    with np.errstate(divide="ignore"):
+        tx = np.where(dx > 0, (size[0] - origin[0]) / dx, np.where(dx < 0, -origin[0] / dx, np.inf))
+        ty = np.where(dy > 0, (size[1] - origin[1]) / dy, np.where(dy < 0, -origin[1] / dy, np.inf))
+    return np.where(tx < ty, np.abs(dx), np.abs(dy))
+
+
 def test_noise_band_and_exactness_when_off(room):
     T = st.pose(ORIGIN, YAW)
     exact = laser.scan(room, T, CFG).astype(np.float64)
     off = laser.scan(room, T, CFG, np.random.default_rng(3), noise.laser_config(False))
     assert np.array_equal(off, exact.astype(np.float32))
-    cfg = noise.laser_config({})
+    cfg = noise.laser_config(RANGE_ONLY)
     rng = np.random.default_rng(11)
     fin = np.isfinite(exact)
     rel = []
@@ -143,9 +156,55 @@ def test_noise_band_and_exactness_when_off(room):
     rel = np.concatenate(rel)
     assert np.max(np.abs(rel)) <= 0.03 + 1e-6          # clipped at 3 %
     assert np.std(rel) == pytest.approx(0.01, rel=0.05)  # sigma = 1 % of the range
-    assert abs(np.mean(rel)) < 5e-4                    # no bias unless configured
-    biased = laser.scan(room, T, CFG, rng, noise.laser_config({"bias": 0.05, "sigma_rel": 0.0}))
+    assert abs(np.mean(rel)) < 5e-4                    # no constant bias unless configured
+    biased = laser.scan(room, T, CFG, rng, noise.laser_config(dict(RANGE_ONLY, bias=0.05, sigma_rel=0.0)))
     assert np.allclose(biased[fin], exact[fin] + 0.05, atol=1e-5)
+
+
+def test_per_scan_bias(room):
+    T = st.pose(ORIGIN, YAW)
+    exact = laser.scan(room, T, CFG).astype(np.float64)
+    fin = np.isfinite(exact)
+    cfg = noise.laser_config(dict(RANGE_ONLY, scan_bias_sigma=0.01, sigma_rel=0.0))
+    rng = np.random.default_rng(4)
+    offsets = []
+    for _ in range(60):
+        d = laser.scan(room, T, CFG, rng, cfg).astype(np.float64)[fin] - exact[fin]
+        assert np.ptp(d) < 1e-5                          # one offset for the whole scan
+        offsets.append(d.mean())
+    assert np.std(offsets) == pytest.approx(0.01, rel=0.25)
+    assert abs(np.mean(offsets)) < 0.005
+
+
+def test_grazing_walls_read_long(room):
+    T = st.pose(ORIGIN, YAW)
+    exact = laser.scan(room, T, CFG).astype(np.float64)
+    fin = np.isfinite(exact)
+    cfg = noise.laser_config(dict(RANGE_ONLY, incidence_k=0.01, incidence_max=0.05, sigma_rel=0.0))
+    got = laser.scan(room, T, CFG, np.random.default_rng(1), cfg).astype(np.float64)
+    err = got - exact
+    cos = expected_cos_incidence(ORIGIN, YAW, CFG)
+    want = np.minimum(0.01 * (1.0 / cos - 1.0), 0.05)
+    assert np.allclose(err[fin], want[fin], atol=2e-3)
+    assert err[fin & (cos > 0.95)].max() < 0.001       # head on: nothing
+    assert err[fin & (cos < 0.55)].min() > 0.008        # grazing: centimetres
+    assert err[fin].max() <= 0.05 + 1e-5
+
+
+def test_mixed_returns_at_edges():
+    cfg = noise.laser_config({"mixed_prob": 1.0, "mixed_jump": 0.1})
+    r = np.array([1.0, 1.0, 1.0, 2.5, 2.5, np.inf, 2.5, 1.02])
+    out = noise.mix_edge_returns(r, np.random.default_rng(0), cfg)
+    assert 1.0 <= out[3] <= 2.5 and out[3] != 2.5         # the beam beyond the edge is mixed
+    assert np.array_equal(out[[0, 1, 2, 4]], r[[0, 1, 2, 4]])
+    assert np.isinf(out[5]) and out[7] == r[7]             # no partner / small step: untouched
+    assert 1.02 <= out[6] <= 2.5                           # the far side of the 2.5 -> 1.02 edge
+    never = noise.mix_edge_returns(r, np.random.default_rng(0), noise.laser_config({"mixed_prob": 0.0}))
+    assert np.array_equal(never, r)
+    with pytest.raises(ValueError, match="mixed_prob"):
+        noise.laser_config({"mixed_prob": 1.5})
+    with pytest.raises(ValueError, match="incidence_k"):
+        noise.laser_config({"incidence_k": -0.01})
 
 
 def test_seeded_noise_is_reproducible(room):

@@ -28,13 +28,62 @@ def test_depth_noise_moves_points_along_their_rays():
     xyz = np.zeros((40, 50, 3), np.float32)
     xyz[..., 0], xyz[..., 1], xyz[..., 2] = 0.3, -0.2, 2.0
     xyz[0, 0] = np.nan
-    out = noise.add_depth_noise(xyz, rng, noise.depth_config({}))
+    cfg = noise.depth_config({})
+    out = noise.add_depth_noise(xyz, rng, cfg)
     assert np.isnan(out[0, 0]).all()
     ok = np.isfinite(out[..., 2])
     ratio = out[ok] / xyz[ok]
     assert np.allclose(ratio[:, 0], ratio[:, 2], rtol=1e-5)
     assert np.allclose(ratio[:, 1], ratio[:, 2], rtol=1e-5)
-    assert np.std(out[ok][:, 2] - 2.0) == pytest.approx(0.0012 + 0.0019 * 1.6 ** 2, rel=0.1)
+    # a small patch: the correlated part is nearly one offset, the rest the white noise + steps
+    assert np.std(out[ok][:, 2] - 2.0) < noise.depth_error_std(2.0, cfg) * 1.5
+
+
+def test_disparity_quantization_steps():
+    cfg = noise.depth_config({"sigma_a": 0.0, "sigma_b": 0.0, "corr_rel": 0.0})
+    assert noise.depth_step(2.5, cfg) == pytest.approx(0.018, abs=0.001)   # ~1.7-1.8 cm at 2.5 m
+    assert noise.depth_step(1.0, cfg) == pytest.approx(noise.depth_step(2.0, cfg) / 4)
+    z = np.linspace(0.8, 3.5, 4000, dtype=np.float32).reshape(40, 100)
+    planes = np.stack([0.1 * z, -0.1 * z, z])
+    out = noise.add_depth_noise_planes(planes.copy(), np.random.default_rng(0), dict(cfg, edge_jump=0.0, shadow=False))
+    zq = out[2].astype(np.float64)
+    steps = noise.XTION_FX * cfg["baseline"] / cfg["disparity_step_px"] / zq
+    assert np.allclose(steps, np.rint(steps), atol=1e-3)             # on the disparity grid
+    assert np.all(np.abs(zq - z) <= 0.5 * noise.depth_step(z, cfg) * 1.05 + 1e-6)
+    near = np.unique(np.round(zq[(z > 2.45) & (z < 2.55)], 4))
+    assert np.diff(near).min() == pytest.approx(0.018, abs=0.001)
+    off = noise.depth_config({"sigma_a": 0.0, "sigma_b": 0.0, "corr_rel": 0.0, "disparity_step_px": 0.0,
+                              "edge_jump": 0.0, "shadow": False})
+    same = noise.add_depth_noise_planes(planes.copy(), np.random.default_rng(0), off)
+    assert np.allclose(same, planes)
+
+
+def test_correlated_noise_is_smooth_over_cells():
+    f = noise.correlated_field((480, 640), 16, np.random.default_rng(3))
+    assert f.std() == pytest.approx(1.0, rel=0.1)
+
+    def corr(shift):
+        return np.corrcoef(f[:, :-shift].ravel(), f[:, shift:].ravel())[0, 1]
+    assert corr(1) > 0.95 and corr(64) < 0.2
+
+
+def test_missing_pixels_at_depth_edges():
+    """A near block (1.0 m) in front of a far wall (2.0 m): the projector's shadow left of it,
+    as wide as the disparity difference, and a pixel either side of every edge."""
+    H, W = 60, 200
+    z = np.full((H, W), 2.0, np.float32)
+    z[20:40, 100:140] = 1.0
+    cfg = noise.depth_config({"edge_px": 1, "edge_jump": 0.05, "shadow": True})
+    m = noise.depth_edge_mask(z, cfg)
+    width = int(np.rint(noise.XTION_FX * cfg["baseline"] * (1 / 1.0 - 1 / 2.0)))   # 22 px
+    row = m[30]
+    assert row[100 - width:100].all() and not row[100 - width - 2]          # the shadow, left
+    assert row[139] and row[140] and not row[142]                           # edge band, right
+    assert not m[5].any() and not m[30, 105:135].any()                      # away from edges
+    assert m[19, 110] and m[20, 110] and m[40, 110]                         # top and bottom
+    planes = np.stack([0 * z, 0 * z, z])
+    out = noise.add_depth_noise_planes(planes, np.random.default_rng(1), cfg)
+    assert np.array_equal(np.isnan(out[2]), m)
 
 
 def test_switches():

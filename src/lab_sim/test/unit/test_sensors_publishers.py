@@ -213,3 +213,39 @@ def test_noise_goes_where_the_lab_file_says(world):
     d_map = (xyz_on[both] - xyz_off[both]).astype(np.float64) @ T[:3, :3].T
     assert np.median(d_map[:, 0]) == pytest.approx(0.02, abs=1e-3)
     assert np.std(d_map[:, 2]) > 1e-3
+
+
+def test_latency_and_frame_interval(world):
+    """A camera with latency_s 0.5 and rate_hz 2 (the Eye's defaults): a frame every 0.5 s of
+    sim time, each published 0.5 s after its capture and stamped with the capture time."""
+    import copy
+    cfg = copy.deepcopy(world.config)
+    cfg["cameras"]["eye"].update(rate_hz=2.0, latency_s=0.5)
+    sent = []
+    now = [0.0]
+
+    class ClockPub(FakePub):
+        def publish(self, msg):
+            sent.append((now[0], msg.header.stamp.to_sec()))
+
+    class W(object):
+        client, body, link_pose, camera_pose = world.client, world.body, world.link_pose, world.camera_pose
+        config = cfg
+
+    def factory(topic, msg_type):
+        pub = (ClockPub if topic == "/rose/eye/depth_registered/points" else FakePub)(topic, msg_type)
+        pub.connections = 1 if topic == "/rose/eye/depth_registered/points" else 0
+        return pub
+    sens = {s.name: s for s in make_sensors(W(), {"enabled": False}, np.random.default_rng(0),
+                                            publisher_factory=factory)}
+    eye = sens["eye"]
+    dt = 0.004
+    for k in range(int(round(3.0 / dt))):
+        now[0] = k * dt
+        eye.maybe_publish(now[0])
+    stamps = [s for _, s in sent]
+    assert np.allclose(np.diff(stamps), 0.5, atol=0.005)
+    assert np.allclose([t - s for t, s in sent], 0.5, atol=dt + 1e-9)
+    assert len(sent) == 5                                  # captured at 0 .. 2.0, sent 0.5 .. 2.5
+    with pytest.raises(ValueError, match="latency_s"):
+        camera.camera_config({"latency_s": -1.0})

@@ -38,7 +38,8 @@ CAMERA_DEFAULTS = {
     "hfov_deg": 58.0,
     "near": 0.8,       # m, no return nearer than this (XTion)
     "far": 3.5,        # m, no return beyond this
-    "rate_hz": 5.0,    # publishing rate in sim time
+    "rate_hz": 5.0,    # frame interval: frames captured per second of sim time
+    "latency_s": 0.0,  # s (sim), a frame is published this long after its capture (its stamp)
 }
 # OpenGL near clipping plane (m): nearer geometry is not drawn at all (so it cannot occlude).
 # The depth buffer of the EGL renderer here (Mesa llvmpipe) has 16 bits: the depth step is
@@ -91,7 +92,7 @@ def camera_config(cfg):
             out[key] = cfg[key]
     out["width"] = int(out["width"])
     out["height"] = int(out["height"])
-    for key in ("hfov_deg", "near", "far", "rate_hz"):
+    for key in ("hfov_deg", "near", "far", "rate_hz", "latency_s"):
         out[key] = float(out[key])
     if out["width"] <= 0 or out["height"] <= 0:
         raise ValueError("camera width/height must be positive, got %dx%d"
@@ -103,6 +104,8 @@ def camera_config(cfg):
                          % (out["near"], out["far"]))
     if out["rate_hz"] <= 0.0:
         raise ValueError("camera rate_hz must be > 0, got %r" % out["rate_hz"])
+    if not 0.0 <= out["latency_s"] <= 10.0:
+        raise ValueError("camera latency_s must be in [0, 10] s, got %r" % out["latency_s"])
     fx = (out["width"] / 2.0) / math.tan(math.radians(out["hfov_deg"]) / 2.0)
     out.update(fx=fx, fy=fx, cx=(out["width"] - 1) / 2.0, cy=(out["height"] - 1) / 2.0)
     out["vfov_deg"] = math.degrees(2.0 * math.atan((out["height"] / 2.0) / out["fy"]))

@@ -70,8 +70,9 @@ def _directions(cfg, R):
 def scan(client, T_map_laser, cfg, rng=None, noise_cfg=None, ignore_bodies=()):
     """One scan: ranges (steps,) float32 in m, +inf where nothing is within range_max.
 
-    ``noise_cfg`` (see lab_sim.sensors.noise.laser_config) with a ``rng`` adds range noise;
-    with either None the ranges are exact. ``ignore_bodies``: body ids (all links) or
+    ``noise_cfg`` (see lab_sim.sensors.noise.laser_config) with a ``rng`` adds range noise
+    (mixed returns at edges, the incidence error from each hit's surface normal, random range
+    noise, a per-scan bias); with either None the ranges are exact. ``ignore_bodies``: body ids (all links) or
     (body, link) pairs the rays pass through (the laser's own robot).
     """
     if "angle_min" not in cfg:
@@ -84,6 +85,7 @@ def scan(client, T_map_laser, cfg, rng=None, noise_cfg=None, ignore_bodies=()):
     rmin, rmax = cfg["range_min"], cfg["range_max"]
     n = dirs.shape[0]
     ranges = np.full(n, np.inf)
+    cos_inc = np.ones(n)                   # |cos| of the angle between beam and surface normal
     start_d = np.full(n, rmin)             # distance along the ray where the cast starts
     todo = np.arange(n)
     ignore_body = set(int(b) for b in ignore_bodies if not isinstance(b, (tuple, list)))
@@ -111,10 +113,11 @@ def scan(client, T_map_laser, cfg, rng=None, noise_cfg=None, ignore_bodies=()):
                     again.append(k)
                 continue
             ranges[k] = d
+            cos_inc[k] = abs(float(np.dot(dirs[k], hit[4])))
         todo = np.asarray(again, dtype=np.int64)
     if noise_cfg is not None and rng is not None:
         valid = np.isfinite(ranges)
-        ranges = noise_mod.add_laser_noise(ranges, rng, noise_cfg, valid)
+        ranges = noise_mod.add_laser_noise(ranges, rng, noise_cfg, valid, cos_inc)
     return ranges.astype(np.float32)
 
 

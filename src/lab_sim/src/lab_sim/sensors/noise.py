@@ -6,19 +6,37 @@ that a calibration can learn it.
 
 Config blocks (lab.yaml ``noise:``; every key optional, defaults below):
 
-``depth`` (Kinect-class axial noise, applied along each pixel's ray)::
+``depth`` (a structured-light camera like the XTion / Kinect, applied along each pixel's ray)::
 
     enabled: true
     sigma_a: 0.0012    # m, sigma at z = z0
     sigma_b: 0.0019    # m, quadratic coefficient: sigma(z) = sigma_a + sigma_b * (z/m - z0)^2
     z0: 0.4            # m
+    corr_rel: 0.5      # spatially correlated part: corr_rel * sigma(z), smooth over ...
+    corr_px: 16        # ... cells of this many pixels (bilinear between cell centres)
+    baseline: 0.075    # m, IR projector to IR camera (along the optical x axis)
+    disparity_step_px: 0.125   # disparity quantization (1/8 px): depth steps z^2 * step / (f b)
+                               # = 1.8 cm at 2.5 m with f = 577 px (0 = no quantization)
+    edge_jump: 0.05    # m, pixels within edge_px of a depth jump larger than this are missing
+    edge_px: 1
+    shadow: true       # the projector's shadow: background pixels left of a nearer surface
+                       # (disparity difference wide, in pixels) are missing
 
-``laser`` (Hokuyo URG-04LX)::
+Order: missing pixels from the true depth (shadow and edges), then white + correlated noise in
+z, then the disparity quantization; each point moves along its own ray.
+
+``laser`` (Hokuyo URG-04LX; the thesis: wall positions still off by several cm)::
 
     enabled: true
-    sigma_rel: 0.01    # sigma = 1 % of the range
-    clip_rel: 0.03     # the error is clipped at 3 % of the range
-    bias: 0.0          # m, constant range bias (none unless configured)
+    sigma_rel: 0.01         # sigma = 1 % of the range
+    clip_rel: 0.03          # the error is clipped at 3 % of the range
+    bias: 0.0               # m, constant range bias (none unless configured)
+    scan_bias_sigma: 0.01   # m, a range bias drawn per scan, N(0, sigma)
+    incidence_k: 0.01       # m, grazing walls read long: k * (1 / cos(incidence) - 1) ...
+    incidence_max: 0.05     # m, ... at most this
+    mixed_jump: 0.1         # m, neighbouring beams differing by more hit an edge ...
+    mixed_prob: 0.5         # ... and with this probability the edge beam returns a mixed
+                            # range, uniform between the near and the far surface
 
 ``hawk_bias`` (wall camera, position dependent, NOT seeded). Two models:
 
@@ -63,8 +81,13 @@ point is T_optical_map * (p + b(p)) with b(p) in map.
 """
 import numpy as np
 
-DEPTH_DEFAULTS = {"enabled": True, "sigma_a": 0.0012, "sigma_b": 0.0019, "z0": 0.4}
-LASER_DEFAULTS = {"enabled": True, "sigma_rel": 0.01, "clip_rel": 0.03, "bias": 0.0}
+DEPTH_DEFAULTS = {"enabled": True, "sigma_a": 0.0012, "sigma_b": 0.0019, "z0": 0.4,
+                  "corr_rel": 0.5, "corr_px": 16, "baseline": 0.075, "disparity_step_px": 0.125,
+                  "edge_jump": 0.05, "edge_px": 1, "shadow": True}
+XTION_FX = 320.0 / 0.5543090514527703   # px, 640 wide at 58 deg (tan 29 deg): the default focal
+LASER_DEFAULTS = {"enabled": True, "sigma_rel": 0.01, "clip_rel": 0.03, "bias": 0.0,
+                  "scan_bias_sigma": 0.01, "incidence_k": 0.01, "incidence_max": 0.05,
+                  "mixed_jump": 0.1, "mixed_prob": 0.5}
 HAWK_BIAS_DEFAULTS = {
     "enabled": True,
     "model": "lens",
@@ -103,19 +126,30 @@ def _block(cfg, defaults, name):
 
 def depth_config(cfg):
     out = _block(cfg, DEPTH_DEFAULTS, "depth")
-    for key in ("sigma_a", "sigma_b", "z0"):
+    for key in ("sigma_a", "sigma_b", "z0", "corr_rel", "baseline", "disparity_step_px", "edge_jump"):
         out[key] = float(out[key])
         if key != "z0" and out[key] < 0:
             raise ValueError("noise.depth.%s must be >= 0, got %r" % (key, out[key]))
+    for key in ("corr_px", "edge_px"):
+        out[key] = int(out[key])
+        if out[key] < (1 if key == "corr_px" else 0):
+            raise ValueError("noise.depth.%s must be >= %d, got %r" % (key, 1 if key == "corr_px" else 0, out[key]))
+    if out["disparity_step_px"] > 0 and out["baseline"] <= 0:
+        raise ValueError("noise.depth.baseline must be > 0 with a disparity quantization")
+    out["shadow"] = bool(out["shadow"])
     return out
 
 
 def laser_config(cfg):
     out = _block(cfg, LASER_DEFAULTS, "laser")
-    for key in ("sigma_rel", "clip_rel", "bias"):
-        out[key] = float(out[key])
-    if out["sigma_rel"] < 0 or out["clip_rel"] < 0:
-        raise ValueError("noise.laser: sigma_rel and clip_rel must be >= 0")
+    for key in LASER_DEFAULTS:
+        if key != "enabled":
+            out[key] = float(out[key])
+    negative = [k for k in LASER_DEFAULTS if k not in ("enabled", "bias") and out[k] < 0]
+    if negative:
+        raise ValueError("noise.laser: %s must be >= 0" % ", ".join(sorted(negative)))
+    if out["mixed_prob"] > 1.0:
+        raise ValueError("noise.laser.mixed_prob must be in [0, 1], got %r" % out["mixed_prob"])
     return out
 
 
@@ -172,30 +206,115 @@ def noise_configs(noise_cfg):
 # --- depth -------------------------------------------------------------------------------------
 
 def depth_sigma(z, cfg):
-    """sigma(z) in m of the axial depth noise for depth z (m), array or scalar."""
+    """sigma(z) in m of the white axial depth noise for depth z (m), array or scalar."""
     z = np.asarray(z, dtype=np.float64)
     return cfg["sigma_a"] + cfg["sigma_b"] * (z - cfg["z0"]) ** 2
 
 
-def add_depth_noise_planes(planes, rng, cfg):
-    """In place on xyz planes (3, H, W): axial noise sigma(z), each point moved along its ray."""
+def depth_step(z, cfg, fx=XTION_FX):
+    """Depth quantization step (m) at depth z: z^2 * disparity_step / (fx * baseline)."""
+    if cfg["disparity_step_px"] <= 0:
+        return np.zeros_like(np.asarray(z, dtype=np.float64))
+    return np.asarray(z, dtype=np.float64) ** 2 * cfg["disparity_step_px"] / (fx * cfg["baseline"])
+
+
+def depth_error_std(z, cfg, fx=XTION_FX):
+    """The model's total std (m) of the depth error at z: white and correlated noise and the
+    quantization (uniform, step^2 / 12)."""
+    sig = depth_sigma(z, cfg)
+    return np.sqrt(sig ** 2 * (1.0 + cfg["corr_rel"] ** 2) + depth_step(z, cfg, fx) ** 2 / 12.0)
+
+
+_interp_cache = {}
+
+
+def _bilinear_matrix(n_out, cell):
+    """(n_out, n_cells) weights interpolating cell-centre values linearly (cached)."""
+    key = (n_out, cell)
+    m = _interp_cache.get(key)
+    if m is None:
+        n_cells = n_out // cell + 2
+        pos = (np.arange(n_out) + 0.5) / cell + 0.5       # in cell units, centres at k
+        k = np.floor(pos).astype(int)
+        f = (pos - k).astype(np.float32)
+        m = np.zeros((n_out, n_cells), dtype=np.float32)
+        m[np.arange(n_out), k] = 1.0 - f
+        m[np.arange(n_out), np.minimum(k + 1, n_cells - 1)] += f
+        # unit variance for unit-variance cell values: divide by the weights' norm per row
+        m /= np.sqrt((m ** 2).sum(axis=1, keepdims=True))
+        _interp_cache[key] = m
+    return m
+
+
+def correlated_field(shape, cell, rng):
+    """(H, W) float32 Gaussian field, unit std per pixel, smooth over ``cell`` pixels."""
+    H, W = shape
+    A, B = _bilinear_matrix(H, cell), _bilinear_matrix(W, cell)
+    g = rng.standard_normal((A.shape[1], B.shape[1]), dtype=np.float32)
+    # the column interpolation's own norm is in B; rows in A: the product keeps unit variance
+    return (A @ g) @ B.T
+
+
+def depth_edge_mask(z, cfg, fx=XTION_FX):
+    """(H, W) bool: pixels a structured-light camera leaves empty at depth edges, from the true
+    depth z (NaN = no return): within ``edge_px`` of a jump > ``edge_jump`` (either axis), and
+    with ``shadow`` the projector's shadow left of every nearer surface (baseline along +x:
+    ``round(fx * baseline * (1/z_near - 1/z_far))`` background pixels)."""
+    H, W = z.shape
+    mask = np.zeros((H, W), dtype=bool)
+    with np.errstate(invalid="ignore"):
+        if cfg["edge_px"] > 0 and cfg["edge_jump"] > 0:
+            jx = np.abs(z[:, 1:] - z[:, :-1]) > cfg["edge_jump"]
+            jy = np.abs(z[1:, :] - z[:-1, :]) > cfg["edge_jump"]
+            for k in range(cfg["edge_px"]):
+                mask[:, k + 1:] |= jx[:, :W - 1 - k]
+                mask[:, :W - 1 - k] |= jx[:, k:]
+                mask[k + 1:, :] |= jy[:H - 1 - k, :]
+                mask[:H - 1 - k, :] |= jy[k:, :]
+        if cfg["shadow"] and cfg["baseline"] > 0:
+            # pair (u-1 far, u near): the shadow covers u-1 .. u-w
+            fb = fx * cfg["baseline"]
+            w = fb * (1.0 / z[:, 1:] - 1.0 / z[:, :-1])       # > 0 where u is nearer than u-1
+            w = np.where(np.isfinite(w), np.rint(w), 0.0)
+            wmax = int(min(w.max(initial=0.0), 32))
+            for k in range(1, wmax + 1):
+                hit = w[:, k - 1:] >= k                        # near pixel at u = k .. W-1
+                mask[:, :W - k] |= hit
+    return mask
+
+
+def add_depth_noise_planes(planes, rng, cfg, fx=XTION_FX):
+    """In place on xyz planes (3, H, W) in the optical frame: missing pixels at depth edges,
+    white + correlated axial noise, disparity quantization; each point moved along its ray."""
     if not cfg["enabled"] or rng is None:
         return planes
     z = planes[2]
+    missing = depth_edge_mask(z, cfg, fx)
     t = z - np.float32(cfg["z0"])
     t *= t
     t *= np.float32(cfg["sigma_b"])
     t += np.float32(cfg["sigma_a"])                      # sigma(z)
-    t *= rng.standard_normal(z.shape, dtype=np.float32)  # dz
+    n = rng.standard_normal(z.shape, dtype=np.float32)
+    if cfg["corr_rel"] > 0:
+        n += np.float32(cfg["corr_rel"]) * correlated_field(z.shape, cfg["corr_px"], rng)
+    t *= n                                               # dz
+    t += z                                               # z + dz
+    if cfg["disparity_step_px"] > 0:
+        fb_step = np.float32(fx * cfg["baseline"] / cfg["disparity_step_px"])   # z * d / step
+        with np.errstate(invalid="ignore", divide="ignore"):
+            np.divide(fb_step, t, out=t)                 # disparity in steps
+            np.rint(t, out=t)
+            np.divide(fb_step, t, out=t)                 # quantized depth
     with np.errstate(invalid="ignore", divide="ignore"):
-        t /= z
-    t += np.float32(1.0)                                 # (z + dz) / z
+        t /= z                                           # (z + dz) / z
+    t[missing] = np.nan
     planes *= t[None]
     return planes
 
 
-def add_depth_noise(xyz, rng, cfg):
-    """Return a copy of the organized cloud ``xyz`` (H, W, 3, optical frame) with axial noise.
+def add_depth_noise(xyz, rng, cfg, fx=XTION_FX):
+    """Return a copy of the organized cloud ``xyz`` (H, W, 3, optical frame) with the depth
+    model (``add_depth_noise_planes``; ``fx`` = the camera's focal length in pixels).
 
     Each point moves along its own ray (x, y, z scale together), so the pixel it belongs to
     stays the same, as in a structured-light camera. NaN points stay NaN.
@@ -203,14 +322,45 @@ def add_depth_noise(xyz, rng, cfg):
     if not cfg["enabled"] or rng is None:
         return xyz
     planes = np.ascontiguousarray(np.moveaxis(np.asarray(xyz, dtype=np.float32), -1, 0))
-    add_depth_noise_planes(planes, rng, cfg)
+    add_depth_noise_planes(planes, rng, cfg, fx)
     return np.ascontiguousarray(np.moveaxis(planes, 0, -1))
 
 
 # --- laser -------------------------------------------------------------------------------------
 
-def add_laser_noise(ranges, rng, cfg, valid=None):
-    """Range noise: N(0, (sigma_rel*r)^2) clipped at +-clip_rel*r, plus a constant bias.
+def mix_edge_returns(ranges, rng, cfg):
+    """Mixed pixels: where two neighbouring finite returns differ by more than ``mixed_jump``,
+    the beam on the far side of the edge returns, with probability ``mixed_prob``, a range drawn
+    uniformly between the two surfaces (its footprint straddles the edge). Returns a copy."""
+    out = np.array(ranges, dtype=np.float64)
+    if out.size < 2 or cfg["mixed_prob"] <= 0.0:
+        return out
+    a, b = out[:-1], out[1:]
+    with np.errstate(invalid="ignore"):
+        edge = np.isfinite(a) & np.isfinite(b) & (np.abs(b - a) > cfg["mixed_jump"])
+    idx = np.nonzero(edge)[0]
+    if idx.size == 0:
+        return out
+    far = np.where(out[idx + 1] > out[idx], idx + 1, idx)        # the beam beyond the edge
+    near_r = np.minimum(out[idx], out[idx + 1])
+    far_r = np.maximum(out[idx], out[idx + 1])
+    hit = rng.random(idx.size) < cfg["mixed_prob"]
+    u = rng.random(idx.size)
+    out[far[hit]] = near_r[hit] + u[hit] * (far_r[hit] - near_r[hit])
+    return out
+
+
+def incidence_error(cos_incidence, cfg):
+    """Range error (m, >= 0) of a return hitting its surface at an angle whose cosine is given
+    (1 = head on): k * (1 / cos - 1), at most ``incidence_max`` (grazing walls read long)."""
+    c = np.clip(np.abs(np.asarray(cos_incidence, dtype=np.float64)), 1e-3, 1.0)
+    return np.minimum(cfg["incidence_k"] * (1.0 / c - 1.0), cfg["incidence_max"])
+
+
+def add_laser_noise(ranges, rng, cfg, valid=None, cos_incidence=None):
+    """Range noise of one scan: mixed returns at edges (``mix_edge_returns``), the incidence
+    error where ``cos_incidence`` (per beam) is given, N(0, (sigma_rel*r)^2) clipped at
+    +-clip_rel*r, then a per-scan bias N(0, scan_bias_sigma) plus the constant ``bias``.
 
     ``valid`` (bool array) selects the returns to perturb; by default every finite range.
     """
@@ -220,10 +370,16 @@ def add_laser_noise(ranges, rng, cfg, valid=None):
     if valid is None:
         valid = np.isfinite(ranges)
     out = ranges.copy()
-    r = ranges[valid]
+    out[~valid] = np.inf                    # not perturbed, and no edge partner for mixing
+    out = mix_edge_returns(out, rng, cfg)
+    if cos_incidence is not None:
+        out[valid] += incidence_error(np.asarray(cos_incidence)[valid], cfg)
+    r = out[valid]
     err = rng.standard_normal(r.shape) * cfg["sigma_rel"] * r
     lim = cfg["clip_rel"] * r
-    out[valid] = r + np.clip(err, -lim, lim) + cfg["bias"]
+    scan_bias = rng.standard_normal() * cfg["scan_bias_sigma"]
+    out[valid] = r + np.clip(err, -lim, lim) + scan_bias + cfg["bias"]
+    out[~valid] = ranges[~valid]
     return out
 
 

@@ -91,10 +91,12 @@ def pose_from_config(cfg):
 class _Sensor(object):
     """Rate keeping in sim time + the subscriber gate + an error boundary."""
 
-    def __init__(self, name, topic, rate_hz, publisher):
+    def __init__(self, name, topic, rate_hz, publisher, latency_s=0.0):
         self.name = name
         self.topic = topic
         self.period = 1.0 / float(rate_hz)
+        self.latency = float(latency_s)     # s (sim): a frame is published this long after capture
+        self.pending = []                   # [(publish at, msg)] captured, not yet published
         self.pub = publisher
         self.next_due = None
         self.last_t = None
@@ -114,13 +116,17 @@ class _Sensor(object):
         return False
 
     def maybe_publish(self, sim_time):
-        """Publish one message if due at ``sim_time`` (s or rospy.Time) and someone listens."""
+        """Capture one message if due at ``sim_time`` (s or rospy.Time) and someone listens;
+        publish it (stamped with the capture time) ``latency`` s later. True if one was sent."""
         t = _to_sec(sim_time)
+        if self.last_t is not None and t < self.last_t:
+            self.pending = []                                # sim reset: drop old captures
+        sent = self._flush(t)
         if not self.due(t):
-            return False
+            return sent
         if self.pub.get_num_connections() == 0:
             self.skipped += 1
-            return False
+            return sent
         try:
             w0 = time.perf_counter()
             msg = self.compute(t, _stamp(sim_time))
@@ -128,10 +134,17 @@ class _Sensor(object):
         except Exception as exc:  # noqa: BLE001 - the bridge must keep running
             self.errors += 1
             _logerr("lab_sim %s: no message this cycle: %s" % (self.name, exc))
-            return False
-        self.pub.publish(msg)
-        self.published += 1
-        return True
+            return sent
+        self.pending.append((t + self.latency, msg))
+        return self._flush(t) or sent
+
+    def _flush(self, t):
+        sent = False
+        while self.pending and self.pending[0][0] <= t + 1e-9:
+            self.pub.publish(self.pending.pop(0)[1])
+            self.published += 1
+            sent = True
+        return sent
 
     def compute(self, t, stamp):  # pragma: no cover - abstract
         raise NotImplementedError
@@ -155,7 +168,7 @@ class CloudSensor(_Sensor):
     def __init__(self, name, topic, frame_id, cfg, pose_fn, client, publisher,
                  depth_noise=None, bias=None, rng=None):
         self.cfg = camera.camera_config(cfg)
-        _Sensor.__init__(self, name, topic, self.cfg["rate_hz"], publisher)
+        _Sensor.__init__(self, name, topic, self.cfg["rate_hz"], publisher, self.cfg["latency_s"])
         self.frame_id = frame_id
         self.pose_fn = pose_fn
         self.client = client
@@ -167,7 +180,7 @@ class CloudSensor(_Sensor):
         """(xyz planes (3, H, W), rgb) as they would be published now (noise and bias applied)."""
         T = self.pose_fn()
         planes, rgb = camera.render_planes(self.client, T, self.cfg)
-        noise.add_depth_noise_planes(planes, self.rng, self.depth_noise)
+        noise.add_depth_noise_planes(planes, self.rng, self.depth_noise, self.cfg["fx"])
         noise.apply_hawk_bias_planes(planes, T, self.bias)
         return planes, rgb
 
