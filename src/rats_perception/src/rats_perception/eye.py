@@ -7,7 +7,15 @@ camera at least ``min_height`` above ``rose/base_footprint``; otherwise PRECONDI
 
 A receiver feeds a one-slot newest-cloud buffer (:class:`~rats_perception.common.CloudSlot`);
 the analysis holds the slot, so the cloud cannot change under it. No bias correction (5 mm).
+
+Fresh frames only: the camera delivers late and seldom (the thesis' mobile PC: > 1 s delay,
+< 1 frame/s; lab_sim: 0.5 s latency, 2 Hz), so a cloud that arrives after the request may show
+the scene before it — Rose's arm still on its way to candle. The action waits (bounded by
+``cloud_timeout``) for a cloud *captured* after the goal started, i.e. whose header stamp is
+newer than the request, or than the goal's optional ``not_before`` (s, the requester's clock,
+e.g. the end of its last motion), whichever is later.
 """
+import copy
 import math
 
 import numpy as np
@@ -17,6 +25,10 @@ from rats_msgs.error_codes import ErrorCode
 
 from rats_perception.common import ACTION_SCHEMA, locate_object, object_data
 
+EYE_SCHEMA = copy.deepcopy(ACTION_SCHEMA)
+EYE_SCHEMA["properties"]["not_before"] = {"type": "number", "minimum": 0}
+FRESH_EPS = 1e-6     # s: "newer than" the start, not equal to it
+
 DEFAULTS = {
     "cloud_topic": "/rose/eye/depth_registered/points",
     "local_frame": "rose/arm_link_0",      # "local" = the arm base (SPEC §10)
@@ -24,7 +36,7 @@ DEFAULTS = {
     "camera_frame": "rose/eye_rgb_optical_frame",
     "min_height": 0.75,                    # m, camera above base_footprint (candle ≈ 0.86, fold ≈ 0.62)
     "max_tilt_deg": 30.0,                  # optical axis from straight down (candle ≈ 12°)
-    "cloud_timeout": 10.0,                 # s (wall)
+    "cloud_timeout": 10.0,                 # s (wall), waiting for a frame captured after the request
     "tf_timeout": 2.0,                     # s (wall)
     "plane_threshold": 0.005,
     "cluster_tolerance": 0.01,
@@ -56,7 +68,7 @@ def locate_near(cloud, T_local_cam, color, size, cfg=None):
 class FindObjNear(Action):
     id = "find_obj_near"
     description = "precise local position (top-surface centre in rose/arm_link_0) and yaw of the object (5 mm)"
-    schema = ACTION_SCHEMA
+    schema = EYE_SCHEMA
 
     def cost(self, ctx):
         return 0.5
@@ -64,20 +76,25 @@ class FindObjNear(Action):
     def execute(self, ctx):
         m = self.member
         cfg = m.config
-        color, size, path = object_data(ctx)
         io = m.get_io()
+        after = io.now()                      # the request: no frame captured before it
+        if ctx.params.get("not_before") is not None:
+            after = max(after, float(ctx.params["not_before"]))
+        color, size, path = object_data(ctx)
         T_base_cam = io.lookup(cfg["base_frame"], cfg["camera_frame"], None, float(cfg["tf_timeout"]))
         why = check_view(T_base_cam, float(cfg["min_height"]), float(cfg["max_tilt_deg"]))
         if why:
             raise RatsError(ErrorCode.PRECONDITION, why)
         io.start()
         try:
-            after = io.now()
-            with io.hold(after, float(cfg["cloud_timeout"])) as held:
+            with io.hold(after + FRESH_EPS, float(cfg["cloud_timeout"])) as held:
                 if held is None:
-                    raise RatsError(ErrorCode.TIMEOUT, "no fresh cloud on %s within %.0f s"
-                                    % (cfg["cloud_topic"], cfg["cloud_timeout"]))
+                    raise RatsError(ErrorCode.TIMEOUT, "no cloud captured after %.3f s (the request) on %s "
+                                    "within %.0f s" % (after, cfg["cloud_topic"], cfg["cloud_timeout"]))
                 cloud, frame, stamp = held
+                if stamp <= after:            # the slot's contract, checked: never an old frame
+                    raise RatsError(ErrorCode.HARDWARE, "cloud stamped %.3f s, not after the request %.3f s"
+                                    % (stamp, after))
                 ctx.feedback(0.3, "cloud received")
                 T = io.lookup(cfg["local_frame"], frame, stamp, float(cfg["tf_timeout"]))
                 hit = locate_near(cloud, T, color, size, cfg)

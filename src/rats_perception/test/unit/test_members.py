@@ -248,6 +248,60 @@ def test_find_obj_near_not_in_view_and_no_cloud():
     assert e.value.code == ErrorCode.TIMEOUT and time.monotonic() - t0 < 2.0
 
 
+class LateEyeIO(FakeEyeIO):
+    """A camera with latency: at the request the slot holds a frame captured before it (stamp
+    48, the object elsewhere); frames captured later arrive from a receiver thread after
+    ``delay`` s (wall)."""
+
+    def __init__(self, stale, fresh, fresh_stamps, delay=0.2):
+        FakeEyeIO.__init__(self, None)
+        self.stale, self.fresh, self.fresh_stamps, self.delay = stale, fresh, fresh_stamps, delay
+
+    def start(self):
+        self.starts += 1
+        self.slot.put((self.stale, "rose/eye_rgb_optical_frame", 48.0))
+
+        def later():
+            for st in self.fresh_stamps:
+                time.sleep(self.delay)
+                self.slot.put((self.fresh, "rose/eye_rgb_optical_frame", st))
+        threading.Thread(target=later, daemon=True).start()
+
+
+def test_find_obj_near_waits_for_a_frame_captured_after_the_request():
+    c = view_centre()
+    stale = eye_cloud(c[0] + 0.08, c[1] - 0.06, 0.0, 5)       # the scene before the request
+    fresh = eye_cloud(c[0], c[1], 0.3, 6)
+    io = LateEyeIO(stale, fresh, [48.5, 50.0])                # 48.5: arrives late, still old
+    t0 = time.monotonic()
+    res = FindObjNear(Eye(io=io)).execute(FakeContext({"object": {"color": COLOR, "size": ERASER}}))
+    assert time.monotonic() - t0 >= 0.35                      # it waited for the second one
+    assert res["position"]["stamp"] == 50.0
+    truth_local = np.linalg.inv(ARM) @ np.array([c[0], c[1], ERASER[2], 1.0])
+    assert np.linalg.norm(np.array(res["position"]["xyz"]) - truth_local[:3]) < 0.003
+
+
+def test_find_obj_near_never_uses_an_old_frame():
+    c = view_centre()
+    old = eye_cloud(c[0], c[1], 0.3, 7)
+    eye = Eye(io=LateEyeIO(old, old, [48.9, 49.0], delay=0.05), config={"cloud_timeout": 0.5})
+    t0 = time.monotonic()
+    with pytest.raises(RatsError) as e:                        # now() = 49: nothing newer comes
+        FindObjNear(eye).execute(FakeContext({"object": {"color": COLOR, "size": ERASER}}))
+    assert e.value.code == ErrorCode.TIMEOUT and "after 49.000" in str(e.value)
+    assert time.monotonic() - t0 < 3.0                         # bounded
+    # not_before (the end of the requester's last motion) moves the limit later than the request
+    eye = Eye(io=LateEyeIO(old, old, [50.0], delay=0.05), config={"cloud_timeout": 0.5})
+    with pytest.raises(RatsError) as e:
+        FindObjNear(eye).execute(FakeContext({"object": {"color": COLOR, "size": ERASER}, "not_before": 50.5}))
+    assert e.value.code == ErrorCode.TIMEOUT
+    eye = Eye(io=LateEyeIO(old, old, [50.0, 51.0], delay=0.05), config={"cloud_timeout": 2.0})
+    res = FindObjNear(eye).execute(FakeContext({"object": {"color": COLOR, "size": ERASER}, "not_before": 50.5}))
+    assert res["position"]["stamp"] == 51.0
+    with pytest.raises(Exception):
+        FindObjNear(eye).validate({"object": "eraser", "not_before": "soon"})
+
+
 def test_cloud_slot_holds_the_cloud_during_analysis():
     slot = CloudSlot(stamp_of=lambda m: m)
     slot.put(1.0)
