@@ -4,6 +4,8 @@
   <arg name="dummy" default="true" doc="start the dummy member (robot namespace /dummy)"/>
   <arg name="rose" default="true" doc="start the rose member (robot namespace /rose)"/>
   <arg name="inactivity_timeout" default="60.0" doc="s without goals before the arm goes to its safe state (0 = never)"/>
+  <arg name="localization" default="fused" doc="Rose's localization: fused (EKF of odometry + laser wall lines) | thesis (target as the new pose, one laser correction, the 5 cm odometry check)"/>
+  <arg name="base_guard" default="true" doc="start base_guard: zero velocity on /rose/cmd_vel when rose's heartbeat stops for 1 s while the base moves"/>
   <arg name="correct_droop" default="true"
        doc="when the arm stalls within 0.05 rad of the target, re-send target + remaining error (lab_sim's j2/j4 sag ~0.014 rad under gravity); false = re-send the same command (thesis)"/>
   <node if="$(arg dummy)" name="dummy" pkg="rats_youbot" type="dummy" output="screen">
@@ -15,5 +17,16 @@
     <param name="robot" value="rose"/>
     <param name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
     <param name="correct_droop" value="$(arg correct_droop)"/>
+    <param name="localization" value="$(arg localization)"/>
+    <param name="map_file" value="$(find rats_youbot)/config/lab_map.yaml"/>
+    <!-- base_guard stops the base after 1 s without a heartbeat: beat 4 times as often as
+         the framework's 1 Hz so that load-induced jitter never trips it -->
+    <param name="heartbeat_period" value="0.25"/>
+  </node>
+  <!-- Rose's host, beside the driver (SPEC §10) -->
+  <node if="$(arg base_guard)" name="base_guard" pkg="rats_youbot" type="base_guard" output="screen">
+    <param name="member" value="rose"/>
+    <param name="robot" value="rose"/>
+    <param name="timeout" value="1.0"/>
   </node>
 </launch>

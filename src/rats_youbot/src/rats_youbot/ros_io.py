@@ -15,6 +15,7 @@ Private params (defaults; topic names are relative to the robot namespace ``/<~r
   ~lock_timeout 1 s, ~safe_lock_timeout 30 s, ~approach_distance 0.04 m, ~approach_step 0.005 m,
   ~feedback_period 0.2 s, ~projection_tolerance 0.001   (rats_youbot.member.MEMBER_DEFAULTS)
 """
+import math
 import threading
 import time
 
@@ -118,3 +119,172 @@ class RosArmIO:
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
         T[:3, 3] = [tr.x, tr.y, tr.z]
         return T
+
+
+# ---- Rose's base (rats_youbot.rose) ------------------------------------------------------------
+BASE_TOPIC_DEFAULTS = {
+    "cmd_vel_topic": "cmd_vel",     # geometry_msgs/Twist (base frame)
+    "odom_topic": "odom",           # nav_msgs/Odometry
+    "scan_topic": "scan",           # sensor_msgs/LaserScan
+}
+
+
+def default_map_file():
+    import os
+    import rospkg
+    return os.path.join(rospkg.RosPack().get_path("rats_youbot"), "config", "lab_map.yaml")
+
+
+def read_base_params(rospy, robot):
+    """Rose's base ~params (all optional; relative topics resolve inside ``/<robot>/``):
+
+      ~map_file            lab map yaml (rats_youbot/config/lab_map.yaml); ~map (a dict) overrides it
+      ~localization        fused | thesis (fused)
+      ~initial_pose        [x, y, yaw] where odometry starts (the map's rose/start)
+      ~laser_offset        [x, y, yaw] of the laser on the base if tf has none ([0.28, 0, 0])
+      ~map_frame, ~odom_frame, ~base_frame   map, <robot>/odom, <robot>/base_footprint
+      ~cmd_vel_topic, ~odom_topic, ~scan_topic   cmd_vel, odom, scan
+      ~tf_rate             Hz of map → odom on tf (20); ~pose_rate Hz of ~pose (10)
+      ~transform_tolerance s the map → odom stamp is post-dated (0.1, as amcl)
+      ~base/<key>          rats_youbot.base.BASE_DEFAULTS (tolerance, v_max, gain, ...)
+      ~localization/<key>  rats_youbot.localization.LOCALIZATION_DEFAULTS
+    """
+    from rats_youbot import base as B
+    from rats_youbot import localization as L
+    from rats_youbot.base_map import LabMap
+    map_file = str(rospy.get_param("~map_file", "") or default_map_file())
+    inline = rospy.get_param("~map", None)
+    lab_map = LabMap.from_dict(inline) if isinstance(inline, dict) else LabMap.load(map_file)
+    if isinstance(inline, dict):
+        map_file = "~map"
+    kind = str(rospy.get_param("~localization", "fused"))
+    initial = rospy.get_param("~initial_pose", None)
+    laser_offset = [float(v) for v in rospy.get_param("~laser_offset", [0.28, 0.0, 0.0])]
+    bcfg = {k: type(v)(rospy.get_param("~base/" + k, v)) for k, v in B.BASE_DEFAULTS.items()}
+    lcfg = {k: type(v)(rospy.get_param("~localization/" + k, v)) for k, v in L.LOCALIZATION_DEFAULTS.items()}
+    io = {k: str(rospy.get_param("~" + k, v)) for k, v in BASE_TOPIC_DEFAULTS.items()}
+    io.update(map_frame=str(rospy.get_param("~map_frame", lab_map.frame)),
+              odom_frame=str(rospy.get_param("~odom_frame", robot + "/odom")),
+              base_frame=str(rospy.get_param("~base_frame", robot + "/base_footprint")),
+              tf_rate=float(rospy.get_param("~tf_rate", 20.0)),
+              pose_rate=float(rospy.get_param("~pose_rate", 10.0)),
+              transform_tolerance=float(rospy.get_param("~transform_tolerance", 0.1)))
+    localizer = L.make_localizer(kind, lab_map, laser_offset, initial, lcfg)
+    return {"lab_map": lab_map, "map_file": map_file, "localizer": localizer, "base": bcfg, "io": io}
+
+
+def yaw_of_quaternion(q):
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+class RosBaseIO:
+    """cmd_vel out; odom and scan into the localizer; map → odom on tf and ~pose out."""
+
+    def __init__(self, robot, localizer, cmd_vel_topic, odom_topic, scan_topic, map_frame, odom_frame,
+                 base_frame, tf_rate=20.0, pose_rate=10.0, transform_tolerance=0.1):
+        import rospy
+        import tf2_ros
+        from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
+        from nav_msgs.msg import Odometry
+        from sensor_msgs.msg import LaserScan
+        self._rospy = rospy
+        self._Twist = Twist
+        self.loc = localizer
+        self.clock = RosClock(rospy)
+        self.frames = (map_frame, odom_frame, base_frame)
+        self.tolerance = float(transform_tolerance)
+        self._lock = threading.Lock()
+        self._odom = None
+        self._laser_frame = None
+        self.cmd_pub = rospy.Publisher(_resolve(robot, cmd_vel_topic), Twist, queue_size=10)
+        self.pose_pub = rospy.Publisher("~pose", PoseWithCovarianceStamped, queue_size=10)
+        self._PoseMsg = PoseWithCovarianceStamped
+        self.tf_pub = tf2_ros.TransformBroadcaster()
+        self._tf_buffer = tf2_ros.Buffer()
+        self._tf_listener = tf2_ros.TransformListener(self._tf_buffer)
+        self.odom_sub = rospy.Subscriber(_resolve(robot, odom_topic), Odometry, self._on_odom, queue_size=20)
+        self.scan_sub = rospy.Subscriber(_resolve(robot, scan_topic), LaserScan, self._on_scan, queue_size=2)
+        self._stop = threading.Event()
+        rospy.on_shutdown(self._stop.set)
+        self._tf_period, self._pose_every = 1.0 / max(tf_rate, 1.0), max(1, int(round(tf_rate / max(pose_rate, 0.1))))
+        threading.Thread(target=self._publish_loop, name="rose_base_tf", daemon=True).start()
+
+    # -- inputs --------------------------------------------------------------------------------
+    def _on_odom(self, msg):
+        p, q, tw = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
+        pose = (p.x, p.y, yaw_of_quaternion(q))
+        twist = (tw.linear.x, tw.linear.y, tw.angular.z)
+        self.loc.on_odom(msg.header.stamp.to_sec(), pose, twist)
+        with self._lock:
+            self._odom = (pose, twist, time.monotonic())
+
+    def _laser_offset(self, frame):
+        """The laser's pose on the base from tf (robot_state_publisher), once."""
+        if self._laser_frame == frame:
+            return
+        import rospy
+        try:
+            t = self._tf_buffer.lookup_transform(self.frames[2], frame, rospy.Time(0), rospy.Duration(0.5))
+        except Exception as e:
+            rospy.logwarn_throttle(10.0, "rose base: no tf %s -> %s yet (%s); laser offset %s from ~laser_offset"
+                                   % (self.frames[2], frame, e, self.loc.laser_offset))
+            return
+        tr, r = t.transform.translation, t.transform.rotation
+        self.loc.laser_offset = (tr.x, tr.y, yaw_of_quaternion(r))
+        self._laser_frame = frame
+
+    def _on_scan(self, msg):
+        from rats_youbot.localization import scan_points
+        self._laser_offset(msg.header.frame_id)
+        pts = scan_points(msg.ranges, msg.angle_min, msg.angle_increment, msg.range_min, msg.range_max)
+        try:
+            self.loc.on_scan(msg.header.stamp.to_sec(), pts)
+        except Exception as e:      # a bad scan must not stop the localization
+            self._rospy.logerr_throttle(5.0, "rose base: scan update failed: %s" % e)
+
+    # -- outputs -------------------------------------------------------------------------------
+    def send(self, vx, vy, wz):
+        m = self._Twist()
+        m.linear.x, m.linear.y, m.angular.z = float(vx), float(vy), float(wz)
+        self.cmd_pub.publish(m)
+
+    def odom(self):
+        with self._lock:
+            return self._odom
+
+    def _publish_loop(self):
+        from geometry_msgs.msg import TransformStamped
+        rospy = self._rospy
+        k = 0
+        while not self._stop.wait(self._tf_period) and not rospy.is_shutdown():
+            try:
+                now = rospy.Time.now()
+                x, y, yaw = self.loc.map_to_odom()
+                t = TransformStamped()
+                t.header.stamp = now + rospy.Duration(self.tolerance)
+                t.header.frame_id, t.child_frame_id = self.frames[0], self.frames[1]
+                t.transform.translation.x, t.transform.translation.y = x, y
+                t.transform.rotation.z, t.transform.rotation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+                self.tf_pub.sendTransform(t)
+                k += 1
+                if k % self._pose_every == 0:
+                    self._publish_pose(now)
+            except Exception as e:
+                if rospy.is_shutdown():
+                    return
+                rospy.logwarn_throttle(10.0, "rose base: tf/pose publishing: %s" % e)
+
+    def _publish_pose(self, stamp):
+        px, py, pyaw = self.loc.pose()
+        cov = self.loc.covariance()
+        m = self._PoseMsg()
+        m.header.stamp, m.header.frame_id = stamp, self.frames[0]
+        m.pose.pose.position.x, m.pose.pose.position.y = px, py
+        m.pose.pose.orientation.z, m.pose.pose.orientation.w = math.sin(pyaw / 2), math.cos(pyaw / 2)
+        c = [0.0] * 36
+        idx = (0, 1, 5)         # x, y, yaw in the 6×6 (x, y, z, roll, pitch, yaw)
+        for i in range(3):
+            for j in range(3):
+                c[idx[i] * 6 + idx[j]] = float(cov[i][j])
+        m.pose.covariance = c
+        self.pose_pub.publish(m)

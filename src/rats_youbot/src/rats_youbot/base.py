@@ -1,0 +1,248 @@
+"""Rose's base motion (no ROS; I/O injected): drive to a map point without rotating, as the
+thesis does (6.5), on the localization's estimate.
+
+    driver = BaseDriver(io, localizer, lab_map, config)
+    driver.check_target(x, y)                       # BaseError(UNREACHABLE / SCHEMA), nothing moves
+    res = driver.move((x, y), tolerance=0.02, max_moves=5, cancel=fn, progress=fn, before_drive=fn)
+
+``io``: ``send(vx, vy, wz)`` (base-frame m/s, rad/s: ``cmd_vel``), ``odom()`` → (pose, twist,
+wall time of receipt) or None, ``clock`` (``now()`` motion time, ``wall()``, ``sleep(s)``).
+The localizer is one of :mod:`rats_youbot.localization` (``pose()``, ``scans``,
+``after_move(target)``, ``odom_pose_in_map``).
+
+One *move* = one drive phase: the per-axis speed comes from the remaining distance along that
+base axis (``gain`` × distance, at most ``v_max``, never below the platform's ``v_min`` =
+0.01 m/s); the base-frame velocities come from the map displacement and the estimated yaw.
+``closed_loop`` (the fused estimator) re-plans every ``control_period`` from the estimate and
+stops an axis once it is within ``axis_done``; open loop (the thesis) drives each axis for
+t = distance / speed. Then stop, wait until the base is still and ``settle_scans`` scans have
+come in, take the estimate, and move again while farther than ``aim`` × ``tolerance``
+(≤ ``max_moves``); it fails when the last estimate is still farther than ``tolerance``.
+"""
+import math
+from collections import namedtuple
+
+from rats_youbot.localization import between, compose
+
+BASE_DEFAULTS = {
+    "tolerance": 0.02,          # m, default of move_base
+    "max_moves": 5,             # drive phases per move_base
+    "aim": 0.5,                 # correct again while farther than aim x tolerance (moves left),
+                                # so that the estimate's own error still fits in the tolerance
+    "v_min": 0.01,              # m/s: the youBot base does not move slower (SPEC §2)
+    "v_max": 0.25,              # m/s per axis (the platform allows 0.8; slower slips less)
+    "gain": 0.8,                # 1/s: speed per metre of remaining distance
+    "axis_done": 0.004,         # m: closed loop stops an axis this close to its target
+    "control_period": 0.05,     # s between velocity commands (wall)
+    "settle_scans": 5,          # laser scans to wait for after a stop
+    "still_speed": 1e-4,        # m/s: odometry twist below this counts as still
+    "settle_timeout": 5.0,      # s (motion time) for the stop + scans, bounded by 3x + 5 s wall
+    "timeout_factor": 2.0,      # a drive may take this x its planned time ...
+    "timeout_margin": 10.0,     # ... + this (s, motion time)
+    "wall_factor": 3.0,         # wall-clock bound: wall_factor x timeout + wall_margin
+    "wall_margin": 10.0,
+    "stall_time": 4.0,          # s (motion time) without 5 mm of progress while driving = blocked
+    "odom_timeout": 1.0,        # s (wall) without odometry = driver unreachable
+    "clock_stall": 5.0,         # s (wall) without the motion clock advancing = simulator dead
+    "footprint_margin": 0.03,   # m around Rose's footprint kept clear of walls and obstacles
+    "path_step": 0.02,          # m between footprint checks along the path
+}
+
+MoveResult = namedtuple("MoveResult", "x y yaw moves odom_error reached distance elapsed")
+
+
+class BaseError(Exception):
+    """A base failure: ``reason`` one of UNREACHABLE, SCHEMA, CANCELED, TIMEOUT, HARDWARE."""
+
+    def __init__(self, reason, message):
+        super().__init__(message)
+        self.reason = reason
+        self.message = message
+
+
+def axis_speed(distance, cfg):
+    """Speed (m/s, ≥ 0) for an axis with ``distance`` m to go: gain × d within [v_min, v_max]."""
+    d = abs(float(distance))
+    if d <= 0.0:
+        return 0.0
+    return min(cfg["v_max"], max(cfg["v_min"], cfg["gain"] * d))
+
+
+def base_frame(dx, dy, yaw):
+    """Map displacement → base-frame displacement at heading yaw."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return c * dx + s * dy, -s * dx + c * dy
+
+
+def planned_time(bx, by, cfg):
+    """Motion time (s) of one drive of (bx, by) m along the base axes at the per-axis speeds
+    (each axis slows down proportionally towards its target, never below v_min)."""
+    t = 0.0
+    for d in (abs(bx), abs(by)):
+        if d <= cfg["axis_done"]:
+            continue
+        v0 = axis_speed(d, cfg)
+        d_slow = cfg["v_max"] / cfg["gain"]
+        cruise = max(0.0, d - d_slow) / cfg["v_max"]
+        d_min = cfg["v_min"] / cfg["gain"]
+        slow = math.log(max(min(d, d_slow), d_min) / d_min) / cfg["gain"] + d_min / cfg["v_min"]
+        t = max(t, cruise + slow if v0 >= cfg["v_min"] else d / cfg["v_min"])
+    return t
+
+
+class BaseDriver:
+    def __init__(self, io, localizer, lab_map, config=None, closed_loop=True):
+        self.io = io
+        self.loc = localizer
+        self.map = lab_map
+        self.cfg = dict(BASE_DEFAULTS, **(config or {}))
+        self.closed_loop = bool(closed_loop)
+
+    # -- checks --------------------------------------------------------------------------------
+    def check_target(self, x, y, start=None):
+        """BaseError(SCHEMA) for a non-finite target, (UNREACHABLE) for one Rose's footprint
+        cannot occupy or reach in a straight line from ``start`` (default: the estimate)."""
+        if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in (x, y)):
+            raise BaseError("SCHEMA", "move_base: target (%s, %s) must be finite numbers (m in %s)"
+                            % (x, y, self.map.frame))
+        p = start if start is not None else self.loc.pose()
+        why = self.map.check_pose(x, y, p[2], None, self.cfg["footprint_margin"])
+        if why is None:
+            why = self.map.check_path(p[:2], (x, y), p[2], None, self.cfg["footprint_margin"], self.cfg["path_step"])
+        if why is not None:
+            raise BaseError("UNREACHABLE", "move_base (%.3f, %.3f): %s" % (x, y, why))
+
+    def stop(self):
+        self.io.send(0.0, 0.0, 0.0)
+
+    # -- motion --------------------------------------------------------------------------------
+    def move(self, target, tolerance=None, max_moves=None, cancel=None, progress=None, before_drive=None):
+        """Drive to ``target`` (x, y) in the map; MoveResult, BaseError on failure (the base is
+        stopped before it raises)."""
+        cfg = self.cfg
+        tol = cfg["tolerance"] if tolerance is None else float(tolerance)
+        n_max = cfg["max_moves"] if max_moves is None else int(max_moves)
+        tx, ty = float(target[0]), float(target[1])
+        self.check_target(tx, ty)
+        clock = self.io.clock
+        t0 = clock.now()
+        start = self.loc.pose()
+        o_start = self._odom_pose()
+        d0 = math.hypot(tx - start[0], ty - start[1])
+        moves = 0
+        reached = d0 <= tol
+        good = d0 <= cfg["aim"] * tol
+        while not good and moves < n_max:
+            p = self.loc.pose()
+            self.check_target(tx, ty, start=p)
+            if before_drive is not None:
+                before_drive(moves)
+            moves += 1
+            try:
+                self._drive((tx, ty), cancel, progress, d0, moves)
+            finally:
+                self.stop()
+            self._settle(cancel)
+            self.loc.after_move((tx, ty))
+            p = self.loc.pose()
+            dist = math.hypot(tx - p[0], ty - p[1])
+            reached, good = dist <= tol, dist <= cfg["aim"] * tol
+        p = self.loc.pose()
+        o_end = self._odom_pose()
+        # the thesis' η: where odometry alone says the base went, minus the final estimate
+        odo = compose(start, between(o_start, o_end)) if o_start is not None and o_end is not None else p
+        res = MoveResult(p[0], p[1], p[2], moves, (odo[0] - p[0], odo[1] - p[1]), reached,
+                         math.hypot(tx - p[0], ty - p[1]), clock.now() - t0)
+        if not reached:
+            raise BaseError("UNREACHABLE", "move_base (%.3f, %.3f): still %.3f m away after %d moves (tolerance %.3f m)"
+                            % (tx, ty, res.distance, moves, tol))
+        return res
+
+    def _odom_pose(self):
+        o = self.io.odom()
+        return None if o is None else tuple(o[0])
+
+    def _check_io(self, w_last_clock, t_last):
+        cfg, clock = self.cfg, self.io.clock
+        o = self.io.odom()
+        if o is None or clock.wall() - o[2] > cfg["odom_timeout"]:
+            raise BaseError("HARDWARE", "move_base: no odometry for %.1f s (driver unreachable?)" % cfg["odom_timeout"])
+        now = clock.now()
+        if now > t_last:
+            return clock.wall(), now
+        if clock.wall() - w_last_clock > cfg["clock_stall"]:
+            raise BaseError("HARDWARE", "move_base: the clock stopped advancing (simulator dead?)")
+        return w_last_clock, t_last
+
+    def _drive(self, target, cancel, progress, d0, move_no):
+        cfg, clock = self.cfg, self.io.clock
+        p = self.loc.pose()
+        bx, by = base_frame(target[0] - p[0], target[1] - p[1], p[2])
+        plan_t = planned_time(bx, by, cfg) if self.closed_loop else max(
+            [abs(d) / axis_speed(d, cfg) for d in (bx, by) if abs(d) > 0] or [0.0])
+        timeout = cfg["timeout_factor"] * plan_t + cfg["timeout_margin"]
+        wall_bound = cfg["wall_factor"] * timeout + cfg["wall_margin"]
+        t_start, w_start = clock.now(), clock.wall()
+        w_clock, t_clock = w_start, t_start
+        # open loop: fixed per-axis speeds and durations from the estimate at the start
+        v_open = [math.copysign(axis_speed(d, cfg), d) if abs(d) > 0 else 0.0 for d in (bx, by)]
+        t_open = [abs(d) / abs(v) if v else 0.0 for d, v in zip((bx, by), v_open)]
+        done = [abs(bx) <= cfg["axis_done"], abs(by) <= cfg["axis_done"]]
+        best, t_best = math.hypot(bx, by), t_start
+        while True:
+            if cancel is not None and cancel():
+                self.stop()
+                raise BaseError("CANCELED", "move_base canceled; the base is stopped")
+            w_clock, t_clock = self._check_io(w_clock, t_clock)
+            now = clock.now()
+            el = now - t_start
+            p = self.loc.pose()
+            rem = math.hypot(target[0] - p[0], target[1] - p[1])
+            if progress is not None:
+                progress(max(0.0, 1.0 - rem / d0) if d0 > 0 else 1.0, rem, move_no, p)
+            if self.closed_loop:
+                rx, ry = base_frame(target[0] - p[0], target[1] - p[1], p[2])
+                v = []
+                for i, r in enumerate((rx, ry)):
+                    if not done[i] and abs(r) <= cfg["axis_done"]:
+                        done[i] = True
+                    # an axis that overshot its target stays done: the next move corrects it
+                    if not done[i] and (bx, by)[i] * r < 0:
+                        done[i] = True
+                    v.append(0.0 if done[i] else math.copysign(axis_speed(r, cfg), r))
+            else:
+                v = [vi if el < ti else 0.0 for vi, ti in zip(v_open, t_open)]
+                done = [el >= ti for ti in t_open]
+            if all(done):
+                return
+            if el > timeout or clock.wall() - w_start > wall_bound:
+                raise BaseError("TIMEOUT", "move_base: drive %d not finished after %.1f s (planned %.1f s)"
+                                % (move_no, el, plan_t))
+            if rem < best - 0.005:
+                best, t_best = rem, now
+            elif self.closed_loop and now - t_best > cfg["stall_time"]:
+                raise BaseError("HARDWARE", "move_base: no progress for %.1f s at (%.3f, %.3f), %.3f m short "
+                                "(blocked? lab_sim reports contacts on /rose/lab_sim/rejected)"
+                                % (cfg["stall_time"], p[0], p[1], rem))
+            self.io.send(v[0], v[1], 0.0)
+            clock.sleep(cfg["control_period"])
+
+    def _settle(self, cancel):
+        """Wait (bounded) until the odometry is still and settle_scans new scans came in."""
+        cfg, clock = self.cfg, self.io.clock
+        t0, w0 = clock.now(), clock.wall()
+        scans0 = None
+        while True:
+            if cancel is not None and cancel():
+                raise BaseError("CANCELED", "move_base canceled; the base is stopped")
+            o = self.io.odom()
+            still = o is not None and max(abs(v) for v in o[1]) <= cfg["still_speed"]
+            if still and scans0 is None:
+                scans0 = self.loc.scans
+            if scans0 is not None and self.loc.scans - scans0 >= cfg["settle_scans"]:
+                return
+            if clock.now() - t0 > cfg["settle_timeout"] or clock.wall() - w0 > 3 * cfg["settle_timeout"] + 5:
+                if not still:
+                    raise BaseError("HARDWARE", "move_base: the base did not come to rest after the stop")
+                return      # no laser: the estimate is odometry only
+            clock.sleep(cfg["control_period"])
