@@ -25,7 +25,6 @@
   <exec_depend>python3-numpy</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>lab_sim</test_depend>
-  <test_depend>geometry_msgs</test_depend>
   <test_depend>std_srvs</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

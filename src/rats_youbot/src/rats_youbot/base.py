@@ -14,7 +14,7 @@ One *move* = one drive phase: the per-axis speed comes from the remaining distan
 base axis (``gain`` × distance, at most ``v_max``, never below the platform's ``v_min`` =
 0.01 m/s); the base-frame velocities come from the map displacement and the estimated yaw.
 ``closed_loop`` (the fused estimator) re-plans every ``control_period`` from the estimate and
-stops an axis once it is within ``axis_done``; open loop (the thesis) drives each axis for
+stops an axis once it is within ``axis_done`` (again beyond ``axis_restart``); open loop (the thesis) drives each axis for
 t = distance / speed. Then stop, wait until the base is still and ``settle_scans`` scans have
 come in, take the estimate, and move again while farther than ``aim`` × ``tolerance``
 (≤ ``max_moves``); it fails when the last estimate is still farther than ``tolerance``.
@@ -32,7 +32,8 @@ BASE_DEFAULTS = {
     "v_min": 0.01,              # m/s: the youBot base does not move slower (SPEC §2)
     "v_max": 0.25,              # m/s per axis (the platform allows 0.8; slower slips less)
     "gain": 0.8,                # 1/s: speed per metre of remaining distance
-    "axis_done": 0.004,         # m: closed loop stops an axis this close to its target
+    "axis_done": 0.002,         # m: closed loop stops an axis this close to its target ...
+    "axis_restart": 0.006,      # m: ... and drives it again when it is pushed this far off
     "control_period": 0.05,     # s between velocity commands (wall)
     "settle_scans": 5,          # laser scans to wait for after a stop
     "still_speed": 1e-4,        # m/s: odometry twist below this counts as still
@@ -166,7 +167,9 @@ class BaseDriver:
         cfg, clock = self.cfg, self.io.clock
         o = self.io.odom()
         if o is None or clock.wall() - o[2] > cfg["odom_timeout"]:
-            raise BaseError("HARDWARE", "move_base: no odometry for %.1f s (driver unreachable?)" % cfg["odom_timeout"])
+            raise BaseError("HARDWARE", "move_base: no odometry for %.1f s (%s; driver unreachable?)"
+                            % (cfg["odom_timeout"], "none received" if o is None
+                               else "the newest is %.2f s old" % (clock.wall() - o[2])))
         now = clock.now()
         if now > t_last:
             return clock.wall(), now
@@ -204,11 +207,12 @@ class BaseDriver:
                 rx, ry = base_frame(target[0] - p[0], target[1] - p[1], p[2])
                 v = []
                 for i, r in enumerate((rx, ry)):
-                    if not done[i] and abs(r) <= cfg["axis_done"]:
+                    # hysteresis: an axis stops within axis_done and starts again beyond
+                    # axis_restart (the other axis' motion and the yaw drift can push it off)
+                    if abs(r) <= cfg["axis_done"]:
                         done[i] = True
-                    # an axis that overshot its target stays done: the next move corrects it
-                    if not done[i] and (bx, by)[i] * r < 0:
-                        done[i] = True
+                    elif abs(r) > cfg["axis_restart"]:
+                        done[i] = False
                     v.append(0.0 if done[i] else math.copysign(axis_speed(r, cfg), r))
             else:
                 v = [vi if el < ti else 0.0 for vi, ti in zip(v_open, t_open)]

@@ -49,7 +49,7 @@ LOCALIZATION_DEFAULTS = {
     "gate": 0.25,                   # m across a wall piece (plus 3 σ of the estimate)
     "end_margin": 0.10,             # m kept clear of a piece's ends (recess edges, corners)
     "max_incidence_deg": 65.0,      # rays more grazing than this are not used
-    "line_threshold": 0.03,         # m, band half-width of a wall's points (3 % range noise at 1 m)
+    "line_threshold": 0.02,         # m, least band half-width of a wall's points (else 3 σ of the range noise)
     "min_inliers": 12,              # points per wall piece
     "range_sigma_rel": 0.01,        # laser σ per point, relative to the range
     "bias_sigma_rel": 0.006,        # per-scan range bias σ (relative): limits what one scan can say
@@ -123,32 +123,55 @@ def extract_walls(points, laser_pose, lab_map, cfg=None, gate=None):
         if np.count_nonzero(sel) < nmin:
             continue
         alpha = wrap(math.atan2(n[1], n[0]) - lyaw)
-        p = pts[sel]
-        line = rats_perception.nearest_parallel_line(p, alpha, threshold=thr, min_inliers=nmin)
+        p, r = pts[sel], rng[sel]
+        # the band's half-width follows the range noise (3 σ): a fixed band narrower than the
+        # noise at 3 m would cut the distribution one-sidedly and bias the wall nearer
+        half = np.maximum(thr, 3.0 * c["range_sigma_rel"] * r)
+        line = rats_perception.nearest_parallel_line(p, alpha, threshold=float(np.median(half)), min_inliers=nmin)
         if line is None:
             continue
-        nl = np.array([math.cos(alpha), math.sin(alpha)])
-        band = p[np.abs(p @ nl - line["distance"]) <= thr]
-        dist, ang = float(line["distance"]), alpha
-        angle_known = False
-        if len(band) >= nmin:
-            try:
-                fits = rats_perception.fit_lines_2d(band, threshold=thr, max_lines=1, min_inliers=nmin)
-            except ValueError:
-                fits = []
-            if fits and abs(wrap(fits[0]["angle"] - alpha)) < math.radians(10.0):
-                dist, ang, angle_known = float(fits[0]["distance"]), float(fits[0]["angle"]), True
-                inl = band[np.abs(band @ np.array([math.cos(ang), math.sin(ang)]) - dist) <= thr]
-                band = inl if len(inl) >= nmin else band
-        r_mean = float(np.mean(np.linalg.norm(band, axis=1)))
-        k = len(band)
+        dist, ang, angle_known = float(line["distance"]), alpha, False
+        band = _band(p, r, half, ang, dist, c)
+        if band is None:
+            continue
+        try:
+            fits = rats_perception.fit_lines_2d(p[band], threshold=float(np.median(half[band])), max_lines=1,
+                                                min_inliers=nmin)
+        except ValueError:
+            fits = []
+        if fits and abs(wrap(fits[0]["angle"] - alpha)) < math.radians(10.0):
+            ang, angle_known = float(fits[0]["angle"]), True
+            band = _band(p, r, half, ang, float(fits[0]["distance"]), c)
+            if band is None:
+                continue
+        q, rb = p[band], r[band]
+        w = 1.0 / rb ** 2                       # inverse range variance
+        nl = np.array([math.cos(ang), math.sin(ang)])
+        dist = float(np.sum(w * (q @ nl)) / np.sum(w))
+        r_mean = float(np.sqrt(len(rb) / np.sum(w)))   # the range the weighted mean behaves like
+        k = len(rb)
         sig_pt = c["range_sigma_rel"] * r_mean
         sigma_d = math.sqrt(sig_pt ** 2 / k + (c["bias_sigma_rel"] * r_mean) ** 2 + c["sigma_floor"] ** 2)
-        t = band @ np.array([-math.sin(ang), math.cos(ang)])
+        t = q @ np.array([-math.sin(ang), math.cos(ang)])
         span = max(float(t.max() - t.min()), 0.05)
         sigma_a = math.sqrt(12.0 * sig_pt ** 2 / (k * span ** 2) + math.radians(c["angle_sigma_floor_deg"]) ** 2)
         out.append(WallObservation(piece.name, dist, ang if angle_known else None, sigma_d, sigma_a, k, r_mean))
     return out
+
+
+def _band(p, r, half, angle, dist, cfg, iterations=4):
+    """Mask of the points within their 3 σ band around the line (angle, dist), re-centred on the
+    band's inverse-variance mean a few times; None when fewer than min_inliers remain."""
+    nl = np.array([math.cos(angle), math.sin(angle)])
+    d = p @ nl
+    w = 1.0 / np.maximum(r, 1e-3) ** 2
+    band = None
+    for _ in range(iterations):
+        band = np.abs(d - dist) <= half
+        if np.count_nonzero(band) < int(cfg["min_inliers"]):
+            return None
+        dist = float(np.sum(w[band] * d[band]) / np.sum(w[band]))
+    return band
 
 
 def predict_wall(piece, laser_pose):
