@@ -24,6 +24,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>rosgraph</test_depend>
   <test_depend>lab_sim</test_depend>
   <test_depend>std_srvs</test_depend>
   <test_depend>python3-pytest</test_depend>
