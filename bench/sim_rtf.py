@@ -27,7 +27,7 @@ def main():
                ROS_HOSTNAME="127.0.0.1")
     env.setdefault("ROS_HOME", os.path.join(ROOT, "test_results", "ros_home"))
     log = open(os.path.join("/tmp", "sim_rtf_%d.log" % port), "w")
-    proc = subprocess.Popen(["roslaunch", "-p", str(port), os.path.join(ROOT, "launch", "sim.launch"),
+    proc = subprocess.Popen(["roslaunch", "-p", str(port), "lab_sim", "sim.launch",
                              "real_time_factor:=0", "noise:=true", "gui:=false", "rviz:=false"],
                             env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     os.environ.update(env)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """`make demo`: launch the lab headless and run the tidy-up scenario; print the result.
 
-It starts `roslaunch launch/lab.launch` (its own master on a free loopback port, simulator,
+It starts `roslaunch rats_lab lab.launch` (its own master on a free loopback port, simulator,
 robot state publishers, rats_core and the members that exist) with an empty global memory,
 runs the scenario driver (`rosrun rats_lab tidy_up`: object data into memory, then the task
 file `src/rats_lab/tasks/tidy_up.yaml` through the core) and shuts the lab down again.
@@ -41,9 +41,9 @@ def main():
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_HOME=os.path.join(work, "ros_home"),
                ROS_IP=os.environ.get("ROS_IP", "127.0.0.1"))
     log = open(os.path.join(work, "roslaunch.log"), "w")
-    print("[demo] launching the lab headless: roslaunch launch/lab.launch seed:=%d (master :%d, logs %s)"
+    print("[demo] launching the lab headless: roslaunch rats_lab lab.launch seed:=%d (master :%d, logs %s)"
           % (args.seed, port, work), flush=True)
-    lab = subprocess.Popen(["roslaunch", "-p", str(port), os.path.join(ROOT, "launch", "lab.launch"),
+    lab = subprocess.Popen(["roslaunch", "-p", str(port), "rats_lab", "lab.launch",
                             "seed:=%d" % args.seed, "gui:=%s" % str(args.gui).lower(),
                             "memory_file:=%s" % os.path.join(work, "memory.json")],
                            env=env, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,

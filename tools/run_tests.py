@@ -4,6 +4,8 @@
 Suites are discovered, so a package only has to put its tests in the usual places:
 
 * ``src/*/test/unit/**/test_*.py`` and ``tests/unit/`` — pytest, no ROS master;
+* ``tests/system/**/test_*.py`` — pytest suites that start their own lab (each its own master on
+  a free port): the install space, RViz;
 * C++ GoogleTest executables registered with CTest (``rats_add_gtest``) — ``ctest -L gtest``;
 * ``src/*/test/rostest/*.test`` and ``tests/rostest/*.test`` — one ``rostest`` each; rostest
   starts its own master on a free port, so suites never share a graph.
@@ -143,20 +145,20 @@ class Runner:
               % (suite, passed, failed, skipped, seconds, note), flush=True)
 
     # ---- suites ----------------------------------------------------------------------------
-    def pytest(self):
-        files = sorted(glob.glob(os.path.join(self.root, "src/*/test/unit/**/test_*.py"), recursive=True)
-                       + glob.glob(os.path.join(self.root, "tests/unit/**/test_*.py"), recursive=True))
+    def pytest(self, patterns=("src/*/test/unit/**/test_*.py", "tests/unit/**/test_*.py"),
+               suite="pytest (unit, no master)", name="pytest"):
+        files = sorted(f for p in patterns for f in glob.glob(os.path.join(self.root, p), recursive=True))
         files = [f for f in files if self.selected(f)]
         if not files:
             return
-        xml = os.path.join(self.results, "pytest.xml")
+        xml = os.path.join(self.results, name + ".xml")
         remove_stale(xml)
         t0 = time.monotonic()
         cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:dash", "--timeout=300",
                "--junitxml", xml, "-o", "junit_family=xunit2"] + files
         rc, timed_out = run_bounded(cmd, SUITE_TIMEOUT_S["pytest"], env=self.env, cwd=self.root)
         counts = junit_counts([xml]) if os.path.exists(xml) else (0, 0, 0)
-        self.record("pytest (unit, no master)", counts, time.monotonic() - t0,
+        self.record(suite, counts, time.monotonic() - t0,
                     None if rc == 5 else rc, timed_out)
 
     def ctest(self):
@@ -216,6 +218,7 @@ class Runner:
         self.pytest()
         self.ctest()
         self.rostests()
+        self.pytest(("tests/system/**/test_*.py",), "pytest (system, own lab)", "pytest_system")
         passed = sum(r[1] for r in self.rows)
         failed = sum(r[2] for r in self.rows)
         skipped = sum(r[3] for r in self.rows)

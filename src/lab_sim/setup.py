@@ -2,6 +2,6 @@ from setuptools import setup
 from catkin_pkg.python_setup import generate_distutils_setup
 
 setup(**generate_distutils_setup(
-    packages=["lab_sim"],
+    packages=["lab_sim", "lab_sim.sensors"],
     package_dir={"": "src"},
 ))

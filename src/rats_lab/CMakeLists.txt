@@ -6,4 +6,4 @@ catkin_python_setup()
 catkin_package()
 
 catkin_install_python(PROGRAMS nodes/tidy_up DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY tasks DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch tasks DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -14,6 +14,7 @@
   <exec_depend>rats_msgs</exec_depend>
   <exec_depend>lab_sim</exec_depend>
   <exec_depend>rats_perception</exec_depend>
+  <exec_depend>rats_youbot</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

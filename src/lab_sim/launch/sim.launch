@@ -24,13 +24,13 @@
   </node>
 
   <group ns="dummy">
-    <param name="robot_description" command="$(find lab_sim)/scripts/lab_sim_urdf dummy"/>
+    <param name="robot_description" command="rosrun lab_sim lab_sim_urdf dummy"/>
     <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
       <param name="publish_frequency" value="50.0"/>
     </node>
   </group>
   <group ns="rose">
-    <param name="robot_description" command="$(find lab_sim)/scripts/lab_sim_urdf rose"/>
+    <param name="robot_description" command="rosrun lab_sim lab_sim_urdf rose"/>
     <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
       <param name="publish_frequency" value="50.0"/>
     </node>

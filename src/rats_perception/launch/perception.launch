@@ -1,6 +1,6 @@
 <launch>
   <!-- The camera members: hawk (wall camera, find_obj) and eye (Rose's gripper camera,
-       find_obj_near). Include from launch/lab.launch; they run without a core too (then memory
+       find_obj_near). Include from rats_lab/launch/lab.launch; they run without a core too (then memory
        calls fail with a clear error, pass the object inline). -->
   <arg name="hawk" default="true" doc="start the hawk member"/>
   <arg name="eye" default="true" doc="start the eye member"/>

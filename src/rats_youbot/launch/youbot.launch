@@ -1,6 +1,6 @@
 <launch>
   <!-- The arm members (rats_youbot): dummy (table arm) and rose (the arm on the mobile base).
-       Include from launch/lab.launch; they talk only to the driver topics in /dummy and /rose. -->
+       Include from rats_lab/launch/lab.launch; they talk only to the driver topics in /dummy and /rose. -->
   <arg name="dummy" default="true" doc="start the dummy member (robot namespace /dummy)"/>
   <arg name="rose" default="true" doc="start the rose member (robot namespace /rose)"/>
   <arg name="inactivity_timeout" default="60.0" doc="s without goals before the arm goes to its safe state (0 = never)"/>

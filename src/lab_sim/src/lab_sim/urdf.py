@@ -21,6 +21,7 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 import yaml
+from rats_ik import geometry as rats_ik_geometry
 
 # --- base figures (SPEC §2), metres --------------------------------------------------------
 BASE_SIZE = (0.59, 0.38, 0.14)          # chassis incl. wheels: length, width, top height
@@ -50,20 +51,8 @@ PALM_SIZE = (0.04, 0.08, 0.04)
 
 
 def default_geometry_path():
-    """Path of rats_ik's youbot_arm.yaml (via rospkg when available, else the source tree)."""
-    here = os.path.dirname(os.path.abspath(__file__))
-    candidates = []
-    try:
-        import rospkg
-        candidates.append(os.path.join(rospkg.RosPack().get_path("rats_ik"), "config", "youbot_arm.yaml"))
-    except Exception:  # noqa: BLE001 - rospkg missing or package not on ROS_PACKAGE_PATH
-        pass
-    candidates.append(os.path.normpath(os.path.join(here, "..", "..", "..", "rats_ik", "config",
-                                                    "youbot_arm.yaml")))
-    for path in candidates:
-        if os.path.exists(path):
-            return path
-    raise FileNotFoundError("youbot_arm.yaml not found (tried %s)" % ", ".join(candidates))
+    """Path of rats_ik's youbot_arm.yaml (rats_ik's share directory)."""
+    return rats_ik_geometry.default_path()
 
 
 def load_geometry(path=None):

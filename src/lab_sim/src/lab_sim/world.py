@@ -13,6 +13,7 @@ import tempfile
 
 import numpy as np
 import pybullet as pb
+import rospkg
 import yaml
 
 from lab_sim import base as base_model
@@ -29,8 +30,8 @@ LIMIT_SLACK = 1e-6            # rad or m a joint may sit beyond a limit before t
 
 
 def default_config_path():
-    return os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
-                                         "config", "lab.yaml"))
+    """lab_sim's config/lab.yaml in the package's share directory (source, devel or install)."""
+    return os.path.join(rospkg.RosPack().get_path("lab_sim"), "config", "lab.yaml")
 
 
 def load_config(path=None):

@@ -14,16 +14,10 @@ JOINT_NAMES = ["arm_joint_%d" % i for i in range(1, 6)]
 
 
 def default_path():
-    """Path of config/youbot_arm.yaml: next to the sources (devel space) or the installed share."""
-    here = os.path.dirname(os.path.abspath(__file__))
-    candidate = os.path.normpath(os.path.join(here, "..", "..", "config", "youbot_arm.yaml"))
-    if os.path.exists(candidate):
-        return candidate
-    try:
-        import rospkg
-        return os.path.join(rospkg.RosPack().get_path("rats_ik"), "config", "youbot_arm.yaml")
-    except Exception as exc:  # pragma: no cover - only without the source tree
-        raise FileNotFoundError("cannot find rats_ik/config/youbot_arm.yaml: %s" % exc)
+    """config/youbot_arm.yaml in rats_ik's share directory (the source package in the devel
+    space, share/rats_ik in the install space), found through rospkg (ROS_PACKAGE_PATH)."""
+    import rospkg
+    return os.path.join(rospkg.RosPack().get_path("rats_ik"), "config", "youbot_arm.yaml")
 
 
 def _vec(value, n, what):

@@ -12,12 +12,17 @@ import math
 import os
 import time
 
+import rospkg
 import yaml
 
-TASK_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
-                         "tasks", "tidy_up.yaml")
+TASK = "tidy_up.yaml"  # in rats_lab's share directory, tasks/
 HAWK_GOAL_M = 0.05   # SPEC §1: Hawk's rough global position, 5 cm
 EYE_GOAL_M = 0.005   # SPEC §1: Eye's precise local position, 5 mm
+
+
+def task_file():
+    """tasks/tidy_up.yaml in rats_lab's share directory (source, devel or install space)."""
+    return os.path.join(rospkg.RosPack().get_path("rats_lab"), "tasks", TASK)
 
 
 def object_data(lab_config):
@@ -82,7 +87,7 @@ def run(lab_config, client, memory, ground_truth=None, members=("hawk", "eye", "
                             "detail": "objects/%s: hsv %s..%s, size %s" % (name, data["color"]["hsv_min"],
                                                                         data["color"]["hsv_max"], data["size"])})
 
-    with open(TASK_FILE) as f:
+    with open(task_file()) as f:
         task_text = f.read()
     t1 = time.monotonic()
     try:
@@ -93,7 +98,7 @@ def run(lab_config, client, memory, ground_truth=None, members=("hawk", "eye", "
     log("[tidy_up] %s" % task_detail)
 
     position = memory_or_none(memory, "objects/%s/position" % name)
-    report["steps"].append({"step": "task " + os.path.basename(TASK_FILE), "ok": task_ok, "detail": task_detail})
+    report["steps"].append({"step": "task " + TASK, "ok": task_ok, "detail": task_detail})
     row = {"step": "2 hawk find_obj", "ok": bool(position), "detail": "" if position else "no position",
            "position": position}
     if position and ground_truth is not None:

@@ -41,8 +41,9 @@ DEFAULTS = {
 
 
 def default_calibration_file():
-    return os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
-                        "config", "hawk_calibration.yaml")
+    """config/hawk_calibration.yaml in rats_perception's share directory (source, devel or install)."""
+    import rospkg
+    return os.path.join(rospkg.RosPack().get_path("rats_perception"), "config", "hawk_calibration.yaml")
 
 
 def locate(cloud, T_map_cam, color, size, cfg=None):
