@@ -28,7 +28,7 @@ from rats.action import Action
 from rats.core import Core
 from rats.errors import RatsError
 from rats.member import Member
-from rats.member_runtime import GoalThreads, _RospyLog, node_alive
+from rats.member_runtime import GoalThreads, _RospyLog, node_alive, pin_rosout_param
 from rats.memory import MemoryStore, decode_value
 
 
@@ -232,6 +232,7 @@ def main(argv=None):
         print("rats_core: another core is running (%s); refusing to start a second one" % why, file=sys.stderr)
         return 3
     rospy.init_node(names.CORE_NODE, argv=argv)
+    pin_rosout_param(rospy)
     CoreNode()
     rospy.spin()
     return 0

@@ -26,27 +26,42 @@ from rats.memory import decode_value
 from rats.protocol import encode, error_result
 
 
+class _TimeoutTransport(xmlrpc.client.Transport):
+    """XML-RPC over HTTP with a socket timeout for this connection only (socket.setdefaulttimeout
+    would change every socket the process opens meanwhile, rospy's included)."""
+
+    def __init__(self, timeout):
+        super().__init__()
+        self._timeout = timeout
+
+    def make_connection(self, host):
+        conn = super().make_connection(host)
+        conn.timeout = self._timeout
+        return conn
+
+
+def _proxy(uri, timeout):
+    return xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(timeout))
+
+
 def _ping_node(uri, timeout=1.0):
-    """True if the node's XML-RPC server at ``uri`` answers getPid."""
-    old = socket.getdefaulttimeout()
-    socket.setdefaulttimeout(timeout)
+    """True if the node's XML-RPC server at ``uri`` answers getPid within ``timeout`` s."""
     try:
-        code, _msg, _pid = xmlrpc.client.ServerProxy(uri).getPid("/rats_id_check")
+        code, _msg, _pid = _proxy(uri, timeout).getPid("/rats_id_check")
         return code == 1
     except (OSError, xmlrpc.client.Error, ValueError):
         return False
-    finally:
-        socket.setdefaulttimeout(old)
 
 
 def node_alive(node_name, caller_id, timeout=1.0):
-    """True if the master knows ``/<node_name>`` and its XML-RPC server answers within ``timeout``."""
+    """True if the master knows ``/<node_name>`` and its XML-RPC server answers; each call is
+    bounded by ``timeout`` s (a master behind a dead link must not block the caller)."""
     import rosgraph
     try:
-        uri = rosgraph.Master(caller_id).lookupNode("/" + node_name)
-    except Exception:
+        code, _msg, uri = _proxy(rosgraph.get_master_uri(), timeout).lookupNode(caller_id, "/" + node_name)
+    except (OSError, xmlrpc.client.Error, ValueError):
         return False
-    return _ping_node(uri, timeout)
+    return code == 1 and _ping_node(uri, timeout)
 
 
 class GoalThreads:
@@ -264,6 +279,24 @@ class CoreMemory:
         return list(self._call("list", path=prefix).paths)
 
 
+ROSOUT_TOPICS_PARAM = "/rosout_disable_topics_generation"
+
+
+def pin_rosout_param(rospy):
+    """Make rospy's logging independent of the master. Every rospy log call reads
+    ``/rosout_disable_topics_generation`` with ``get_param_cached``, and rospy caches no *missing*
+    parameter: each log line then is an XML-RPC call to the master without a timeout, which hangs
+    the logging thread for good when the link to the master dies (seen: a member cut from the lab
+    host froze in its "safe state" log line until the link came back). Setting the parameter to its
+    default (false) once makes it cached. Call after init_node."""
+    try:
+        if not rospy.has_param(ROSOUT_TOPICS_PARAM):
+            rospy.set_param(ROSOUT_TOPICS_PARAM, False)
+        rospy.get_param_cached(ROSOUT_TOPICS_PARAM, False)
+    except Exception:   # no master right now: logging still works, only without this guard
+        pass
+
+
 class _RospyLog:
     def __init__(self, rospy):
         self.info, self.warn, self.error = rospy.loginfo, rospy.logwarn, rospy.logerr
@@ -282,6 +315,7 @@ class MemberRuntime:
 
         self.rospy = rospy
         self.member = member
+        pin_rosout_param(rospy)
         self.inactivity_timeout = float(rospy.get_param("~inactivity_timeout", 60.0))
         self.core_timeout = float(rospy.get_param("~core_timeout", names.LOST_AFTER_S))
         self.heartbeat_period = float(rospy.get_param("~heartbeat_period", names.HEARTBEAT_PERIOD_S))

@@ -1,0 +1,36 @@
+<launch>
+  <!-- The lab PC of a multi-host setup (SPEC §10 "Several hosts", issue 12): the ROS master (via
+       roslaunch), the simulator, rats_core and the wall camera's member hawk. Start it first, then
+       host_rose.launch on Rose's PC and host_dummy.launch on Dummy's, each with the same
+       ROS_MASTER_URI and its own ROS_IP:
+         ROS_MASTER_URI=http://<lab ip>:11311 ROS_IP=<lab ip> roslaunch rats_lab host_lab.launch
+       roslaunch itself finds the master through the environment; ros_ip/master_uri set it for the
+       nodes. On real robots set sim:=false and run the youBot drivers on the robots' PCs. -->
+  <arg name="ros_ip" default="$(optenv ROS_IP 127.0.0.1)" doc="this host's address, advertised by its nodes (ROS_IP)"/>
+  <arg name="master_uri" default="$(optenv ROS_MASTER_URI http://127.0.0.1:11311)" doc="the master (ROS_MASTER_URI)"/>
+  <arg name="sim" default="true" doc="run lab_sim and the robot state publishers on this host"/>
+  <arg name="core" default="true" doc="run rats_core on this host"/>
+  <arg name="hawk" default="true" doc="run the hawk member on this host"/>
+  <arg name="seed" default="0" doc="seed of lab_sim's noise and random spawns"/>
+  <arg name="noise" default="true" doc="simulation noise on (true) or exact (false)"/>
+  <arg name="real_time_factor" default="1.0" doc="1 = real time, X = X times real time, 0 = as fast as possible"/>
+  <arg name="memory_file" default="" doc="global memory file; '' = $ROS_HOME/rats/memory.json"/>
+  <arg name="lost_after" default="5.0" doc="s wall time: a silent member is lost; a task using it aborts"/>
+  <env name="ROS_IP" value="$(arg ros_ip)"/>
+  <env name="ROS_MASTER_URI" value="$(arg master_uri)"/>
+
+  <include if="$(arg sim)" file="$(find lab_sim)/launch/sim.launch">
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="noise" value="$(arg noise)"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+  </include>
+  <include if="$(arg core)" file="$(find rats)/launch/core.launch">
+    <arg name="memory_file" value="$(arg memory_file)"/>
+    <arg name="lost_after" value="$(arg lost_after)"/>
+    <arg name="handover_module" value="rats_youbot.handover_core"/>
+  </include>
+  <include if="$(arg hawk)" file="$(find rats_perception)/launch/perception.launch">
+    <arg name="hawk" value="true"/>
+    <arg name="eye" value="false"/>
+  </include>
+</launch>

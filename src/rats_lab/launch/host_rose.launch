@@ -1,0 +1,21 @@
+<launch>
+  <!-- Rose's PC in a multi-host setup (issue 12): the rose member (arm; base when it has one), the
+       gripper camera's member eye and whatever rats_youbot runs beside Rose's driver (base_guard).
+       Start after host_lab.launch, with ROS_MASTER_URI pointing at the lab PC:
+         ROS_MASTER_URI=http://<lab ip>:11311 ROS_IP=<rose ip> roslaunch rats_lab host_rose.launch -->
+  <arg name="ros_ip" default="$(optenv ROS_IP 127.0.0.1)" doc="this host's address, advertised by its nodes (ROS_IP)"/>
+  <arg name="master_uri" default="$(optenv ROS_MASTER_URI http://127.0.0.1:11311)" doc="the master (ROS_MASTER_URI)"/>
+  <arg name="inactivity_timeout" default="60.0" doc="s without goals before the arm goes to its safe state (0 = never)"/>
+  <env name="ROS_IP" value="$(arg ros_ip)"/>
+  <env name="ROS_MASTER_URI" value="$(arg master_uri)"/>
+
+  <include file="$(find rats_youbot)/launch/youbot.launch">
+    <arg name="dummy" value="false"/>
+    <arg name="rose" value="true"/>
+    <arg name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
+  </include>
+  <include file="$(find rats_perception)/launch/perception.launch">
+    <arg name="hawk" value="false"/>
+    <arg name="eye" value="true"/>
+  </include>
+</launch>
