@@ -47,8 +47,16 @@ def main(n=10):
             planes = camera.backproject_planes(z, cfg)
             dn, ln, bn = noise.noise_configs(w.config["noise"])
             rng = np.random.default_rng(0)
-            rows["depth noise sigma(z)"] = median_ms(
-                lambda: noise.add_depth_noise_planes(planes.copy(), rng, dn), n)
+            fx = cfg["fx"]
+            rows["depth model (edges, white+correlated, quantization)"] = median_ms(
+                lambda: noise.add_depth_noise_planes(planes.copy(), rng, dn, fx), n)
+            rows["  (of which: missing pixels at edges)"] = median_ms(
+                lambda: noise.depth_edge_mask(planes[2], dn, fx), n)
+            rows["  (of which: correlated field)"] = median_ms(
+                lambda: noise.correlated_field(planes[2].shape, dn["corr_px"], rng), n)
+            white = dict(dn, corr_rel=0.0, disparity_step_px=0.0, edge_jump=0.0, shadow=False)
+            rows["  (white sigma(z) alone, the old model)"] = median_ms(
+                lambda: noise.add_depth_noise_planes(planes.copy(), rng, white, fx), n)
             rows["  (of which: planes.copy())"] = median_ms(lambda: planes.copy(), n)
             rows["hawk bias field"] = median_ms(
                 lambda: noise.apply_hawk_bias_planes(planes.copy(), T, bn), n)

@@ -176,7 +176,8 @@ noise:
     sigma_rel: 0.01         # sigma = 1 % of the range
     clip_rel: 0.03          # clipped at 3 %
     bias: 0.0               # m, constant range bias
-    scan_bias_sigma: 0.01   # m, a range bias drawn per scan, N(0, sigma)
+    scan_bias_sigma: 0.02   # m, a range bias drawn per scan, N(0, sigma) (the thesis: laser
+                            # positions still off by several cm)
     # grazing walls read long: incidence_k * (1 / cos(incidence) - 1), at most incidence_max (m)
     incidence_k: 0.01
     incidence_max: 0.05

@@ -22,13 +22,20 @@ def room():
     p.disconnect(physicsClientId=client)
 
 
-def expected_ranges(origin, yaw, cfg, size=(5.0, 4.0)):
-    """Ray/rectangle distances (inner faces x = 0, x = size_x, y = 0, y = size_y)."""
+def rect_hits(origin, yaw, cfg, size=(5.0, 4.0)):
+    """Per beam: direction (dx, dy) and the distances to the x and y walls of the rectangle room
+    (inner faces x = 0, x = size_x, y = 0, y = size_y)."""
     a = yaw + laser.scan_angles(cfg)
     dx, dy = np.cos(a), np.sin(a)
     with np.errstate(divide="ignore"):
         tx = np.where(dx > 0, (size[0] - origin[0]) / dx, np.where(dx < 0, -origin[0] / dx, np.inf))
         ty = np.where(dy > 0, (size[1] - origin[1]) / dy, np.where(dy < 0, -origin[1] / dy, np.inf))
+    return dx, dy, tx, ty
+
+
+def expected_ranges(origin, yaw, cfg, size=(5.0, 4.0)):
+    """Ray/rectangle distances."""
+    _, _, tx, ty = rect_hits(origin, yaw, cfg, size)
     r = np.minimum(tx, ty)
     return np.where(r <= cfg["range_max"], r, np.inf)
 
@@ -132,11 +139,7 @@ RANGE_ONLY = {"scan_bias_sigma": 0.0, "incidence_k": 0.0, "mixed_prob": 0.0}
 
 def expected_cos_incidence(origin, yaw, cfg, size=(5.0, 4.0)):
     """|cos| between each beam and the normal of the wall it hits in the rectangle room."""
-    a = yaw + laser.scan_angles(cfg)
-    dx, dy = np.cos(a), np.sin(a)
-    with np.errstate(divide="ignore"):
-        tx = np.where(dx > 0, (size[0] - origin[0]) / dx, np.where(dx < 0, -origin[0] / dx, np.inf))
-        ty = np.where(dy > 0, (size[1] - origin[1]) / dy, np.where(dy < 0, -origin[1] / dy, np.inf))
+    dx, dy, tx, ty = rect_hits(origin, yaw, cfg, size)
     return np.where(tx < ty, np.abs(dx), np.abs(dy))
 
 

@@ -31,7 +31,7 @@ z, then the disparity quantization; each point moves along its own ray.
     sigma_rel: 0.01         # sigma = 1 % of the range
     clip_rel: 0.03          # the error is clipped at 3 % of the range
     bias: 0.0               # m, constant range bias (none unless configured)
-    scan_bias_sigma: 0.01   # m, a range bias drawn per scan, N(0, sigma)
+    scan_bias_sigma: 0.02   # m, a range bias drawn per scan, N(0, sigma)
     incidence_k: 0.01       # m, grazing walls read long: k * (1 / cos(incidence) - 1) ...
     incidence_max: 0.05     # m, ... at most this
     mixed_jump: 0.1         # m, neighbouring beams differing by more hit an edge ...
@@ -86,7 +86,7 @@ DEPTH_DEFAULTS = {"enabled": True, "sigma_a": 0.0012, "sigma_b": 0.0019, "z0": 0
                   "edge_jump": 0.05, "edge_px": 1, "shadow": True}
 XTION_FX = 320.0 / 0.5543090514527703   # px, 640 wide at 58 deg (tan 29 deg): the default focal
 LASER_DEFAULTS = {"enabled": True, "sigma_rel": 0.01, "clip_rel": 0.03, "bias": 0.0,
-                  "scan_bias_sigma": 0.01, "incidence_k": 0.01, "incidence_max": 0.05,
+                  "scan_bias_sigma": 0.02, "incidence_k": 0.01, "incidence_max": 0.05,
                   "mixed_jump": 0.1, "mixed_prob": 0.5}
 HAWK_BIAS_DEFAULTS = {
     "enabled": True,
@@ -228,31 +228,33 @@ def depth_error_std(z, cfg, fx=XTION_FX):
 _interp_cache = {}
 
 
-def _bilinear_matrix(n_out, cell):
-    """(n_out, n_cells) weights interpolating cell-centre values linearly (cached)."""
+def _linear_weights(n_out, cell):
+    """(k, w0, w1, n_cells): output sample i = w0[i] * cell value k[i] + w1[i] * value k[i] + 1,
+    linear between cell centres, scaled so unit-variance cell values give unit variance (cached)."""
     key = (n_out, cell)
-    m = _interp_cache.get(key)
-    if m is None:
-        n_cells = n_out // cell + 2
+    got = _interp_cache.get(key)
+    if got is None:
         pos = (np.arange(n_out) + 0.5) / cell + 0.5       # in cell units, centres at k
-        k = np.floor(pos).astype(int)
-        f = (pos - k).astype(np.float32)
-        m = np.zeros((n_out, n_cells), dtype=np.float32)
-        m[np.arange(n_out), k] = 1.0 - f
-        m[np.arange(n_out), np.minimum(k + 1, n_cells - 1)] += f
-        # unit variance for unit-variance cell values: divide by the weights' norm per row
-        m /= np.sqrt((m ** 2).sum(axis=1, keepdims=True))
-        _interp_cache[key] = m
-    return m
+        k = np.floor(pos).astype(np.intp)
+        n_cells = int(k[-1]) + 2
+        f = pos - k
+        norm = np.sqrt((1.0 - f) ** 2 + f ** 2)
+        got = (k, ((1.0 - f) / norm).astype(np.float32), (f / norm).astype(np.float32), n_cells)
+        _interp_cache[key] = got
+    return got
 
 
 def correlated_field(shape, cell, rng):
-    """(H, W) float32 Gaussian field, unit std per pixel, smooth over ``cell`` pixels."""
+    """(H, W) float32 Gaussian field, unit std per pixel, smooth over ``cell`` pixels (cell-centre
+    values, bilinear in between: two gathers per axis, no dense interpolation matrix)."""
     H, W = shape
-    A, B = _bilinear_matrix(H, cell), _bilinear_matrix(W, cell)
-    g = rng.standard_normal((A.shape[1], B.shape[1]), dtype=np.float32)
-    # the column interpolation's own norm is in B; rows in A: the product keeps unit variance
-    return (A @ g) @ B.T
+    kr, r0, r1, nr = _linear_weights(H, cell)
+    kc, c0, c1, nc = _linear_weights(W, cell)
+    g = rng.standard_normal((nr, nc), dtype=np.float32)
+    rows = g[kr] * r0[:, None] + g[kr + 1] * r1[:, None]          # (H, nc)
+    out = rows[:, kc] * c0
+    out += rows[:, kc + 1] * c1
+    return out
 
 
 def depth_edge_mask(z, cfg, fx=XTION_FX):
@@ -273,13 +275,18 @@ def depth_edge_mask(z, cfg, fx=XTION_FX):
                 mask[:H - 1 - k, :] |= jy[k:, :]
         if cfg["shadow"] and cfg["baseline"] > 0:
             # pair (u-1 far, u near): the shadow covers u-1 .. u-w
-            fb = fx * cfg["baseline"]
-            w = fb * (1.0 / z[:, 1:] - 1.0 / z[:, :-1])       # > 0 where u is nearer than u-1
-            w = np.where(np.isfinite(w), np.rint(w), 0.0)
-            wmax = int(min(w.max(initial=0.0), 32))
-            for k in range(1, wmax + 1):
-                hit = w[:, k - 1:] >= k                        # near pixel at u = k .. W-1
-                mask[:, :W - k] |= hit
+            inv = np.float32(fx * cfg["baseline"]) / z        # disparity (px)
+            w = inv[:, 1:] - inv[:, :-1]                     # > 0 where u is nearer than u-1
+            edge = w >= 0.5                                  # NaN compares False
+            rows = np.nonzero(edge.any(axis=1))[0]           # only rows with a shadow
+            if rows.size:
+                w = np.rint(w[rows])
+                # pair j (pixels j, j + 1) shadows [j + 1 - w, j]: pixel m is in a shadow iff
+                # some j >= m starts its shadow at or before m (a reversed running minimum)
+                cols = np.arange(W - 1, dtype=np.float32)
+                start = np.where(edge[rows], cols + 1.0 - w, np.float32(np.inf))
+                reach = np.minimum.accumulate(start[:, ::-1], axis=1)[:, ::-1]
+                mask[rows, :W - 1] |= reach <= cols
     return mask
 
 
