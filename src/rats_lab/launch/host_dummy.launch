@@ -12,5 +12,6 @@
     <arg name="dummy" value="true"/>
     <arg name="rose" value="false"/>
     <arg name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
+    <arg name="base_guard" value="false"/>
   </include>
 </launch>

@@ -16,6 +16,7 @@
   <arg name="real_time_factor" default="1.0" doc="1 = real time, X = X times real time, 0 = as fast as possible"/>
   <arg name="memory_file" default="" doc="global memory file; '' = $ROS_HOME/rats/memory.json"/>
   <arg name="lost_after" default="5.0" doc="s wall time: a silent member is lost; a task using it aborts"/>
+  <arg name="negotiation" default="ours" doc="handover-point negotiation: ours (step from the reach shortfall) | thesis (halve, back off 10 %)"/>
   <env name="ROS_IP" value="$(arg ros_ip)"/>
   <env name="ROS_MASTER_URI" value="$(arg master_uri)"/>
 
@@ -29,6 +30,7 @@
     <arg name="lost_after" value="$(arg lost_after)"/>
     <arg name="handover_module" value="rats_youbot.handover_core"/>
   </include>
+  <param if="$(arg core)" name="rats_core/negotiation" value="$(arg negotiation)"/>
   <include if="$(arg hawk)" file="$(find rats_perception)/launch/perception.launch">
     <arg name="hawk" value="true"/>
     <arg name="eye" value="false"/>

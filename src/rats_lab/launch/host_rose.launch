@@ -13,6 +13,7 @@
     <arg name="dummy" value="false"/>
     <arg name="rose" value="true"/>
     <arg name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
+    <arg name="base_guard" value="true"/>
   </include>
   <include file="$(find rats_perception)/launch/perception.launch">
     <arg name="hawk" value="false"/>
