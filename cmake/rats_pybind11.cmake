@@ -34,18 +34,5 @@ function(rats_add_pybind11_module target)
     LIBRARY DESTINATION ${CATKIN_GLOBAL_PYTHON_DESTINATION}/${PROJECT_NAME})
 endfunction()
 
-# rats_add_gtest(<target> <sources...> [LINK_LIBRARIES <libs...>])
-#
-# A GoogleTest executable registered with CTest (`ctest --test-dir build`), so C++ unit tests
-# run without catkin's run_tests target or a ROS master. Only when CATKIN_ENABLE_TESTING is on.
-function(rats_add_gtest target)
-  if(NOT CATKIN_ENABLE_TESTING)
-    return()
-  endif()
-  cmake_parse_arguments(ARG "" "" "LINK_LIBRARIES" ${ARGN})
-  find_package(GTest REQUIRED)
-  add_executable(${target} ${ARG_UNPARSED_ARGUMENTS})
-  target_link_libraries(${target} PRIVATE GTest::gtest GTest::gtest_main ${ARG_LINK_LIBRARIES})
-  add_test(NAME ${target} COMMAND ${target} --gtest_output=xml:${CMAKE_BINARY_DIR}/gtest_results/${target}.xml)
-  set_tests_properties(${target} PROPERTIES LABELS gtest)
-endfunction()
+# rats_add_gtest() lives in rats_testing.cmake (with the catkin run_tests registration).
+include(rats_testing)

@@ -22,3 +22,6 @@ catkin_install_python(PROGRAMS scripts/lab_sim_urdf
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY config launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+include(rats_testing)
+rats_add_package_tests()  # test/unit (pytest) and test/rostest/*.test -> catkin run_tests

@@ -15,6 +15,5 @@ catkin_install_python(PROGRAMS scripts/rats
 
 install(DIRECTORY tasks launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
-if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
-endif()
+include(rats_testing)
+rats_add_package_tests()  # test/unit (pytest) and test/rostest/*.test -> catkin run_tests

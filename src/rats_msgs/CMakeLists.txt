@@ -20,3 +20,6 @@ install(FILES doc/error_codes.md DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
 
 catkin_install_python(PROGRAMS nodes/echo_server
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+include(rats_testing)
+rats_add_package_tests()  # test/unit (pytest) and test/rostest/*.test -> catkin run_tests

@@ -34,3 +34,5 @@ install(TARGETS rats_perception
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+rats_add_package_tests()  # test/unit (pytest) and test/rostest/*.test -> catkin run_tests

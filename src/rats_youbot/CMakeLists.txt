@@ -12,3 +12,6 @@ catkin_install_python(PROGRAMS nodes/dummy nodes/rose nodes/base_guard
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+include(rats_testing)
+rats_add_package_tests()  # test/unit (pytest) and test/rostest/*.test -> catkin run_tests
