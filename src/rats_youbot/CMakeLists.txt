@@ -8,7 +8,7 @@ catkin_python_setup()
 catkin_package()
 
 # Thin member mains; the logic is in src/rats_youbot (arm.py: ROS-free; member.py; ros_io.py).
-catkin_install_python(PROGRAMS nodes/dummy nodes/rose nodes/base_guard
+catkin_install_python(PROGRAMS nodes/dummy nodes/rose nodes/base_guard nodes/signal_light
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -199,3 +199,11 @@ noise:
     p1: 0.014
     p2: -0.012
     shift: [0.022, 0.014]
+
+# the signal light's lamp (lab_sim.lamp, driven by /signal_light/state): a visual-only column on
+# Dummy's table, outside the wall camera's view of the floor; yellow blinks, green/red are steady
+lamp:
+  xyz: [2.3, 3.75, 0.40]    # m in map, centre of its foot on the table top
+  radius: 0.03
+  height: 0.20
+  blink_period: 0.5         # s sim time, one on/off cycle

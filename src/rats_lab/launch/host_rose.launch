@@ -12,6 +12,7 @@
   <include file="$(find rats_youbot)/launch/youbot.launch">
     <arg name="dummy" value="false"/>
     <arg name="rose" value="true"/>
+    <arg name="signal_light" value="false"/>   <!-- one light in the lab: host_dummy.launch starts it -->
     <arg name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
     <arg name="base_guard" value="true"/>
   </include>

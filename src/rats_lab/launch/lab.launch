@@ -21,7 +21,7 @@
   </include>
 
   <!-- RATS: the core (registry, global memory, task files) and the members that exist so far.
-       Dummy's and Rose's arm members (rats_youbot) are here; the signal light joins when it exists. -->
+       Dummy's and Rose's arm members and the signal light (rats_youbot) are here. -->
   <arg name="core" default="true" doc="start rats_core (coordinator and global memory)"/>
   <arg name="memory_file" default="" doc="global memory file; '' = $ROS_HOME/rats/memory.json"/>
   <arg name="members" default="true" doc="start the RATS members (hawk, eye)"/>

@@ -1,5 +1,6 @@
 <launch>
-  <!-- The arm members (rats_youbot): dummy (table arm) and rose (the arm on the mobile base).
+  <!-- The arm members (rats_youbot): dummy (table arm) and rose (the arm on the mobile base),
+       and the signal light that announces their motions (SPEC §10).
        Include from rats_lab/launch/lab.launch; they talk only to the driver topics in /dummy and /rose. -->
   <arg name="dummy" default="true" doc="start the dummy member (robot namespace /dummy)"/>
   <arg name="rose" default="true" doc="start the rose member (robot namespace /rose)"/>
@@ -8,15 +9,21 @@
   <arg name="base_guard" default="true" doc="start base_guard: zero velocity on /rose/cmd_vel when rose's heartbeat stops for 1 s while the base moves"/>
   <arg name="correct_droop" default="true"
        doc="when the arm stalls within 0.05 rad of the target, re-send target + remaining error (lab_sim's j2/j4 sag ~0.014 rad under gravity); false = re-send the same command (thesis)"/>
+  <arg name="signal_light" default="true" doc="start the signal_light member (/signal_light/state: green | yellow | red)"/>
+  <arg name="require_light" default="true"
+       doc="every arm and gripper motion waits for the signal light's warn (5 s yellow blink when idle); false = move without it"/>
+  <node if="$(arg signal_light)" name="signal_light" pkg="rats_youbot" type="signal_light" output="screen"/>
   <node if="$(arg dummy)" name="dummy" pkg="rats_youbot" type="dummy" output="screen">
     <param name="robot" value="dummy"/>
     <param name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
     <param name="correct_droop" value="$(arg correct_droop)"/>
+    <param name="require_light" value="$(arg require_light)"/>
   </node>
   <node if="$(arg rose)" name="rose" pkg="rats_youbot" type="rose" output="screen">
     <param name="robot" value="rose"/>
     <param name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
     <param name="correct_droop" value="$(arg correct_droop)"/>
+    <param name="require_light" value="$(arg require_light)"/>
     <param name="localization" value="$(arg localization)"/>
     <param name="map_file" value="$(find rats_youbot)/config/lab_map.yaml"/>
     <!-- base_guard stops the base after 1 s without a heartbeat: beat 4 times as often as

@@ -28,6 +28,7 @@ import numpy as np
 
 from lab_sim import base as base_model
 from lab_sim import commands
+from lab_sim.lamp import Lamp
 from lab_sim.world import FINGERS, ROBOTS, World, matrix_to_pos_quat
 
 SERVICE_WAIT_S = 10.0  # wall-clock bound for a service waiting on the physics loop
@@ -118,6 +119,9 @@ class Bridge:
         self.pubs["rose"]["contact"] = rospy.Publisher("/rose/lab_sim/contact", String, queue_size=10)
         self.gt_object = rospy.Publisher("/lab_sim/ground_truth/object", PoseStamped, queue_size=10)
         rospy.Subscriber("/rose/cmd_vel", Twist, self._on_cmd_vel, queue_size=10)
+        # the signal light's lamp (lab_sim.lamp): the physics loop recolours it
+        self.lamp = Lamp(self.world.client, cfg.get("lamp"))
+        rospy.Subscriber("/signal_light/state", String, lambda m: self.lamp.set_state(m.data), queue_size=5)
         self.tf = tf2_ros.TransformBroadcaster()
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
         self._publish_static_tf()
@@ -387,6 +391,7 @@ class Bridge:
         rospy, w = self.rospy, self.world
         self._drain_jobs()
         w.step(1)
+        self.lamp.step(w.sim_time)
         self.wheel_vel = base_model.wheel_velocities(w.odom.twist)
         self.wheel_pos = [p + v * w.dt for p, v in zip(self.wheel_pos, self.wheel_vel)]
         if w.events:

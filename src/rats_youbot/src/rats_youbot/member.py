@@ -40,6 +40,9 @@ MEMBER_DEFAULTS = {
     "approach_step": 0.005,          # m, waypoint spacing
     "feedback_period": 0.2,          # s wall between progress messages
     "projection_tolerance": 0.001,   # m / rad: a pose moved more than this by the 5-DOF projection is "projected"
+    "require_light": True,           # every motion waits for the signal light's warn (PRECONDITION without it)
+    "light_id": "signal_light",      # member id of the signal light
+    "light_timeout": 60.0,           # s wall: bound of one warn (the blink is 5 s of sim time)
 }
 
 _NUM = {"type": "number"}
@@ -258,6 +261,7 @@ class GripperAction(Action):
         m = self.member
         with m.locked("gripper", ctx):
             v = A.GRIPPER_MAX if self.opening else A.GRIPPER_MIN
+            m.before_motion(ctx, "gripper")
             ctx.feedback(0.0, "%s gripper" % ("opening" if self.opening else "closing"))
             try:
                 res = m.gripper_watcher().move(v, v, cancel=ctx.cancel_requested)
@@ -400,11 +404,38 @@ class ArmMember(Member):
 
     # -- motion --------------------------------------------------------------------------------
     def before_motion(self, ctx, what):
-        """Hook called before every arm, gripper and base motion (``what``: "arm", "gripper",
-        "base"): the signal light's announcement (SPEC §10) — blocks until the light allows the
-        motion, RatsError(PRECONDITION) without a light unless ``~require_light`` is false.
-        ``ctx`` may be None (safe state). A no-op until the signal light lands (issue 9)."""
-        return None
+        """Announce a motion (``what``: "arm", "gripper", "base") to the signal light and block
+        until it may start (SPEC §10): the light's ``warn {robot, what}`` — a 5 s yellow blink when
+        every robot is still, at once inside a red episode. Called before every arm, gripper and
+        base motion. Returns the light's answer, or None when it was not asked.
+
+        * ``~require_light`` false: no announcement (tests about something else, a lab without
+          a light); nothing is asked.
+        * No light, or the light failed → RatsError(PRECONDITION), nothing moves. A canceled
+          goal stays ABORTED_BY_CORE.
+        * ``ctx`` None (the safe state: fold after inactivity, candle when the core is gone):
+          the light is asked the same way, but when it cannot be reached the motion goes ahead
+          with a logged warning — a safe state must not depend on the light being up.
+        """
+        if not self.config["require_light"]:
+            return None
+        light = self.config["light_id"]
+        params = {"robot": self.robot, "what": what}
+        timeout = self.config["light_timeout"]
+        try:
+            if ctx is not None:
+                return ctx.call(light, "warn", params, timeout=timeout)
+            if self.caller is None:
+                raise RatsError(ErrorCode.UNKNOWN_ACTION, "no ROS runtime to reach %s" % light)
+            return self.caller(light, "warn", params, timeout, None)
+        except RatsError as e:
+            if e.code == ErrorCode.ABORTED_BY_CORE:
+                raise
+            if ctx is None:
+                self.log.warn("%s: safe state: %s motion without the signal light (%s)" % (self.id, what, e.message))
+                return None
+            raise RatsError(ErrorCode.PRECONDITION, "%s: no %s motion without the signal light %r (%s); "
+                            "~require_light false moves without it" % (self.id, what, light, e.message))
 
     def move_arm(self, q, ctx=None, progress_range=(0.0, 1.0), what="moving"):
         """Watch one arm motion; RatsError on any failure. Returns the MoveResult."""
@@ -417,6 +448,7 @@ class ArmMember(Member):
                 last[0] = now
                 ctx.feedback(lo + (hi - lo) * f, what, q=_qlist(q_now))
 
+        self.before_motion(ctx, "arm")
         try:
             res = self.watcher().move(q, cancel=ctx.cancel_requested if ctx is not None else None,
                                       progress=progress)

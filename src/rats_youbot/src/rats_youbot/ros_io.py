@@ -288,3 +288,78 @@ class RosBaseIO:
                 c[idx[i] * 6 + idx[j]] = float(cov[i][j])
         m.pose.covariance = c
         self.pose_pub.publish(m)
+
+
+# ---- the signal light (rats_youbot.light) ------------------------------------------------------
+LIGHT_TOPIC_DEFAULTS = {
+    "joint_states_topics": ["/dummy/arm_1/joint_states", "/rose/arm_1/joint_states"],
+    "odom_topics": ["/rose/odom"],
+}
+
+
+def read_light_params(rospy):
+    """(light config, [(topic, "joint_states" | "odom")]) from the signal light's ~params."""
+    from rats_youbot.light import LIGHT_DEFAULTS
+    cfg = {k: float(rospy.get_param("~" + k, v)) for k, v in LIGHT_DEFAULTS.items()}
+    sources = []
+    for key, kind in (("joint_states_topics", "joint_states"), ("odom_topics", "odom")):
+        topics = rospy.get_param("~" + key, LIGHT_TOPIC_DEFAULTS[key])
+        if isinstance(topics, str):
+            topics = [t for t in topics.replace(",", " ").split() if t]
+        sources += [(str(t), kind) for t in topics]
+    return cfg, sources
+
+
+class RosLightIO:
+    """The signal light's ROS side: the latched state on ``~state`` (/signal_light/state,
+    std_msgs/String), the driver topics it watches, a wall-clock ticker thread."""
+
+    def __init__(self, rospy, sources, period=0.02):
+        from std_msgs.msg import String
+        self._rospy = rospy
+        self._String = String
+        self.sources = list(sources)
+        self.period = float(period)
+        self.clock = RosClock(rospy)
+        self.pub = rospy.Publisher("~state", String, queue_size=1, latch=True)
+        self._subs = []
+
+    def publish(self, state):
+        self.pub.publish(self._String(data=state))
+
+    def _stamp(self, msg):
+        t = msg.header.stamp.to_sec()
+        return t if t > 0 else self._rospy.get_time()
+
+    def start(self, light):
+        from nav_msgs.msg import Odometry
+        from sensor_msgs.msg import JointState
+        rospy = self._rospy
+
+        def on_joints(msg, topic):
+            q, f = A.split_joint_state(msg.name, msg.position)
+            t = self._stamp(msg)
+            if q is not None:
+                light.sample(topic + "#arm", t, q, "arm")
+            if f is not None:
+                light.sample(topic + "#gripper", t, f, "gripper")
+
+        def on_odom(msg, topic):
+            p, tw = msg.pose.pose, msg.twist.twist
+            light.sample(topic, self._stamp(msg), [p.position.x, p.position.y, yaw_of_quaternion(p.orientation)], "base")
+            speed = max(math.hypot(tw.linear.x, tw.linear.y), abs(tw.angular.z))
+            if speed > light.threshold_for("base"):
+                light.motion(topic)
+
+        for topic, kind in self.sources:
+            cb, typ = (on_joints, JointState) if kind == "joint_states" else (on_odom, Odometry)
+            self._subs.append(rospy.Subscriber(topic, typ, cb, callback_args=topic, queue_size=20))
+
+        def ticker():
+            while not rospy.is_shutdown():
+                try:
+                    light.tick()
+                except rospy.ROSException:
+                    return
+                time.sleep(self.period)
+        threading.Thread(target=ticker, name="signal-light-tick", daemon=True).start()

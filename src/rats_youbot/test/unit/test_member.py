@@ -18,8 +18,11 @@ APPROACH_START = rats_ik.pose(0.15, 0.0, 0.09, 0.0, math.pi, 0.0)
 
 
 def make(q=None, fingers=(0.0, 0.0), **kw):
+    """A member on a fake arm. These tests are about arm control, so it moves without the
+    signal light (require_light false); test_light.py tests the announcement itself."""
     clock = FakeClock()
     arm = FakeArm(clock, q=q, fingers=fingers)
+    kw["config"] = dict({"require_light": False}, **kw.get("config", {}))
     return ArmMember("dummy", io=arm.io(), **kw), arm
 
 
