@@ -71,7 +71,7 @@ def lab_config(path=""):
 
 def run_from_params():
     """Read ~params, run the scenario, return the report."""
-    members = [m for m in rospy.get_param("~members", "hawk,eye,rose").split(",") if m]
+    members = [m for m in rospy.get_param("~members", "hawk,eye,rose,signal_light").split(",") if m]
     timeout = float(rospy.get_param("~timeout", 120.0))
     cfg = lab_config(rospy.get_param("~lab_config", ""))
     truth = GroundTruth(cfg["object"]["size"][2]) if rospy.get_param("~report_ground_truth", True) else None

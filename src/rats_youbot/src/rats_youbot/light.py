@@ -87,7 +87,10 @@ class SignalLight:
         self._lock = threading.RLock()
         self._detectors = {}
         now = clock.now()
-        # start red: whether the robots move is unknown until they were seen still for still_time
+        # start red: whether the robots move is unknown until they were seen still for still_time;
+        # a warn in that start-up red still blinks — nobody has been warned of anything yet (the
+        # lamp shows red instead of yellow if something keeps moving during that blink)
+        self._startup = True
         self._episode = True
         self._quiet_since = now
         self._last_motion = -math.inf
@@ -148,7 +151,7 @@ class SignalLight:
             self._blink_start = self._blink_end = None
         if self._episode:
             if now - max(self._last_motion, self._quiet_since) >= c["still_time"] - 1e-9:
-                self._episode = False
+                self._episode = self._startup = False
                 return GREEN
             return RED
         return GREEN
@@ -175,7 +178,7 @@ class SignalLight:
         with self._lock:
             now = self.clock.now()
             s = self._compute(now)
-            if s == GREEN:
+            if s == GREEN or self._startup:
                 return self.config["blink_time"]
             if self._blink_end is not None:
                 return max(0.0, self._blink_end - now)
@@ -189,8 +192,9 @@ class SignalLight:
         with self._lock:
             t0 = clock.now()
             s = self._compute(t0)
-            blinked = s == GREEN
+            blinked = s == GREEN or self._startup
             if blinked:
+                self._startup = False
                 self._blink_start, self._blink_end = t0, t0 + c["blink_time"]
                 self.episodes += 1
                 self._info("signal light: %s announces %s motion: yellow for %.1f s" % (robot, what, c["blink_time"]))

@@ -99,6 +99,31 @@ def test_starts_red_until_still_then_green():
     assert light.tick() == GREEN and pub == [RED, GREEN]
 
 
+def test_a_warn_right_after_the_start_blinks_too():
+    light, clock, pub = make()
+    assert light.tick() == RED                          # start-up: unknown, nothing seen moving
+    t0 = clock.t
+    th, box = in_thread(light.warn, "rose", "arm")
+    assert wait_for(lambda: light.state == YELLOW)
+    clock.t = t0 + 5.0
+    th.join(WAIT)
+    assert box["result"]["blinked"] is True and light.episodes == 1 and pub == [RED, YELLOW, RED]
+
+
+def test_a_warn_after_start_up_motion_blinks_and_a_later_one_in_red_does_not():
+    light, clock, pub = make()
+    light.motion("rose#arm")                            # the arm settles after the start
+    clock.t += 0.5
+    t0 = clock.t
+    th, box = in_thread(light.warn, "rose", "arm")
+    assert wait_for(lambda: light.state == YELLOW)      # nobody was warned yet: blink
+    clock.t = t0 + 5.0
+    th.join(WAIT)
+    assert box["result"]["blinked"] is True
+    light.motion("rose#arm")
+    assert light.warn("dummy", "arm")["blinked"] is False
+
+
 def test_warn_from_green_blinks_five_seconds_then_red_then_green_two_seconds_after():
     light, clock, pub = make()
     settle_green(light, clock)
