@@ -231,7 +231,7 @@ def dummy():
     io = arm.io()
     io.transforms[("map", "arm_link_0")] = DUMMY
     io.transforms[("arm_link_0", "map")] = np.linalg.inv(DUMMY)
-    m = ArmMember("dummy", io=io)
+    m = ArmMember("dummy", io=io, config={"require_light": False})   # about the handover motions, not the light
     m.io.clock.sleep = clock.sleep
     return m
 
