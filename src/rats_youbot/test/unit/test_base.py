@@ -225,7 +225,9 @@ def make_rose(lab_map):
     base = FakeBase(clock, lab_map)
     loc = L.make_localizer("fused", lab_map)
     base.attach(loc)
-    m = RoseMember("rose", io=arm.io(), base_io=base.io(), localizer=loc, lab_map=lab_map)
+    # about the base: it moves without the signal light (test_light.py tests the announcement)
+    m = RoseMember("rose", io=arm.io(), base_io=base.io(), localizer=loc, lab_map=lab_map,
+                   config={"require_light": False})
     return m, base
 
 
