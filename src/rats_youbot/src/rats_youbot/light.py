@@ -5,7 +5,8 @@ States (``/signal_light/state``): ``green`` = every robot still, ``yellow`` = th
 announces a motion episode (nothing moves), ``red`` = an episode is running (something moves,
 or a motion was announced and the robots have not yet been still for ``still_time``).
 
-* ``warn(robot, what)`` — called by a member before every motion (arm, gripper, base). Green:
+* ``warn(robot, what, urgent=False)`` — called by a member before every motion (arm, gripper,
+  base); ``urgent`` (a safe state): red at once, no blink. Otherwise green:
   start one blink of ``blink_time`` (motion time: sim time in the lab) and return when it ends;
   yellow: join the running blink (one blink per episode, not per command); red: return at once.
   Every answered warn holds red for another ``still_time``, so a motion that starts a moment
@@ -185,13 +186,20 @@ class SignalLight:
             return 0.0
 
     # -- warn -----------------------------------------------------------------------------------
-    def warn(self, robot, what, cancel=None):
+    def warn(self, robot, what, cancel=None, urgent=False):
         """Block until ``robot``'s ``what`` motion may start; RatsError on cancel (ABORTED_BY_CORE),
-        the wall bound (TIMEOUT) or a stopped clock (HARDWARE)."""
+        the wall bound (TIMEOUT) or a stopped clock (HARDWARE). ``urgent`` (a safe state that
+        cannot wait for a blink): red at once, no blink, return at once."""
         c, clock = self.config, self.clock
         with self._lock:
             t0 = clock.now()
             s = self._compute(t0)
+            if urgent:
+                self._blink_start = self._blink_end = None
+                self._episode, self._startup = True, False
+                self._quiet_since = max(self._quiet_since, t0)
+                self._info("signal light: %s announces an urgent %s motion (safe state): red at once" % (robot, what))
+                return {"state": self.tick(), "waited": 0.0, "blinked": False}
             blinked = s == GREEN or self._startup
             if blinked:
                 self._startup = False
@@ -245,17 +253,20 @@ class Warn(Action):
     id = "warn"
     description = "announce a motion (robot, what: arm|gripper|base); returns when it may start (5 s yellow blink when idle)"
     schema = {"type": "object", "required": ["robot", "what"], "additionalProperties": False,
-              "properties": {"robot": _ID, "what": {"type": "string", "enum": list(MOTIONS)}}}
+              "properties": {"robot": _ID, "what": {"type": "string", "enum": list(MOTIONS)},
+                             "urgent": {"type": "boolean", "default": False}}}
 
     def cost(self, ctx):
         light = self.member.light
+        if ctx.params.get("urgent"):
+            return 0.0
         return light.blink_remaining() if light is not None else LIGHT_DEFAULTS["blink_time"]
 
     def execute(self, ctx):
         light = self.member.require_light()
         p = ctx.params
         ctx.feedback(0.0, "announcing %s motion of %s" % (p["what"], p["robot"]))
-        out = light.warn(p["robot"], p["what"], ctx.cancel_requested)
+        out = light.warn(p["robot"], p["what"], ctx.cancel_requested, bool(p.get("urgent", False)))
         ctx.feedback(1.0, "%s may move" % p["robot"])
         return out
 

@@ -22,6 +22,8 @@ The member talks to the arm through an ``io`` object (``joints()``, ``fingers()`
 :class:`rats_youbot.ros_io.RosArmIO` on ROS, :class:`rats_youbot.testing.FakeIO` in unit tests.
 """
 
+import threading
+
 import numpy as np
 
 import rats_ik
@@ -407,33 +409,37 @@ class ArmMember(Member):
         """Announce a motion (``what``: "arm", "gripper", "base") to the signal light and block
         until it may start (SPEC §10): the light's ``warn {robot, what}`` — a 5 s yellow blink when
         every robot is still, at once inside a red episode. Called before every arm, gripper and
-        base motion. Returns the light's answer, or None when it was not asked.
+        base motion. Returns the light's answer, or None when it was not asked / not awaited.
 
         * ``~require_light`` false: no announcement (tests about something else, a lab without
           a light); nothing is asked.
         * No light, or the light failed → RatsError(PRECONDITION), nothing moves. A canceled
           goal stays ABORTED_BY_CORE.
         * ``ctx`` None (the safe state: fold after inactivity, candle when the core is gone):
-          the light is asked the same way, but when it cannot be reached the motion goes ahead
-          with a logged warning — a safe state must not depend on the light being up.
+          safety must not depend on the light, nor wait for a blink (safe within 10 s): an
+          ``urgent`` warn (the light turns red at once) goes out from a background thread and
+          the motion starts without waiting for it; the light also sees the motion itself.
         """
         if not self.config["require_light"]:
             return None
         light = self.config["light_id"]
         params = {"robot": self.robot, "what": what}
         timeout = self.config["light_timeout"]
+        if ctx is None:
+            caller = self.caller
+            if caller is not None:
+                def announce():
+                    try:
+                        caller(light, "warn", dict(params, urgent=True), min(timeout, 5.0), None)
+                    except Exception as e:  # noqa: BLE001 - the safe state goes ahead regardless
+                        self.log.warn("%s: safe state: %s motion not announced to %s (%s)" % (self.id, what, light, e))
+                threading.Thread(target=announce, name="announce-safe-motion", daemon=True).start()
+            return None
         try:
-            if ctx is not None:
-                return ctx.call(light, "warn", params, timeout=timeout)
-            if self.caller is None:
-                raise RatsError(ErrorCode.UNKNOWN_ACTION, "no ROS runtime to reach %s" % light)
-            return self.caller(light, "warn", params, timeout, None)
+            return ctx.call(light, "warn", params, timeout=timeout)
         except RatsError as e:
             if e.code == ErrorCode.ABORTED_BY_CORE:
                 raise
-            if ctx is None:
-                self.log.warn("%s: safe state: %s motion without the signal light (%s)" % (self.id, what, e.message))
-                return None
             raise RatsError(ErrorCode.PRECONDITION, "%s: no %s motion without the signal light %r (%s); "
                             "~require_light false moves without it" % (self.id, what, light, e.message))
 

@@ -345,15 +345,34 @@ def test_a_light_error_is_precondition_and_a_cancel_stays_aborted():
     assert arm.arm_commands == []
 
 
-def test_safe_state_moves_even_without_a_light_and_asks_it_when_up():
+def test_safe_state_moves_at_once_and_announces_itself_urgently():
     m, arm = arm_member()
     arm.q[:] = rats_ik.CANDLE
-    m.safe_state()                                       # no light reachable: fold anyway (logged)
+    m.safe_state()                                       # no runtime, no light: fold anyway
     assert arm.arm_commands and abs(arm.q - rats_ik.FOLD).max() < 0.01
-    asked = []
-    m.caller = lambda agent, action, params, timeout, ctx: asked.append((agent, action, params)) or {}
-    m.actions["safe"].execute(FakeContext({}, member=m))
-    assert asked == [("signal_light", "warn", {"robot": "rose", "what": "arm"})]
+    asked, release = [], threading.Event()
+
+    def light_down(agent, action, params, timeout, ctx):   # a light that never answers
+        asked.append((agent, action, params))
+        release.wait(WAIT)
+        raise RatsError(ErrorCode.TIMEOUT, "no answer")
+    m.caller = light_down
+    arm.q[:] = rats_ik.CANDLE
+    n = len(arm.arm_commands)
+    m.actions["safe"].execute(FakeContext({}, member=m))  # does not wait for the light
+    assert len(arm.arm_commands) > n and abs(arm.q - rats_ik.FOLD).max() < 0.01
+    assert wait_for(lambda: asked)
+    assert asked == [("signal_light", "warn", {"robot": "rose", "what": "arm", "urgent": True})]
+    release.set()
+
+
+def test_an_urgent_warn_is_red_at_once_without_a_blink():
+    light, clock, pub = make()
+    settle_green(light, clock)
+    r = light.warn("rose", "arm", urgent=True)
+    assert r == {"state": RED, "waited": 0.0, "blinked": False} and light.episodes == 0
+    clock.t += 2.1
+    assert light.tick() == GREEN
 
 
 def test_require_light_false_asks_nobody():
