@@ -1,37 +1,201 @@
 #!/usr/bin/env python3
-"""`make bench`: run every bench/*.py in turn (each prints its own figures and ratios against
-the named peers) and list which ran and how each ended."""
+"""`make bench`: run every bench/*.py in turn and write bench/RESULTS.md.
+
+Each bench prints its own human table and, per figure, a ``BENCH_RESULT {json}`` line
+(bench/_results.py). This runner streams every bench's output, collects those lines and writes
+RESULTS.md: the machine (CPU, cores, RAM, OS), the date, the load average when each bench
+started, and per bench the command that produced it, how it ended and a table of its figures
+(value, peer, peer value, ratio, goal, met). A bench that fails, times out or prints no result
+lines is marked and the tail of its output kept; the others still run.
+
+  tools/run_bench.py [--only ik,rtt] [--quick] [--out bench/RESULTS.md] [--timeout 1800]
+
+``--quick`` sets RATS_BENCH_QUICK=1: every bench takes its small sizes (``_results.sized``).
+Files in bench/ starting with ``_`` are helpers, not benches.
+"""
 import argparse
+import datetime
 import glob
 import os
+import platform
 import subprocess
 import sys
+import threading
 import time
 
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "bench"))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+import _results  # noqa: E402
+from procs import stop_group  # noqa: E402
 
-def main():
+TAIL_LINES = 25
+
+
+def _read(path):
+    try:
+        with open(path) as f:
+            return f.read()
+    except OSError:
+        return ""
+
+
+def machine_info(read=_read):
+    """CPU model, cores, RAM, OS of this machine (``read(path) -> text`` is injected for tests)."""
+    cpu = next((l.split(":", 1)[1].strip() for l in read("/proc/cpuinfo").splitlines()
+                if l.lower().startswith("model name")), platform.processor() or "unknown")
+    mem_kb = next((int(l.split()[1]) for l in read("/proc/meminfo").splitlines() if l.startswith("MemTotal:")), 0)
+    osrel = dict(l.split("=", 1) for l in read("/etc/os-release").splitlines() if "=" in l)
+    return {"cpu": cpu, "cores": os.cpu_count(), "ram_gib": round(mem_kb / 1024.0 ** 2, 1),
+            "os": "%s, kernel %s" % (osrel.get("PRETTY_NAME", platform.system()).strip('"'), platform.release()),
+            "python": platform.python_version()}
+
+
+def load_average():
+    try:
+        return tuple(round(x, 2) for x in os.getloadavg())
+    except OSError:
+        return None
+
+
+def discover(root, only=""):
+    """bench/*.py (not _*.py) whose file name contains any of the comma-separated ``only``."""
+    keys = [k.strip() for k in only.split(",") if k.strip()]
+    return [b for b in sorted(glob.glob(os.path.join(root, "bench", "*.py")))
+            if not os.path.basename(b).startswith("_")
+            and (not keys or any(k in os.path.basename(b) for k in keys))]
+
+
+def run_one(path, root, quick, timeout, echo=True):
+    """Run one bench, streaming its output; -> dict(name, command, rc, status, seconds, load, results, tail)."""
+    cmd = [sys.executable, os.path.relpath(path, root)]
+    env = dict(os.environ)
+    if quick:
+        env[_results.QUICK_ENV] = "1"
+    shown = ("%s=1 " % _results.QUICK_ENV if quick else "") + "python " + " ".join(cmd[1:])
+    load = load_average()
+    t0 = time.monotonic()
+    lines = []
+    rc = None
+    proc = subprocess.Popen(cmd, cwd=root, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            stdin=subprocess.DEVNULL, universal_newlines=True, errors="replace", bufsize=1,
+                            start_new_session=True)
+
+    def pump():
+        for line in proc.stdout:
+            lines.append(line.rstrip("\n"))
+            if echo:
+                print(line, end="", flush=True)
+    reader = threading.Thread(target=pump, daemon=True)
+    reader.start()
+    try:
+        try:
+            rc = proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            rc = None
+    finally:
+        stop_group(proc, timeout=10.0)
+        reader.join(timeout=10)
+    results = _results.parse(lines)
+    if rc is None:
+        status = "TIMEOUT (%d s)" % timeout
+    elif rc != 0:
+        status = "FAILED (exit %d)" % rc
+    elif not results:
+        status = "ok, no result lines"
+    else:
+        status = "ok"
+    human = [l for l in lines if not l.startswith(_results.TAG + " ")]
+    return {"name": os.path.basename(path), "command": shown, "rc": rc, "status": status,
+            "seconds": time.monotonic() - t0, "load": load, "results": results, "tail": human[-TAIL_LINES:]}
+
+
+def _fmt(v):
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "yes" if v else "NO"
+    if isinstance(v, float):
+        a = abs(v)
+        return "%.3g" % v if a and (a < 0.01 or a >= 1e5) else ("%.2f" % v if a < 100 else "%.0f" % v)
+    return str(v).replace("|", "\\|")
+
+
+def _conditions(c):
+    return ", ".join("%s=%s" % (k, _fmt(v)) for k, v in sorted((c or {}).items()))
+
+
+def render(machine, runs, started, quick, argv):
+    """RESULTS.md text for ``runs`` (the dicts of ``run_one``)."""
+    la = runs[0]["load"] if runs else load_average()
+    out = ["# RATS bench results", "",
+           "Written by `tools/run_bench.py` (`make bench`); do not edit by hand.", "",
+           "| | |", "|---|---|",
+           "| date (UTC) | %s |" % started,
+           "| command | `%s` |" % " ".join(argv),
+           "| sizes | %s |" % ("**quick** (RATS_BENCH_QUICK=1: reduced sizes, figures are indicative only)"
+                                if quick else "full (each bench's defaults)"),
+           "| CPU | %s |" % machine["cpu"],
+           "| cores | %s |" % machine["cores"],
+           "| RAM | %s GiB |" % machine["ram_gib"],
+           "| OS | %s |" % machine["os"],
+           "| Python | %s |" % machine["python"],
+           "| load average at start (1/5/15 min) | %s |" % ("/".join("%.2f" % x for x in la) if la else "?"),
+           "", "## Summary", "",
+           "| bench | status | figures | goals met | wall s | load at start |", "|---|---|---|---|---|---|"]
+    for r in runs:
+        goals = [x["met"] for x in r["results"] if x.get("met") is not None]
+        out.append("| %s | %s | %d | %s | %.0f | %s |" % (
+            r["name"], r["status"], len(r["results"]), "%d / %d" % (sum(goals), len(goals)) if goals else "-",
+            r["seconds"], "%.2f" % r["load"][0] if r["load"] else "?"))
+    for r in runs:
+        out += ["", "## %s" % r["name"], "",
+                "`%s` - %s, %.0f s, load average at start %s" % (
+                    r["command"], r["status"], r["seconds"],
+                    "/".join("%.2f" % x for x in r["load"]) if r["load"] else "?"), ""]
+        if r["results"]:
+            out += ["| figure | value | unit | peer | peer value | ratio | goal | met | conditions |",
+                    "|---|---|---|---|---|---|---|---|---|"]
+            for x in r["results"]:
+                ratio = _fmt(x.get("ratio"))
+                if ratio and x.get("ratio_of"):
+                    ratio += " (%s)" % _fmt(x["ratio_of"])
+                out.append("| %s |" % " | ".join([
+                    _fmt(x.get("figure")), _fmt(x.get("value")), _fmt(x.get("unit")), _fmt(x.get("peer")),
+                    _fmt(x.get("peer_value")), ratio, _fmt(x.get("goal")), _fmt(x.get("met")),
+                    _conditions(x.get("conditions"))]))
+        if not r["results"] or r["status"] != "ok":
+            out += ["", "Last %d lines of its output:" % len(r["tail"]), "", "```"] + r["tail"] + ["```"]
+    return "\n".join(out) + "\n"
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--root", default=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    parser.add_argument("--only", default="", help="run only benches whose file name contains this")
-    args = parser.parse_args()
-    benches = [b for b in sorted(glob.glob(os.path.join(args.root, "bench", "*.py")))
-               if args.only in os.path.basename(b) and not os.path.basename(b).startswith("_")]
+    parser.add_argument("--root", default=ROOT)
+    parser.add_argument("--only", default="", help="comma-separated parts of bench file names to run")
+    parser.add_argument("--quick", action="store_true", help="small sizes (RATS_BENCH_QUICK=1)")
+    parser.add_argument("--out", default=None, help="results file (default <root>/bench/RESULTS.md)")
+    parser.add_argument("--timeout", type=float, default=3600.0, help="s per bench")
+    parser.add_argument("--quiet", action="store_true", help="do not echo the benches' output")
+    args = parser.parse_args(argv)
+    benches = discover(args.root, args.only)
     if not benches:
-        print("[bench] no benchmarks in bench/ yet")
-        return 0
-    rows = []
+        print("[bench] no benchmarks in bench/ match %r" % args.only)
+        return 1
+    started = datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M UTC")
+    machine = machine_info()
+    runs = []
     for b in benches:
         print("\n[bench] ===== %s =====" % os.path.basename(b), flush=True)
-        t0 = time.monotonic()
-        try:
-            rc = subprocess.run([sys.executable, b], cwd=args.root, timeout=1800).returncode
-        except subprocess.TimeoutExpired:
-            rc = "timeout"
-        rows.append((os.path.basename(b), rc, time.monotonic() - t0))
-    print("\n[bench] summary")
-    for name, rc, dt in rows:
-        print("[bench]   %-28s %-8s %6.1f s" % (name, "ok" if rc == 0 else "FAILED(%s)" % rc, dt))
-    return 0 if all(r[1] == 0 for r in rows) else 1
+        runs.append(run_one(b, args.root, args.quick, args.timeout, echo=not args.quiet))
+    out = args.out or os.path.join(args.root, "bench", "RESULTS.md")
+    with open(out, "w") as f:
+        f.write(render(machine, runs, started, args.quick, ["tools/run_bench.py"] + list(argv)))
+    print("\n[bench] summary (written to %s)" % os.path.relpath(out, os.getcwd()))
+    for r in runs:
+        print("[bench]   %-28s %-22s %3d figures %6.1f s" % (r["name"], r["status"], len(r["results"]), r["seconds"]))
+    return 0 if all(r["rc"] == 0 for r in runs) else 1
 
 
 if __name__ == "__main__":

@@ -1,0 +1,102 @@
+"""The bench runner (tools/run_bench.py) and the result lines (bench/_results.py), without ROS:
+fake benches in a temporary root print result lines, fail, hang or print none."""
+import importlib.util
+import json
+import os
+import shutil
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+spec = importlib.util.spec_from_file_location("run_bench", os.path.join(ROOT, "tools", "run_bench.py"))
+run_bench = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(run_bench)
+_results = run_bench._results
+
+GOOD = '''import sys
+import _results
+out = _results.Emitter("good", n=_results.sized(1000, 10))
+print("human table line")
+out("solve time", 1.5, "us", peer="KDL", peer_value=150.0, ratio=100.0, ratio_of="peer / ours",
+    goal=">= 100x", met=True)
+out("success", float("nan"), "%", goal="100 %", met=False, conditions={"seed": 3})
+'''
+FAILING = '''import _results
+_results.emit("failing", "partial", 2, "ms")
+print("something broke")
+raise SystemExit(3)
+'''
+SILENT = 'print("a bench that prints only its human table")\n'
+HANGS = 'import time\nprint("starting", flush=True)\ntime.sleep(60)\n'
+
+
+def make_root(tmp_path, benches):
+    bench = tmp_path / "bench"
+    bench.mkdir()
+    shutil.copy(os.path.join(ROOT, "bench", "_results.py"), str(bench / "_results.py"))
+    for name, text in benches.items():
+        (bench / name).write_text(text)
+    return str(tmp_path)
+
+
+def test_emit_and_parse_round_trip(capsys):
+    line = _results.emit("b", "fig", float("inf"), "ms", peer="p", peer_value=2, ratio=0.5, n=3)
+    got = _results.parse(["noise", line, _results.TAG + " {broken", _results.TAG + " [1]"])
+    assert len(got) == 1
+    assert got[0]["value"] is None and got[0]["ratio"] == 0.5 and got[0]["conditions"] == {"n": 3}
+    assert json.loads(capsys.readouterr().out.split(" ", 1)[1])["figure"] == "fig"
+
+
+def test_sized_follows_the_quick_switch(monkeypatch):
+    monkeypatch.delenv(_results.QUICK_ENV, raising=False)
+    assert _results.sized(1000, 10) == 1000
+    monkeypatch.setenv(_results.QUICK_ENV, "1")
+    assert _results.sized(1000, 10) == 10
+
+
+def test_discover_skips_helpers_and_filters(tmp_path):
+    root = make_root(tmp_path, {"a_bench.py": SILENT, "b_rtt.py": SILENT})
+    names = [os.path.basename(p) for p in run_bench.discover(root)]
+    assert names == ["a_bench.py", "b_rtt.py"]
+    assert [os.path.basename(p) for p in run_bench.discover(root, "rtt, nothing")] == ["b_rtt.py"]
+
+
+def test_runner_collects_marks_failures_and_keeps_going(tmp_path):
+    root = make_root(tmp_path, {"a_good.py": GOOD, "b_failing.py": FAILING, "c_silent.py": SILENT})
+    out = tmp_path / "RESULTS.md"
+    rc = run_bench.main(["--root", root, "--quick", "--out", str(out), "--quiet"])
+    assert rc == 1  # one bench failed
+    text = out.read_text()
+    for key in ("CPU", "cores", "RAM", "OS", "load average at start", "date (UTC)", "**quick**"):
+        assert key in text
+    # every bench ran and is marked
+    assert "| a_good.py | ok | 2 | 1 / 2 |" in text
+    assert "| b_failing.py | FAILED (exit 3) | 1 |" in text
+    assert "| c_silent.py | ok, no result lines | 0 |" in text
+    # the figure row: value, peer, ratio, goal, met and the quick size in the conditions
+    assert "| solve time | 1.50 | us | KDL | 150 | 100 (peer / ours) | >= 100x | yes | n=10 |" in text
+    assert "| success |  | % |  |  |  | 100 % | NO | n=10, seed=3 |" in text
+    # the command that produced each bench, and the output tail of the failed / silent ones
+    assert "`RATS_BENCH_QUICK=1 python bench/a_good.py`" in text
+    assert "something broke" in text and "prints only its human table" in text
+    assert "human table line" not in text  # a good bench's table stays on the console
+
+
+def test_runner_times_out_a_hung_bench(tmp_path):
+    root = make_root(tmp_path, {"hang.py": HANGS})
+    out = tmp_path / "R.md"
+    t0 = time.monotonic()
+    rc = run_bench.main(["--root", root, "--out", str(out), "--quiet", "--timeout", "2"])
+    assert rc == 1 and time.monotonic() - t0 < 30
+    text = out.read_text()
+    assert "TIMEOUT (2 s)" in text and "starting" in text
+
+
+def test_machine_info_reads_the_injected_files():
+    files = {"/proc/cpuinfo": "processor: 0\nmodel name\t: Test CPU 9000\n",
+             "/proc/meminfo": "MemTotal:       25165824 kB\n",
+             "/etc/os-release": 'PRETTY_NAME="Debian GNU/Linux 12"\n'}
+    m = run_bench.machine_info(lambda p: files.get(p, ""))
+    assert m["cpu"] == "Test CPU 9000" and m["ram_gib"] == 24.0 and m["os"].startswith("Debian GNU/Linux 12")
+    assert m["cores"] == os.cpu_count()
+
+
