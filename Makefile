@@ -4,7 +4,7 @@
 #   make build   catkin_make with the venv's interpreter
 #   make test    setup + build + every test; last line "N passed, N failed"
 #   make demo    setup + build + the lab headless and the tidy-up scenario
-#   make bench   setup (with bench extras) + build + bench/*.py
+#   make bench   setup (with bench extras) + build + bench/*.py -> bench/RESULTS.md (BENCH_ARGS="--quick --only ik")
 #   make clean   remove build/, devel/, test_results/
 #
 # Variables: JOBS (parallel build jobs, default: cores), TESTS (a pattern: run only matching
@@ -45,7 +45,7 @@ demo: build
 
 bench: build
 	@bash $(ROOT)/setup/install.sh --bench
-	@$(ENV) $(PY) $(ROOT)/tools/run_bench.py --root $(ROOT)
+	@$(ENV) $(PY) $(ROOT)/tools/run_bench.py --root $(ROOT) $(BENCH_ARGS)
 
 clean:
 	rm -rf $(ROOT)/build $(ROOT)/devel $(ROOT)/test_results

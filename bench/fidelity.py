@@ -34,6 +34,7 @@ import yaml
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tools"))
 from procs import free_port, stop_group as stop  # noqa: E402
+from _results import Emitter, sized  # noqa: E402
 
 SHORT, LONG = (0.2, 0.45), (0.6, 1.0)     # m: the thesis' short (< 0.5 m) and long moves
 GOAL_RATIO = 1.5
@@ -85,6 +86,18 @@ def row(name, values, ref_med, ref_max, unit="cm"):
     rx = "%5.2f" % (mx / ref_max) if ref_max else "    -"
     refs = ("%6.1f %6.1f" % (ref_med, ref_max)) if ref_med else "     -      -"
     return "  %-34s %6.1f %6.1f   %s   x%s  x%s  %s (n=%d)" % (name, med, mx, refs, rm, rx, unit, v.size)
+
+
+def emit_row(out, name, values, ref_med, unit="cm", in_goal=False):
+    """The result line of one row: the median of |values| vs the thesis' median."""
+    v = np.abs(np.asarray(values, dtype=float))
+    med = float(np.median(v)) if v.size else None
+    ratio = med / ref_med if (med is not None and ref_med) else None
+    out(name + " (median |value|)", med, unit, peer="thesis table 4 median" if ref_med else None,
+        peer_value=ref_med, ratio=ratio, ratio_of="ours / thesis" if ref_med else None,
+        goal="within x%.1f" % GOAL_RATIO if in_goal else None,
+        met=(ratio is not None and 1.0 / GOAL_RATIO <= ratio <= GOAL_RATIO) if in_goal else None,
+        conditions={"n": int(v.size)})
 
 
 class Lab:
@@ -293,8 +306,8 @@ def eye_runs(lab, obj, n, seed, log):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--runs", type=int, default=4, help="runs per equivalence class (thesis: 4)")
-    ap.add_argument("--spots", type=int, default=12, help="Hawk and Eye placements")
+    ap.add_argument("--runs", type=int, default=sized(4, 1), help="runs per equivalence class (thesis: 4)")
+    ap.add_argument("--spots", type=int, default=sized(12, 3), help="Hawk and Eye placements")
     ap.add_argument("--rtf", type=float, default=3.0, help="real_time_factor of the simulator")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args()
@@ -331,26 +344,32 @@ def main():
         print("  %-34s %6s %6s   %6s %6s   %6s %6s" % ("figure (|value|)", "median", "max", "thesis", "thesis",
                                                        "r_med", "r_max"))
         ratios = []
+        out = Emitter("fidelity", seed=args.seed, runs_per_class=args.runs, spots=args.spots, rtf=args.rtf)
         for name, vals in gammas.items():
             print(row("gamma Hawk, %s" % name, vals, float(np.median(thesis_gamma)), float(np.max(thesis_gamma))))
+            emit_row(out, "gamma Hawk, %s" % name, vals, float(np.median(thesis_gamma)), in_goal=name == "thesis")
             if name == "thesis" and vals:
                 ratios.append(("gamma %s" % name, float(np.median(vals)) / float(np.median(thesis_gamma))))
         for cls in table["classes"]:
             th = np.array([r["eta"] for r in runs if r["class"] == cls])
             got = np.array(etas[cls]).reshape(-1, 2)
             print(row("eta_x %s" % cls, got[:, 0], float(np.median(np.abs(th[:, 0]))), float(np.max(np.abs(th[:, 0])))))
+            emit_row(out, "eta_x %s" % cls, got[:, 0], float(np.median(np.abs(th[:, 0]))), in_goal=True)
             if got.size:
                 ratios.append(("eta_x %s" % cls, float(np.median(np.abs(got[:, 0]))) / float(np.median(np.abs(th[:, 0])))))
             if "Y" in cls:
                 print(row("eta_y %s" % cls, got[:, 1], float(np.median(np.abs(th[:, 1]))), float(np.max(np.abs(th[:, 1])))))
+                emit_row(out, "eta_y %s" % cls, got[:, 1], float(np.median(np.abs(th[:, 1]))), in_goal=True)
                 if got.size:
                     ratios.append(("eta_y %s" % cls, float(np.median(np.abs(got[:, 1]))) / float(np.median(np.abs(th[:, 1])))))
         ref = table["references"]
         print(row("Eye top centre (goal %.0f mm)" % ref["eye_goal_mm"], eye, None, None, unit="mm"))
+        emit_row(out, "Eye top centre error", eye, None, unit="mm")
         n_runs = sum(len(v) for v in etas.values())
         for name, vals in walls.items():
             print(row("laser %s wall, thesis method" % name, vals, None, None)
                   + "  no line within 5 cm of odometry in %d of %d runs" % (n_runs - len(vals), n_runs))
+            emit_row(out, "laser %s wall, thesis method" % name, vals, None)
         print("  (thesis: %s; eta there is odometry - laser, here odometry - truth)" % ref["laser_note"])
         off = [(n, r) for n, r in ratios if not 1.0 / GOAL_RATIO <= r <= GOAL_RATIO]
         print("  thesis-pipeline medians within x%.1f of the thesis': %d of %d%s" % (

@@ -18,16 +18,18 @@ import sys
 import tempfile
 import time
 
+from _results import Emitter, sized
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--examples", type=int, default=2500, help="hypothesis examples per input kind (4 kinds)")
+    ap.add_argument("--examples", type=int, default=sized(2500, 100), help="hypothesis examples per input kind (4 kinds)")
     ap.add_argument("--clients", type=int, default=8)
-    ap.add_argument("--goals", type=int, default=1000, help="goals per client")
+    ap.add_argument("--goals", type=int, default=sized(1000, 50), help="goals per client")
     ap.add_argument("--writers", type=int, default=4)
-    ap.add_argument("--writes", type=int, default=1000, help="memory writes per writer")
+    ap.add_argument("--writes", type=int, default=sized(1000, 50), help="memory writes per writer")
     args = ap.parse_args()
     env = dict(os.environ, RATS_FUZZ_EXAMPLES=str(args.examples), RATS_LOAD_CLIENTS=str(args.clients),
                RATS_LOAD_GOALS=str(args.goals), RATS_LOAD_WRITERS=str(args.writers),
@@ -54,6 +56,20 @@ def main():
           % (failures.group(1) if failures else "?", errors.group(1) if errors else "?",
              "none" if proc.returncode == 0 else "SEE LOG"))
     print("  %s" % (load.group(0) if load else "load: no figures (suite failed early)"))
+    out = Emitter("fuzz_load", examples_per_kind=args.examples, clients=args.clients, goals=args.goals,
+                  writers=args.writers, writes=args.writes)
+    ci = "the CI run of the same suite (1400 inputs, 8 x 50 goals)"
+    if fuzz:
+        out("fuzz inputs answered (result or error code)", int(fuzz.group(1)), "inputs", peer=ci, peer_value=1400,
+            ratio=int(fuzz.group(1)) / 1400.0, ratio_of="ours / CI", goal="10000 inputs, 0 failed cases",
+            met=int(fuzz.group(1)) >= 4 * args.examples and proc.returncode == 0)
+    out("failed cases (crash, hang or wrong answer)", int(failures.group(1)) + int(errors.group(1))
+        if failures and errors else None, "cases", goal="0", met=proc.returncode == 0)
+    nums = re.search(r"p50 ([\d.]+) ms, p99 ([\d.]+) ms, (\d+) goals/s", load.group(0)) if load else None
+    if nums:
+        out("goal round trip p50 under load", float(nums.group(1)), "ms")
+        out("goal round trip p99 under load", float(nums.group(2)), "ms")
+        out("goal throughput under load", float(nums.group(3)), "goals/s")
     if proc.returncode != 0:
         print(proc.stdout[-4000:])
     return proc.returncode

@@ -20,6 +20,7 @@ import numpy as np
 import PyKDL
 
 import rats_ik
+from _results import Emitter, sized
 
 POS_TOL, ROT_TOL = 1e-5, 1e-4
 
@@ -73,8 +74,8 @@ def to_kdl_frame(T):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--n", type=int, default=10000, help="number of poses")
-    ap.add_argument("--n-python", type=int, default=1000, help="poses for the per-call PyKDL peers")
+    ap.add_argument("--n", type=int, default=sized(10000, 500), help="number of poses")
+    ap.add_argument("--n-python", type=int, default=sized(1000, 100), help="poses for the per-call PyKDL peers")
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args()
 
@@ -187,6 +188,21 @@ def main():
     print("  KDL success: NR_JL %.2f %%, LMA %.2f %%" % (100 * kdl["nr_jl"][0].mean(), 100 * kdl["lma"][0].mean()))
     goals = ok_all.mean() == 1.0 and ok_one.mean() == 1.0 and mean_one <= 2000 and nr_ns / np.mean(ns_one) >= 100
     print("  goals met: %s" % ("yes" if goals else "NO"))
+    out = Emitter("ik_bench", poses=args.n, seed=args.seed)
+    out("rats_ik ik success", 100 * ok_one.mean(), "%", goal="100 %", met=ok_one.mean() == 1.0)
+    out("rats_ik ik_all success", 100 * ok_all.mean(), "%", goal="100 %", met=ok_all.mean() == 1.0)
+    out("rats_ik ik per solve, C++ batch loop", mean_one / 1000.0, "us", goal="<= 2 us", met=mean_one <= 2000)
+    out("rats_ik ik_all per pose, C++ batch loop", mean_all / 1000.0, "us")
+    for key, name in (("nr_jl", "KDL ChainIkSolverPos_NR_JL"), ("lma", "KDL ChainIkSolverPos_LMA")):
+        peer_ns = np.mean(kdl[key][1])
+        ratio = peer_ns / np.mean(ns_one)
+        out("rats_ik ik mean per solve in C++ vs %s" % name, np.mean(ns_one) / 1000.0, "us", peer=name + " (C++)",
+            peer_value=peer_ns / 1000.0, ratio=ratio, ratio_of="peer / ours",
+            goal=">= 100x" if key == "nr_jl" else None, met=(ratio >= 100) if key == "nr_jl" else None)
+        out("%s success" % name, 100 * kdl[key][0].mean(), "%")
+    out("rats_ik.ik per call in Python vs PyKDL NR_JL (median)", np.median(ns_py) / 1000.0, "us",
+        peer="PyKDL ChainIkSolverPos_NR_JL", peer_value=np.median(py_ns["nr_jl"]) / 1000.0,
+        ratio=np.median(py_ns["nr_jl"]) / np.median(ns_py), ratio_of="peer / ours", conditions={"python_poses": n_py})
     return 0
 
 

@@ -10,6 +10,8 @@ import time
 
 import numpy as np
 
+from _results import Emitter, sized
+
 
 def median_ms(fn, n):
     out = []
@@ -95,10 +97,17 @@ def main(n=10):
         print("  %-48s %8.1f  %8.1f" % (k, med, mn))
     egl = [v[0] for k, v in rows.items() if k.startswith("egl getCameraImage")]
     tiny = [v[0] for k, v in rows.items() if k.startswith("tiny getCameraImage")]
+    out = Emitter("lab_sim_sensors", frames=n, image="640x480")
+    for k, (med, mn) in rows.items():
+        if not k.startswith("tiny"):
+            out(k.strip(), med, "ms median", conditions={"min_ms": mn})
     if egl and tiny:
         print("  TinyRenderer / EGL render time ratio: %.2f" % (statistics.mean(tiny) / statistics.mean(egl)))
+        out("getCameraImage+linearise, EGL (mean of hawk and eye)", statistics.mean(egl), "ms median",
+            peer="TinyRenderer", peer_value=statistics.mean(tiny),
+            ratio=statistics.mean(tiny) / statistics.mean(egl), ratio_of="peer / ours")
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main(int(sys.argv[1]) if len(sys.argv) > 1 else 10))
+    sys.exit(main(int(sys.argv[1]) if len(sys.argv) > 1 else sized(10, 3)))

@@ -22,6 +22,8 @@ import time
 
 import numpy as np
 
+from _results import Emitter, sized
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 FIXTURE = os.path.join(HERE, "fixtures", "perception_wall_camera.npz")
 PLANE_T, CLUSTER_T, MIN_PTS, PLANE_SAMPLE = 0.005, 0.02, 30, 5000  # Hawk settings (2 cm clusters at range)
@@ -148,8 +150,11 @@ def main():
           " (ray-cast lab.yaml geometry)" if source == "synthetic" else
           " (lab_sim wall camera; errors after removing lab.yaml's Hawk bias field)"))
 
-    t_conv, _ = timeit(lambda: rp.pointcloud2_to_array(msg), 200)
+    t_conv, _ = timeit(lambda: rp.pointcloud2_to_array(msg), sized(200, 20))
     t_read, pts = timeit(lambda: list(pc2.read_points(msg, field_names=("x", "y", "z", "rgb"), skip_nans=True)), 3)
+    out = Emitter("perception_bench", cloud="%dx%d" % (msg.width, msg.height), fixture=source)
+    out("PointCloud2 conversion (pointcloud2_to_array)", t_conv, "ms", peer="sensor_msgs read_points",
+        peer_value=t_read, ratio=t_read / t_conv, ratio_of="peer / ours", goal="<= 2 ms", met=t_conv <= 2.0)
     print("[perception] conversion  pointcloud2_to_array %8.3f ms | read_points %8.1f ms (%d pts) | ratio %.0fx | goal <= 2 ms: %s"
           % (t_conv, t_read, len(pts), t_read / t_conv, "MET" if t_conv <= 2.0 else "MISSED"))
 
@@ -158,13 +163,13 @@ def main():
         return rp.match_object(dets, truth["size"], 0.3, ABS_TOL), dets
 
     ours()  # warm-up
-    t_ours, (det, dets) = timeit(ours, 30)
+    t_ours, (det, dets) = timeit(ours, sized(30, 5))
     e_ours = errors(det, cam_xyz, cam_rot, truth)
     rows = [("rats_perception (PCL)", t_ours, e_ours, errors(nearest(dets, cam_xyz, cam_rot, truth), cam_xyz, cam_rot, truth))]
     try:
         import open3d  # noqa: F401
         o3d_pipeline(msg, lo, hi, truth["size"], True)  # warm-up
-        for name, sub, n in (("o3d same steps", True, 10), ("o3d naive (full plane)", False, 3)):
+        for name, sub, n in (("o3d same steps", True, sized(10, 3)), ("o3d naive (full plane)", False, sized(3, 1))):
             t, (d, ds) = timeit(lambda: o3d_pipeline(msg, lo, hi, truth["size"], sub), n)
             rows.append((name, t, errors(d, cam_xyz, cam_rot, truth),
                          errors(nearest(ds, cam_xyz, cam_rot, truth), cam_xyz, cam_rot, truth)))
@@ -173,11 +178,14 @@ def main():
     for name, t, (exy, eyaw), (nxy, nyaw) in rows:
         print("[perception] pipeline    %-24s %8.2f ms   matched: xy error %6.1f mm, yaw error %5.2f deg"
               "   | box nearest the truth: %6.1f mm, %5.2f deg" % (name, t, exy * 1e3, eyaw, nxy * 1e3, nyaw))
+    out("Hawk pipeline, rats_perception (PCL)", t_ours, "ms", goal="<= 40 ms", met=t_ours <= 40)
+    out("Hawk pipeline xy error, rats_perception (matched)", e_ours[0] * 1e3, "mm")
     print("[perception] goal pipeline <= 40 ms: %s (%.1f ms)" % ("MET" if t_ours <= 40 else "MISSED", t_ours))
     from rats_perception import synthetic as sy
     scan = sy.scan_2d(sy.lab_walls(), (1.32, 1.2, math.pi), sigma_rel=0.01, seed=1)
-    t_lines, lines = timeit(lambda: rp.fit_lines_2d(scan, threshold=0.05, max_lines=4, min_inliers=30), 50)
+    t_lines, lines = timeit(lambda: rp.fit_lines_2d(scan, threshold=0.05, max_lines=4, min_inliers=30), sized(50, 5))
     print("[perception] fit_lines_2d on a 682-step Hokuyo scan (Rose's start pose): %.2f ms, %d lines" % (t_lines, len(lines)))
+    out("fit_lines_2d, 682-step Hokuyo scan", t_lines, "ms", lines=len(lines))
     if len(rows) > 1:
         for name, t, (exy, _), (nxy, _) in rows[1:]:
             if math.isnan(e_ours[0]):
@@ -188,6 +196,11 @@ def main():
                                                                  "equal or better" if rows[0][3][0] <= nxy + 0.002 else "WORSE"))
             else:
                 acc = "%.1f mm vs %.1f mm -> %s" % (e_ours[0] * 1e3, exy * 1e3, "equal or better" if e_ours[0] <= exy + 0.002 else "WORSE")
+            out("Hawk pipeline time vs %s" % name, t_ours, "ms", peer="Open3D, " + name, peer_value=t,
+                ratio=t / t_ours, ratio_of="peer / ours (speed-up)", goal=">= 2x", met=t / t_ours >= 2)
+            out("Hawk pipeline xy error vs %s (box nearest the truth)" % name, rows[0][3][0] * 1e3, "mm",
+                peer="Open3D, " + name, peer_value=nxy * 1e3, ratio=rows[0][3][0] / nxy if nxy else None,
+                ratio_of="ours / peer", goal="<= peer + 2 mm", met=rows[0][3][0] <= nxy + 0.002)
             print("[perception] speed-up vs %-24s %5.2fx (goal >= 2x: %s); accuracy: %s"
                   % (name, t / t_ours, "MET" if t / t_ours >= 2 else "MISSED", acc))
     return 0

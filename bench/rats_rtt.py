@@ -21,6 +21,7 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tools"))
 from procs import free_port, stop_group as stop  # noqa: E402
+from _results import Emitter, sized  # noqa: E402
 
 GOAL_P95_MS = 10.0
 
@@ -38,7 +39,7 @@ def row(name, ts):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--n", type=int, default=1000)
+    ap.add_argument("--n", type=int, default=sized(1000, 100))
     args = ap.parse_args()
     port = free_port()
     home = tempfile.mkdtemp(prefix="rats_rtt_")
@@ -107,6 +108,14 @@ def main():
         print("ratio stock/RATS, same server: p50 %.1fx, p95 %.1fx; vs stock on actionlib defaults: p50 %.1fx, p95 %.1fx"
               % (s50 / r50, s95 / r95, d50 / r50, d95 / r95))
         ok = r95 <= GOAL_P95_MS
+        out = Emitter("rats_rtt", goals=args.n)
+        out("RATS client round trip p50", r50, "ms", peer="stock SimpleActionClient, same server", peer_value=s50,
+            ratio=s50 / r50, ratio_of="peer / ours")
+        out("RATS client round trip p95", r95, "ms", peer="stock SimpleActionClient, same server", peer_value=s95,
+            ratio=s95 / r95, ratio_of="peer / ours", goal="<= %.0f ms" % GOAL_P95_MS, met=ok)
+        out("RATS client round trip p95 vs stock on actionlib defaults", r95, "ms",
+            peer="stock client, actionlib status_list_timeout 5 s", peer_value=d95, ratio=d95 / r95,
+            ratio_of="peer / ours")
         print("goal RATS p95 <= %.0f ms: %s (%.2f ms)" % (GOAL_P95_MS, "met" if ok else "MISSED", r95), flush=True)
         rospy.signal_shutdown("bench done")
         return 0 if ok else 1

@@ -15,9 +15,10 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tools"))
 from procs import free_port  # noqa: E402
+from _results import Emitter, sized  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-MEASURE_S = float(os.environ.get("SIM_RTF_SECONDS", "15"))
+MEASURE_S = float(os.environ.get("SIM_RTF_SECONDS", sized("15", "4")))
 GOAL = 3.0
 
 
@@ -92,6 +93,13 @@ def main():
                   "%d clouds, %.1f Hz in sim time)" % (rtf_cam[0], rtf_cam[1], len(got), cam_rate))
         print("[sim_rtf] ratio camera / no camera: %s"
               % ("n/a" if rtf_cam is None else "%.2f" % (rtf_cam[0] / rtf_plain[0])))
+        out = Emitter("sim_rtf", measured_s=MEASURE_S, load_1min=round(load, 1))
+        out("real-time factor, no camera subscribed", rtf_plain[0], "x real time", goal=">= %.1fx" % GOAL,
+            met=rtf_plain[0] >= GOAL, conditions={"sim_s_per_cpu_s": rtf_plain[1]})
+        if rtf_cam is not None:
+            out("real-time factor, hawk camera subscribed (5 Hz)", rtf_cam[0], "x real time",
+                peer="no camera subscribed", peer_value=rtf_plain[0], ratio=rtf_cam[0] / rtf_plain[0],
+                ratio_of="camera / no camera")
         return 0
     finally:
         for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):

@@ -23,6 +23,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tools"))
 from procs import free_port, stop_group as stop  # noqa: E402
+from _results import Emitter, sized  # noqa: E402
 
 GOAL_MM, GOAL_DEG = 5.0, 1.0
 
@@ -41,7 +42,7 @@ def poses(n, seed):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--n", type=int, default=25)
+    ap.add_argument("--n", type=int, default=sized(25, 3))
     ap.add_argument("--seed", type=int, default=7)
     args = ap.parse_args()
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -101,6 +102,22 @@ def main():
         print("  re-sends: %d in total (droop correction)" % int(a[:, 6].sum()))
         ok = a[:, 1].max() <= GOAL_MM and a[:, 2].max() <= GOAL_DEG
         print("  goal %s" % ("met" if ok else "MISSED"))
+        out = Emitter("youbot_arm_bench", poses=len(rows), seed=args.seed, noise="off")
+        hw = "thesis, youBot hardware (appendix B)"
+        out("move_to_pose position error (axis max), mean", a[:, 1].mean(), "mm", peer=hw, peer_value=1.57,
+            ratio=a[:, 1].mean() / 1.57, ratio_of="ours / thesis")
+        out("move_to_pose position error (axis max), max", a[:, 1].max(), "mm", peer=hw, peer_value=3.78,
+            ratio=a[:, 1].max() / 3.78, ratio_of="ours / thesis", goal="<= %.0f mm" % GOAL_MM,
+            met=a[:, 1].max() <= GOAL_MM)
+        out("move_to_pose orientation error (axis max), mean", a[:, 2].mean(), "deg", peer=hw, peer_value=0.34,
+            ratio=a[:, 2].mean() / 0.34, ratio_of="ours / thesis")
+        out("move_to_pose orientation error (axis max), max", a[:, 2].max(), "deg", peer=hw, peer_value=0.66,
+            ratio=a[:, 2].max() / 0.66, ratio_of="ours / thesis", goal="<= %.0f deg" % GOAL_DEG,
+            met=a[:, 2].max() <= GOAL_DEG)
+        out("move_to_pose wall time, mean", a[:, 3].mean(), "s", peer="ideal motion (max |dq| / (pi/2 rad/s))",
+            peer_value=a[:, 4].mean(), ratio=a[:, 3].mean() / max(a[:, 4].mean(), 1e-9), ratio_of="ours / ideal")
+        out("cost() bid, mean", a[:, 5].mean(), "s", peer="action wall time", peer_value=a[:, 3].mean(),
+            ratio=a[:, 5].mean() / a[:, 3].mean(), ratio_of="bid / wall")
         return 0 if ok else 1
     finally:
         stop(launch)
