@@ -61,7 +61,7 @@ def main():
     ci = "the CI run of the same suite (1400 inputs, 8 x 50 goals)"
     if fuzz:
         out("fuzz inputs answered (result or error code)", int(fuzz.group(1)), "inputs", peer=ci, peer_value=1400,
-            ratio=int(fuzz.group(1)) / 1400.0, ratio_of="ours / CI", goal="10000 inputs, 0 failed cases",
+            ratio=int(fuzz.group(1)) / 1400.0, ratio_of="ours / CI", goal=">= %d inputs, 0 failed" % (4 * args.examples),
             met=int(fuzz.group(1)) >= 4 * args.examples and proc.returncode == 0)
     out("failed cases (crash, hang or wrong answer)", int(failures.group(1)) + int(errors.group(1))
         if failures and errors else None, "cases", goal="0", met=proc.returncode == 0)
