@@ -344,37 +344,41 @@ def main():
         print("  %-34s %6s %6s   %6s %6s   %6s %6s" % ("figure (|value|)", "median", "max", "thesis", "thesis",
                                                        "r_med", "r_max"))
         ratios = []
-        out = Emitter("fidelity", seed=args.seed, runs_per_class=args.runs, spots=args.spots, rtf=args.rtf)
+        res = Emitter("fidelity", seed=args.seed, runs_per_class=args.runs, spots=args.spots, rtf=args.rtf)
         for name, vals in gammas.items():
             print(row("gamma Hawk, %s" % name, vals, float(np.median(thesis_gamma)), float(np.max(thesis_gamma))))
-            emit_row(out, "gamma Hawk, %s" % name, vals, float(np.median(thesis_gamma)), in_goal=name == "thesis")
+            emit_row(res, "gamma Hawk, %s" % name, vals, float(np.median(thesis_gamma)), in_goal=name == "thesis")
             if name == "thesis" and vals:
                 ratios.append(("gamma %s" % name, float(np.median(vals)) / float(np.median(thesis_gamma))))
         for cls in table["classes"]:
             th = np.array([r["eta"] for r in runs if r["class"] == cls])
             got = np.array(etas[cls]).reshape(-1, 2)
             print(row("eta_x %s" % cls, got[:, 0], float(np.median(np.abs(th[:, 0]))), float(np.max(np.abs(th[:, 0])))))
-            emit_row(out, "eta_x %s" % cls, got[:, 0], float(np.median(np.abs(th[:, 0]))), in_goal=True)
+            emit_row(res, "eta_x %s" % cls, got[:, 0], float(np.median(np.abs(th[:, 0]))), in_goal=True)
             if got.size:
                 ratios.append(("eta_x %s" % cls, float(np.median(np.abs(got[:, 0]))) / float(np.median(np.abs(th[:, 0])))))
             if "Y" in cls:
                 print(row("eta_y %s" % cls, got[:, 1], float(np.median(np.abs(th[:, 1]))), float(np.max(np.abs(th[:, 1])))))
-                emit_row(out, "eta_y %s" % cls, got[:, 1], float(np.median(np.abs(th[:, 1]))), in_goal=True)
+                emit_row(res, "eta_y %s" % cls, got[:, 1], float(np.median(np.abs(th[:, 1]))), in_goal=True)
                 if got.size:
                     ratios.append(("eta_y %s" % cls, float(np.median(np.abs(got[:, 1]))) / float(np.median(np.abs(th[:, 1])))))
         ref = table["references"]
         print(row("Eye top centre (goal %.0f mm)" % ref["eye_goal_mm"], eye, None, None, unit="mm"))
-        emit_row(out, "Eye top centre error", eye, None, unit="mm")
+        emit_row(res, "Eye top centre error", eye, None, unit="mm")
         n_runs = sum(len(v) for v in etas.values())
         for name, vals in walls.items():
             print(row("laser %s wall, thesis method" % name, vals, None, None)
                   + "  no line within 5 cm of odometry in %d of %d runs" % (n_runs - len(vals), n_runs))
-            emit_row(out, "laser %s wall, thesis method" % name, vals, None)
+            emit_row(res, "laser %s wall, thesis method" % name, vals, None)
         print("  (thesis: %s; eta there is odometry - laser, here odometry - truth)" % ref["laser_note"])
         off = [(n, r) for n, r in ratios if not 1.0 / GOAL_RATIO <= r <= GOAL_RATIO]
         print("  thesis-pipeline medians within x%.1f of the thesis': %d of %d%s" % (
             GOAL_RATIO, len(ratios) - len(off), len(ratios),
             "" if not off else " (outside: %s)" % ", ".join("%s x%.2f" % o for o in off)))
+        print("  (eta_x of the combined classes: the thesis' X-short+Y-short lies 1.55 cm above X-short, its\n"
+              "   X-long+Y-short 1.45 cm below X-long, though the phase in which x moves is nearly the same motion\n"
+              "   in both; no model of the combined phase puts both nearer than x1.36 - see lab_sim's README.\n"
+              "   The thesis' medians are of 4 runs, so one seed's 4-run medians are a sample, not a verdict)")
         return 0
     finally:
         stop(launch)
