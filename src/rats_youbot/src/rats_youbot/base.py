@@ -43,7 +43,8 @@ BASE_DEFAULTS = {
     "wall_factor": 3.0,         # wall-clock bound: wall_factor x timeout + wall_margin
     "wall_margin": 10.0,
     "stall_time": 4.0,          # s (motion time) without 5 mm of progress while driving = blocked
-    "odom_timeout": 1.0,        # s (wall) without odometry = driver unreachable
+    "odom_timeout": 1.0,        # s (wall) without odometry while driving = driver unreachable
+    "odom_wait": 5.0,           # s (wall) a drive waits for fresh odometry before it starts
     "clock_stall": 5.0,         # s (wall) without the motion clock advancing = simulator dead
     "footprint_margin": 0.03,   # m around Rose's footprint kept clear of walls and obstacles
     "path_step": 0.02,          # m between footprint checks along the path
@@ -177,8 +178,24 @@ class BaseDriver:
             raise BaseError("HARDWARE", "move_base: the clock stopped advancing (simulator dead?)")
         return w_last_clock, t_last
 
+    def _wait_odometry(self, cancel):
+        """Before a drive (nothing moves yet): wait up to odom_wait for fresh odometry, so that a
+        driver busy for a moment (start-up, load) is not taken for a dead one."""
+        cfg, clock = self.cfg, self.io.clock
+        w0 = clock.wall()
+        while True:
+            o = self.io.odom()
+            if o is not None and clock.wall() - o[2] <= cfg["odom_timeout"]:
+                return
+            if cancel is not None and cancel():
+                raise BaseError("CANCELED", "move_base canceled; the base is stopped")
+            if clock.wall() - w0 > cfg["odom_wait"]:
+                return          # _check_io reports it
+            clock.sleep(cfg["control_period"])
+
     def _drive(self, target, cancel, progress, d0, move_no):
         cfg, clock = self.cfg, self.io.clock
+        self._wait_odometry(cancel)
         p = self.loc.pose()
         bx, by = base_frame(target[0] - p[0], target[1] - p[1], p[2])
         plan_t = planned_time(bx, by, cfg) if self.closed_loop else max(
