@@ -35,7 +35,8 @@ BASE_DEFAULTS = {
     "axis_done": 0.002,         # m: closed loop stops an axis this close to its target ...
     "axis_restart": 0.006,      # m: ... and drives it again when it is pushed this far off
     "control_period": 0.05,     # s between velocity commands (wall)
-    "settle_scans": 5,          # laser scans to wait for after a stop
+    "settle_scans": 10,         # laser scans to wait for after a stop (each one has its own
+                                # range bias: 10 average it down to a third)
     "still_speed": 1e-4,        # m/s: odometry twist below this counts as still
     "settle_timeout": 5.0,      # s (motion time) for the stop + scans, bounded by 3x + 5 s wall
     "timeout_factor": 2.0,      # a drive may take this x its planned time ...

@@ -9,7 +9,7 @@
 The true motion deviates from the command like lab_sim's (SPEC §9): ``short_x`` (fraction lost
 along base x), ``slip_y`` (fraction gained along base y), ``yaw_per_m`` (rad/m); odometry is the
 command × time. Scans are ray-cast against the map's walls (recesses included) with σ =
-``laser_sigma`` × range. Faults: ``silent`` (no more odometry), ``blocked`` (nothing moves),
+``laser_sigma`` × range, plus a range bias drawn per scan with σ = ``scan_bias`` (m). Faults: ``silent`` (no more odometry), ``blocked`` (nothing moves),
 ``odom_offset`` (added to the odometry pose, e.g. a 5 cm error).
 """
 import math
@@ -34,7 +34,7 @@ def map_segments(lab_map):
 
 class FakeBase:
     def __init__(self, clock, lab_map, start=None, short_x=0.05, slip_y=0.25, yaw_per_m=0.01,
-                 laser_sigma=0.01, laser_offset=(0.28, 0.0, 0.0), seed=0):
+                 laser_sigma=0.01, laser_offset=(0.28, 0.0, 0.0), seed=0, scan_bias=0.0):
         self.clock = clock
         self.map = lab_map
         self.true = tuple(start if start is not None else lab_map.start)
@@ -43,6 +43,7 @@ class FakeBase:
         self.commands = []
         self.short_x, self.slip_y, self.yaw_per_m = short_x, slip_y, yaw_per_m
         self.laser_sigma = laser_sigma
+        self.scan_bias = float(scan_bias)
         self.laser_offset = laser_offset
         self.segments = map_segments(lab_map)
         self.rng_seed = seed
@@ -99,7 +100,11 @@ class FakeBase:
         self._scan_no += 1
         pts = scan_2d(self.segments, compose(self.true, self.laser_offset), sigma_rel=self.laser_sigma,
                       seed=self.rng_seed * 100003 + self._scan_no)
-        return pts[np.all(np.isfinite(pts), axis=1)]
+        pts = pts[np.all(np.isfinite(pts), axis=1)]
+        if self.scan_bias:
+            b = np.random.default_rng(self.rng_seed * 7919 + self._scan_no).normal(0.0, self.scan_bias)
+            pts = pts * (1.0 + b / np.maximum(np.linalg.norm(pts, axis=1), 1e-6))[:, None]
+        return pts
 
     def _publish_scan(self):
         if not self.listeners:

@@ -52,7 +52,9 @@ LOCALIZATION_DEFAULTS = {
     "line_threshold": 0.02,         # m, least band half-width of a wall's points (else 3 σ of the range noise)
     "min_inliers": 12,              # points per wall piece
     "range_sigma_rel": 0.01,        # laser σ per point, relative to the range
-    "bias_sigma_rel": 0.006,        # per-scan range bias σ (relative): limits what one scan can say
+    "bias_sigma_rel": 0.004,        # range-proportional error σ per wall piece (relative)
+    "scan_bias_sigma": 0.02,        # m, σ of a range bias common to a whole scan (lab_sim's
+                                    # noise.laser.scan_bias_sigma; the thesis' lab: several cm)
     "sigma_floor": 0.003,           # m, added to every wall distance
     "angle_sigma_floor_deg": 0.3,   # deg, added to every wall direction
     # the thesis' method
@@ -327,10 +329,7 @@ class FusedLocalizer(_Base):
             gate = self.cfg["gate"] + 3.0 * math.sqrt(max(Pp[0, 0], Pp[1, 1]))
             obs = extract_walls(points, laser, self.map, self.cfg, gate=gate)
             pieces = {p.name: p for p in self.map.pieces}
-            used = 0
-            for ob in obs:
-                if self._update(pieces[ob.piece], ob, o):
-                    used += 1
+            used = self._update_scan([(pieces[ob.piece], ob) for ob in obs], o)
             self.last_observations = obs
             if used:
                 self.updates += 1
@@ -346,10 +345,11 @@ class FusedLocalizer(_Base):
         laser = compose(compose(offset, odom_pose), self.laser_offset)
         return predict_wall(piece, laser)
 
-    def _update(self, piece, ob, odom_pose):
+    def _measure(self, piece, ob, odom_pose):
+        """(z, h(offset), H, R, distance mask) of one wall observation."""
         with_angle = ob.angle is not None
         z = np.array([ob.distance, ob.angle]) if with_angle else np.array([ob.distance])
-        Rm = np.diag([ob.sigma_d ** 2, ob.sigma_a ** 2]) if with_angle else np.array([[ob.sigma_d ** 2]])
+        R = np.diag([ob.sigma_d ** 2, ob.sigma_a ** 2]) if with_angle else np.array([[ob.sigma_d ** 2]])
 
         def h(off):
             d, a = self._h(off, piece, odom_pose)
@@ -361,22 +361,47 @@ class FusedLocalizer(_Base):
         for i in range(3):
             off = list(self.offset)
             off[i] += eps
-            H[:, i] = (h(tuple(off)) - h0) / eps
+            hi = h(tuple(off))
+            H[:, i] = (hi - h0) / eps
             if with_angle:
-                H[1, i] = wrap(h(tuple(off))[1] - h0[1]) / eps
-        nu = z - h0
-        if with_angle:
-            nu[1] = wrap(nu[1])
-        S = H @ self.P @ H.T + Rm
-        Si = np.linalg.inv(S)
-        if float(nu @ Si @ nu) > self.cfg["mahalanobis_gate"]:
-            return False
-        K = self.P @ H.T @ Si
+                H[1, i] = wrap(hi[1] - h0[1]) / eps
+        return z, h0, H, R, np.array([True, False][:len(z)])
+
+    def _update_scan(self, observations, odom_pose):
+        """One EKF update with every wall piece of a scan. The laser's per-scan range bias
+        (``scan_bias_sigma``) is common to all distances of the scan: it enters R as a
+        correlated block, so walls on opposite sides cancel it and several pieces of one wall
+        are not taken for independent evidence. Observations further than the Mahalanobis gate
+        (each alone) are outliers. Returns the number of pieces used."""
+        sb2 = self.cfg["scan_bias_sigma"] ** 2
+        kept = []
+        for piece, ob in observations:
+            z, h0, H, R, dmask = self._measure(piece, ob, odom_pose)
+            nu = z - h0
+            nu[~dmask] = [wrap(v) for v in nu[~dmask]]
+            Rb = R + sb2 * np.outer(dmask, dmask)
+            S = H @ self.P @ H.T + Rb
+            if float(nu @ np.linalg.solve(S, nu)) <= self.cfg["mahalanobis_gate"]:
+                kept.append((nu, H, R, dmask))
+        if not kept:
+            return 0
+        nu = np.concatenate([k[0] for k in kept])
+        H = np.vstack([k[1] for k in kept])
+        dmask = np.concatenate([k[3] for k in kept]).astype(float)
+        R = np.zeros((len(nu), len(nu)))
+        i = 0
+        for k in kept:
+            n = len(k[0])
+            R[i:i + n, i:i + n] = k[2]
+            i += n
+        R += sb2 * np.outer(dmask, dmask)
+        S = H @ self.P @ H.T + R
+        K = np.linalg.solve(S, H @ self.P).T          # P Hᵀ S⁻¹ (S, P symmetric)
         dx = K @ nu
         self.offset = (self.offset[0] + dx[0], self.offset[1] + dx[1], wrap(self.offset[2] + dx[2]))
         IKH = np.eye(3) - K @ H
-        self.P = IKH @ self.P @ IKH.T + K @ Rm @ K.T
-        return True
+        self.P = IKH @ self.P @ IKH.T + K @ R @ K.T
+        return len(kept)
 
 
 class ThesisLocalizer(_Base):

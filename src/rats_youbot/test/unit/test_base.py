@@ -164,6 +164,17 @@ def test_fused_move_base_within_2_cm_of_the_truth_while_odometry_is_off(lab_map,
     assert all(max(abs(c[0]), abs(c[1])) >= 0.01 - 1e-12 for c in moving)   # never below 0.01 m/s
 
 
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_fused_move_base_with_a_per_scan_range_bias(lab_map, seed):
+    """Every scan 2 cm (1 σ) long or short as a whole (lab_sim's scan_bias_sigma): the filter
+    treats it as common to the scan and averages it over scans."""
+    for target in ((3.2, 0.9), (0.6, 2.2)):
+        clock, base, loc, driver = setup_base(lab_map, slip_y=0.3, short_x=0.07, scan_bias=0.02, seed=seed)
+        res = driver.move(target)
+        assert truth_error(base, target) < 0.02, (seed, target)
+        assert math.hypot(res.x - base.true[0], res.y - base.true[1]) < 0.015
+
+
 def test_long_y_move_odometry_is_off_by_more_than_the_estimate(lab_map):
     clock, base, loc, driver = setup_base(lab_map, slip_y=0.3)
     res = driver.move((1.6, 2.4))
