@@ -52,6 +52,17 @@ class Base(unittest.TestCase):
         self.rose.drive(0.0, 0.0, 0.0)
         self.clock.sleep(0.2)
 
+    def still(self, timeout=10.0):
+        """Wait (wall-bounded) until odometry reports zero twist and the truth stopped changing."""
+        def stopped():
+            t = self.rose.odom.get().twist.twist
+            a = self.truth()
+            self.clock.sleep(0.1)
+            b = self.truth()
+            return (abs(t.linear.x) + abs(t.linear.y) + abs(t.angular.z) < 1e-9
+                    and max(abs(u - v) for u, v in zip(a, b)) < 1e-6)
+        return wait_until(stopped, timeout)
+
     def in_start_frame(self, start, pose):
         """pose (map) in the base frame at `start` (map)."""
         dx, dy = pose[0] - start[0], pose[1] - start[1]
@@ -72,10 +83,14 @@ class Base(unittest.TestCase):
     def test_exact_odom_within_1mm(self):
         if self.noise:
             self.skipTest("noise on")
-        start = self.truth()
+        # both read at standstill, and odometry as a delta from its own start (a reset's zero and
+        # a last moving sample can land late on a loaded machine)
+        self.assertTrue(self.still())
+        start, odo0 = self.truth(), self.odom()
         for twist, secs in (((0.2, 0.0, 0.0), 1.5), ((0.0, -0.25, 0.0), 1.2), ((0.1, 0.1, 0.4), 1.0)):
             self.drive(*twist, secs)
-        odo, true = self.odom(), self.in_start_frame(start, self.truth())
+        self.assertTrue(self.still())
+        odo, true = self.in_start_frame(odo0, self.odom()), self.in_start_frame(start, self.truth())
         self.assertGreater(math.hypot(odo[0], odo[1]), 0.4)
         self.assertLess(math.hypot(odo[0] - true[0], odo[1] - true[1]), 1e-3, (odo, true))
         self.assertLess(abs(odo[2] - true[2]), 1e-3)
