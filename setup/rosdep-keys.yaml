@@ -98,3 +98,4 @@ tools:
   - libegl1
   - libegl-mesa0
   - libgl1-mesa-dri
+  - iproute2                 # ip netns/veth/bridge for the multi-host test

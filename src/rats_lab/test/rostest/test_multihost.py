@@ -212,18 +212,27 @@ class Network:
 
 
 def can_make_namespaces():
+    """'' if this machine can build the test network, else why not (the test is then skipped)."""
     if os.geteuid() != 0:
         return "needs root (CAP_NET_ADMIN) to create network namespaces"
+    if shutil.which("ip") is None:
+        return "no 'ip' command (Debian package iproute2)"
     probe = "ratsprobe%d" % os.getpid()
-    r = sh("ip", "netns", "add", probe, check=False)
-    if r.returncode != 0:
-        return "cannot create network namespaces here: %s" % r.stdout.strip()
-    sh("ip", "netns", "del", probe, check=False)
-    r = sh("ip", "link", "add", probe[:15], "type", "bridge", check=False)
-    sh("ip", "link", "del", probe[:15], check=False)
-    if r.returncode != 0:
-        return "cannot create network devices here: %s" % r.stdout.strip()
-    return ""
+    try:
+        r = sh("ip", "netns", "add", probe, check=False)
+        if r.returncode != 0:
+            return "cannot create network namespaces here: %s" % r.stdout.strip()
+        for cmd in (("ip", "-n", probe, "link", "add", "pb0", "type", "veth", "peer", "name", "pb1"),
+                    ("ip", "-n", probe, "link", "add", "pbr", "type", "bridge"),
+                    ("ip", "netns", "exec", probe, "ip", "link", "set", "lo", "up")):
+            r = sh(*cmd, check=False)
+            if r.returncode != 0:
+                return "cannot build a test network here (%s): %s" % (" ".join(cmd[:4]), r.stdout.strip())
+        return ""
+    except (OSError, subprocess.SubprocessError) as e:
+        return "cannot build a test network here: %s" % e
+    finally:
+        sh("ip", "netns", "del", probe, check=False)
 
 
 class MultiHost(unittest.TestCase):
