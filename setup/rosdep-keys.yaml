@@ -99,3 +99,4 @@ tools:
   - libegl-mesa0
   - libgl1-mesa-dri
   - iproute2                 # ip netns/veth/bridge for the multi-host test
+  - xvfb

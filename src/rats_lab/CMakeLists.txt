@@ -5,8 +5,8 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
 
-catkin_install_python(PROGRAMS nodes/tidy_up DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY launch tasks DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+catkin_install_python(PROGRAMS nodes/tidy_up nodes/lab_markers DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY config launch tasks DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 include(rats_testing)
 rats_add_package_tests()  # test/unit (pytest) and test/rostest/*.test -> catkin run_tests

@@ -15,6 +15,8 @@
   <exec_depend>lab_sim</exec_depend>
   <exec_depend>rats_perception</exec_depend>
   <exec_depend>rats_youbot</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -9,6 +9,7 @@
   <arg name="real_time_factor" default="1.0" doc="simulation speed: 1 = real time, X = X times real time, 0 = as fast as possible"/>
   <arg name="object_x" default="nan" doc="object spawn x in map [m]; nan = lab.yaml's spawn"/>
   <arg name="object_y" default="nan" doc="object spawn y in map [m]; nan = lab.yaml's spawn"/>
+  <arg name="rviz_config" default="$(find lab_sim)/rviz/lab.rviz" doc="RViz config (robots, tf, clouds, scan, Rose's estimated and true pose, the signal light, the handover point)"/>
   <arg name="config" default="$(find lab_sim)/config/lab.yaml" doc="lab description file"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -36,5 +37,5 @@
     </node>
   </group>
 
-  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find lab_sim)/rviz/lab.rviz"/>
+  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" output="screen" args="-d $(arg rviz_config)"/>
 </launch>

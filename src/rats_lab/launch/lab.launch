@@ -1,8 +1,8 @@
 <launch>
-  <!-- The whole lab (SPEC §3): master via roslaunch, simulator, robot state publishers, and
-       (later) the RATS core and every member. -->
+  <!-- The whole lab (SPEC §3): master via roslaunch, simulator, robot state publishers, the
+       RATS core and every member; RViz and its marker helper with rviz:=true. -->
   <arg name="gui" default="false" doc="open the pybullet GUI (needs a display); false = pybullet DIRECT"/>
-  <arg name="rviz" default="false" doc="start RViz with lab_sim's config"/>
+  <arg name="rviz" default="false" doc="start RViz with lab_sim's config (robots, tf, clouds, scan, Rose's estimated and true pose, the light, the handover point) and the marker helper"/>
   <arg name="seed" default="0" doc="seed of every noise generator and of the object's random spawn"/>
   <arg name="noise" default="true" doc="simulation noise on (true) or exact (false)"/>
   <arg name="real_time_factor" default="1.0" doc="1 = real time, X = X times real time, 0 = as fast as possible"/>
@@ -34,4 +34,9 @@
   <include if="$(arg members)" file="$(find rats_perception)/launch/perception.launch"/>
   <arg name="youbot_members" default="true" doc="start the arm members dummy and rose (rats_youbot: candle, fold, move_joints, move_to_pose, approach, gripper_open/close)"/>
   <include if="$(arg youbot_members)" file="$(find rats_youbot)/launch/youbot.launch"/>
+
+  <!-- RViz helpers: the signal light's state as a marker (RViz has no display for a string) -->
+  <node if="$(arg rviz)" name="lab_markers" pkg="rats_lab" type="lab_markers">
+    <rosparam command="load" file="$(find rats_lab)/config/lab_markers.yaml"/>
+  </node>
 </launch>
