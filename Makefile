@@ -2,7 +2,7 @@
 #
 #   make setup   Debian packages + .venv (idempotent; seconds when ready)
 #   make build   catkin_make with the venv's interpreter
-#   make test    setup + build + every test; last line "N passed, N failed"
+#   make test    setup + build + every test; last line "N passed, N failed, N skipped"
 #   make demo    setup + build + the lab headless and the tidy-up scenario
 #   make bench   setup (with bench extras) + build + bench/*.py -> bench/RESULTS.md (BENCH_ARGS="--quick --only ik")
 #   make clean   remove build/, devel/, test_results/

@@ -110,7 +110,7 @@ def render(cam_xyz, cam_rot, boxes=(), width=640, height=480, hfov_deg=58.0, nea
 
 
 def to_pointcloud2_bytes(cloud):
-    """(H, W, 6) float32 → (data bytes, point_step 16, row_step) in the openni2 x y z rgb layout."""
+    """(H, W, 6) float32 → (data bytes, point_step 32, row_step) in the openni2 x y z rgb layout."""
     h, w = cloud.shape[:2]
     rec = np.zeros((h, w), dtype=np.dtype({"names": ["x", "y", "z", "rgb"], "formats": ["<f4"] * 4,
                                            "offsets": [0, 4, 8, 16], "itemsize": 32}))
