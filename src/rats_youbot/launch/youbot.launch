@@ -21,6 +21,9 @@
   </node>
   <node if="$(arg rose)" name="rose" pkg="rats_youbot" type="rose" output="screen">
     <param name="robot" value="rose"/>
+    <!-- pickup measures with the Eye and puts objects on the floor (map z = 0) -->
+    <param name="eye_id" value="eye"/>
+    <param name="surface_frame" value="map"/>
     <param name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
     <param name="correct_droop" value="$(arg correct_droop)"/>
     <param name="require_light" value="$(arg require_light)"/>

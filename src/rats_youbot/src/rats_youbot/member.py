@@ -302,11 +302,15 @@ class ArmMember(Member):
     ``config``: MEMBER_DEFAULTS overrides; ``watcher``/``gripper``: watcher overrides."""
 
     def __init__(self, member_id, io=None, ros=False, config=None, watcher=None, gripper=None):
-        super().__init__(member_id, actions=[cls(self) for cls in ACTION_CLASSES])
+        from rats_youbot.pickup import PICKUP_DEFAULTS, Pickup, Place
+        super().__init__(member_id, actions=[cls(self) for cls in ACTION_CLASSES], tasks=[Pickup(self), Place(self)])
+        # pickup/place settings (rats_youbot.pickup.PICKUP_DEFAULTS): config keys or ~params
+        self.pickup_config = {k: (config or {}).get(k, v) for k, v in PICKUP_DEFAULTS.items()}
+        self.held_object = self.held_grasp = None
         self.io = io
         self.ros = ros
         self.robot = member_id
-        self.config = dict(MEMBER_DEFAULTS, **(config or {}))
+        self.config = dict(MEMBER_DEFAULTS, **{k: v for k, v in (config or {}).items() if k not in self.pickup_config})
         self.watcher_config = dict(watcher or {})
         self.gripper_config = dict(gripper or {})
         self.lower, self.upper = rats_ik.LOWER.copy(), rats_ik.UPPER.copy()
@@ -325,6 +329,9 @@ class ArmMember(Member):
         self.watcher_config.update(wcfg)
         self.gripper_config.update(gcfg)
         self.io = RosArmIO(self.robot, **topics)
+        for k, v in self.pickup_config.items():
+            val = rospy.get_param("~" + k, v)
+            self.pickup_config[k] = [float(x) for x in val] if isinstance(v, list) else type(v)(val)
         rospy.loginfo("%s: arm of robot /%s (%s)", self.id, self.robot, ", ".join("%s=%s" % kv for kv in sorted(topics.items())))
 
     # -- state ---------------------------------------------------------------------------------
@@ -385,6 +392,15 @@ class ArmMember(Member):
         return np.asarray(T_local_frame, float) @ T
 
     # -- locks ---------------------------------------------------------------------------------
+    def lock(self, name):
+        """Re-entrant: pickup/place hold the arm while they run the member's own arm actions in
+        the same thread; another goal still gets BUSY."""
+        with self._locks_guard:
+            lk = self._locks.get(name)
+            if lk is None:
+                lk = self._locks[name] = threading.RLock()
+            return lk
+
     def locked(self, name, ctx=None, timeout=None):
         member = self
         lk = self.lock(name)

@@ -192,16 +192,26 @@ def test_failures_map_to_error_codes():
 
 
 def test_arm_lock_busy():
+    import threading
     m, arm = make(config={"lock_timeout": 0.0})
-    lk = m.lock("arm")
-    lk.acquire()
+    lk = m.lock("arm")                   # re-entrant (pickup runs candle etc. under it): another goal's thread holds it
+    held, done = threading.Event(), threading.Event()
+
+    def other_goal():
+        with lk:
+            held.set()
+            done.wait(5.0)
+    th = threading.Thread(target=other_goal, daemon=True)
+    th.start()
+    assert held.wait(5.0)
     try:
         code, msg = code_of(lambda: run(m, "candle"))
         assert code == ErrorCode.BUSY and "arm" in msg
         assert arm.arm_commands == []
         run(m, "gripper_open")           # the gripper has its own lock
     finally:
-        lk.release()
+        done.set()
+        th.join(5.0)
     run(m, "candle")
 
 

@@ -1,0 +1,281 @@
+"""``pickup`` and ``place`` (SPEC §5): the arm members' tasks, made of their own actions (candle,
+move_to_pose, approach, gripper_open/close) and of other members' (the Eye's ``find_obj_near``,
+the base's ``loc``/``move_base``), without ROS.
+
+``pickup {object: <memory path>}`` reads ``<path>/size`` ([l, w, h]) and ``<path>/position``
+(``{frame, xyz, yaw, source}``; Hawk's xyz is the box centre, Eye's the top-face centre). Each of
+at most ``max_attempts`` (10) attempts: candle → measure (``eye_id``'s ``find_obj_near`` when the
+member has an eye, else the memory position) → when the object is found, in reach and its estimate
+did not move since the last measurement: grasp — 4 cm above with the gripper straight down and the
+fingers across the short side → open → approach → close → candle holding it, ``<path>/held_by`` =
+the member. Otherwise, when the member has a base (``move_base``), move it so that the object comes
+to ``pickup_spot`` in the arm's frame (``loc`` + the correction in map) and measure again. After
+the last attempt: candle and PICKUP_FAILED (failure class 1). A grasp that closes on nothing opens,
+backs off and counts as an attempt.
+
+``place {pose | x, y, yaw, frame, object}``: the object's centre pose, or x, y, yaw on the member's
+surface (``surface_frame``/``surface_z``: Dummy's table = its mount plane, Rose's floor = map z 0)
+→ above → approach → open → retreat → candle; ``<path>/position`` is the placed pose (map when tf
+has it), ``held_by`` is deleted.
+"""
+import math
+import time
+
+import numpy as np
+
+import rats_ik
+from rats import Action, RatsError
+from rats_msgs.error_codes import ErrorCode
+
+PICKUP_DEFAULTS = {
+    "max_attempts": 10,            # measurements / grasps before PICKUP_FAILED
+    "eye_id": "",                  # member with find_obj_near ("" = use the memory position)
+    "pickup_spot": [0.25, 0.0],    # m in the arm frame: where a base correction brings the object
+    "grasp_depth": 0.75,           # the fingers cover this fraction of the object height
+    "above": 0.04,                 # m: start of the linear approach above the grasp
+    "stable_tolerance": 0.01,      # m: two measurements without base motion further apart are not trusted
+    "min_correction": 0.005,       # m: smaller base corrections are not driven
+    "call_timeout": 60.0,          # s wall: one call to another member
+    "release_height": 0.002,       # m above the surface when place opens
+    "surface_frame": "",           # frame of the surface place puts objects on ("" = the arm frame)
+    "surface_z": 0.0,              # m: the surface height in surface_frame
+}
+
+_PATH = {"type": "string", "pattern": "^[a-z0-9_]+(/[a-z0-9_]+)*$"}
+_NUM = {"type": "number"}
+
+
+def _lst(a):
+    return [round(float(v), 6) for v in np.asarray(a).ravel()]
+
+
+def _yaw_of(T):
+    return math.atan2(T[1, 0], T[0, 0])
+
+
+class _ArmTask(Action):
+    """Shared helpers: own actions run in this thread under the held arm lock."""
+
+    def own(self, ctx, action, params=None):
+        m = self.member
+        if action in m.actions:
+            return m.run_local(action, params or {}, ctx)
+        return ctx.call(m.id, action, params or {}, timeout=m.pickup_config["call_timeout"])
+
+    def grasp_pose(self, centre_local, yaw, h):
+        """Tool pose (4×4, arm frame) holding a box of height h centred at centre_local, gripper
+        straight down, fingers across the short side (tool y ⟂ the box's long axis at yaw)."""
+        c = self.member.pickup_config
+        p = np.asarray(centre_local, float) + [0.0, 0.0, h / 2 - c["grasp_depth"] * h]
+        return rats_ik.pose(p[0], p[1], p[2], 0.0, math.pi, yaw)
+
+    def above(self, T):
+        A = T.copy()
+        A[:3, 3] -= self.member.pickup_config["above"] * T[:3, 2]
+        return A
+
+    def reachable(self, T):
+        m = self.member
+        try:
+            rats_ik.plan(m.current_q(default=rats_ik.CANDLE), [self.above(T), T], symmetric_gripper=True)
+            return True
+        except (rats_ik.UnreachableError, ValueError):
+            return False
+
+    def map_pose(self, T_local):
+        """(frame, T) of a local pose in map when tf has it, else in the arm frame."""
+        m = self.member
+        local = getattr(m.io, "local_frame", "arm_link_0")
+        try:
+            return "map", np.asarray(m.io.lookup("map", local, 2.0), float) @ T_local
+        except Exception:  # noqa: BLE001 - no tf to map: keep it local
+            return local, T_local
+
+
+class Pickup(_ArmTask):
+    id = "pickup"
+    description = "pick up the object at a memory path: measure (Eye), correct the base, grasp from 4 cm above, candle holding it"
+    schema = {"type": "object", "required": ["object"], "additionalProperties": False,
+              "properties": {"object": _PATH}}
+
+    def cost(self, ctx):
+        return 30.0
+
+    def measure(self, ctx, path, size):
+        """(centre in the arm frame (3,), yaw) or None (not found); the memory position without an eye."""
+        m = self.member
+        c = m.pickup_config
+        pos, top = None, False
+        if c["eye_id"]:
+            try:
+                res = ctx.call(c["eye_id"], "find_obj_near", {"object": path}, timeout=c["call_timeout"])
+                pos, top = res.get("position"), True
+            except RatsError as e:
+                if e.code == ErrorCode.ABORTED_BY_CORE:
+                    raise
+                m.log.info("%s pickup: %s did not find %s: %s" % (m.id, c["eye_id"], path, e.message))
+                return None
+        else:
+            pos = ctx.memory.get(path + "/position", None)
+            top = bool(pos) and pos.get("source") == "eye"
+        return self.to_local(pos, size, top)
+
+    def to_local(self, pos, size, top):
+        if not isinstance(pos, dict) or len(pos.get("xyz") or []) != 3:
+            return None
+        x, y, z = (float(v) for v in pos["xyz"])
+        T = rats_ik.pose(x, y, z - (size[2] / 2 if top else 0.0), 0.0, 0.0, float(pos.get("yaw", 0.0)))
+        T = self.member.to_local(T, pos.get("frame", "map"))
+        return T[:3, 3].copy(), _yaw_of(T)
+
+    def correction(self, ctx, centre):
+        """Drive the base so that the object comes to pickup_spot; False when there is no base."""
+        m = self.member
+        c = m.pickup_config
+        if "move_base" not in m.actions and not getattr(m, "mobile", False):
+            return False
+        d = np.array([centre[0] - c["pickup_spot"][0], centre[1] - c["pickup_spot"][1], 0.0])
+        if np.hypot(d[0], d[1]) < c["min_correction"]:
+            return False
+        local = getattr(m.io, "local_frame", "arm_link_0")
+        try:
+            R = np.asarray(m.io.lookup("map", local, 2.0), float)[:3, :3]
+        except Exception as e:  # noqa: BLE001
+            raise RatsError(ErrorCode.PRECONDITION, "%s pickup: no tf map -> %s for the base correction: %s"
+                            % (m.id, local, e))
+        dm = R @ d
+        loc = self.own(ctx, "loc")
+        target = {"x": float(loc["x"] + dm[0]), "y": float(loc["y"] + dm[1])}
+        ctx.feedback(0.0, "base correction by (%.3f, %.3f) m in map" % (dm[0], dm[1]))
+        self.own(ctx, "move_base", target)
+        return True
+
+    def execute(self, ctx):
+        m = self.member
+        c = m.pickup_config
+        path = ctx.params["object"]
+        size = ctx.memory.get(path + "/size", None)
+        if not (isinstance(size, list) and len(size) == 3 and all(isinstance(v, (int, float)) and v > 0 for v in size)):
+            raise RatsError(ErrorCode.MISSING_PARAM, "%s pickup: %s/size must be [l, w, h] > 0 (got %r)" % (m.id, path, size))
+        if not c["eye_id"] and ctx.memory.get(path + "/position", None) is None:
+            raise RatsError(ErrorCode.MISSING_PARAM, "%s pickup: no %s/position in memory" % (m.id, path))
+        if m.holding:
+            raise RatsError(ErrorCode.PRECONDITION, "%s pickup: the gripper already holds something" % m.id)
+        h = float(size[2])
+        n = int(c["max_attempts"])
+        with m.locked("arm", ctx):
+            prev, moved, why = None, True, ""
+            for attempt in range(1, n + 1):
+                ctx.feedback((attempt - 1) / n, "attempt %d of %d" % (attempt, n))
+                self.own(ctx, "candle")
+                meas = self.measure(ctx, path, size)
+                if meas is None and c["eye_id"]:        # the eye saw nothing: go by the memory position
+                    why = "not found by %s" % c["eye_id"]
+                    mem = self.to_local(ctx.memory.get(path + "/position", None), size, False)
+                    if mem is None or not self.correction(ctx, mem[0]):
+                        moved = False
+                    else:
+                        moved = True
+                    prev = None
+                    continue
+                if meas is None:
+                    raise RatsError(ErrorCode.MISSING_PARAM, "%s pickup: %s/position is not a pose" % (m.id, path))
+                centre, yaw = meas
+                shift = None if prev is None else float(np.linalg.norm(centre - prev))
+                stable = moved or shift is None or shift <= c["stable_tolerance"]
+                prev = centre
+                T = self.grasp_pose(centre, yaw, h)
+                if not stable:                          # measure again before trusting it
+                    why, moved = "the estimate moved by %.3f m between measurements" % shift, False
+                    continue
+                if not self.reachable(T):
+                    why = "out of reach at %s" % _lst(centre)
+                    moved = self.correction(ctx, centre)
+                    if not moved and not c["eye_id"]:   # no base, no eye: another try cannot differ
+                        break
+                    continue
+                self.own(ctx, "move_to_pose", {"pose": self.above(T).tolist(), "symmetric_gripper": True})
+                self.own(ctx, "gripper_open")
+                self.own(ctx, "approach", {"distance": c["above"]})
+                if not self.own(ctx, "gripper_close").get("holding"):
+                    why = "the gripper closed on nothing at %s" % _lst(centre)
+                    self.own(ctx, "gripper_open")
+                    self.own(ctx, "approach", {"distance": -c["above"]})
+                    moved, prev = True, None
+                    continue
+                self.own(ctx, "candle")
+                if not m.holding:
+                    raise RatsError(ErrorCode.PICKUP_FAILED, "%s pickup: lost %s while lifting" % (m.id, path))
+                m.held_object = path
+                m.held_grasp = {"depth": c["grasp_depth"] * h, "size": [float(v) for v in size]}
+                ctx.memory.set(path + "/held_by", m.id)
+                ctx.feedback(1.0, "holding %s" % path)
+                return {"attempts": attempt, "held_by": m.id, "grasp": _lst(rats_ik.pose_to_xyzrpy(T))}
+            self.own(ctx, "candle")
+            raise RatsError(ErrorCode.PICKUP_FAILED, "%s pickup: %s not picked after %d attempt(s) (%s); arm in candle"
+                            % (m.id, path, attempt, why or "no grasp"), {"attempts": attempt})
+
+
+class Place(_ArmTask):
+    id = "place"
+    description = "put the held object down: its centre pose, or x, y, yaw on the surface (frame, default map)"
+    schema = {"type": "object", "additionalProperties": False,
+              "properties": {"pose": {"type": "array", "items": _NUM, "minItems": 6, "maxItems": 6},
+                             "x": _NUM, "y": _NUM, "yaw": _NUM, "frame": {"type": "string"},
+                             "object": _PATH},
+              "oneOf": [{"required": ["pose"]}, {"required": ["x", "y"]}]}
+
+    def cost(self, ctx):
+        return 20.0
+
+    def target_local(self, ctx, h):
+        """The object's centre pose (4×4) in the arm frame."""
+        m = self.member
+        c = m.pickup_config
+        p = ctx.params
+        frame = p.get("frame", "map")
+        if "pose" in p:
+            if not all(math.isfinite(v) for v in p["pose"]):
+                raise RatsError(ErrorCode.SCHEMA, "%s place: pose contains NaN or infinity" % m.id)
+            return m.to_local(rats_ik.pose(*p["pose"]), frame)
+        vals = [float(p["x"]), float(p["y"]), float(p.get("yaw", 0.0))]
+        if not all(math.isfinite(v) for v in vals):
+            raise RatsError(ErrorCode.SCHEMA, "%s place: x, y, yaw must be finite" % m.id)
+        T = m.to_local(rats_ik.pose(vals[0], vals[1], 0.0, 0.0, 0.0, vals[2]), frame)
+        S = m.to_local(rats_ik.pose(0.0, 0.0, c["surface_z"], 0.0, 0.0, 0.0), c["surface_frame"] or "local")
+        T[2, 3] = S[2, 3] + h / 2
+        return T
+
+    def execute(self, ctx):
+        m = self.member
+        c = m.pickup_config
+        if not m.holding:
+            raise RatsError(ErrorCode.PRECONDITION, "%s place: the gripper holds nothing" % m.id)
+        path = ctx.params.get("object") or getattr(m, "held_object", None)
+        grasp = getattr(m, "held_grasp", None) or {}
+        size = grasp.get("size") or (ctx.memory.get(path + "/size", None) if path else None)
+        if not size:
+            raise RatsError(ErrorCode.MISSING_PARAM, "%s place: the held object's size is unknown (give object)" % m.id)
+        h = float(size[2])
+        with m.locked("arm", ctx):
+            Tc = self.target_local(ctx, h)
+            Tc[2, 3] += c["release_height"]
+            T = self.grasp_pose(Tc[:3, 3], _yaw_of(Tc), h)
+            if not self.reachable(T):
+                raise RatsError(ErrorCode.UNREACHABLE, "%s place: %s is out of reach" % (m.id, _lst(Tc[:3, 3])))
+            self.own(ctx, "move_to_pose", {"pose": self.above(T).tolist(), "symmetric_gripper": True})
+            self.own(ctx, "approach", {"distance": c["above"]})
+            self.own(ctx, "gripper_open")
+            self.own(ctx, "approach", {"distance": -c["above"]})
+            self.own(ctx, "candle")
+            Tc[2, 3] -= c["release_height"]
+            frame, Tm = self.map_pose(Tc)
+            if path:
+                ctx.memory.set(path + "/position", {"frame": frame, "xyz": _lst(Tm[:3, 3]), "yaw": round(_yaw_of(Tm), 6),
+                                                    "stamp": time.time(), "source": m.id})
+                try:
+                    ctx.memory.delete(path + "/held_by")
+                except RatsError:
+                    pass
+            m.held_object = m.held_grasp = None
+            return {"object": path, "frame": frame, "xyz": _lst(Tm[:3, 3]), "yaw": round(_yaw_of(Tm), 6)}
