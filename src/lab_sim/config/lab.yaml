@@ -149,9 +149,11 @@ noise:
     y_max: 0.45
     y_scale: [0.8, 1.2]
     y_sign: 1.0
-    # combined x+y moves: while both axes move, the x speed gains xy_coupling (1/m) x the y
-    # travel so far (m) x |v_y| and the y gain rises by xy_y_gain
-    xy_coupling: 0.1
+    # combined x+y moves: while both axes move, the x speed loses xy_x_slip of itself (the
+    # rollers slip on the diagonal), gains xy_coupling (1/m) x the y travel so far (m) x |v_y|
+    # and the y gain rises by xy_y_gain
+    xy_x_slip: 0.05
+    xy_coupling: 0.25
     xy_y_gain: 0.02
     # yaw drift per metre travelled, drawn per episode uniformly in [-yaw_per_m, yaw_per_m]
     yaw_per_m_deg: 0.8

@@ -13,8 +13,11 @@ while odometry is what the thesis used, commanded velocity × time. The model, p
   the wheels (odometry still counts it);
 - along base x the robot falls ``x_short`` short; along base y the true motion exceeds the
   command by a gain that grows with the distance travelled and the speed;
-- combined x+y moves couple: while both axes move, the x speed gains ``xy_coupling`` × the
-  y travel so far × |v_y| (the rollers' side slip pushes forward) and y gains ``xy_y_gain`` more;
+- combined x+y moves couple: while both axes move, the rollers slip on the diagonal (the x speed
+  loses ``xy_x_slip`` of itself), the x speed gains ``xy_coupling`` × the y travel so far × |v_y|
+  (the rollers' side slip pushes forward) and y gains ``xy_y_gain`` more; the thesis' combined
+  classes (table 4) disagree on the sign of the x effect (see the README), these two terms are
+  the pair that keeps all four within x1.5 of its medians;
 - a small random yaw drift (≤ 1°/m).
 
 All random draws come from the rng passed in (seeded by the bridge / reset service); ``draws``
@@ -43,8 +46,9 @@ BASE_DEFAULTS = {
     "start_traction": 0.5,         # ... moving the base at this fraction of the speed
     "accel": 0.8,                  # m/s², speeding up (the stop is abrupt)
     "min_speed": 0.01,             # m/s per axis; slower commands do not turn the wheels
-    "xy_coupling": 0.1,            # 1/m: x gains this × y travel × |v_y| while both move
+    "xy_coupling": 0.25,           # 1/m: x gains this × y travel × |v_y| while both move
     "xy_y_gain": 0.02,             # extra relative y gain while both axes move
+    "xy_x_slip": 0.05,             # fraction of the x speed lost while both axes move (diagonal slip)
 }
 _RANGES = ("x_short", "y_scale", "start_delay_s", "start_slip_s")
 
@@ -145,6 +149,7 @@ class BaseNoise:
         both = vx != 0.0 and vy != 0.0
         tvx = vx * (1.0 - self._d["x_short"])
         if both:
+            tvx *= 1.0 - c["xy_x_slip"]
             tvx = math.copysign(abs(tvx) + c["xy_coupling"] * self._dist_y * abs(vy), vx)
         gain = self.y_gain(self._dist_y, vy) + (c["xy_y_gain"] if both else 0.0)
         tvy = vy * (1.0 + c["y_sign"] * gain)

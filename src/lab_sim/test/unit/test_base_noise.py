@@ -84,13 +84,19 @@ def test_below_minimum_speed_the_wheels_do_not_turn():
 def test_combined_moves_couple():
     draws = {"x_short": 0.05, "y_scale": 1.0, "yaw_per_m": 0.0, "start_delay_s": 0.1,
              "start_slip_s": 0.1, "stop_slip_s": 0.0}
-    cfg = dict(CFG, accel=1e3)
+    cfg = dict(CFG, accel=1e3, xy_x_slip=0.0)
     x_only = base.simulate_drive(cfg, None, [((0.1, 0.0, 0.0), 4.0)], DT, draws=draws)[0]
     both = base.simulate_drive(cfg, None, [((0.1, 0.1, 0.0), 4.0)], DT, draws=draws)[0]
     y_only = base.simulate_drive(cfg, None, [((0.0, 0.1, 0.0), 4.0)], DT, draws=draws)[0]
     # x speed gain c * d_y * v_y with d_y = v_y t (commanded): c v_y^2 t^2 / 2 over the move
     assert both[0] - x_only[0] == pytest.approx(CFG["xy_coupling"] * 0.1 ** 2 * 4.0 ** 2 / 2, rel=0.15)
     assert both[1] > y_only[1] + 0.5 * CFG["xy_y_gain"] * 0.35
+    # the diagonal slip: the x travel of a combined move falls short by xy_x_slip of itself
+    slip = dict(cfg, xy_coupling=0.0, xy_x_slip=0.05)
+    both_slip = base.simulate_drive(slip, None, [((0.1, 0.1, 0.0), 4.0)], DT, draws=draws)[0]
+    assert both_slip[0] == pytest.approx(0.95 * x_only[0], rel=0.01)
+    alone = base.simulate_drive(slip, None, [((0.1, 0.0, 0.0), 4.0)], DT, draws=draws)[0]
+    assert alone[0] == pytest.approx(x_only[0], rel=1e-9)        # only while both axes move
 
 
 def test_y_deviation_larger_and_growing_with_distance_and_speed():
