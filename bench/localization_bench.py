@@ -28,6 +28,7 @@ import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "tools"))
+from _results import Emitter, sized  # noqa: E402
 from procs import free_port, stop_group as stop  # noqa: E402
 
 GOAL_M = 0.02
@@ -142,7 +143,7 @@ def _answers(client):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--per-class", type=int, default=4)
+    ap.add_argument("--per-class", type=int, default=sized(4, 1))
     ap.add_argument("--seed", type=int, default=11)
     ap.add_argument("--real-time-factor", default="1.0")
     ap.add_argument("--methods", default="fused,thesis")
@@ -190,15 +191,23 @@ def main():
         fails = sum(1 for x in rows if x["error"])
         print("  %-7s all: final error median %.1f cm, max %.1f cm; %d of %d within %.0f cm; %d failed moves"
               % (method, np.median(f) * 100, f.max() * 100, int(np.sum(f <= GOAL_M)), len(f), GOAL_M * 100, fails))
+    res = Emitter("localization_bench", moves=len(moves), seed=args.seed, real_time_factor=args.real_time_factor)
     if "fused" in results and "thesis" in results and results["fused"] and results["thesis"]:
         ff = np.array([x["final"] for x in results["fused"]])
         ft = np.array([x["final"] for x in results["thesis"]])
         print("  fused / thesis: median final error ratio %.2f, max ratio %.2f"
               % (np.median(ff) / max(np.median(ft), 1e-9), ff.max() / max(ft.max(), 1e-9)))
+        res("move_base final error, fused, median", 100 * np.median(ff), "cm", peer="the thesis' method",
+            peer_value=100 * np.median(ft), ratio=np.median(ff) / max(np.median(ft), 1e-9), ratio_of="ours / peer")
+        res("move_base final error, fused, max", 100 * ff.max(), "cm", peer="the thesis' method",
+            peer_value=100 * ft.max(), ratio=ff.max() / max(ft.max(), 1e-9), ratio_of="ours / peer")
     if "fused" in results:
         rows = results["fused"]
         met = bool(rows) and all(x["final"] <= GOAL_M and not x["error"] for x in rows)
         print("  goal (fused <= %.0f cm in every move) %s" % (GOAL_M * 100, "met" if met else "MISSED"))
+        res("moves of fused within %.0f cm" % (GOAL_M * 100),
+            sum(1 for x in rows if x["final"] <= GOAL_M and not x["error"]), "moves",
+            goal="all %d" % len(moves), met=met)
         ok = ok and met
     return 0 if ok else 1
 
