@@ -208,6 +208,10 @@ def main():
         res("moves of fused within %.0f cm" % (GOAL_M * 100),
             sum(1 for x in rows if x["final"] <= GOAL_M and not x["error"]), "moves",
             goal="all %d" % len(moves), met=met)
+        if rows:
+            o = 100 * max(x["odometry"] for x in rows)
+            res("raw odometry error over a move, max (fused runs)", o, "cm", peer="the thesis' hardware, eta_y max",
+                peer_value=31.4, ratio=o / 31.4, ratio_of="lab_sim / thesis")
         ok = ok and met
     return 0 if ok else 1
 

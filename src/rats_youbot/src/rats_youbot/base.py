@@ -27,7 +27,7 @@ from rats_youbot.localization import between, compose
 BASE_DEFAULTS = {
     "tolerance": 0.02,          # m, default of move_base
     "max_moves": 5,             # drive phases per move_base
-    "aim": 0.5,                 # correct again while farther than aim x tolerance (moves left),
+    "aim": 0.35,                # correct again while farther than aim x tolerance (moves left),
                                 # so that the estimate's own error still fits in the tolerance
     "v_min": 0.01,              # m/s: the youBot base does not move slower (SPEC §2)
     "v_max": 0.25,              # m/s per axis (the platform allows 0.8; slower slips less)
