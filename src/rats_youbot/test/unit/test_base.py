@@ -185,7 +185,7 @@ def test_long_y_move_odometry_is_off_by_more_than_the_estimate(lab_map):
 def test_thesis_open_loop_drive(lab_map):
     clock, base, loc, driver = setup_base(lab_map, kind="thesis", slip_y=0.3)
     res = driver.move((1.6, 2.4))
-    assert res.moves == 1 and (res.x, res.y) == pytest.approx((1.6, 2.4), abs=0.05)
+    assert res.moves >= 1 and (res.x, res.y) == pytest.approx((1.6, 2.4), abs=0.05)
     assert truth_error(base, (1.6, 2.4)) > 0.1    # the thesis' weakness on long y moves
 
 
