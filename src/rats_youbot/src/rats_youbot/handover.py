@@ -7,7 +7,7 @@ Member actions (appended to every :class:`rats_youbot.member.ArmMember`; poses a
 | id | params | result |
 |---|---|---|
 | ``arm_base`` | ``{frame: "map"}`` | ``{pose: 4x4 of arm_link_0, frame, holding, mobile}``; no motion |
-| ``handover_prepare`` | ``{pose, frame, standoff: 0.04, open: false}`` | moves to ``standoff`` m back along the pose's approach (z) axis — the linear stretch to the pose is planned first (UNREACHABLE, no motion, if any of it is out of reach); ``open`` opens the gripper first; ``{q, pose, target}`` |
+| ``handover_prepare`` | ``{pose, frame, standoff: 0.04, open: false, dry_run: false}`` | moves to ``standoff`` m back along the pose's approach (z) axis — the linear stretch to the pose is planned first (UNREACHABLE, no motion, if any of it is out of reach); ``open`` opens the gripper first; ``{q, pose, target}``; ``dry_run``: no motion, ``pose`` = the planned pose at ``pose`` (which way the symmetric gripper turns) |
 | ``handover_approach`` | ``{distance: 0.04, step: 0.005, frame}`` | linear along +z (the approach), ``{q, pose, ...}`` |
 | ``handover_retreat`` | ``{distance: 0.04, step: 0.005, frame}`` | linear along −z, ``{q, pose, ...}`` |
 
@@ -60,7 +60,10 @@ K_EXPECTED = {"give": 4, "take": 5, "rendezvous": 5}
 
 HANDOVER_DEFAULTS = {
     "negotiation": "ours",     # ours | thesis (rats_youbot.negotiation)
-    "tau": 0.03,               # m, T_τ along the giver's tool x axis (≥ one finger width, 0.016 m)
+    "tau": 0.026,              # m, T_τ along the giver's tool x axis: one finger width (0.016 m) + 0.010 m clear
+    "insertion": 0.006,        # m, the receiver's tool point past the giver's along its approach: twice the
+                               # depth of the object's centre behind the giver's fingertips (rats_youbot's
+                               # pick grips 3 mm above the floor: centre 3 mm deep) — the mirrored grasp
     "standoff": 0.04,          # m, linear approach / retreat along the tool z axes
     "step": 0.005,             # m, waypoint spacing of the linear stretches
     "min_distance": 0.45,      # m, closest xy distance between the arm bases
@@ -115,7 +118,8 @@ class HandoverPrepare(ArmAction):
               "properties": {"pose": POSE_SCHEMA, "frame": {"type": "string", "default": "map"},
                              "standoff": {"type": "number", "minimum": 0.0, "maximum": 0.2},
                              "step": {"type": "number", "minimum": 0.001, "maximum": 0.05},
-                             "open": {"type": "boolean", "default": False}}}
+                             "open": {"type": "boolean", "default": False},
+                             "dry_run": {"type": "boolean", "default": False}}}
 
     def plan(self, ctx, q_now):
         m = self.member
@@ -134,7 +138,7 @@ class HandoverPrepare(ArmAction):
         except rats_ik.UnreachableError as e:
             what = "the stand-off pose" if e.index == 0 else "the linear stretch (pose %d of %d)" % (e.index, len(poses) - 1)
             raise RatsError(ErrorCode.UNREACHABLE, "%s handover_prepare: %s is unreachable: %s" % (m.id, what, e))
-        return p.q[0], pre
+        return p.q[0], pre, p.q[-1]
 
     def target(self, ctx, q_now):
         return self.plan(ctx, q_now)[0]
@@ -142,11 +146,15 @@ class HandoverPrepare(ArmAction):
     def execute(self, ctx):
         m = self.member
         frame = ctx.params.get("frame", "map")
+        if ctx.params.get("dry_run"):    # the plan only: the pose the arm would take at the handover pose
+            q, pre, q_end = self.plan(ctx, m.require_q())
+            return {"q": _qlist(q_end), "pose": _map_pose(m, rats_ik.fk(q_end), frame),
+                    "target": _map_pose(m, pre, frame), "dry_run": True}
         if ctx.params.get("open"):
             m.run_local("gripper_open", {}, ctx)
         with m.arm_locked(ctx):
             q_now = m.require_q()
-            q, pre = self.plan(ctx, q_now)
+            q, pre, _ = self.plan(ctx, q_now)
             res = m.move_arm(q, ctx, what="handover stand-off")
             out = self.result(res)
             out.update({"pose": _map_pose(m, rats_ik.fk(res.q), frame), "target": _map_pose(m, pre, frame)})
@@ -200,15 +208,6 @@ def add_handover_actions(member):
 # ---- the core step -----------------------------------------------------------------------------
 def _as_matrix(v):
     return np.asarray(v, float)
-
-
-def _normalise(T, nominal):
-    """T turned by π about its z axis when its x axis points against ``nominal``'s (the symmetric
-    gripper may take a pose either way; the grasp geometry refers to the nominal one)."""
-    T = np.array(T, float)
-    if float(np.dot(T[:3, 0], np.asarray(nominal)[:3, 0])) < 0:
-        T[:3, :2] *= -1.0
-    return T
 
 
 class Messages:
@@ -298,8 +297,10 @@ class YoubotHandover:
         mobile = [m for m in (receiver, giver) if info[m].get("mobile")]
         mob = mobile[0] if mobile else receiver
         fix = giver if mob == receiver else receiver
+        delta = self._grasp_offset(ctx, giver)
+        shift = max(float(cfg["tau"]), 2.0 * abs(delta))
         t_neg = self.clock()
-        neg = self._negotiate(ctx, call, fix, mob, info, cfg)
+        neg = self._negotiate(ctx, call, fix, mob, info, cfg, shift, "fixed" if receiver == fix else "mobile")
         t_neg = round(self.clock() - t_neg, 3)
         T = {fix: neg["T_fixed"], mob: neg["T_mobile"]}
         log = {"variant": variant, "giver": giver, "receiver": receiver, "j": neg["rounds"],
@@ -309,7 +310,7 @@ class YoubotHandover:
         msgs = Messages(ctx, self.clock, self.log)
         parts = {"negotiation": t_neg}
         try:
-            iota = self._run(variant, call, giver, receiver, T, cfg, msgs, parts)
+            iota, delta_r = self._run(variant, call, giver, receiver, T, cfg, msgs, parts, delta, shift)
         except RatsError as e:
             log.update({"k": len(msgs.sent), "messages": msgs.sent, "t": round(self.clock() - t0, 3), "t_parts": parts,
                         "error_code": int(e.code), "error_message": e.message})
@@ -317,9 +318,24 @@ class YoubotHandover:
             e.params = dict(e.params, handover=log)
             raise
         log.update({"k": len(msgs.sent), "messages": msgs.sent, "t": round(self.clock() - t0, 3), "t_parts": parts,
-                    "iota": round(float(iota), 5) if iota is not None else None, "stamp": time.time()})
+                    "iota": round(float(iota), 5), "grasp_offset": round(float(delta_r), 4), "stamp": time.time()})
+        for who, value in ((giver, 0.0), (receiver, delta_r)):
+            try:
+                ctx.memory.set("handover/grasp/%s" % who, round(float(value), 5))
+            except Exception as e:
+                self.log("warn", "handover: grasp offset of %s not stored: %s" % (who, e))
         self._store(ctx, log)
         return log
+
+    @staticmethod
+    def _grasp_offset(ctx, member):
+        """m along the member's tool x axis from its tool point to the held object's centre
+        (memory handover/grasp/<member>, written by the last handover; 0 = a centred grasp)."""
+        try:
+            v = ctx.memory.get("handover/grasp/%s" % member, 0.0)
+            return float(v) if isinstance(v, (int, float)) else 0.0
+        except Exception:
+            return 0.0
 
     def _store(self, ctx, log, failed=False):
         try:
@@ -332,7 +348,7 @@ class YoubotHandover:
             log["variant"], log["giver"], log["receiver"], log.get("k"), log.get("j"), log.get("t", 0.0),
             log.get("iota"), (" FAILED: " + log.get("error_message", "")) if failed else ""))
 
-    def _negotiate(self, ctx, call, fix, mob, info, cfg):
+    def _negotiate(self, ctx, call, fix, mob, info, cfg, shift, receiver_side):
         drive = localize = None
         if info[mob].get("mobile"):
             def drive(x, y, move):
@@ -352,7 +368,7 @@ class YoubotHandover:
                 return _as_matrix(call(mob, "arm_base")["pose"])
         try:
             return N.negotiate(_as_matrix(info[fix]["pose"]), _as_matrix(info[mob]["pose"]), drive, localize,
-                               config={"rule": cfg["negotiation"], "tau": float(cfg["tau"]),
+                               config={"rule": cfg["negotiation"], "tau": float(shift), "receiver": receiver_side,
                                        "standoff": float(cfg["standoff"]), "min_distance": float(cfg["min_distance"]),
                                        "max_rounds": int(cfg["max_rounds"])},
                                log=lambda msg: self.log("info", "handover " + msg))
@@ -360,21 +376,32 @@ class YoubotHandover:
             raise RatsError(ErrorCode.NEGOTIATION_FAILED, "handover negotiation between %s and %s: %s" % (fix, mob, e.message),
                             {"j": e.rounds, "rounds": e.log})
 
-    def _run(self, variant, call, giver, receiver, T, cfg, msgs, parts):
-        """The variant's sequence; returns iota (m). On a failure: both arms to a safe state (the
-        giver keeps the object unless the receiver holds it), then the RatsError."""
-        so, step, tau = float(cfg["standoff"]), float(cfg["step"]), float(cfg["tau"])
+    def _run(self, variant, call, giver, receiver, T, cfg, msgs, parts, delta, shift):
+        """The variant's sequence; returns (iota m, the receiver's grasp offset m). On a failure:
+        both arms to a safe state (the giver keeps the object unless the receiver holds it), then
+        the RatsError. The giver goes to its negotiated pose; the receiver's follows from the
+        giver's planned (take, rendezvous) or reached (give) pose and its grasp offset ``delta``:
+        opposed, ``shift`` along the giver's x towards the object's centre, ``insertion`` deeper."""
+        so, step = float(cfg["standoff"]), float(cfg["step"])
         state = {"giver_open": False, "receiver_holds": False}
         lin = {"distance": so, "step": step, "frame": "map"}
+        sign = 1.0 if delta >= 0 else -1.0
 
-        def prep(agent, standoff, open_=False):
+        def prep(agent, standoff, open_=False, dry_run=False):
             return call(agent, "handover_prepare", {"pose": T[agent].tolist(), "frame": "map", "standoff": standoff,
-                                                    "step": step, "open": open_})
+                                                    "step": step, "open": open_, "dry_run": dry_run})
 
-        def grasp_target_from_giver(g_pose):
-            """The receiver's pose where the giver's reached pose puts the grasp (opposed, T_τ)."""
-            g = _normalise(_as_matrix(g_pose), T[giver])
-            return N.opposed(g, self._tau_sign(T, giver, receiver, tau) * tau)
+        def receiver_pose(g_pose):
+            """Where the giver's (planned or reached) pose puts the receiver's grasp."""
+            r = N.opposed(_as_matrix(g_pose), sign * shift)
+            r[:3, 3] += float(cfg["insertion"]) * r[:3, 2]
+            return r
+
+        def offset_after(g_pose, r_pose):
+            """The receiver's grasp offset: its tool point to the object's centre along its x."""
+            g, r = _as_matrix(g_pose), _as_matrix(r_pose)
+            centre = g[:3, 3] + delta * g[:3, 0]
+            return float(np.dot(centre - r[:3, 3], r[:3, 0]))
 
         def close_receiver():
             r = call(receiver, "gripper_close")
@@ -394,6 +421,7 @@ class YoubotHandover:
                 A, B = giver, receiver
                 ra = self._timed(parts, "move_A", prep, A, 0.0)
                 msgs.send(A, B, "ack: in position")
+                T[B] = receiver_pose(ra["pose"])
                 self._timed(parts, "move_B", prep, B, so, True)
                 rb = self._timed(parts, "near_B", call, B, "handover_approach", lin)
                 self._timed(parts, "close_B", close_receiver)
@@ -402,9 +430,10 @@ class YoubotHandover:
                 msgs.send(A, B, "ack: released")
                 self._timed(parts, "near_B_retreat", call, B, "handover_retreat", lin)
                 msgs.send(B, A, "release: clear")
-                iota = self._iota(grasp_target_from_giver(ra["pose"]), rb["pose"])
+                g_pose, r_pose = ra["pose"], rb["pose"]
             else:
                 A, B = receiver, giver
+                T[A] = receiver_pose(prep(B, so, dry_run=True)["pose"])
                 if variant == "take":
                     ra = self._timed(parts, "move_A", prep, A, 0.0, True)
                     msgs.send(A, B, "request: ready for the object")
@@ -413,9 +442,8 @@ class YoubotHandover:
                     msgs.send(B, A, "ack: in position")
                 else:   # rendezvous: both at once, the last stretch linear
                     def side(agent, open_, key):
-                        r1 = self._timed(parts, "move_" + key, prep, agent, so, open_)
-                        r2 = self._timed(parts, "near_" + key, call, agent, "handover_approach", lin)
-                        return r2 or r1
+                        self._timed(parts, "move_" + key, prep, agent, so, open_)
+                        return self._timed(parts, "near_" + key, call, agent, "handover_approach", lin)
                     ra, rb = self._parallel(lambda: side(A, True, "A"), lambda: side(B, False, "B"))
                     msgs.send(A, B, "ack: in position")
                     msgs.send(B, A, "ack: in position")
@@ -425,9 +453,10 @@ class YoubotHandover:
                 msgs.send(B, A, "ack: released")
                 self._timed(parts, "near_A", call, A, "handover_retreat", lin)
                 msgs.send(A, B, "release: clear")
-                iota = self._iota(grasp_target_from_giver(rb["pose"]), ra["pose"])
+                g_pose, r_pose = rb["pose"], ra["pose"]
+            iota = self._iota(receiver_pose(g_pose), r_pose)
             self._timed(parts, "candle", self._parallel, lambda: call(giver, "candle"), lambda: call(receiver, "candle"))
-            return iota
+            return iota, offset_after(g_pose, r_pose)
         except RatsError as e:
             if e.code in (ErrorCode.MEMBER_LOST, ErrorCode.ABORTED_BY_CORE):
                 raise                   # the core puts every member into its safe state
@@ -436,13 +465,6 @@ class YoubotHandover:
                 raise
             raise RatsError(ErrorCode.HANDOVER_FAILED, "handover %s %s -> %s failed: %s" % (variant, giver, receiver, e.message),
                             {"cause_code": int(e.code)})
-
-    @staticmethod
-    def _tau_sign(T, giver, receiver, tau):
-        """+1 or -1: T[receiver] = opposed(T[giver], sign * tau) for the negotiated pair (+1 when the
-        giver is the fixed arm, which the negotiation's T_τ refers to)."""
-        err = [np.linalg.norm(N.opposed(T[giver], sg * tau)[:3, 3] - T[receiver][:3, 3]) for sg in (1.0, -1.0)]
-        return 1.0 if err[0] <= err[1] else -1.0
 
     @staticmethod
     def _iota(expected, reached):

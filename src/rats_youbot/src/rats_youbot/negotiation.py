@@ -39,7 +39,7 @@ import rats_ik
 NEGOTIATION_DEFAULTS = {
     "rule": "ours",                 # ours | thesis
     "max_rounds": 10,               # rounds before NEGOTIATION_FAILED (failure class 2)
-    "tau": 0.03,                    # m, T_τ: mobile tool point along the fixed arm's tool x axis
+    "tau": 0.026,                   # m, T_τ: mobile tool point along the fixed arm's tool x axis (one finger width 0.016 m + 0.010 m clear)
     "standoff": 0.04,               # m, linear approach / retreat along the tool z axes
     "pitch_deg": [-45.0, 75.0, 5.0],  # deg: min, max, step of the fixed arm's approach pitch (down > 0)
     "s_range": [0.15, 0.60],        # m: fixed tool point's horizontal distance from its base
@@ -50,6 +50,9 @@ NEGOTIATION_DEFAULTS = {
     "max_distance": 1.50,           # m, farthest the mobile arm may stand
     "thesis_min_distance": 0.45,    # m, thesis rule: below this back off by 10 %
     "mobile_reach": 0.70,           # m, the reach scan of the mobile arm covers 0 .. this
+    "receiver": None,               # "fixed" | "mobile" | None: that arm must also reach its pose with
+                                    # T_τ on the other side (the receiver's grasp follows the giver's
+                                    # off-centre grasp, whose side is known only once the giver moves)
 }
 
 
@@ -75,6 +78,13 @@ def opposed(T, tau):
     """The partner's tool pose for tool pose T (4x4): turned by π about T's x axis, shifted by tau
     along it (approach axes opposed, fingers parallel, never on the same spot)."""
     return np.asarray(T, float) @ _rot_x_pi_shift(tau)
+
+
+def _shift_x(T, d):
+    """Poses (N, 4, 4) moved by d along their own x axes."""
+    T = np.array(T, float)
+    T[..., :3, 3] += d * T[..., :3, 0]
+    return T
 
 
 def plane_poses(origin, u, rho, z, pitch):
@@ -207,7 +217,11 @@ class FixedSide:
         lo, hi, st = c["pitch_deg"]
         P = np.radians(np.arange(lo, hi + 1e-9, st))
         pp, ss, zz = np.meshgrid(P, S, Z, indexing="ij")
-        ok = F.reachable_with_standoff(plane_poses(F.xy, plane.u, ss, zz, pp), c["standoff"])
+        T_f = plane_poses(F.xy, plane.u, ss, zz, pp)
+        ok = F.reachable_with_standoff(T_f, c["standoff"])
+        if c.get("receiver") == "fixed":    # the other side: T_f shifted by 2 tau along its x
+            idx = np.flatnonzero(ok)
+            ok[idx] = F.reachable_with_standoff(_shift_x(T_f[idx], 2.0 * float(c["tau"])), c["standoff"])
         ok = ok.reshape(pp.shape)
         k = int(round(float(c["margin"]) / g))
         if k > 0:   # erosion in s and z: the neighbours within margin are reachable too
@@ -288,11 +302,21 @@ class MobileSide:
     def reaches(self, plane, T_m, margin=0.0):
         """Bool (N,): reachable (with the stand-off) from where the mobile base stands, and from
         ``margin`` m nearer and farther along the line."""
-        M, so = plane.mobile, float(self.c["standoff"])
-        ok = M.reachable_with_standoff(T_m, so)
+        M = plane.mobile
+        ok = self._ok(M, T_m)
         if margin > 0:
             for dm in (margin, -margin):
-                ok &= M.reachable_with_standoff(self._moved(plane, T_m, dm), so)
+                ok &= self._ok(M, self._moved(plane, T_m, dm))
+        return ok
+
+    def _ok(self, M, T_m):
+        """Reachable with the stand-off (and, for a mobile receiver, with T_τ on the other side)."""
+        so = float(self.c["standoff"])
+        ok = M.reachable_with_standoff(T_m, so)
+        if self.c.get("receiver") == "mobile":
+            T_m = np.asarray(T_m, float).reshape(-1, 4, 4)
+            idx = np.flatnonzero(ok)
+            ok[idx] = M.reachable_with_standoff(_shift_x(T_m[idx], -2.0 * float(self.c["tau"])), so)
         return ok
 
     def intervals(self, plane, T_m):
@@ -311,7 +335,7 @@ class MobileSide:
         T = np.repeat(T_m[:, None], len(R), axis=1)
         T[:, :, 0, 3] += deltas * plane.u[0]
         T[:, :, 1, 3] += deltas * plane.u[1]
-        ok = M.reachable_with_standoff(T.reshape(-1, 4, 4), so).reshape(deltas.shape)
+        ok = self._ok(M, T.reshape(-1, 4, 4)).reshape(deltas.shape)
         ok &= (d_new >= c["min_distance"] - 1e-9) & (d_new <= c["max_distance"] + 1e-9)
         k = int(round(margin / g))
         if k > 0:   # the neighbours within margin are reachable too

@@ -42,8 +42,12 @@ class FakeLab:
         return T[:2, 3] - ROSE_BASE_TO_ARM * T[:2, 0]
 
     def send(self, agent, action, params, timeout, cancel):
+        if action == "handover_prepare" and params.get("dry_run"):
+            action = "plan"           # no motion: the planned pose at the handover pose
         with self.lock:
             self.calls.append((agent, action))
+        if action == "plan":
+            return {"pose": params["pose"], "dry_run": True}
         if action == "arm_base":
             return {"pose": self.base[agent].tolist(), "frame": "map", "holding": self.holding[agent],
                     "mobile": agent == "rose"}
@@ -118,7 +122,7 @@ def task(giver="rose", receiver="dummy", variant="give"):
 
 
 def motions(lab):
-    return [c for c in lab.calls if c[1] not in ("arm_base", "loc", "move_base")]
+    return [c for c in lab.calls if c[1] not in ("arm_base", "loc", "move_base", "plan")]
 
 
 EXPECTED = {
@@ -259,3 +263,31 @@ def test_prepare_out_of_reach_is_unreachable_and_nothing_moves(dummy):
     with pytest.raises(RatsError) as e:
         dummy.run_local("handover_prepare", {"pose": far.tolist()})
     assert e.value.code == ErrorCode.UNREACHABLE and len(dummy.io.arm.arm_commands) == n
+
+
+def test_a_second_handover_mirrors_the_off_centre_grasp_through_the_object_centre():
+    """Rose grips the object centred; Dummy receives it T_τ off-centre (memory handover/grasp);
+    handing it back, Rose's grasp lands T_τ on the other side of the centre, not 2 T_τ away."""
+    lab = FakeLab()
+    core = make_core(lab)
+    tau = H.HANDOVER_DEFAULTS["tau"]
+    core.run_task_text(task())
+    assert core.memory.get("handover/grasp/dummy") == pytest.approx(-tau, abs=1e-4)
+    assert core.memory.get("handover/grasp/rose") == 0.0
+    seen = {}
+    send = lab.send
+
+    def spy(agent, action, params, timeout, cancel):
+        out = send(agent, action, params, timeout, cancel)
+        if action == "handover_approach" and agent == "rose":
+            seen["rose"] = np.array(out["pose"])
+        if action == "handover_prepare" and agent == "dummy" and not params.get("dry_run"):
+            seen["dummy"] = np.array(out["pose"])
+        return out
+    core.send = spy
+    core.run_task_text(task(giver="dummy", receiver="rose"))
+    d, r = seen["dummy"], seen["rose"]
+    centre = d[:3, 3] - tau * d[:3, 0]            # Dummy's grasp offset -tau along its x
+    along = np.dot(r[:3, 3] - centre, d[:3, 0])
+    assert abs(along) == pytest.approx(tau, abs=1e-6) and np.sign(along) == -1.0
+    assert core.memory.get("handover/grasp/rose") == pytest.approx(tau, abs=1e-4)

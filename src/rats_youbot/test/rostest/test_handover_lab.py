@@ -1,0 +1,217 @@
+#!/usr/bin/env python3
+"""rostest: the handover between Rose and Dummy in lab_sim (noise off), through rats_core."""
+import json
+import math
+import os
+import shutil
+import sys
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+import tf2_ros
+from brics_actuator.msg import JointPositions
+from geometry_msgs.msg import PoseStamped, TransformStamped
+
+import rats_ik
+from lab_sim.srv import PlaceObject
+from lab_sim.testing import rose_arm_base_from_truth, LabClient, Latest, wait_until
+from lab_sim.world import load_config
+from rats import RatsError
+from rats.client import RatsClient
+from rats_msgs.error_codes import ErrorCode
+from rats_msgs.srv import MemoryGet, MemorySet
+from rats_youbot.arm import ARM_JOINTS, FINGERS
+
+OBJ = (1.21, 1.18, 0.3)     # map x, y, yaw: in front of Rose's start pose (rats_youbot's pick test)
+GRASP_Z = 0.003             # tool point 3 mm above the floor
+HANDOVER_ARM_XY = (2.0, 2.75)   # Rose's arm base for the handover: 0.70 m in front of Dummy's
+
+
+def task(giver, receiver, variant):
+    return "steps:\n  - handover: {giver: %s, receiver: %s, variant: %s}\n" % (giver, receiver, variant)
+
+
+class HandoverLab(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_handover_lab")
+        cls.client = RatsClient(connect_timeout=30.0)
+        cls.lab = {r: LabClient(r) for r in ("dummy", "rose")}
+        cls.obj = Latest("/lab_sim/ground_truth/object", PoseStamped)
+        for r, c in cls.lab.items():
+            assert wait_until(lambda: c.js.msg is not None, 60.0), "no joint states from lab_sim for " + r
+        assert wait_until(lambda: cls._members() >= {"dummy", "rose"}, 60.0), "members not registered"
+        # map -> rose/odom: exact without noise (odometry starts at Rose's start pose); a test
+        # fixture standing in for Rose's localization, published only if nobody else does
+        buf = tf2_ros.Buffer()
+        cls._listener = tf2_ros.TransformListener(buf)
+        try:
+            buf.lookup_transform("map", "rose/odom", rospy.Time(0), rospy.Duration(3.0))
+        except tf2_ros.TransformException:
+            b = load_config()["robots"]["rose"]["base"]
+            t = TransformStamped()
+            t.header.stamp, t.header.frame_id, t.child_frame_id = rospy.Time.now(), "map", "rose/odom"
+            t.transform.translation.x, t.transform.translation.y = b["xyz"][0], b["xyz"][1]
+            t.transform.rotation.z, t.transform.rotation.w = math.sin(b["yaw"] / 2), math.cos(b["yaw"] / 2)
+            cls._static = tf2_ros.StaticTransformBroadcaster()
+            cls._static.sendTransform(t)
+
+    @classmethod
+    def _members(cls):
+        try:
+            return set(cls.client.call("rats_core", "members", {}, timeout=5.0).get("members", {}))
+        except RatsError:
+            return set()
+
+    @classmethod
+    def tearDownClass(cls):
+        d = os.path.dirname(rospy.get_param("/rats_core/memory_file", ""))
+        if d.startswith("/tmp/rats_handover_lab"):
+            shutil.rmtree(d, ignore_errors=True)
+
+    # -- helpers -------------------------------------------------------------------------------
+    def q(self, robot):
+        j = self.lab[robot].joints()
+        return np.array([j[n] for n in ARM_JOINTS]), np.array([j[n] for n in FINGERS])
+
+    def settle(self, seconds=0.5):
+        t0 = rospy.get_time()
+        wait_until(lambda: rospy.get_time() > t0 + seconds, 10.0)
+
+    def rose_arm_base(self):
+        return rose_arm_base_from_truth(self.lab["rose"].truth.get().pose)
+
+    def pick_up_with_rose(self):
+        place = rospy.ServiceProxy("/lab_sim/place_object", PlaceObject)
+        self.assertTrue(place(*OBJ).success)
+        self.settle(0.5)
+        grasp = np.linalg.inv(self.rose_arm_base()) @ rats_ik.pose(OBJ[0], OBJ[1], GRASP_Z, 0.0, math.pi, OBJ[2])
+        above = grasp.copy()
+        above[:3, 3] -= 0.04 * grasp[:3, 2]
+        c = self.client
+        c.call("rose", "candle", {}, timeout=60.0)
+        c.call("rose", "gripper_open", {}, timeout=30.0)
+        c.call("rose", "move_to_pose", {"pose": above.tolist(), "symmetric_gripper": True}, timeout=60.0)
+        c.call("rose", "approach", {"distance": 0.04}, timeout=60.0)
+        self.assertTrue(c.call("rose", "gripper_close", {}, timeout=30.0)["holding"])
+        c.call("rose", "candle", {}, timeout=60.0)
+        self.assertTrue(wait_until(lambda: self.obj.get().pose.position.z > 0.6, 10.0))
+
+    def drive_rose_arm_to(self, xy, tol=0.01, timeout=90.0, v_max=0.15, accel=0.1):
+        """cmd_vel closed on ground truth (test set-up; RATS itself never reads it), speed and
+        acceleration limited so that the held object stays in the gripper."""
+        rose = self.lab["rose"]
+        ok, v, period = False, np.zeros(2), 0.05
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            T = self.rose_arm_base()
+            e = np.array(xy) - T[:2, 3]
+            if np.linalg.norm(e) < tol and np.linalg.norm(v) < 0.02:
+                ok = True
+                break
+            yaw = math.atan2(T[1, 0], T[0, 0])
+            c, s = math.cos(yaw), math.sin(yaw)
+            want = np.array([c * e[0] + s * e[1], -s * e[0] + c * e[1]])     # in Rose's base frame
+            n = np.linalg.norm(want)
+            speed = min(v_max, math.sqrt(2 * accel * 0.8 * n), 1.5 * n)
+            want = want / n * speed if n > 1e-9 else want
+            dv = want - v
+            if np.linalg.norm(dv) > accel * period:
+                dv = dv / np.linalg.norm(dv) * accel * period
+            v = v + dv
+            rose.drive(float(v[0]), float(v[1]), 0.0)
+            time.sleep(period)
+        for _ in range(5):
+            rose.drive(0.0, 0.0, 0.0)
+            time.sleep(period)
+        self.assertTrue(ok, "Rose did not reach %s (at %s)" % (xy, self.rose_arm_base()[:2, 3]))
+        self.settle(0.5)
+        self.assertGreater(self.obj.get().pose.position.z, 0.6, "Rose lost the object while driving")
+
+    def dummy_tool_in_map(self):
+        t = load_config()["robots"]["dummy"]["arm_base"]
+        B = rats_ik.pose(*t["xyz"], 0.0, 0.0, t["yaw"])
+        return (B @ rats_ik.fk(self.q("dummy")[0]))[:3, 3]
+
+    def rose_tool_in_map(self):
+        return (self.rose_arm_base() @ rats_ik.fk(self.q("rose")[0]))[:3, 3]
+
+    def run_handover(self, giver, receiver, variant):
+        res = self.client.call("rats_core", "run_task", {"task": task(giver, receiver, variant)}, timeout=240.0)
+        log = res["handovers"][-1]
+        rospy.loginfo("handover %s %s -> %s: k=%s j=%s t=%.1f s iota=%s m parts=%s", variant, giver, receiver,
+                      log["k"], log["j"], log["t"], log["iota"], log["t_parts"])
+        return log
+
+    def assert_holds(self, robot):
+        """Ground truth: the object sits between that robot's fingertips (within 3 cm) and is off the table."""
+        tool = self.dummy_tool_in_map() if robot == "dummy" else self.rose_tool_in_map()
+        p = self.obj.get().pose.position
+        d = np.linalg.norm(np.array([p.x, p.y, p.z]) - tool)
+        self.assertLess(d, 0.03, "object %.3f m from %s's tool point" % (d, robot))
+        self.assertGreater(p.z, 0.5)
+
+    def assert_candle(self, robot):
+        self.assertLessEqual(np.abs(self.q(robot)[0] - rats_ik.CANDLE).max(), 0.02, robot)
+
+    # -- tests ---------------------------------------------------------------------------------
+    def test_1_give_rose_to_dummy(self):
+        self.pick_up_with_rose()
+        self.drive_rose_arm_to(HANDOVER_ARM_XY)
+        log = self.run_handover("rose", "dummy", "give")
+        self.assertEqual(log["k"], 4)
+        self.assertEqual(log["j"], 1)
+        self.settle(1.0)
+        self.assert_holds("dummy")
+        self.assert_candle("dummy")
+        self.assert_candle("rose")
+        self.assertLess(log["iota"], 0.01)
+        self.assertEqual(self._memory_get("handover/log/0")["k"], 4)
+
+    def test_2_rendezvous_back_to_rose_then_take(self):
+        log = self.run_handover("dummy", "rose", "rendezvous")     # both arms move at once
+        self.assertEqual(log["k"], 5)
+        self.settle(1.0)
+        self.assert_holds("rose")
+        self.assert_candle("dummy")
+        log = self.run_handover("rose", "dummy", "take")           # Dummy fetches it
+        self.assertEqual(log["k"], 5)
+        self.settle(1.0)
+        self.assert_holds("dummy")
+        self.assert_candle("rose")
+
+    def test_3_receiver_that_misses_fails_class_3_giver_never_opens(self):
+        # the object vanishes from Dummy's gripper (put on the floor): Rose closes on nothing
+        place = rospy.ServiceProxy("/lab_sim/place_object", PlaceObject)
+        self.assertTrue(place(3.5, 1.0, 0.0).success)
+        grip = Latest("/dummy/arm_1/gripper_controller/position_command", JointPositions, keep_all=True)
+        self.settle(0.5)
+        with self.assertRaises(RatsError) as e:
+            self.run_handover("dummy", "rose", "give")
+        self.assertEqual(e.exception.code, ErrorCode.HANDOVER_FAILED, e.exception)
+        opened = [v.value for m in grip.all for v in m.positions if v.value > 0.005]
+        self.assertEqual(opened, [], "Dummy's gripper was told to open")
+        log = self._memory_get("handover/log")
+        last = log[max(log, key=int)]
+        self.assertEqual(last["error_code"], int(ErrorCode.HANDOVER_FAILED))
+        self.settle(1.0)
+        self.assert_candle("dummy")
+        self.assert_candle("rose")
+
+    def _memory_set(self, path, value):
+        rospy.wait_for_service("/rats_core/memory/set", timeout=10.0)
+        r = rospy.ServiceProxy("/rats_core/memory/set", MemorySet)(path=path, json=json.dumps(value))
+        self.assertEqual(r.error_code, 0, r.error_message)
+
+    def _memory_get(self, path):
+        rospy.wait_for_service("/rats_core/memory/get", timeout=10.0)
+        r = rospy.ServiceProxy("/rats_core/memory/get", MemoryGet)(path=path)
+        self.assertEqual(r.error_code, 0, r.error_message)
+        return json.loads(r.json)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("rats_youbot", "handover_lab", HandoverLab, sys.argv)
