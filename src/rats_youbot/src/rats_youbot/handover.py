@@ -79,7 +79,7 @@ def _map_pose(member, T_local, frame):
         T = T_local
     else:
         T = _lookup(member, frame) @ T_local
-    return [[round(float(v), 6) for v in row] for row in T]
+    return [[round(float(v), 9) for v in row] for row in T]
 
 
 def _lookup(member, frame):
@@ -207,7 +207,13 @@ def add_handover_actions(member):
 
 # ---- the core step -----------------------------------------------------------------------------
 def _as_matrix(v):
-    return np.asarray(v, float)
+    """A 4x4 pose from a member's (rounded) JSON: the rotation re-orthonormalised (SVD)."""
+    T = np.array(v, float)
+    if T.shape == (4, 4):
+        U, _, Vt = np.linalg.svd(T[:3, :3])
+        T[:3, :3] = U @ Vt
+        T[3] = (0.0, 0.0, 0.0, 1.0)
+    return T
 
 
 class Messages:
@@ -356,8 +362,11 @@ class YoubotHandover:
                 loc = call(mob, "loc")
                 arm_now = _as_matrix(call(mob, "arm_base")["pose"])[:2, 3]
                 bx, by = float(loc["x"]) + x - arm_now[0], float(loc["y"]) + y - arm_now[1]
+                goal = {"x": bx, "y": by}
+                if cfg["negotiation"] == "thesis":
+                    goal["max_moves"] = 1   # the thesis takes the reached pose as the new fact, uncorrected
                 try:
-                    call(mob, "move_base", {"x": bx, "y": by})
+                    call(mob, "move_base", goal)
                 except RatsError as e:
                     if e.code in (ErrorCode.ABORTED_BY_CORE, ErrorCode.MEMBER_LOST, ErrorCode.TIMEOUT):
                         raise

@@ -291,3 +291,12 @@ def test_a_second_handover_mirrors_the_off_centre_grasp_through_the_object_centr
     along = np.dot(r[:3, 3] - centre, d[:3, 0])
     assert abs(along) == pytest.approx(tau, abs=1e-6) and np.sign(along) == -1.0
     assert core.memory.get("handover/grasp/rose") == pytest.approx(tau, abs=1e-4)
+
+
+def test_poses_rounded_in_json_become_valid_pose_params_again():
+    from rats_youbot.member import to_pose_matrix
+    T = rats_ik.pose(2.0, 2.9, 0.53, 0.3, -0.7, 1.9)
+    rounded = np.round(T, 6)
+    back = H._as_matrix(rounded.tolist())
+    assert np.abs(back - T).max() < 2e-6
+    to_pose_matrix(back)        # orthonormal and right-handed: accepted by handover_prepare
