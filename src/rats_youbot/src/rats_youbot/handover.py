@@ -61,9 +61,12 @@ K_EXPECTED = {"give": 4, "take": 5, "rendezvous": 5}
 HANDOVER_DEFAULTS = {
     "negotiation": "ours",     # ours | thesis (rats_youbot.negotiation)
     "tau": 0.026,              # m, T_τ along the giver's tool x axis: one finger width (0.016 m) + 0.010 m clear
-    "insertion": 0.006,        # m, the receiver's tool point past the giver's along its approach: twice the
-                               # depth of the object's centre behind the giver's fingertips (rats_youbot's
-                               # pick grips 3 mm above the floor: centre 3 mm deep) — the mirrored grasp
+    "insertion": 0.0,          # m, the receiver's tool point past the giver's along its approach (twice the
+                               # depth of the object's centre behind the giver's fingertips = the mirrored
+                               # grasp). 0: the giver holds the object with its centre at the fingertips
+                               # (a pick at half the object's height) and the receiver grips the half that
+                               # sticks out; with 6 mm the fingers' regions overlap and Dummy stalled on
+                               # Rose's gripper in lab_sim
     "standoff": 0.04,          # m, linear approach / retreat along the tool z axes
     "step": 0.005,             # m, waypoint spacing of the linear stretches
     "min_distance": 0.45,      # m, closest xy distance between the arm bases

@@ -26,8 +26,9 @@ from rats_msgs.srv import MemoryGet, MemorySet
 from rats_youbot.arm import ARM_JOINTS, FINGERS
 
 OBJ = (1.21, 1.18, 0.3)     # map x, y, yaw: in front of Rose's start pose (rats_youbot's pick test)
-GRASP_Z = 0.003             # tool point 3 mm above the floor
+GRASP_Z = 0.006             # tool point at the object's half height: half of it sticks out beyond the fingertips for the receiver
 HANDOVER_ARM_XY = (2.0, 2.75)   # Rose's arm base for the handover: 0.70 m in front of Dummy's
+START_ARM_XY = (1.457, 1.2)     # Rose's arm base at her start pose (lab.yaml), where she picks
 
 
 def task(giver, receiver, variant):
@@ -100,7 +101,7 @@ class HandoverLab(unittest.TestCase):
         c.call("rose", "candle", {}, timeout=60.0)
         self.assertTrue(wait_until(lambda: self.obj.get().pose.position.z > 0.6, 10.0))
 
-    def drive_rose_arm_to(self, xy, tol=0.01, timeout=90.0, v_max=0.15, accel=0.1):
+    def drive_rose_arm_to(self, xy, tol=0.01, timeout=90.0, v_max=0.15, accel=0.1, check_object=True):
         """cmd_vel closed on ground truth (test set-up; RATS itself never reads it), speed and
         acceleration limited so that the held object stays in the gripper."""
         rose = self.lab["rose"]
@@ -129,7 +130,8 @@ class HandoverLab(unittest.TestCase):
             time.sleep(period)
         self.assertTrue(ok, "Rose did not reach %s (at %s)" % (xy, self.rose_arm_base()[:2, 3]))
         self.settle(0.5)
-        self.assertGreater(self.obj.get().pose.position.z, 0.6, "Rose lost the object while driving")
+        if check_object:
+            self.assertGreater(self.obj.get().pose.position.z, 0.6, "Rose lost the object while driving")
 
     def dummy_tool_in_map(self):
         t = load_config()["robots"]["dummy"]["arm_base"]
@@ -157,33 +159,40 @@ class HandoverLab(unittest.TestCase):
     def assert_candle(self, robot):
         self.assertLessEqual(np.abs(self.q(robot)[0] - rats_ik.CANDLE).max(), 0.02, robot)
 
-    # -- tests ---------------------------------------------------------------------------------
-    def test_1_give_rose_to_dummy(self):
+    def fetch_and_hand_over(self, variant):
+        """Rose fetches the object from the floor near her start pose and hands it to Dummy."""
+        self.drive_rose_arm_to(START_ARM_XY, v_max=0.3, accel=0.3, check_object=False)
         self.pick_up_with_rose()
         self.drive_rose_arm_to(HANDOVER_ARM_XY)
-        log = self.run_handover("rose", "dummy", "give")
-        self.assertEqual(log["k"], 4)
+        log = self.run_handover("rose", "dummy", variant)
+        self.assertEqual(log["k"], {"give": 4, "take": 5, "rendezvous": 5}[variant])
         self.assertEqual(log["j"], 1)
-        self.settle(1.0)
-        self.assert_holds("dummy")
-        self.assert_candle("dummy")
-        self.assert_candle("rose")
         self.assertLess(log["iota"], 0.01)
-        self.assertEqual(self._memory_get("handover/log/0")["k"], 4)
-
-    def test_2_rendezvous_back_to_rose_then_take(self):
-        log = self.run_handover("dummy", "rose", "rendezvous")     # both arms move at once
-        self.assertEqual(log["k"], 5)
-        self.settle(1.0)
-        self.assert_holds("rose")
-        self.assert_candle("dummy")
-        log = self.run_handover("rose", "dummy", "take")           # Dummy fetches it
-        self.assertEqual(log["k"], 5)
         self.settle(1.0)
         self.assert_holds("dummy")
+        self.assert_candle("dummy")
         self.assert_candle("rose")
+        self.assertLess(self.q("rose")[1].sum(), 0.023 + 1e-3)
+        return log
 
-    def test_3_receiver_that_misses_fails_class_3_giver_never_opens(self):
+    def let_dummy_drop_it(self):
+        self.client.call("dummy", "gripper_open", {}, timeout=30.0)
+
+    # -- tests ---------------------------------------------------------------------------------
+    def test_1_give(self):
+        self.fetch_and_hand_over("give")
+        n = max(self._memory_get("handover/log"), key=int)
+        self.assertEqual(self._memory_get("handover/log/%s" % n)["k"], 4)
+        self.let_dummy_drop_it()
+
+    def test_2_take(self):
+        self.fetch_and_hand_over("take")
+        self.let_dummy_drop_it()
+
+    def test_3_rendezvous(self):
+        self.fetch_and_hand_over("rendezvous")     # Dummy keeps it for test 4
+
+    def test_4_receiver_that_misses_fails_class_3_giver_never_opens(self):
         # the object vanishes from Dummy's gripper (put on the floor): Rose closes on nothing
         place = rospy.ServiceProxy("/lab_sim/place_object", PlaceObject)
         self.assertTrue(place(3.5, 1.0, 0.0).success)
@@ -195,8 +204,7 @@ class HandoverLab(unittest.TestCase):
         opened = [v.value for m in grip.all for v in m.positions if v.value > 0.005]
         self.assertEqual(opened, [], "Dummy's gripper was told to open")
         log = self._memory_get("handover/log")
-        last = log[max(log, key=int)]
-        self.assertEqual(last["error_code"], int(ErrorCode.HANDOVER_FAILED))
+        self.assertEqual(log[max(log, key=int)]["error_code"], int(ErrorCode.HANDOVER_FAILED))
         self.settle(1.0)
         self.assert_candle("dummy")
         self.assert_candle("rose")
