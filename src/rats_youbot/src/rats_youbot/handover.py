@@ -52,7 +52,7 @@ from rats.handover import set_handover
 from rats_msgs.error_codes import ErrorCode
 
 from rats_youbot import negotiation as N
-from rats_youbot.member import POSE_SCHEMA, Approach, ArmAction, _pose_list, _qlist, to_pose_matrix
+from rats_youbot.member import POSE_SCHEMA, Approach, ArmAction, _qlist, to_pose_matrix
 
 REQUIRED_ACTIONS = ("arm_base", "handover_prepare", "handover_approach", "handover_retreat", "gripper_open",
                     "gripper_close", "candle")
@@ -61,12 +61,11 @@ K_EXPECTED = {"give": 4, "take": 5, "rendezvous": 5}
 HANDOVER_DEFAULTS = {
     "negotiation": "ours",     # ours | thesis (rats_youbot.negotiation)
     "tau": 0.026,              # m, T_τ along the giver's tool x axis: one finger width (0.016 m) + 0.010 m clear
-    "insertion": 0.0,          # m, the receiver's tool point past the giver's along its approach (twice the
-                               # depth of the object's centre behind the giver's fingertips = the mirrored
-                               # grasp). 0: the giver holds the object with its centre at the fingertips
-                               # (a pick at half the object's height) and the receiver grips the half that
-                               # sticks out; with 6 mm the fingers' regions overlap and Dummy stalled on
-                               # Rose's gripper in lab_sim
+    "insertion": 0.003,        # m, the receiver's tool point past the giver's along its approach. The giver
+                               # holds the object's centre at its fingertips (a pick at half the object's
+                               # height); the receiver grips the half that sticks out plus 3 mm (0 missed
+                               # once in lab_sim; 6 mm made the fingers' regions overlap and Dummy stalled
+                               # on Rose's gripper after a 3 mm-deep pick)
     "standoff": 0.04,          # m, linear approach / retreat along the tool z axes
     "step": 0.005,             # m, waypoint spacing of the linear stretches
     "min_distance": 0.45,      # m, closest xy distance between the arm bases

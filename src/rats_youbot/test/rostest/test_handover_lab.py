@@ -17,13 +17,13 @@ from geometry_msgs.msg import PoseStamped, TransformStamped
 
 import rats_ik
 from lab_sim.srv import PlaceObject
-from lab_sim.testing import rose_arm_base_from_truth, LabClient, Latest, wait_until
+from lab_sim.testing import LabClient, Latest, wait_until
 from lab_sim.world import load_config
 from rats import RatsError
 from rats.client import RatsClient
 from rats_msgs.error_codes import ErrorCode
 from rats_msgs.srv import MemoryGet, MemorySet
-from rats_youbot.arm import ARM_JOINTS, FINGERS
+from test_youbot_lab import YoubotLab
 
 OBJ = (1.21, 1.18, 0.3)     # map x, y, yaw: in front of Rose's start pose (rats_youbot's pick test)
 GRASP_Z = 0.006             # tool point at the object's half height: half of it sticks out beyond the fingertips for the receiver
@@ -60,12 +60,12 @@ class HandoverLab(unittest.TestCase):
             cls._static = tf2_ros.StaticTransformBroadcaster()
             cls._static.sendTransform(t)
 
-    @classmethod
-    def _members(cls):
-        try:
-            return set(cls.client.call("rats_core", "members", {}, timeout=5.0).get("members", {}))
-        except RatsError:
-            return set()
+    # the arm members' rostest's helpers: members registered, joints and fingers, sim-time wait,
+    # rose/arm_link_0 in map from ground truth
+    _members = YoubotLab.__dict__["_members"]
+    q = YoubotLab.q
+    settle = YoubotLab.settle
+    rose_arm_base = YoubotLab.rose_arm_base
 
     @classmethod
     def tearDownClass(cls):
@@ -74,17 +74,6 @@ class HandoverLab(unittest.TestCase):
             shutil.rmtree(d, ignore_errors=True)
 
     # -- helpers -------------------------------------------------------------------------------
-    def q(self, robot):
-        j = self.lab[robot].joints()
-        return np.array([j[n] for n in ARM_JOINTS]), np.array([j[n] for n in FINGERS])
-
-    def settle(self, seconds=0.5):
-        t0 = rospy.get_time()
-        wait_until(lambda: rospy.get_time() > t0 + seconds, 10.0)
-
-    def rose_arm_base(self):
-        return rose_arm_base_from_truth(self.lab["rose"].truth.get().pose)
-
     def pick_up_with_rose(self):
         place = rospy.ServiceProxy("/lab_sim/place_object", PlaceObject)
         self.assertTrue(place(*OBJ).success)
