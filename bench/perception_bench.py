@@ -8,6 +8,10 @@ Figures (medians over repeated runs, one process, whatever else the machine is d
     (PCL core) vs the same steps in Open3D 0.20 (goal <= 40 ms and >= 2x faster at equal
     accuracy), with each one's error against the fixture's ground truth.
 
+Scenes (issue 11 item 7: <= 20 ms per 640x480 frame in every scene): the fixture, and two
+ray-cast lab.yaml scenes (make_perception_fixture.synthetic) without and with a same-colour
+distractor of >= 10 000 points near the camera; ours is timed on each.
+
 Open3D runs twice: "o3d same steps" uses our plane strategy (RANSAC on an even 5000-point
 subsample, HSV before the floor test) so it is the same algorithm; "o3d naive" fits the plane on
 every point as Open3D's tutorial does. Open3D uses all cores (OpenMP); the PCL core one thread.
@@ -30,12 +34,12 @@ PLANE_T, CLUSTER_T, MIN_PTS, PLANE_SAMPLE = 0.005, 0.02, 30, 5000  # Hawk settin
 ABS_TOL = 0.012  # m, match_object slack for depth noise at the wall camera's range
 
 
-def timeit(fn, n):
+def timeit(fn, n, clock=time.perf_counter):
     out, ts = None, []
     for _ in range(n):
-        t0 = time.perf_counter()
+        t0 = clock()
         out = fn()
-        ts.append(time.perf_counter() - t0)
+        ts.append(clock() - t0)
     return statistics.median(ts) * 1e3, out
 
 
@@ -142,6 +146,35 @@ def nearest(dets, cam_xyz, cam_rot, truth):
     return min(dets, key=lambda d: np.linalg.norm((cam_xyz + cam_rot @ d["center"])[:2] - truth["xy"]))
 
 
+def scenes(lo, hi, size):
+    """Our pipeline on the ray-cast lab scene without and with the big same-colour distractor:
+    {name: (median ms, colour points, matched?)}."""
+    import yaml
+    import rats_perception as rp
+    sys.path.insert(0, os.path.join(HERE, "fixtures"))
+    import make_perception_fixture as mpf
+    with open(mpf.LAB) as f:
+        lab = yaml.safe_load(f)
+    out = {}
+    for name, big in (("plain", False), ("distractor", True)):
+        cloud, _, _, _ = mpf.synthetic(lab, 1, big_distractor=big)
+        flat = np.ascontiguousarray(cloud.reshape(-1, 6), dtype=np.float32)
+
+        def run():
+            dets, info = rp.detect_objects(flat, lo, hi, PLANE_T, CLUSTER_T, MIN_PTS, return_info=True)
+            return rp.match_object(dets, size, 0.3, ABS_TOL), info
+
+        run()
+        # CPU time of this process (the core is one thread): on a shared machine wall time
+        # mostly measures the other processes
+        t, (det, info) = timeit(run, 20, time.process_time)
+        out[name] = (t, info["num_colour"], det is not None)
+        print("[perception] scene %-10s (ray-cast lab.yaml%s): %8.2f ms CPU, %6d points of the object's colour, object %s"
+              % (name, ", 0.6 x 0.35 m same-colour box" if big else "", t, info["num_colour"],
+                 "matched" if det is not None else "NOT matched"))
+    return out
+
+
 def main():
     import rats_perception as rp
     import sensor_msgs.point_cloud2 as pc2
@@ -181,6 +214,11 @@ def main():
     out("Hawk pipeline, rats_perception (PCL)", t_ours, "ms", goal="<= 40 ms", met=t_ours <= 40)
     out("Hawk pipeline xy error, rats_perception (matched)", e_ours[0] * 1e3, "mm")
     print("[perception] goal pipeline <= 40 ms: %s (%.1f ms)" % ("MET" if t_ours <= 40 else "MISSED", t_ours))
+    scene_times = scenes(lo, hi, truth["size"])
+    worst = max([t_ours] + [t for t, _, _ in scene_times.values()])
+    print("[perception] goal <= 20 ms per frame in every scene: %s (worst %.1f ms; distractor / plain %.2fx)"
+          % ("MET" if worst <= 20 else "MISSED", worst,
+             scene_times["distractor"][0] / scene_times["plain"][0]))
     from rats_perception import synthetic as sy
     scan = sy.scan_2d(sy.lab_walls(), (1.32, 1.2, math.pi), sigma_rel=0.01, seed=1)
     t_lines, lines = timeit(lambda: rp.fit_lines_2d(scan, threshold=0.05, max_lines=4, min_inliers=30), sized(50, 5))

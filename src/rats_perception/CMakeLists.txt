@@ -13,8 +13,8 @@ catkin_package(
   LIBRARIES rats_perception
 )
 
-# ROS-free C++ core: detection (floor plane, HSV, clusters, boxes) and 2-D line fitting.
-add_library(rats_perception src/detection.cpp src/line_fit.cpp)
+# ROS-free C++ core: detection (floor plane, HSV, grid clusters, boxes) and 2-D line fitting.
+add_library(rats_perception src/detection.cpp src/clustering.cpp src/line_fit.cpp)
 target_include_directories(rats_perception PUBLIC include)
 target_include_directories(rats_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
 target_compile_definitions(rats_perception PRIVATE ${PCL_DEFINITIONS})
@@ -24,7 +24,14 @@ target_link_libraries(rats_perception PRIVATE ${PCL_LIBRARIES})
 
 include(rats_pybind11)
 rats_add_pybind11_module(rats_perception_core bindings/rats_perception_py.cpp LINK_LIBRARIES rats_perception)
-rats_add_gtest(rats_perception_gtest test/gtest/test_perception.cpp LINK_LIBRARIES rats_perception)
+rats_add_gtest(rats_perception_gtest test/gtest/test_perception.cpp test/gtest/test_clustering.cpp
+  LINK_LIBRARIES rats_perception)
+if(TARGET rats_perception_gtest)
+  # the clustering test compares with PCL's k-d tree EuclideanClusterExtraction
+  target_include_directories(rats_perception_gtest SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
+  target_compile_definitions(rats_perception_gtest PRIVATE ${PCL_DEFINITIONS})
+  target_link_libraries(rats_perception_gtest PRIVATE ${PCL_LIBRARIES})
+endif()
 
 catkin_install_python(PROGRAMS nodes/hawk nodes/eye scripts/calibrate_hawk
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -1,6 +1,7 @@
 // Object detection (SPEC §7). The only translation unit that includes the heavy PCL headers for
-// segmentation, clustering and features, so the build pays for them once.
+// segmentation (the floor plane) and features (boxes), so the build pays for them once.
 #include "rats_perception/detection.h"
+#include "rats_perception/clustering.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,8 +16,6 @@
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
-#include <pcl/search/kdtree.h>
-#include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
 namespace rats_perception {
@@ -62,6 +61,7 @@ void validate(const DetectParams& p) {
   if (p.plane_max_iterations < 1) bad("plane_max_iterations must be >= 1");
   if (p.plane_sample_points < 100) bad("plane_sample_points must be >= 100");
   if (!(p.top_tolerance >= 0)) bad("top_tolerance must be >= 0 m");
+  if (p.moment_sample_points < 3) bad("moment_sample_points must be >= 3");
   const HsvRange& h = p.hsv;
   for (float x : {h.h_min, h.h_max})
     if (!(x >= 0 && x <= 360)) bad("hue limits must lie in [0, 360] degrees, got " + std::to_string(x));
@@ -123,11 +123,26 @@ bool momentBox(const Cloud::Ptr& cloud, Vec3& center, Mat3& rot, Vec3& extent, V
   return true;
 }
 
+// An even subsample of at most n points (the cloud itself when it is small enough): PCL's moment
+// analysis costs ~1 us per point, so a 14 000-point distractor would cost more than the rest of
+// the frame; its axes from 2000 evenly spread points are the same to a fraction of a degree.
+Cloud::Ptr evenSample(const Cloud::Ptr& cloud, std::size_t n) {
+  if (cloud->size() <= n) return cloud;
+  Cloud::Ptr out(new Cloud);
+  const double step = static_cast<double>(cloud->size()) / static_cast<double>(n);
+  out->reserve(n);
+  for (std::size_t i = 0; i < n; ++i) out->push_back((*cloud)[static_cast<std::size_t>(i * step)]);
+  out->width = static_cast<std::uint32_t>(out->size());
+  out->height = 1;
+  return out;
+}
+
 Detection describe(const Cloud::Ptr& cluster, const Plane& plane, const DetectParams& params) {
   Detection det;
   det.num_points = static_cast<int>(cluster->size());
   Vec3 major{{1, 0, 0}};
-  if (!momentBox(cluster, det.obb_center, det.obb_rotation, det.obb_extent, major)) return det;
+  const std::size_t n_moment = static_cast<std::size_t>(params.moment_sample_points);
+  if (!momentBox(evenSample(cluster, n_moment), det.obb_center, det.obb_rotation, det.obb_extent, major)) return det;
   det.center = det.obb_center;
   det.rotation = det.obb_rotation;
   det.extent = det.obb_extent;
@@ -165,7 +180,7 @@ Detection describe(const Cloud::Ptr& cluster, const Plane& plane, const DetectPa
   {
     Vec3 c, e;
     Mat3 r;
-    if (flat->size() >= 3) momentBox(flat, c, r, e, a);
+    if (flat->size() >= 3) momentBox(evenSample(flat, n_moment), c, r, e, a);
   }
   const double an = dot(a, n);
   for (int k = 0; k < 3; ++k) a[k] -= an * n[k];
@@ -259,21 +274,17 @@ DetectResult detectObjects(const CloudView& cloud, const DetectParams& params) {
   result.num_candidates = cand->size();
   if (cand->size() < static_cast<std::size_t>(params.min_points)) return result;
 
-  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-  tree->setInputCloud(cand);
-  std::vector<pcl::PointIndices> clusters;
-  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
-  ec.setClusterTolerance(params.cluster_tolerance);
-  ec.setMinClusterSize(params.min_points);
-  ec.setMaxClusterSize(params.max_points);
-  ec.setSearchMethod(tree);
-  ec.setInputCloud(cand);
-  ec.extract(clusters);
+  // Euclidean clusters on a voxel grid (the same partition as PCL's k-d tree extraction,
+  // without its cost on a large distractor of the object's colour: clustering.h).
+  std::vector<std::array<float, 3>> pts(cand->size());
+  for (std::size_t i = 0; i < cand->size(); ++i) pts[i] = {{(*cand)[i].x, (*cand)[i].y, (*cand)[i].z}};
+  const std::vector<std::vector<int>> clusters =
+      euclideanClusters(pts, params.cluster_tolerance, params.min_points, params.max_points);
 
-  for (const pcl::PointIndices& idx : clusters) {
+  for (const std::vector<int>& idx : clusters) {
     Cloud::Ptr c(new Cloud);
-    c->reserve(idx.indices.size());
-    for (int i : idx.indices) c->push_back((*cand)[static_cast<std::size_t>(i)]);
+    c->reserve(idx.size());
+    for (int i : idx) c->push_back((*cand)[static_cast<std::size_t>(i)]);
     c->width = static_cast<std::uint32_t>(c->size());
     c->height = 1;
     result.detections.push_back(describe(c, result.plane, params));

@@ -23,6 +23,8 @@ struct DetectParams {
   int min_points = 30;              // smallest cluster kept
   int max_points = 1000000;         // largest cluster kept
   double top_tolerance = 0.004;     // m below the highest part that still counts as top surface
+  int moment_sample_points = 2000;  // a larger cluster's box axes come from an even subsample
+                                    // of this many (obb_* too); its footprint from all points
 };
 
 struct Plane {

@@ -81,6 +81,29 @@ def test_hawk_geometry_with_noise_within_a_centimetre():
     assert np.hypot(c[0] - 1.0, c[1] - 1.3) < 0.01
 
 
+def test_large_same_colour_distractor_is_one_box_and_the_object_still_matches():
+    """Issue 11 item 7's scene: a 0.6 x 0.35 m box of the object's colour near the wall camera
+    (> 10 000 points) is one cluster with the right footprint (its axes from a subsample), and
+    the eraser is still found where it lies."""
+    cam = np.array([2.0, 0.1, 2.2])
+    rot = sy.looking_down_rotation(math.radians(62.0))
+    boxes = [sy.Box(1.0, 1.3, 0.3, ERASER, PINK), sy.Box(2.5, 0.95, 0.3, (0.6, 0.35, 0.08), PINK)]
+    cloud = sy.render(cam, rot, boxes, noise=NOISE, near=0.8, seed=8)
+    dets, info = rp.detect_objects(cloud.reshape(-1, 6), PINK_MIN, PINK_MAX, cluster_tolerance=0.02,
+                                   min_points=10, return_info=True)
+    assert info["num_colour"] > 10000
+    assert len(dets) == 2 and dets[0]["num_points"] > 10000
+    big = dets[0]
+    assert big["extent"][0] == pytest.approx(0.6, abs=0.03) and big["extent"][1] == pytest.approx(0.35, abs=0.03)
+    c = cam + rot @ big["center"]
+    assert np.hypot(c[0] - 2.5, c[1] - 0.95) < 0.02
+    assert abs(rp.yaw_mod_pi(rp.yaw_of(big["rotation"], rot) - 0.3)) < math.radians(2.0)
+    best = rp.match_object(dets, ERASER, 0.3, abs_tolerance=0.012)
+    assert best is dets[1]
+    c = cam + rot @ best["center"]
+    assert np.hypot(c[0] - 1.0, c[1] - 1.3) < 0.01
+
+
 def test_all_nan_and_object_free_clouds_give_nothing():
     nan = np.full((480 * 640, 6), np.nan, dtype=np.float32)
     assert rp.detect_objects(nan, PINK_MIN, PINK_MAX) == []
