@@ -155,35 +155,43 @@ class PerceptionLab(unittest.TestCase):
         self.assertEqual(mem.get("objects/eraser/position")["source"], "hawk")
 
     def test_5_laser_walls_from_rose_scan(self):
-        """Rose's Hokuyo scan: fit_lines_2d finds the east wall, nearest_parallel_line the north wall
-        perpendicular to it (not the window recess), both where the truth says."""
+        """Rose's Hokuyo scans: fit_lines_2d finds the east wall, nearest_parallel_line the north
+        wall perpendicular to it (not the window recess), both where the truth says. lab.yaml draws
+        a range bias per scan (noise.laser.scan_bias_sigma, 2 cm): one scan's walls are off by
+        that much, so the distances are averaged over 20 scans (2 s at 10 Hz, Rose standing)."""
         from sensor_msgs.msg import LaserScan
         import rats_perception as rp
-        scan = rospy.wait_for_message("/rose/scan", LaserScan, timeout=20.0)
-        r = np.array(scan.ranges, dtype=float)
-        a = scan.angle_min + scan.angle_increment * np.arange(len(r))
-        r[(r < scan.range_min) | (r > scan.range_max)] = np.nan
-        pts = np.column_stack([r * np.cos(a), r * np.sin(a)])
-        walls = rp.innermost_lines(rp.fit_lines_2d(pts, threshold=0.05, max_lines=4, min_inliers=30), min_inliers=30)
         base, _ = pose_matrix(self.gt["rose"])
-        laser = base @ self.tf.lookup("rose/base_footprint", scan.header.frame_id, None, 5.0)
-        lx, ly, lyaw = laser[0, 3], laser[1, 3], math.atan2(laser[1, 0], laser[0, 0])
-        # east wall x = 0 and north wall y = 0 in map, seen from the laser: distances lx and ly.
-        # The east wall is the strong line; the north wall is perpendicular to it (the room's known
-        # geometry): fitting it with that normal fixed cannot bridge into the window recess.
-        found = {}
-        for l in walls:
-            world_angle = l["angle"] + lyaw
-            if abs(math.cos(world_angle) + 1) < 0.05:     # normal towards -x: the east wall
-                found["east"] = l["distance"]
-                north_angle = min((l["angle"] + s * math.pi / 2 for s in (-1, 1)),
-                                  key=lambda a: abs(math.sin(a + lyaw) + 1))
-                north = rp.nearest_parallel_line(pts, north_angle, threshold=0.03, min_inliers=30)
-                if north is not None:
-                    found["north"] = north["distance"]
-        rospy.loginfo("laser walls: %s (truth east %.3f, north %.3f)", found, lx, ly)
-        self.assertAlmostEqual(found.get("east", -1), lx, delta=0.01)
-        self.assertAlmostEqual(found.get("north", -1), ly, delta=0.01)
+        found = {"east": [], "north": []}
+        lx = ly = None
+        for _ in range(20):
+            scan = rospy.wait_for_message("/rose/scan", LaserScan, timeout=20.0)
+            r = np.array(scan.ranges, dtype=float)
+            a = scan.angle_min + scan.angle_increment * np.arange(len(r))
+            r[(r < scan.range_min) | (r > scan.range_max)] = np.nan
+            pts = np.column_stack([r * np.cos(a), r * np.sin(a)])
+            walls = rp.innermost_lines(rp.fit_lines_2d(pts, threshold=0.05, max_lines=4, min_inliers=30), min_inliers=30)
+            laser = base @ self.tf.lookup("rose/base_footprint", scan.header.frame_id, None, 5.0)
+            lx, ly, lyaw = laser[0, 3], laser[1, 3], math.atan2(laser[1, 0], laser[0, 0])
+            # east wall x = 0 and north wall y = 0 in map, seen from the laser: distances lx and ly.
+            # The east wall is the strong line; the north wall is perpendicular to it (the room's
+            # known geometry): fitting it with that normal fixed cannot bridge into the recess.
+            for l in walls:
+                world_angle = l["angle"] + lyaw
+                if abs(math.cos(world_angle) + 1) < 0.05:     # normal towards -x: the east wall
+                    found["east"].append(l["distance"])
+                    north_angle = min((l["angle"] + s * math.pi / 2 for s in (-1, 1)),
+                                      key=lambda a: abs(math.sin(a + lyaw) + 1))
+                    north = rp.nearest_parallel_line(pts, north_angle, threshold=0.03, min_inliers=30)
+                    if north is not None:
+                        found["north"].append(north["distance"])
+                    break
+        rospy.loginfo("laser walls over 20 scans: east %s, north %s (truth east %.3f, north %.3f)",
+                      np.round(found["east"], 3).tolist(), np.round(found["north"], 3).tolist(), lx, ly)
+        self.assertGreaterEqual(len(found["east"]), 15)
+        self.assertGreaterEqual(len(found["north"]), 15)
+        self.assertAlmostEqual(float(np.mean(found["east"])), lx, delta=0.015)
+        self.assertAlmostEqual(float(np.mean(found["north"])), ly, delta=0.015)
 
     def call_when_registered(self, member, action, params, timeout=30.0):
         """The member finds the core within a few seconds of its start; retry until it does."""
