@@ -99,7 +99,7 @@ def main():
         print("  action wall time mean %.2f s vs ideal motion %.2f s (ratio %.2f); bid mean %.2f s (bid/wall %.2f)"
               % (a[:, 3].mean(), a[:, 4].mean(), a[:, 3].mean() / max(a[:, 4].mean(), 1e-9), a[:, 5].mean(),
                  a[:, 5].mean() / a[:, 3].mean()))
-        print("  re-sends: %d in total (droop correction)" % int(a[:, 6].sum()))
+        print("  re-sends: %d in total (after a stall)" % int(a[:, 6].sum()))
         ok = a[:, 1].max() <= GOAL_MM and a[:, 2].max() <= GOAL_DEG
         print("  goal %s" % ("met" if ok else "MISSED"))
         out = Emitter("youbot_arm_bench", poses=len(rows), seed=args.seed, noise="off")

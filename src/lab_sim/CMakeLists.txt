@@ -5,7 +5,7 @@ find_package(catkin REQUIRED COMPONENTS message_generation std_msgs)
 
 catkin_python_setup()
 
-add_service_files(FILES Reset.srv PlaceObject.srv)
+add_service_files(FILES Reset.srv PlaceObject.srv InjectFault.srv)
 generate_messages(DEPENDENCIES std_msgs)
 
 # setup.bash puts the build's Python interpreter (the venv, with pybullet) first on PATH: the

@@ -106,6 +106,22 @@ distractors:
   - {name: green_block,  size: [0.08, 0.04, 0.03], mass: 0.05, xy: [3.2, 0.9], yaw: -0.4, rgba: [0.1, 0.75, 0.2, 1.0], hsv: [129, 0.87, 0.75]}
   - {name: yellow_block, size: [0.06, 0.02, 0.012], mass: 0.02, xy: [0.7, 2.2], yaw: 1.2, rgba: [0.95, 0.85, 0.1, 1.0], hsv: [53, 0.89, 0.95]}
 
+# the youBot driver's own configuration (youbot_driver config/youbot-manipulator.cfg): the driver
+# derives each joint's strict position limits from these encoder figures,
+#   limit = ticks / encoder_ticks_per_round * gear_ratio * 2 pi   (negated and swapped when inverse)
+# so j1 must be > 0.010069207 rad (the rounded 0.0100692 is refused). rats_ik's youbot_arm.yaml
+# carries the same limits (a lab_sim unit test keeps them equal).
+driver:
+  joints:
+    arm_joint_1: {gear_ratio: [1, 156], encoder_ticks_per_round: 4000, limit_ticks: [-580000, -1000], inverse_direction: true}
+    arm_joint_2: {gear_ratio: [1, 156], encoder_ticks_per_round: 4000, limit_ticks: [-260000, -1000], inverse_direction: true}
+    arm_joint_3: {gear_ratio: [1, 100], encoder_ticks_per_round: 4000, limit_ticks: [-320000, -1000], inverse_direction: false}
+    arm_joint_4: {gear_ratio: [1, 71], encoder_ticks_per_round: 4000, limit_ticks: [-155000, -1000], inverse_direction: true}
+    arm_joint_5: {gear_ratio: [1, 71], encoder_ticks_per_round: 4000, limit_ticks: [-255000, -5000], inverse_direction: true}
+  # GripperBar1/2: a bar position beyond [offset, offset + max travel] is refused (inclusive)
+  gripper: {max_travel: 0.0115, bar_spacing_offset: 0.0}
+  log_throttle: 5.0         # s (wall): one rosout line per robot, topic, joint and reason at most this often
+
 arm:
   position_gain: 0.6
   holding_force: 30.0       # N m per joint with motors on
@@ -115,10 +131,15 @@ gripper:
   finger_force: 10.0        # N per finger (pure friction grasp works at 2..20 N)
   finger_speed: 0.02        # m/s
   friction: 1.0
-  # contact-gated assist: a fixed constraint, engaged only while both fingers touch the object
-  # and the gripper is closing/holding; released as soon as a finger opens or loses contact
+  # contact-gated assist: a fixed constraint palm->object, engaged only once both fingers are
+  # stalled (closing, held short of their target) on opposite SIDE faces of the object for
+  # assist_stall_s - never from a fingertip on the top face or on an edge (friction alone decides
+  # then); released as soon as a finger opens or loses contact
   assist: true
   assist_max_force: 20.0    # N
+  assist_side_deg: 25.0     # deg: contact normal within this of the finger's travel axis and of a side-face normal
+  assist_min_force: 0.5     # N normal force per finger
+  assist_stall_s: 0.05      # s both fingers stalled on the side faces before the assist engages
 
 # noise (SPEC §9). `enabled` is the master switch (node ~noise / launch arg noise:=false).
 noise:

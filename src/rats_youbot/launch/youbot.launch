@@ -7,8 +7,6 @@
   <arg name="inactivity_timeout" default="60.0" doc="s without goals before the arm goes to its safe state (0 = never)"/>
   <arg name="localization" default="fused" doc="Rose's localization: fused (EKF of odometry + laser wall lines) | thesis (target as the new pose, one laser correction, the 5 cm odometry check)"/>
   <arg name="base_guard" default="true" doc="start base_guard: zero velocity on /rose/cmd_vel when rose's heartbeat stops for 1 s while the base moves"/>
-  <arg name="correct_droop" default="true"
-       doc="when the arm stalls within 0.05 rad of the target, re-send target + remaining error (lab_sim's j2/j4 sag ~0.014 rad under gravity); false = re-send the same command (thesis)"/>
   <arg name="signal_light" default="true" doc="start the signal_light member (/signal_light/state: green | yellow | red)"/>
   <arg name="require_light" default="true"
        doc="every arm and gripper motion waits for the signal light's warn (5 s yellow blink when idle); false = move without it"/>
@@ -16,7 +14,6 @@
   <node if="$(arg dummy)" name="dummy" pkg="rats_youbot" type="dummy" output="screen">
     <param name="robot" value="dummy"/>
     <param name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
-    <param name="correct_droop" value="$(arg correct_droop)"/>
     <param name="require_light" value="$(arg require_light)"/>
   </node>
   <node if="$(arg rose)" name="rose" pkg="rats_youbot" type="rose" output="screen">
@@ -25,7 +22,6 @@
     <param name="eye_id" value="eye"/>
     <param name="surface_frame" value="map"/>
     <param name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
-    <param name="correct_droop" value="$(arg correct_droop)"/>
     <param name="require_light" value="$(arg require_light)"/>
     <param name="localization" value="$(arg localization)"/>
     <param name="map_file" value="$(find rats_youbot)/config/lab_map.yaml"/>

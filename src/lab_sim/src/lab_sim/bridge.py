@@ -1,6 +1,12 @@
 """The lab_sim node: one process owns the pybullet World and speaks, for /dummy and /rose, the
 topics and services of youbot_driver_ros_interface (SPEC §3), plus /clock, ground truth and the
-reset / place_object services (SPEC §10).
+reset / place_object / inject_fault services (SPEC §10).
+
+Driver semantics as upstream (lab_sim.commands): a joint's out-of-range setpoint is refused with
+a warning while the command's other entries apply; wrong units are dropped, unknown joints and
+later duplicates ignored; switchOffMotors releases the joints and the next command drives them
+again; no cmd_vel timeout. Every entry not applied as sent is reported on
+/<robot>/lab_sim/rejected; the rosout warnings are throttled per robot, topic, joint and reason.
 
 Threading: ROS callbacks only validate and queue; the main loop (the only thread that touches
 pybullet) applies queued commands, steps the physics, publishes. Services hand a job to the loop
@@ -17,6 +23,8 @@ Private parameters (all optional):
   ~joint_state_rate  Hz of joint_states, odom, base/joint_states, ground truth (50)
   ~clock_rate        Hz of /clock in sim time, at most 250 (100: every node with use_sim_time
                      receives each tick, so a lab of ten nodes at 3x real time gets 3000/s)
+  ~log_throttle      s (wall) between two rosout lines about the same refusal (lab.yaml
+                     driver.log_throttle, 5)
 """
 import collections
 import json
@@ -32,6 +40,9 @@ from lab_sim.lamp import Lamp
 from lab_sim.world import FINGERS, ROBOTS, World, matrix_to_pos_quat
 
 SERVICE_WAIT_S = 10.0  # wall-clock bound for a service waiting on the physics loop
+# youbot_driver_ros_interface publishes the four wheels and four virtual caster joints
+CASTER_NAMES = ("caster_joint_fl", "caster_joint_fr", "caster_joint_bl", "caster_joint_br")
+FAULTS = ("stuck_joint", "dead_driver", "clear")
 
 
 class Bridge:
@@ -45,7 +56,8 @@ class Bridge:
         from sensor_msgs.msg import JointState
         from std_msgs.msg import String
         from std_srvs.srv import Empty, EmptyResponse
-        from lab_sim.srv import PlaceObject, PlaceObjectResponse, Reset, ResetResponse
+        from lab_sim.srv import (InjectFault, InjectFaultResponse, PlaceObject, PlaceObjectResponse, Reset,
+                                 ResetResponse)
 
         self.rospy = rospy
         self.msg = dict(JointState=JointState, PoseStamped=PoseStamped, Odometry=Odometry, Clock=Clock,
@@ -85,11 +97,19 @@ class Bridge:
         self.limits = {}
         self.wheel_pos = [0.0] * 4
         self.wheel_vel = [0.0] * 4
+        self.dead = {r: False for r in ROBOTS}   # fault injection: the robot's driver fell silent
         geo = self.world.geometry
-        arm_lim = {j["name"]: (float(j["lower"]), float(j["upper"])) for j in geo["joints"]}
-        self.arm_limits = commands.JointLimits(arm_lim, vmax=float(geo["velocity_limit"]))
-        grip = geo["gripper"]["travel"]
-        self.grip_limits = commands.JointLimits({f: (float(grip[0]), float(grip[1])) for f in FINGERS})
+        drv = cfg.get("driver")
+        if drv:   # the driver's own figures (youbot-manipulator.cfg), as on the robot
+            self.arm_limits = commands.driver_limits(drv, vmax=float(geo["velocity_limit"]))
+            self.grip_limits = commands.gripper_limits(drv, FINGERS)
+        else:     # a lab file without a driver section: the geometry's limits, strict
+            arm_lim = {j["name"]: (float(j["lower"]), float(j["upper"])) for j in geo["joints"]}
+            self.arm_limits = commands.JointLimits(arm_lim, vmax=float(geo["velocity_limit"]))
+            grip = geo["gripper"]["travel"]
+            self.grip_limits = commands.JointLimits({f: (float(grip[0]), float(grip[1])) for f in FINGERS},
+                                                    strict=False)
+        self.throttle = commands.Throttle(float(p("~log_throttle", (drv or {}).get("log_throttle", 5.0))))
 
         # queued (not synchronous) so that a slow /clock subscriber cannot stall the physics
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=5)
@@ -108,11 +128,13 @@ class Bridge:
                              self._on_arm_velocities, callback_args=r, queue_size=10)
             rospy.Subscriber(ns + "arm_1/gripper_controller/position_command", JointPositions,
                              self._on_gripper_positions, callback_args=r, queue_size=10)
-            for name, fn in (("arm_1/switchOnMotors", lambda rr: self._arm_motors(rr, True)),
-                             ("arm_1/switchOffMotors", lambda rr: self._arm_motors(rr, False)),
-                             ("base/switchOnMotors", lambda rr: self._base_motors(rr, True)),
-                             ("base/switchOffMotors", lambda rr: self._base_motors(rr, False)),
-                             ("reconnect", self._reconnect)):
+            services = [("arm_1/switchOnMotors", lambda rr: self._arm_motors(rr, True)),
+                        ("arm_1/switchOffMotors", lambda rr: self._arm_motors(rr, False)),
+                        ("reconnect", self._reconnect)]
+            if r == "rose":   # Dummy is an arm without a base: its driver offers no base/*
+                services += [("base/switchOnMotors", lambda rr: self._base_motors(rr, True)),
+                             ("base/switchOffMotors", lambda rr: self._base_motors(rr, False))]
+            for name, fn in services:
                 rospy.Service(ns + name, Empty, self._empty_handler(r, name, fn))
         self.pubs["rose"]["odom"] = rospy.Publisher("/rose/odom", Odometry, queue_size=10)
         self.pubs["rose"]["base_js"] = rospy.Publisher("/rose/base/joint_states", JointState, queue_size=10)
@@ -134,8 +156,13 @@ class Bridge:
         def place_cb(req):
             ok, text = self._run_job(lambda: self.world.place_object(req.x, req.y, req.yaw))
             return PlaceObjectResponse(ok, text)
+        def fault_cb(req):
+            ok, text = self._run_job(lambda: self._inject_fault(req.robot, req.fault, req.joint))
+            (rospy.loginfo if ok else rospy.logwarn)("lab_sim/inject_fault: %s", text)
+            return InjectFaultResponse(ok, text)
         rospy.Service("/lab_sim/reset", Reset, reset_cb)
         rospy.Service("/lab_sim/place_object", PlaceObject, place_cb)
+        rospy.Service("/lab_sim/inject_fault", InjectFault, fault_cb)
         rospy.loginfo("lab_sim: ready (seed %d, noise %s, real_time_factor %g, %d sensors)", self.seed,
                       self.world.noise_enabled, self.rtf, len(self.sensors))
 
@@ -164,55 +191,72 @@ class Bridge:
             self.rospy.logerr("lab_sim: sensors failed to start: %s", e)
             return []
 
-    # -- callbacks: validate, queue ----------------------------------------------------------
-    def _report(self, robot, topic, text, refused):
-        doc = {"robot": robot, "topic": topic, "refused": refused, "message": text}
+    # -- callbacks: check, queue -------------------------------------------------------------
+    def _report(self, robot, topic, refusal):
+        """One entry not applied as sent: on /<robot>/lab_sim/rejected (every time) and on rosout
+        (as the driver: a warning for units, limits, empty commands; debug for the entries it
+        ignores silently), throttled per robot, topic, joint and reason."""
+        refused = refusal.reason == commands.LIMIT
+        doc = {"robot": robot, "topic": topic, "refused": refused, "reason": refusal.reason,
+               "joint": refusal.joint, "message": refusal.message}
         self.pubs[robot]["rejected"].publish(self.msg["String"](json.dumps(doc)))
+        quiet = self.throttle((robot, topic, refusal.joint, refusal.reason))
+        if quiet is None:
+            return
+        more = " (%d more like it not logged)" % quiet if quiet else ""
+        log = self.rospy.logwarn if refusal.reason in commands.WARNED else self.rospy.logdebug
+        log("/%s/%s: %s%s", robot, topic, refusal.message, more)
 
     def _handle(self, robot, topic, verdict, apply):
-        for w in verdict.warnings:
-            self.rospy.logwarn("/%s/%s: %s", robot, topic, w)
-            self._report(robot, topic, w, False)
-        if verdict.error:
-            self.rospy.logerr("/%s/%s: %s", robot, topic, verdict.error)
-            self._report(robot, topic, verdict.error, True)
-            return
+        for r in verdict.refusals:
+            self._report(robot, topic, r)
         if verdict.accepted:
             with self.lock:
                 self.jobs.append((apply, verdict.accepted, None))
 
     def _on_arm_positions(self, msg, robot):
+        if self.dead[robot]:
+            return
         v = commands.check_positions(msg, self.arm_limits, commands.ARM_POSITION_UNIT, "arm position")
         self._handle(robot, "arm_1/arm_controller/position_command", v,
                      lambda vals: self.world.arms[robot].command_positions(vals))
 
     def _on_arm_velocities(self, msg, robot):
+        if self.dead[robot]:
+            return
         v = commands.check_velocities(msg, self.arm_limits, commands.ARM_VELOCITY_UNIT, "arm velocity")
         self._handle(robot, "arm_1/arm_controller/velocity_command", v,
                      lambda vals: self.world.arms[robot].command_velocities(vals))
 
     def _on_gripper_positions(self, msg, robot):
+        if self.dead[robot]:
+            return
         v = commands.check_positions(msg, self.grip_limits, commands.GRIPPER_POSITION_UNIT, "gripper position")
         self._handle(robot, "arm_1/gripper_controller/position_command", v,
                      lambda vals: self.world.arms[robot].command_positions(vals))
 
     def _on_cmd_vel(self, msg):
+        if self.dead["rose"]:
+            return
         twist, note = commands.check_twist(msg.linear.x, msg.linear.y, msg.angular.z,
                                            self.max_speed, self.max_yaw_rate)
         if twist is None:
-            self.rospy.logerr("/rose/cmd_vel: %s", note)
-            self._report("rose", "cmd_vel", note, True)
+            self._report("rose", "cmd_vel", commands.Refusal(None, commands.LIMIT, note))
             return
         if note:
-            self.rospy.logwarn_throttle(5.0, "/rose/cmd_vel: %s" % note)
-        if not self.base_motors["rose"] and any(twist):
-            self.rospy.logwarn_throttle(5.0, "/rose/cmd_vel: base motors are off; command ignored")
-            return
+            self._report("rose", "cmd_vel", commands.Refusal(None, commands.SATURATED, note))
+
+        def drive(tw):
+            # like setBaseVelocity after switchOffMotors: the next cmd_vel drives the wheels again
+            self.base_motors["rose"] = True
+            self.world.set_base_command(tw)
         with self.lock:
-            self.jobs.append((self.world.set_base_command, twist, None))
+            self.jobs.append((drive, twist, None))
 
     def _empty_handler(self, robot, name, fn):
         def handler(_req):
+            if self.dead[robot]:   # a dead driver answers nothing: the caller gets an error
+                raise self.rospy.ServiceException("/%s driver is not responding" % robot)
             self._run_job(lambda: fn(robot))
             self.rospy.loginfo("/%s/%s called", robot, name)
             return self.EmptyResponse()
@@ -223,10 +267,32 @@ class Bridge:
         return True, ""
 
     def _base_motors(self, robot, on):
+        # off: the wheels get current 0 (the kinematic base stops); on: velocity 0
         self.base_motors[robot] = on
-        if robot == "rose" and not on:
-            self.world.set_base_command((0.0, 0.0, 0.0))
+        self.world.set_base_command((0.0, 0.0, 0.0))
         return True, ""
+
+    def _inject_fault(self, robot, fault, joint):
+        """lab_sim/inject_fault: stuck_joint (joint), dead_driver or clear for one robot."""
+        if robot not in ROBOTS:
+            return False, "no robot %r (have %s)" % (robot, ", ".join(ROBOTS))
+        if fault not in FAULTS:
+            return False, "no fault %r (have %s)" % (fault, ", ".join(FAULTS))
+        arm = self.world.arms[robot]
+        if fault == "clear":
+            arm.clear_faults()
+            self.dead[robot] = False
+            return True, "%s: faults cleared" % robot
+        if fault == "dead_driver":
+            self.dead[robot] = True
+            if robot == "rose":
+                self.world.set_base_command((0.0, 0.0, 0.0))
+            return True, "%s: driver dead (silent, ignores commands) until cleared" % robot
+        try:
+            arm.stick(joint)
+        except KeyError as e:
+            return False, "%s: %s" % (robot, e.args[0])
+        return True, "%s: %s stuck until cleared" % (robot, joint)
 
     def _reconnect(self, robot):
         # like the driver's reconnect: motors on, hold where the arm is, base stopped
@@ -241,6 +307,7 @@ class Bridge:
         self.wheel_pos = [0.0] * 4
         for r in ROBOTS:
             self.base_motors[r] = True
+            self.dead[r] = False
         return ok, text
 
     def _run_job(self, fn):
@@ -307,6 +374,8 @@ class Bridge:
         JointState = self.msg["JointState"]
         w = self.world
         for r in ROBOTS:
+            if self.dead[r]:
+                continue
             arm = w.arms[r]
             pos, vel, eff = arm.joint_positions()
             js = JointState()
@@ -315,6 +384,9 @@ class Bridge:
             js.position, js.velocity, js.effort = pos, vel, eff
             for pub in self.pubs[r]["js"]:
                 pub.publish(js)
+        self._publish_ground_truth(stamp)
+        if self.dead["rose"]:
+            return
         # Rose's odometry (commanded velocity x time) and its tf
         x, y, yaw = w.odom.pose
         vx, vy, wz = w.odom.twist
@@ -331,12 +403,14 @@ class Bridge:
         self.tf.sendTransform(self._tf_msg(self.odom_frame, self.base_frame, t, stamp))
         bj = JointState()
         bj.header.stamp = stamp
-        bj.name = list(base_model.WHEEL_NAMES)
-        bj.position = list(self.wheel_pos)
-        bj.velocity = list(self.wheel_vel)
-        bj.effort = [0.0] * 4
+        bj.name = list(base_model.WHEEL_NAMES) + list(CASTER_NAMES)
+        bj.position = list(self.wheel_pos) + [0.0] * 4
+        bj.velocity = list(self.wheel_vel) + [0.0] * 4
         self.pubs["rose"]["base_js"].publish(bj)
-        # ground truth (tests and reports only)
+
+    def _publish_ground_truth(self, stamp):
+        """Poses in map for tests and reports only (no RATS node reads them)."""
+        w = self.world
         rx, ry, ryaw = w.rose_pose()
         self.pubs["rose"]["gt"].publish(self._pose_msg((rx, ry, 0.0), (0, 0, math.sin(ryaw / 2),
                                                                         math.cos(ryaw / 2)), stamp))

@@ -1,7 +1,9 @@
 """The pybullet lab (no ROS): room, walls with window recesses, Dummy's table, both youBots, the
-object and distractors, built from config/lab.yaml; arm/gripper joint control, the contact-gated
-grasp assist and Rose's kinematic base with its noise model. The bridge (lab_sim.bridge) owns one
-World and steps it; sensors (lab_sim.sensors) read poses from it.
+object and distractors, built from config/lab.yaml; arm/gripper joint control with hard joint
+stops, the contact-gated grasp assist (both fingers stalled on opposite side faces), faults for
+tests (a stuck joint), and Rose's kinematic base with its noise model. A mounted arm never
+collides with its mount. The bridge (lab_sim.bridge) owns one World and steps it; sensors
+(lab_sim.sensors) read poses from it.
 
 Contract used by the sensors: attributes ``client``, ``config``, ``sim_time``; ``body(name)``,
 ``link(body_name, link_name)``, ``link_pose(body_name, link_name)`` (4x4 numpy in map).
@@ -97,6 +99,10 @@ class Arm:
         self.finger_speed = float(gcfg.get("finger_speed", 0.02))
         self.assist = bool(gcfg.get("assist", True))
         self.assist_force = float(gcfg.get("assist_max_force", 20.0))
+        self.side_cos = math.cos(math.radians(float(gcfg.get("assist_side_deg", 25.0))))
+        self.assist_min_force = float(gcfg.get("assist_min_force", 0.5))
+        self.assist_stall_s = float(gcfg.get("assist_stall_s", 0.05))
+        self._grip_steps = 0
         self.finger_friction = float(gcfg.get("friction", 1.0))
         for i in self.fidx:
             pb.changeDynamics(body, i, lateralFriction=self.finger_friction, physicsClientId=self.client)
@@ -108,6 +114,7 @@ class Arm:
         self.finger_target = np.zeros(2)
         self.constraint = None
         self._no_contact_steps = 0
+        self.stuck = {}     # name -> position: joints that follow no command (fault injection)
 
     # -- state -------------------------------------------------------------------------------
     def reset(self, q, fingers=(0.0, 0.0)):
@@ -122,6 +129,7 @@ class Arm:
         self.mode = ["position"] * 5
         self.finger_target = np.asarray(fingers, float)
         self.motors_on = True
+        self.stuck = {}
 
     def enforce_limits(self):
         """Hard stops: a joint pushed beyond its limits (by contacts, external forces) is put back
@@ -139,8 +147,12 @@ class Arm:
         states = pb.getJointStates(self.body, self.jidx + self.fidx, physicsClientId=self.client)
         return [s[0] for s in states], [s[1] for s in states], [s[3] for s in states]
 
-    # -- commands (already validated) --------------------------------------------------------
+    # -- commands (already checked by lab_sim.commands) ------------------------------------
     def command_positions(self, values):
+        """Joint/finger setpoints {name: value}. Like the real driver, an arm position command
+        drives the joints again after switchOffMotors (setData switches the controller mode)."""
+        if any(name not in FINGERS for name in values):
+            self.set_motors(True)
         for name, v in values.items():
             if name in FINGERS:
                 self.finger_target[FINGERS.index(name)] = v
@@ -150,18 +162,32 @@ class Arm:
                 self.target[k] = v
 
     def command_velocities(self, values):
+        if values:
+            self.set_motors(True)
         for name, v in values.items():
             k = self.names.index(name)
             self.mode[k] = "velocity"
             self.velocity[k] = v
 
     def set_motors(self, on):
+        """Off: the joints are released (current 0: the arm sags). On: hold where the arm is."""
         if on and not self.motors_on:
             q, _, _ = self.joint_positions()
             self.setpoint = np.asarray(q[:5], float)
             self.target = self.setpoint.copy()
             self.mode = ["position"] * 5
         self.motors_on = bool(on)
+
+    # -- faults (lab_sim/inject_fault, for tests) --------------------------------------------
+    def stick(self, name):
+        """Joint or finger `name` stops where it is and follows no command until clear_faults()."""
+        if name not in self.limits:
+            raise KeyError("no joint %r (have %s)" % (name, ", ".join(self.names + list(FINGERS))))
+        q, _, _ = self.joint_positions()
+        self.stuck[name] = float(q[(self.names + list(FINGERS)).index(name)])
+
+    def clear_faults(self):
+        self.stuck = {}
 
     # -- per physics step --------------------------------------------------------------------
     def step(self, dt):
@@ -173,7 +199,9 @@ class Arm:
             for k in range(5):
                 lo, hi = self.limits[self.names[k]]
                 s = float(sp[k])
-                if self.mode[k] == "position":
+                if self.names[k] in self.stuck:
+                    d = self.stuck[self.names[k]] - s
+                elif self.mode[k] == "position":
                     d = min(step, max(-step, float(self.target[k]) - s))
                 else:
                     d = float(self.velocity[k]) * dt
@@ -190,7 +218,7 @@ class Arm:
                                          physicsClientId=c)
         for k, i in enumerate(self.fidx):
             pb.setJointMotorControl2(self.body, i, pb.POSITION_CONTROL,
-                                     targetPosition=float(self.finger_target[k]),
+                                     targetPosition=float(self.stuck.get(FINGERS[k], self.finger_target[k])),
                                      maxVelocity=self.finger_speed, force=self.finger_force,
                                      positionGain=0.5, physicsClientId=c)
 
@@ -203,16 +231,52 @@ class Arm:
         pos = [s[0] for s in pb.getJointStates(self.body, self.fidx, physicsClientId=self.client)]
         return any(self.finger_target[k] > pos[k] + 0.0005 for k in range(2))
 
+    def side_grip(self, obj):
+        """True when both fingers press on opposite side faces of the object: each finger's
+        (force-weighted) contact normal lies within ``assist_side_deg`` of the finger's own
+        travel axis and of one of the object's side-face normals (±x, ±y of the object, never
+        its top or bottom), so a fingertip on the top face or on an edge does not count."""
+        c = self.client
+        _, oq = pb.getBasePositionAndOrientation(obj, physicsClientId=c)
+        rot_obj = np.array(pb.getMatrixFromQuaternion(oq)).reshape(3, 3)
+        ls = pb.getLinkState(self.body, self.palm, computeForwardKinematics=True, physicsClientId=c)
+        travel = np.array(pb.getMatrixFromQuaternion(ls[1])).reshape(3, 3)[:, 1]   # tool y: l opens along +y
+        for k, i in enumerate(self.fidx):
+            pts = pb.getContactPoints(self.body, obj, i, -1, physicsClientId=c)
+            force = sum(p[9] for p in pts)
+            if force < self.assist_min_force:
+                return False
+            n = sum(p[9] * np.asarray(p[7]) for p in pts)       # on the object, towards the finger
+            n = n / max(np.linalg.norm(n), 1e-12)
+            if float(n @ travel) * (1.0 if k == 0 else -1.0) < self.side_cos:
+                return False
+            local = rot_obj.T @ n
+            if abs(local[2]) > math.sqrt(1.0 - self.side_cos ** 2) or max(abs(local[0]), abs(local[1])) < self.side_cos:
+                return False
+        return True
+
+    def stalled_closing(self):
+        """Both fingers held short of a closing target and (nearly) still: stalled on something."""
+        states = pb.getJointStates(self.body, self.fidx, physicsClientId=self.client)
+        return all(self.finger_target[k] < s[0] - 0.0003 and abs(s[1]) < 0.1 * self.finger_speed
+                   for k, s in enumerate(states))
+
     def update_assist(self, obj):
-        """Engage a fixed constraint palm→object only while both fingers touch the object and
-        the gripper is not opening; release it when a finger opens or contact is lost."""
+        """The contact-gated grasp assist: a fixed constraint palm→object engages only once both
+        fingers are stalled on opposite side faces of the object (``side_grip``,
+        ``stalled_closing``) for ``assist_stall_s``; without it friction alone holds (a fingertip
+        on top or an edge lifts nothing, a jerk can shake the object loose). It is released as
+        soon as a finger opens or a finger has lost contact for 0.1 s."""
         if not self.assist:
             return
         if self.constraint is None and not pb.getContactPoints(self.body, obj, physicsClientId=self.client):
+            self._grip_steps = 0
             return  # cheap early out: the robot does not touch the object at all
         both = all(self.finger_contacts(obj))
         if self.constraint is None:
-            if both and not self.opening():
+            gripping = both and not self.opening() and self.stalled_closing() and self.side_grip(obj)
+            self._grip_steps = self._grip_steps + 1 if gripping else 0
+            if self._grip_steps * self.world.dt >= self.assist_stall_s:
                 c = self.client
                 ls = pb.getLinkState(self.body, self.palm, computeForwardKinematics=True, physicsClientId=c)
                 op, oq = pb.getBasePositionAndOrientation(obj, physicsClientId=c)
@@ -232,6 +296,7 @@ class Arm:
             self.release()
 
     def release(self):
+        self._grip_steps = 0
         if self.constraint is not None:
             pb.removeConstraint(self.constraint, physicsClientId=self.client)
             self.constraint = None

@@ -75,7 +75,7 @@ class Base(unittest.TestCase):
         self.assertEqual(m.child_frame_id, "rose/base_footprint")
         self.rose.drive(0.1, 0.0, 0.0)
         wheels = rospy.wait_for_message("/rose/base/joint_states", JointState, 5)
-        self.assertEqual(len(wheels.name), 4)
+        self.assertEqual(len(wheels.name), 8)     # 4 wheels + 4 virtual casters, as the real driver
         ok = wait_until(lambda: abs(self.rose.odom.msg.twist.twist.linear.x - 0.1) < 1e-9, 5)
         self.rose.drive(0.0, 0.0, 0.0)
         self.assertTrue(ok)
@@ -120,14 +120,19 @@ class Base(unittest.TestCase):
         self.drive(0.2, 0.0, 0.0, 0.5)                    # still alive and obeying
         self.assertLess(self.truth()[0], start[0] - 0.05)
 
-    def test_base_motors_off_ignores_cmd_vel(self):
+    def test_base_motors_off_stops_and_next_cmd_vel_drives_again(self):
+        # as upstream: switchOffMotors sets the wheel currents to 0 (the base stops) and the next
+        # cmd_vel (setBaseVelocity) drives the wheels again; there is no cmd_vel timeout
+        self.rose.drive(0.2, 0.0, 0.0)
+        self.assertTrue(wait_until(lambda: abs(self.odom()[0]) > 0.02, 10))
         rospy.ServiceProxy("/rose/base/switchOffMotors", Empty)()
-        start = self.truth()
+        self.clock.sleep(0.3)
+        stopped = self.truth()
+        self.clock.sleep(0.5)
+        self.assertAlmostEqual(self.truth()[0], stopped[0], delta=1e-6)
         self.drive(0.2, 0.0, 0.0, 0.5)
-        self.assertAlmostEqual(self.truth()[0], start[0], delta=1e-6)
+        self.assertLess(self.truth()[0], stopped[0] - 0.05)
         rospy.ServiceProxy("/rose/base/switchOnMotors", Empty)()
-        self.drive(0.2, 0.0, 0.0, 0.5)
-        self.assertLess(self.truth()[0], start[0] - 0.05)
 
     def test_noise_x_short_and_y_in_band(self):
         """The true travel lies inside the band the model gives for the commanded one (its own

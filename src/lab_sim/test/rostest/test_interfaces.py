@@ -31,8 +31,8 @@ GLOBAL = {
     "/lab_sim/ground_truth/rose": "geometry_msgs/PoseStamped",
     "/lab_sim/ground_truth/dummy": "geometry_msgs/PoseStamped",
 }
-SERVICES = ["arm_1/switchOnMotors", "arm_1/switchOffMotors", "base/switchOnMotors",
-            "base/switchOffMotors", "reconnect"]
+SERVICES = ["arm_1/switchOnMotors", "arm_1/switchOffMotors", "reconnect"]
+BASE_SERVICES = ["base/switchOnMotors", "base/switchOffMotors"]   # Rose only: Dummy has no base
 
 
 class Interfaces(unittest.TestCase):
@@ -57,13 +57,24 @@ class Interfaces(unittest.TestCase):
             self.assertEqual(types.get(topic), typ, topic)
 
     def test_services_have_driver_types(self):
-        for r in ("dummy", "rose"):
-            for s in SERVICES:
+        for r, names in (("dummy", SERVICES), ("rose", SERVICES + BASE_SERVICES)):
+            for s in names:
                 name = "/%s/%s" % (r, s)
                 self.assertTrue(wait_until(lambda: rosservice.get_service_type(name) is not None, 10), name)
                 self.assertEqual(rosservice.get_service_type(name), "std_srvs/Empty", name)
+        for s in BASE_SERVICES:
+            self.assertIsNone(rosservice.get_service_type("/dummy/" + s), "Dummy has no base")
         self.assertEqual(rosservice.get_service_type("/lab_sim/reset"), "lab_sim/Reset")
         self.assertEqual(rosservice.get_service_type("/lab_sim/place_object"), "lab_sim/PlaceObject")
+        self.assertEqual(rosservice.get_service_type("/lab_sim/inject_fault"), "lab_sim/InjectFault")
+
+    def test_base_joint_states_carry_the_drivers_eight_names(self):
+        from sensor_msgs.msg import JointState
+        m = rospy.wait_for_message("/rose/base/joint_states", JointState, 10)
+        self.assertEqual(list(m.name), ["wheel_joint_fl", "wheel_joint_fr", "wheel_joint_bl", "wheel_joint_br",
+                                        "caster_joint_fl", "caster_joint_fr", "caster_joint_bl", "caster_joint_br"])
+        self.assertEqual((len(m.position), len(m.velocity)), (8, 8))
+        self.assertNotIn("/dummy/base/joint_states", self.topic_types())
 
     def test_joint_states_driver_order_and_convention(self):
         for c in (self.dummy, self.rose):

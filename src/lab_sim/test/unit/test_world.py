@@ -123,23 +123,27 @@ def test_fingers_stay_within_travel_whatever_pushes_them(world):
 GRASP_Z = 0.003   # tool point (fingertip ends) 3 mm above the floor: fingers cover 9 of the 12 mm
 
 
-def _grasp_at(w, ox, oy, oyaw, close=True):
+def _grasp_at(w, ox, oy, oyaw, close=True, turn=0.0, low=GRASP_Z, on_closed=None):
+    """Straight down over (ox, oy), fingers across the object (turned by `turn` about the
+    vertical), to tool height `low`, close, lift to 0.15 m."""
     arm, geo = w.arms["rose"], w.geometry
     move(w, "rose", dict(zip(arm.names, geo["candle"])), 2.5)
     t0 = w.link_pose("rose", "arm_link_0")
 
     def at(z):
-        q = scripted.down_ik(geo, scripted.to_frame(t0, [ox, oy, z]), yaw=oyaw - math.pi)
+        q = scripted.down_ik(geo, scripted.to_frame(t0, [ox, oy, z]), yaw=oyaw - math.pi + turn)
         assert q is not None
         return q
     grip(w, "rose", 0.0115, 0.7)
     move(w, "rose", at(0.06), 2.5)
-    for z in np.linspace(0.06, GRASP_Z, 12):
+    for z in np.linspace(0.06, low, 12):
         move(w, "rose", at(z), 0.1)
     w.step(50)
     if close:
         grip(w, "rose", 0.0, 1.0)
-    for z in np.linspace(GRASP_Z, 0.15, 20):
+    if on_closed is not None:
+        on_closed()
+    for z in np.linspace(low, 0.15, 20):
         move(w, "rose", at(z), 0.1)
     w.step(100)
     return at
@@ -173,6 +177,25 @@ def test_missed_grasp_fails_visibly(world):
     assert pos[2] < 0.02
     assert np.all(arm_q(w, "rose")[5:] < 0.001)          # fingers closed on nothing
     assert not w.holding("rose") and w.arms["rose"].constraint is None
+
+
+@pytest.mark.parametrize("turn", [math.pi / 2, 0.8])
+def test_grasp_gate_a_fingertip_on_top_or_an_edge_lifts_nothing(world, turn):
+    """Fingers along the 60 mm axis (turn pi/2) or across a corner (0.8 rad): the open gripper
+    cannot straddle the object, so the fingertips come down on its top face and edges and
+    close there. Both fingers touch the object, but not on opposite side faces: the assist stays
+    off and friction alone lifts nothing (the old "both fingers touch" gate lifted it to 0.14 m)."""
+    w = world
+    ox, oy, oyaw = 1.21, 1.18, 0.3
+    assert w.place_object(ox, oy, oyaw)[0]
+    w.step(50)
+    touched = []
+    _grasp_at(w, ox, oy, oyaw, turn=turn, low=0.009,
+              on_closed=lambda: touched.append(any(w.arms["rose"].finger_contacts(w.body("object")))))
+    assert touched == [True]                       # the fingertips were on the object
+    pos, _ = w.object_pose()
+    assert pos[2] < 0.02, pos
+    assert w.arms["rose"].constraint is None and not w.holding("rose")
 
 
 def test_base_moves_exactly_without_noise_and_stops_at_wall(world):

@@ -36,8 +36,11 @@ struct ArmParams
   double tool_z = 0.105;  ///< j5 frame -> tool point (m)
   JointVector candle{ { 2.94961, 1.13446, -2.54818, 1.78896, 2.92343 } };  ///< q of the candle pose
   JointVector sign{ { -1.0, 1.0, 1.0, 1.0, -1.0 } };  ///< theta = sign * (q - candle)
-  JointVector lower{ { 0.0100692, 0.0100692, -5.02655, 0.0221239, 0.110619 } };  ///< rad
-  JointVector upper{ { 5.84014, 2.61799, -0.015708, 3.4292, 5.64159 } };         ///< rad
+  /// rad; the driver's strict limits from the encoder ticks (it refuses a setpoint on a limit)
+  JointVector lower{ { 0.010069207223044208, 0.010069207223044208, -5.026548245743669, 0.022123891926688684,
+                       0.11061945963344343 } };
+  JointVector upper{ { 5.84014018936564, 2.617993877991494, -0.015707963267948967, 3.4292032486367465,
+                       5.641592441305614 } };  ///< rad
   double limit_tolerance = 1e-9;  ///< rad; a solution this close outside a limit is clamped onto it
 
   /// Throws std::invalid_argument with a message when a value makes no sense.

@@ -43,6 +43,9 @@ _PARAM_NAMES = ("base_z", "j2_x", "j2_z", "a2", "a3", "d5", "tool_z", "candle", 
                 "limit_tolerance")
 
 VELOCITY_LIMIT = math.pi / 2  # rad/s, every joint (SPEC §2; youbot_arm.yaml velocity_limit)
+# rad: the driver's limits are strict (a setpoint ON a limit is refused, SPEC §10); RATS' own
+# targets (FOLD, CANDLE, holds) keep at least this far inside them
+LIMIT_MARGIN = 1e-4
 
 Plan = collections.namedtuple("Plan", "q configs flipped cost")
 Plan.__doc__ = """A plan: q (N, 5) joint vectors, configs (N names), flipped (N bools: solved for the pose
@@ -52,7 +55,7 @@ __all__ = [
     "YoubotArm", "UnreachableError", "fk", "ik", "ik_status", "ik_all", "ik_nearest", "project", "config_of",
     "fk_batch", "ik_batch", "linear_path", "plan", "to_candle_zero", "from_candle_zero", "within_limits",
     "pose", "pose_to_xyzrpy", "pose_error", "flip_gripper", "Plan", "VELOCITY_LIMIT", "CONFIGS", "FRONT_ELBOW_UP", "FRONT_ELBOW_DOWN", "BACK_ELBOW_UP",
-    "BACK_ELBOW_DOWN", "CANDLE", "FOLD", "LOWER", "UPPER", "geometry", "JOINT_NAMES", "STATUSES", "ik_all_batch",
+    "BACK_ELBOW_DOWN", "CANDLE", "FOLD", "LOWER", "UPPER", "LIMIT_MARGIN", "geometry", "JOINT_NAMES", "STATUSES", "ik_all_batch",
     "default_arm",
 ]
 
@@ -126,8 +129,15 @@ class YoubotArm:
 
     @property
     def fold(self):
-        """Fold (driver zero), moved onto the nearest joint limit where zero is not allowed."""
-        return np.clip(np.zeros(5), self.params["lower"], self.params["upper"])
+        """Fold (driver zero); where zero is not allowed, the first whole mrad more than
+        LIMIT_MARGIN inside the nearest limit (the driver refuses a setpoint on a limit)."""
+        out = np.zeros(5)
+        for i, (lo, hi) in enumerate(zip(self.params["lower"], self.params["upper"])):
+            if lo + LIMIT_MARGIN >= 0.0:
+                out[i] = (math.floor((lo + LIMIT_MARGIN) * 1000.0) + 1) / 1000.0
+            elif hi - LIMIT_MARGIN <= 0.0:
+                out[i] = -(math.floor((LIMIT_MARGIN - hi) * 1000.0) + 1) / 1000.0
+        return out
 
     def to_candle_zero(self, q):
         """Driver convention -> candle-zero angles (theta = q - candle for j2..j4, candle - q for j1, j5).

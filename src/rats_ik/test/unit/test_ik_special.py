@@ -27,9 +27,17 @@ def test_fold_is_exact(arm):
     T = arm.fk(fold)
     sols = arm.ik_all(T)
     best = min(np.abs(q - fold).max() for _, q in sols)
-    assert best < 1e-12  # on the limits, and not rejected for 1e-16 of rounding beyond them
+    assert best < 1e-12
     for _, q in sols:
         assert arm.within_limits(q)
+
+
+def test_own_targets_lie_strictly_inside_the_driver_limits(arm):
+    """The driver refuses a setpoint on a limit (SPEC §10): fold and candle keep LIMIT_MARGIN."""
+    for q in (arm.fold, arm.candle, rats_ik.FOLD, rats_ik.CANDLE):
+        assert np.all(q >= arm.lower + rats_ik.LIMIT_MARGIN) and np.all(q <= arm.upper - rats_ik.LIMIT_MARGIN), q
+    # the tick-derived limits, not the rounded table values: j1 > 0.010069207, so 0.0100692 is out
+    assert 0.010069207 < arm.lower[0] < 0.0100692073 and not arm.within_limits([0.0100692] + list(arm.fold[1:]))
 
 
 def test_candle_zero_conventions(arm):

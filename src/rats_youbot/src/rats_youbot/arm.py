@@ -11,14 +11,14 @@ advancing for ``clock_stall`` wall seconds (a dead simulator) or joint states ol
 ``state_timeout`` wall seconds (a dead driver) end the wait with a HARDWARE failure.
 
 Beyond the thesis (parameters): ``settle_time`` — the readings must stay within tolerance this
-long (an arm swinging through the target is not "reached"); ``correct_droop`` — a position
-controller that sags under gravity (lab_sim's j2/j4 settle ~0.01 rad low) stalls at the same
-error after every identical re-send, so, when stalled within ``droop_band`` of the target, the
-re-sent command is the target plus the accumulated remaining error (clipped into the limits);
-the target and the tolerance check stay unchanged.
+long (an arm swinging through the target is not "reached"). A re-send is always the same
+target: the youBot's joint controllers hold position to a few encoder ticks, and lab_sim's arms
+(since Dummy no longer touches its table) settle within 1.3 mrad of every target, so there is no
+droop to correct (the former ``correct_droop`` hid that contact bug).
 
 Limits are checked BEFORE anything is sent (:func:`check_arm_limits`, the driver limits of
-rats_ik); an out-of-range command is an error in the real driver.
+rats_ik): strict, like the real driver's (it refuses a setpoint ON a limit), and holds are clipped
+``rats_ik.LIMIT_MARGIN`` inside them (:func:`clip_inside`).
 
 The watcher takes plain callables, so unit tests drive it with a fake arm and a fake clock:
 
@@ -50,8 +50,6 @@ WATCHER_DEFAULTS = {
     "stall_time": 0.5,          # s (motion time) ... for this long = stalled
     "max_resends": 5,           # same command again when stalled short of the target
     "settle_time": 0.2,         # s (motion time) within tolerance before "reached" (0 = at once)
-    "correct_droop": False,     # stalled within droop_band: re-send target + accumulated error
-    "droop_band": 0.05,         # rad, largest error that counts as droop (not a blocked arm)
     "velocity": VELOCITY_LIMIT,  # rad/s, for the timeout
     "timeout_factor": 2.0,      # timeout = factor × max|Δq| / velocity + margin
     "timeout_margin": 5.0,      # s
@@ -110,17 +108,25 @@ def as_joints(q, n=5, what="q"):
 
 
 def check_arm_limits(q, lower, upper, names=ARM_JOINTS):
-    """Raise LimitError naming every joint of q outside [lower, upper] (rad); return q as array."""
+    """Raise LimitError naming every joint of q not strictly inside (lower, upper) (rad), as the
+    driver refuses them (JointLimitMonitor); return q as array."""
     try:
         q = as_joints(q, len(names), "joint target")
     except ValueError as e:
         raise LimitError(str(e))
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
-    bad = ["%s = %.5f rad not in [%.5f, %.5f]" % (n, v, lo, hi)
-           for n, v, lo, hi in zip(names, q, lower, upper) if not lo <= v <= hi]
+    bad = ["%s = %.9g rad not in (%.9g, %.9g)" % (n, v, lo, hi)
+           for n, v, lo, hi in zip(names, q, lower, upper) if not lo < v < hi]
     if bad:
         raise LimitError("beyond the driver limits (nothing sent): " + "; ".join(bad))
     return q
+
+
+def clip_inside(q, lower, upper):
+    """q clipped at least rats_ik.LIMIT_MARGIN inside the driver's strict limits (rad)."""
+    import rats_ik
+    m = rats_ik.LIMIT_MARGIN
+    return np.clip(np.asarray(q, float), np.asarray(lower, float) + m, np.asarray(upper, float) - m)
 
 
 def check_gripper(left, right):
@@ -321,8 +327,6 @@ class ArmWatcher:
                     if resends >= c["max_resends"]:
                         return self._result(STALLED, q, target, resends, wait)
                     resends += 1
-                    if c["correct_droop"] and errors(q, target)[0] <= c["droop_band"]:
-                        command = np.clip(command + (target - q), self.lower, self.upper)
                     self.send(command)
                     ref_q, ref_t = q, t
             self.clock.sleep(c["period"])
@@ -330,7 +334,7 @@ class ArmWatcher:
     def _hold(self, q):
         """Command the current position (stop moving), clipped into the limits."""
         try:
-            self.send(np.clip(q, self.lower, self.upper))
+            self.send(clip_inside(q, self.lower, self.upper))
         except Exception:
             pass
 

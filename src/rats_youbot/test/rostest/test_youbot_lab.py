@@ -39,6 +39,9 @@ class YoubotLab(unittest.TestCase):
             assert wait_until(lambda: c.js.msg is not None, 60.0), "no joint states from lab_sim for " + r
         # both members registered with the core
         assert wait_until(lambda: cls._members() >= {"dummy", "rose"}, 60.0), "members not registered"
+        # each member's own joint-state subscription connects on its own schedule (seconds under load)
+        for r in ("dummy", "rose"):
+            assert wait_until(lambda: cls._member_q(r) is not None, 60.0), r + " sees no joint states"
 
     @classmethod
     def _members(cls):
@@ -46,6 +49,13 @@ class YoubotLab(unittest.TestCase):
             return set(cls.client.call("rats_core", "members", {}, timeout=5.0).get("members", {}))
         except RatsError:
             return set()
+
+    @classmethod
+    def _member_q(cls, robot):
+        try:
+            return cls.client.call(robot, "arm_base", {"frame": robot + "/arm_link_0"}, timeout=5.0).get("q")
+        except RatsError:
+            return None
 
     @classmethod
     def tearDownClass(cls):
@@ -215,24 +225,44 @@ class YoubotLab(unittest.TestCase):
         q, _ = self.q("rose")
         self.assertLessEqual(np.abs(q - rats_ik.FOLD).max(), 0.01)
 
-    def test_8_motors_off_fails_clearly_then_recovers(self):
-        from std_srvs.srv import Empty
-        off = rospy.ServiceProxy("/dummy/arm_1/switchOffMotors", Empty)
-        on = rospy.ServiceProxy("/dummy/arm_1/switchOnMotors", Empty)
+    def test_8_stuck_joint_fails_clearly_then_recovers(self):
+        # a joint that does not follow (injected in lab_sim, as a blocked gear on the robot): the
+        # watcher re-sends, then the action fails with HARDWARE/TIMEOUT and says so
+        from lab_sim.srv import InjectFault
+        rospy.wait_for_service("/lab_sim/inject_fault", 10)
+        fault = rospy.ServiceProxy("/lab_sim/inject_fault", InjectFault)
         self.client.call("dummy", "candle", {}, timeout=60.0)
-        off()
+        self.assertTrue(fault("dummy", "stuck_joint", "arm_joint_2").success)
         try:
             t0 = time.monotonic()
             with self.assertRaises(RatsError) as e:
                 self.client.call("dummy", "move_joints", {"q": [2.5, 1.0, -2.0, 2.0, 2.5]}, timeout=60.0)
-            rospy.loginfo("dummy with motors off: %s after %.1f s", e.exception, time.monotonic() - t0)
+            rospy.loginfo("dummy with a stuck joint: %s after %.1f s", e.exception, time.monotonic() - t0)
             self.assertIn(e.exception.code, (ErrorCode.HARDWARE, ErrorCode.TIMEOUT))
             self.assertIn("re-send", e.exception.message)
         finally:
-            on()
-        res = self.client.call("dummy", "candle", {}, timeout=60.0)
+            self.assertTrue(fault("dummy", "clear", "").success)
+        self.client.call("dummy", "candle", {}, timeout=60.0)
         q, _ = self.q("dummy")
         self.assertLessEqual(np.abs(q - rats_ik.CANDLE).max(), 0.01)
+
+    def test_8b_dead_driver_is_hardware(self):
+        from lab_sim.srv import InjectFault
+        rospy.wait_for_service("/lab_sim/inject_fault", 10)
+        fault = rospy.ServiceProxy("/lab_sim/inject_fault", InjectFault)
+        self.assertTrue(fault("dummy", "dead_driver", "").success)
+        try:
+            with self.assertRaises(RatsError) as e:
+                self.client.call("dummy", "move_joints", {"q": [2.5, 1.0, -2.0, 2.0, 2.5]}, timeout=60.0)
+            rospy.loginfo("dummy with a dead driver: %s", e.exception)
+            self.assertEqual(e.exception.code, ErrorCode.HARDWARE)
+        finally:
+            stamp = self.lab["dummy"].js.get().header.stamp
+            self.assertTrue(fault("dummy", "clear", "").success)
+        # the driver speaks again: once its joint states flow, the member commands again
+        self.assertTrue(wait_until(lambda: self.lab["dummy"].js.get().header.stamp > stamp, 10.0))
+        self.settle(0.3)
+        self.client.call("dummy", "candle", {}, timeout=60.0)
 
     def test_9_busy_arm_and_cancel(self):
         import threading

@@ -65,27 +65,15 @@ def test_resend_after_a_blocked_joint():
     assert r.reached and r.resends == 1
 
 
-def test_droop_correction():
-    # an arm that settles 0.014 rad short on j4 (gravity): identical re-sends cannot help ...
+def test_resend_is_the_same_target():
+    # an arm that settles 0.014 rad short on j4 stalls: the re-sends repeat the target unchanged
     clock, fake, w = make()
     fake.offset = np.array([0, -0.008, 0, -0.014, 0])
     r = w.move(Q1)
     assert not r.reached and r.reason == A.STALLED and r.resends == 5
     assert all(np.array_equal(c, Q1) for c in fake.arm_commands)
-    # ... the corrected re-send (target + remaining error) settles on the target
-    clock, fake, w = make(config={"correct_droop": True})
-    fake.offset = np.array([0, -0.008, 0, -0.014, 0])
-    r = w.move(Q1)
-    assert r.reached and r.resends >= 1
-    assert np.allclose(fake.arm_commands[-1], Q1 - fake.offset, atol=1e-3)
-    for _ in range(100):
-        clock.sleep(0.01)
-    assert np.abs(fake.q - Q1).max() < 1e-3
-    # a blocked arm far from the target is not "droop": the same command again
-    clock, fake, w = make(config={"correct_droop": True})
-    fake.frozen = True
-    w.move(Q1)
-    assert all(np.array_equal(c, Q1) for c in fake.arm_commands)
+    with pytest.raises(ValueError, match="unknown"):
+        make(config={"correct_droop": True})
 
 
 def test_settle_time_ignores_a_swing_through_the_target():
@@ -148,13 +136,18 @@ def test_refuses_beyond_limits_before_sending(bad, word):
     assert fake.arm_commands == []
 
 
-def test_limits_are_the_driver_limits():
-    assert np.allclose(rats_ik.LOWER, [0.0100692, 0.0100692, -5.02655, 0.0221239, 0.110619], atol=1e-6)
-    assert np.allclose(rats_ik.UPPER, [5.84014, 2.61799, -0.015708, 3.4292, 5.64159], atol=1e-6)
+def test_limits_are_the_driver_limits_and_strict():
+    assert np.allclose(rats_ik.LOWER, [0.0100692, 0.0100692, -5.02655, 0.0221239, 0.110619], atol=1e-5)
+    assert np.allclose(rats_ik.UPPER, [5.84014, 2.61799, -0.015708, 3.4292, 5.64159], atol=1e-5)
     A.check_arm_limits(rats_ik.CANDLE, rats_ik.LOWER, rats_ik.UPPER)
-    A.check_arm_limits(rats_ik.LOWER, rats_ik.LOWER, rats_ik.UPPER)   # on the limit is allowed
-    with pytest.raises(A.LimitError):
-        A.check_arm_limits(rats_ik.LOWER - 1e-6, rats_ik.LOWER, rats_ik.UPPER)
+    A.check_arm_limits(rats_ik.FOLD, rats_ik.LOWER, rats_ik.UPPER)
+    for bad in (rats_ik.LOWER, rats_ik.UPPER, rats_ik.LOWER - 1e-6,     # on a limit: the driver refuses it
+                [0.0100692, 0.011, -0.016, 0.023, 0.111]):              # the rounded table value of j1
+        with pytest.raises(A.LimitError):
+            A.check_arm_limits(bad, rats_ik.LOWER, rats_ik.UPPER)
+    inside = A.clip_inside(rats_ik.LOWER - 1.0, rats_ik.LOWER, rats_ik.UPPER)
+    assert np.all(inside > rats_ik.LOWER) and np.allclose(inside, rats_ik.LOWER + rats_ik.LIMIT_MARGIN)
+    A.check_arm_limits(inside, rats_ik.LOWER, rats_ik.UPPER)
 
 
 def test_wall_clock_bound_when_sim_is_slow():

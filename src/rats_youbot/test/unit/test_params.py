@@ -26,8 +26,8 @@ def test_defaults_are_the_driver_topics_in_the_member_namespace():
 def test_overrides():
     robot, cfg, wcfg, gcfg, topics = read_params(FakeRospy({
         "~robot": "/youbot2", "~joint_states_topic": "/joint_states", "~tolerance": 0.02, "~max_resends": 3.0,
-        "~correct_droop": True, "~gripper/timeout": 9, "~lock_timeout": 0}), "dummy")
+        "~settle_time": 0.5, "~gripper/timeout": 9, "~lock_timeout": 0}), "dummy")
     assert robot == "youbot2" and topics["local_frame"] == "youbot2/arm_link_0"
     assert _resolve(robot, topics["joint_states_topic"]) == "/joint_states"      # absolute stays
     assert wcfg["tolerance"] == 0.02 and wcfg["max_resends"] == 3 and isinstance(wcfg["max_resends"], int)
-    assert wcfg["correct_droop"] is True and gcfg["timeout"] == 9.0 and cfg["lock_timeout"] == 0.0
+    assert wcfg["settle_time"] == 0.5 and gcfg["timeout"] == 9.0 and cfg["lock_timeout"] == 0.0
