@@ -130,7 +130,7 @@ class Base(unittest.TestCase):
         stopped = self.truth()
         self.clock.sleep(0.5)
         self.assertAlmostEqual(self.truth()[0], stopped[0], delta=1e-6)
-        self.drive(0.2, 0.0, 0.0, 0.5)
+        self.drive(0.2, 0.0, 0.0, 1.0)      # 1 s: the noisy base starts late and accelerates
         self.assertLess(self.truth()[0], stopped[0] - 0.05)
         rospy.ServiceProxy("/rose/base/switchOnMotors", Empty)()
 
