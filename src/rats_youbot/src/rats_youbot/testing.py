@@ -129,3 +129,23 @@ class FakeIO:
             return np.array(self.transforms[(target, source)], float)
         except KeyError:
             raise LookupError("no transform %s <- %s" % (target, source))
+
+
+# ---- rostest helpers (rospy needed; imported lazily) -------------------------------------------
+def registered_members(client):
+    """The ids rats_core lists now (an empty set while it does not answer), for bounded waits."""
+    from rats import RatsError
+    try:
+        return set(client.call("rats_core", "members", {}, timeout=5.0).get("members", {}))
+    except RatsError:
+        return set()
+
+
+def remove_test_memory(prefix):
+    """Delete the core's memory directory of a rostest when it lies under ``prefix`` (/tmp/...)."""
+    import os
+    import shutil
+    import rospy
+    d = os.path.dirname(rospy.get_param("/rats_core/memory_file", ""))
+    if d.startswith(prefix):
+        shutil.rmtree(d, ignore_errors=True)

@@ -1,8 +1,6 @@
 #!/usr/bin/env python3
 """rostest: Rose's pickup and place through RATS against lab_sim (ground truth asserts only)."""
 import math
-import os
-import shutil
 import sys
 import unittest
 
@@ -17,6 +15,7 @@ from rats import RatsError
 from rats.client import RatsClient
 from rats.member_runtime import CoreMemory
 from rats_msgs.error_codes import ErrorCode
+from rats_youbot.testing import registered_members, remove_test_memory
 
 import rats_ik
 
@@ -39,16 +38,11 @@ class PickupLab(unittest.TestCase):
 
     @classmethod
     def _members(cls):
-        try:
-            return set(cls.client.call("rats_core", "members", {}, timeout=5.0).get("members", {}))
-        except RatsError:
-            return set()
+        return registered_members(cls.client)
 
     @classmethod
     def tearDownClass(cls):
-        d = os.path.dirname(rospy.get_param("/rats_core/memory_file", ""))
-        if d.startswith("/tmp/rats_pickup_lab"):
-            shutil.rmtree(d, ignore_errors=True)
+        remove_test_memory("/tmp/rats_pickup_lab")
 
     def place_truth(self, x, y, yaw):
         rospy.wait_for_service("/lab_sim/place_object", timeout=60.0)

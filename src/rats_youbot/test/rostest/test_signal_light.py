@@ -2,8 +2,6 @@
 """rostest: the signal light against lab_sim's driver topics (SPEC §10). The test judges motion
 itself from the joint states and odometry (sim-time stamps) and asserts the light's record."""
 import math
-import os
-import shutil
 import subprocess
 import sys
 import threading
@@ -21,6 +19,7 @@ from lab_sim.testing import wait_until
 from rats import RatsError
 from rats.client import RatsClient
 from rats_msgs.error_codes import ErrorCode
+from rats_youbot.testing import registered_members, remove_test_memory
 
 JOINT_STEP = 0.0004      # rad between two 50 Hz readings (0.02 rad/s): the test's "moving"
 BASE_SPEED = 0.001       # m/s in odometry
@@ -86,16 +85,11 @@ class SignalLightLab(unittest.TestCase):
 
     @classmethod
     def _members(cls):
-        try:
-            return set(cls.client.call("rats_core", "members", {}, timeout=5.0).get("members", {}))
-        except RatsError:
-            return set()
+        return registered_members(cls.client)
 
     @classmethod
     def tearDownClass(cls):
-        d = os.path.dirname(rospy.get_param("/rats_core/memory_file", ""))
-        if d.startswith("/tmp/rats_signal_light"):
-            shutil.rmtree(d, ignore_errors=True)
+        remove_test_memory("/tmp/rats_signal_light")
 
     def wait_green(self, timeout=60.0):
         self.assertTrue(wait_until(lambda: self.rec.state() == "green", timeout), "the light never turned green")

@@ -1,8 +1,6 @@
 #!/usr/bin/env python3
 """rostest: the dummy and rose arm members against lab_sim's driver topics (noise off)."""
 import math
-import os
-import shutil
 import sys
 import time
 import unittest
@@ -19,6 +17,7 @@ from lab_sim.testing import rose_arm_base_from_truth, LabClient, Latest, wait_un
 from rats import RatsError
 from rats.client import RatsClient
 from rats_msgs.error_codes import ErrorCode
+from rats_youbot.testing import registered_members, remove_test_memory
 from rats_youbot.arm import ARM_JOINTS, FINGERS
 
 # reachable for Dummy (front, elbow up): the pose of a joint vector inside the limits, as a 6-vector
@@ -45,10 +44,7 @@ class YoubotLab(unittest.TestCase):
 
     @classmethod
     def _members(cls):
-        try:
-            return set(cls.client.call("rats_core", "members", {}, timeout=5.0).get("members", {}))
-        except RatsError:
-            return set()
+        return registered_members(cls.client)
 
     @classmethod
     def _member_q(cls, robot):
@@ -59,9 +55,7 @@ class YoubotLab(unittest.TestCase):
 
     @classmethod
     def tearDownClass(cls):
-        d = os.path.dirname(rospy.get_param("/rats_core/memory_file", ""))
-        if d.startswith("/tmp/rats_youbot_lab"):
-            shutil.rmtree(d, ignore_errors=True)
+        remove_test_memory("/tmp/rats_youbot_lab")
 
     def q(self, robot):
         j = self.lab[robot].joints()
