@@ -25,6 +25,9 @@ _TERMINAL = (GoalStatus.PREEMPTED, GoalStatus.SUCCEEDED, GoalStatus.ABORTED, Goa
              GoalStatus.RECALLED, GoalStatus.LOST)
 
 
+RESEND_MAX_S = 2.0   # s wall, longest gap between re-sends of a goal nobody acknowledged yet
+
+
 class _Pending:
     __slots__ = ("event", "result", "status", "feedback_cb", "acked")
 
@@ -154,7 +157,9 @@ class RatsClient:
                 now_m = time.monotonic()
                 if not pending.acked and now_m >= resend_at and not pending.event.is_set():
                     conn.goal_pub.publish(msg)
-                    resend_at = now_m + 2 * (now_m - start)
+                    # back off, but never more than RESEND_MAX_S apart: after a link outage the
+                    # goal must get through soon (a re-sent id never runs twice: GoalThreads)
+                    resend_at = now_m + min(2 * (now_m - start), RESEND_MAX_S)
                 if deadline is not None:
                     wait = min(wait, deadline - time.monotonic())
                     if wait <= 0:

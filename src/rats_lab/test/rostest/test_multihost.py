@@ -159,6 +159,11 @@ def inside(prefix):
     t_up = time.monotonic()
     back = wait(lambda: registry().get("rose", {}).get("alive"), 30.0)
     out(check="rose_back", ok=bool(back), seconds=round(time.monotonic() - t_up, 1))
+    # as an operator would: re-trigger once Rose has finished what the outage left running
+    # (her last step's announcement to the light may still be waiting for its answer)
+    idle = wait(lambda: registry().get("rose", {}).get("state") in ("idle", "safe"), 60.0)
+    out(check="rose_idle", ok=bool(idle), seconds=round(time.monotonic() - t_up, 1),
+        state=registry().get("rose", {}).get("state"))
     code, msg, dt = run(BOTH_ARMS_TASK)
     out(check="task_after_reconnect", ok=code == 0, code=code, message=msg, seconds=round(dt, 1))
     for s in subs:
@@ -332,7 +337,7 @@ class MultiHost(unittest.TestCase):
         logs = {h: open(os.path.join(self.tmp, h + ".log"), errors="replace").read()[-3000:]
                 for h in ("lab", "sim", "rose", "dummy") if os.path.exists(os.path.join(self.tmp, h + ".log"))}
         for name in ("registered", "task_across_hosts", "link_cut", "safe_after_cut", "member_lost", "rose_back",
-                     "task_after_reconnect"):
+                     "rose_idle", "task_after_reconnect"):
             self.assertIn(name, checks, "check %s did not run; inside output:\n%s\nlogs: %s"
                           % (name, r.stdout[-3000:], json.dumps(logs)[-6000:]))
             self.assertTrue(checks[name]["ok"], "%s failed: %s" % (name, json.dumps(checks[name])))
