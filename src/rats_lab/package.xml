@@ -23,7 +23,5 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-rospkg</exec_depend>
   <test_depend>rostest</test_depend>
-  <test_depend>rats_ik</test_depend>
-  <test_depend>sensor_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

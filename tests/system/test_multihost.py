@@ -1,5 +1,4 @@
-#!/usr/bin/env python3
-"""rostest: the lab on three hosts (issue 12 item 4, SPEC §10 "Several hosts").
+"""System test (pytest, own masters): the lab on three hosts (issue 12 item 4, SPEC §10 "Several hosts").
 
 Hosts are Linux network namespaces joined by veth pairs on 169.254.0.0/16 (a bridge in the lab
 host's namespace is the switch):
@@ -15,15 +14,15 @@ has a namespace of its own with a second, direct link to Rose ("Rose's EtherCAT"
 switch link (``ip link set … down`` in her namespace) cuts her from the master, the core and Dummy
 but not from her (simulated) driver.
 
-The test (the outer process, started by rostest; its own rostest master is not used) builds the
-network, starts the hosts with ``ip netns exec``, and runs its checks as a ROS node inside the
+The test (the outer pytest process) builds the network, starts the hosts with ``ip netns exec``, and runs its checks as a ROS node inside the
 lab namespace (this file with ``--inside``), which prints one JSON line per check:
   1. every member registers with the core across the hosts, and a task using both arms succeeds;
   2. Rose's link is cut mid-task: the core reports MEMBER_LOST for rose, both arms reach a safe
      state (folded: both grippers are empty) within 10 s of the cut (joint states);
   3. with the link back Rose re-registers, and the task succeeds when re-run.
 Where namespaces cannot be created (not root, no CAP_NET_ADMIN) the test is skipped with that
-reason. Everything it starts is ended by process group; the namespaces are deleted.
+reason (pytest skip: counted as skipped, never as passed). Everything it starts is ended by
+process group; the namespaces are deleted.
 """
 import json
 import os
@@ -33,7 +32,8 @@ import subprocess
 import sys
 import tempfile
 import time
-import unittest
+
+import pytest
 
 SUBNET = "169.254.10."
 IP = {"lab": SUBNET + "1", "rose": SUBNET + "2", "dummy": SUBNET + "3", "sim": SUBNET + "4"}
@@ -240,74 +240,62 @@ def can_make_namespaces():
         sh("ip", "netns", "del", probe, check=False)
 
 
-class MultiHost(unittest.TestCase):
-    procs = []
+class Hosts:
+    """The network and the four hosts' roslaunch processes; ``close()`` ends and deletes them."""
 
-    @classmethod
-    def setUpClass(cls):
-        cls.why_not = can_make_namespaces()
-        if cls.why_not:
-            return
-        cls.tmp = tempfile.mkdtemp(prefix="rats_multihost_")
-        cls.prefix = "rh%d" % (os.getpid() % 100000)
-        cls.net = Network(cls.prefix)
-        try:
-            cls.net.up()
-        except subprocess.CalledProcessError as e:
-            cls.net.close()
-            cls.why_not = "network setup failed: %s" % e.stdout
-            return
-        cls.start("lab", ["roslaunch", "rats_lab", "host_lab.launch", "sim:=false",   # starts the master
-                          "memory_file:=" + os.path.join(cls.tmp, "memory.json")])
-        cls.wait_master()
-        cls.start("sim", ["roslaunch", "--wait", "rats_lab", "host_lab.launch", "core:=false", "hawk:=false", "seed:=3",
-                          "real_time_factor:=2.0"])
-        cls.wait_param("/use_sim_time")
-        cls.start("rose", ["roslaunch", "--wait", "rats_lab", "host_rose.launch"])
-        cls.start("dummy", ["roslaunch", "--wait", "rats_lab", "host_dummy.launch"])
+    def __init__(self):
+        self.procs = []
+        self.tmp = tempfile.mkdtemp(prefix="rats_multihost_")
+        self.prefix = "rh%d" % (os.getpid() % 100000)
+        self.net = Network(self.prefix)
 
-    @classmethod
-    def env(cls, host):
+    def start_hosts(self):
+        self.start("lab", ["roslaunch", "rats_lab", "host_lab.launch", "sim:=false",   # starts the master
+                           "memory_file:=" + os.path.join(self.tmp, "memory.json")])
+        self.wait_param("/rosdistro")
+        self.start("sim", ["roslaunch", "--wait", "rats_lab", "host_lab.launch", "core:=false", "hawk:=false",
+                           "seed:=3", "real_time_factor:=2.0"])
+        self.wait_param("/use_sim_time")
+        self.start("rose", ["roslaunch", "--wait", "rats_lab", "host_rose.launch"])
+        self.start("dummy", ["roslaunch", "--wait", "rats_lab", "host_dummy.launch"])
+
+    def env(self, host):
         e = dict(os.environ, ROS_MASTER_URI=MASTER, ROS_IP=IP[host], ROS_HOSTNAME=IP[host],
-                 ROS_HOME=os.path.join(cls.tmp, host))
+                 ROS_HOME=os.path.join(self.tmp, host))
         os.makedirs(e["ROS_HOME"], exist_ok=True)
         return e
 
-    @classmethod
-    def start(cls, host, args):
-        log = open(os.path.join(cls.tmp, host + ".log"), "a")
-        cmd = ["ip", "netns", "exec", cls.net.ns[host]] + args
-        p = subprocess.Popen(cmd, env=cls.env(host), stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+    def start(self, host, args):
+        log = open(os.path.join(self.tmp, host + ".log"), "a")
+        cmd = ["ip", "netns", "exec", self.net.ns[host]] + args
+        p = subprocess.Popen(cmd, env=self.env(host), stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                              start_new_session=True)
-        cls.procs.append(p)
+        self.procs.append(p)
         return p
 
-    @classmethod
-    def in_lab(cls, *args, timeout=30):
-        return subprocess.run(["ip", "netns", "exec", cls.net.ns["lab"]] + list(args), env=cls.env("lab"),
+    def in_lab(self, *args, timeout=30):
+        return subprocess.run(["ip", "netns", "exec", self.net.ns["lab"]] + list(args), env=self.env("lab"),
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True, timeout=timeout)
 
-    @classmethod
-    def wait_master(cls, timeout=60.0):
+    def wait_param(self, name, timeout=90.0):
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
-            if cls.in_lab("rosparam", "get", "/rosdistro", timeout=10).returncode == 0:
+            if self.in_lab("rosparam", "get", name, timeout=10).returncode == 0:
                 return
             time.sleep(0.5)
-        raise AssertionError("no master in the lab namespace within %.0f s" % timeout)
+        raise AssertionError("%s not on the lab's master within %.0f s" % (name, timeout))
 
-    @classmethod
-    def wait_param(cls, name, timeout=60.0):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if cls.in_lab("rosparam", "get", name, timeout=10).returncode == 0:
-                return
-            time.sleep(0.5)
-        raise AssertionError("%s not set within %.0f s" % (name, timeout))
+    def logs(self):
+        out = {}
+        for h in ("lab", "sim", "rose", "dummy"):
+            f = os.path.join(self.tmp, h + ".log")
+            if os.path.exists(f):
+                with open(f, errors="replace") as fh:
+                    out[h] = fh.read()[-3000:]
+        return out
 
-    @classmethod
-    def tearDownClass(cls):
-        for p in reversed(cls.procs):
+    def close(self):
+        for p in reversed(self.procs):
             for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
                 try:
                     os.killpg(p.pid, sig)
@@ -317,35 +305,45 @@ class MultiHost(unittest.TestCase):
                     break
                 except subprocess.TimeoutExpired:
                     continue
-        if not cls.why_not:
-            cls.net.close()
-            shutil.rmtree(cls.tmp, ignore_errors=True)
+        self.net.close()
+        shutil.rmtree(self.tmp, ignore_errors=True)
 
-    def test_multihost_handover_link_loss(self):
-        if self.why_not:
-            self.skipTest(self.why_not)
-        r = self.in_lab(sys.executable, os.path.abspath(__file__), "--inside", self.prefix, timeout=420)
-        checks = {}
-        for line in r.stdout.splitlines():
-            try:
-                d = json.loads(line)
-            except ValueError:
-                continue
-            if isinstance(d, dict) and "check" in d:
-                checks[d["check"]] = d
-        print("\n".join(json.dumps(c) for c in checks.values()), file=sys.stderr)
-        logs = {h: open(os.path.join(self.tmp, h + ".log"), errors="replace").read()[-3000:]
-                for h in ("lab", "sim", "rose", "dummy") if os.path.exists(os.path.join(self.tmp, h + ".log"))}
-        for name in ("registered", "task_across_hosts", "link_cut", "safe_after_cut", "member_lost", "rose_back",
-                     "rose_idle", "task_after_reconnect"):
-            self.assertIn(name, checks, "check %s did not run; inside output:\n%s\nlogs: %s"
-                          % (name, r.stdout[-3000:], json.dumps(logs)[-6000:]))
-            self.assertTrue(checks[name]["ok"], "%s failed: %s" % (name, json.dumps(checks[name])))
+
+@pytest.fixture(scope="module")
+def hosts():
+    why_not = can_make_namespaces()
+    if why_not:
+        pytest.skip(why_not)
+    h = Hosts()
+    try:
+        try:
+            h.net.up()
+        except subprocess.CalledProcessError as e:
+            pytest.skip("network setup failed: %s" % e.stdout)
+        h.start_hosts()
+        yield h
+    finally:
+        h.close()
+
+
+def test_multihost_task_link_loss_and_recovery(hosts):
+    r = hosts.in_lab(sys.executable, os.path.abspath(__file__), "--inside", hosts.prefix, timeout=420)
+    checks = {}
+    for line in r.stdout.splitlines():
+        try:
+            d = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(d, dict) and "check" in d:
+            checks[d["check"]] = d
+    print("\n".join(json.dumps(c) for c in checks.values()))
+    for name in ("registered", "task_across_hosts", "link_cut", "safe_after_cut", "member_lost", "rose_back",
+                 "rose_idle", "task_after_reconnect"):
+        assert name in checks, "check %s did not run; inside output:\n%s\nlogs: %s" % (
+            name, r.stdout[-3000:], json.dumps(hosts.logs())[-6000:])
+        assert checks[name]["ok"], "%s failed: %s" % (name, json.dumps(checks[name]))
 
 
 if __name__ == "__main__":
     if "--inside" in sys.argv:
         inside(sys.argv[sys.argv.index("--inside") + 1])
-        sys.exit(0)
-    import rostest
-    rostest.rosrun("rats_lab", "test_multihost", MultiHost, sys.argv)
