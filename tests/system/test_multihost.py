@@ -222,6 +222,13 @@ def can_make_namespaces():
         return "needs root (CAP_NET_ADMIN) to create network namespaces"
     if shutil.which("ip") is None:
         return "no 'ip' command (Debian package iproute2)"
+    try:
+        if os.stat("/").st_ino != os.stat("/proc/1/root/.").st_ino or \
+                os.stat("/").st_dev != os.stat("/proc/1/root/.").st_dev:
+            # ip netns bind-mounts /run/netns, which would pin the chroot's tree after the test
+            return "running in a chroot: network namespaces would leave /run/netns mounted in it"
+    except OSError:
+        pass
     probe = "ratsprobe%d" % os.getpid()
     try:
         r = sh("ip", "netns", "add", probe, check=False)
