@@ -255,10 +255,13 @@ class RosBaseIO:
     def _publish_loop(self):
         from geometry_msgs.msg import TransformStamped
         rospy = self._rospy
-        k = 0
+        k, last = 0, None
         while not self._stop.wait(self._tf_period) and not rospy.is_shutdown():
             try:
                 now = rospy.Time.now()
+                if now == last:   # sim time did not advance (slow or paused simulator): tf2 would
+                    continue      # warn TF_REPEATED_DATA for every repeated stamp
+                last = now
                 x, y, yaw = self.loc.map_to_odom()
                 t = TransformStamped()
                 t.header.stamp = now + rospy.Duration(self.tolerance)
