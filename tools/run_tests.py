@@ -52,6 +52,16 @@ def run_bounded(cmd, timeout, env=None, cwd=None):
     return proc.returncode, timed_out
 
 
+FAILED_CASES = []  # (file, "class.name", first line of the message): listed again after the summary
+
+
+def _failure_text(case):
+    bad = case.find("failure")
+    bad = bad if bad is not None else case.find("error")
+    text = (bad.get("message") or bad.text or "").strip().splitlines()
+    return text[0][:200] if text else ""
+
+
 def junit_counts(paths):
     """(passed, failed, skipped) summed over JUnit XML files (testsuite or testsuites roots)."""
     passed = failed = skipped = 0
@@ -61,10 +71,13 @@ def junit_counts(paths):
         except (ET.ParseError, OSError):
             failed += 1
             print("[test] unreadable result file %s" % path)
+            FAILED_CASES.append((path, "(unreadable result file)", ""))
             continue
         for case in root.iter("testcase"):
             if case.find("failure") is not None or case.find("error") is not None:
                 failed += 1
+                name = ".".join(n for n in (case.get("classname"), case.get("name")) if n)
+                FAILED_CASES.append((path, name, _failure_text(case)))
             elif case.find("skipped") is not None:
                 skipped += 1
             else:
@@ -227,6 +240,12 @@ class Runner:
         if not self.rows:
             print("[test] no test suite matched%s" % (" '%s'" % self.only if self.only else ""))
             failed = max(failed, 1)
+        # Repeat what failed just above the summary: CI shows only the tail of the output.
+        for suite, _, n_failed, _, _, note in self.rows:
+            if n_failed:
+                print("[test] FAILED suite %s%s" % (suite, " (%s)" % note if note else ""))
+        for path, name, text in FAILED_CASES:
+            print("[test] FAILED %s: %s  [%s]" % (name, text, os.path.relpath(path, self.root)))
         print("%d passed, %d failed, %d skipped" % (passed, failed, skipped), flush=True)
         return 0 if failed == 0 else 1
 

@@ -26,6 +26,23 @@ def test_junit_counts(tmp_path):
     assert run_tests.junit_counts([str(bad)]) == (0, 1, 0)   # unreadable results count as a failure
 
 
+def test_failed_cases_are_listed_after_the_summary(tmp_path, capsys, monkeypatch):
+    # CI shows only the tail of the output: the failing cases must be named there
+    monkeypatch.setattr(run_tests, "FAILED_CASES", [])
+    p = tmp_path / "r.xml"
+    p.write_text(XML)
+    r = run_tests.Runner(str(tmp_path), "")
+    r.record("suite s", run_tests.junit_counts([str(p)]), 0.1, rc=1, timed_out=False)
+    monkeypatch.setattr(r, "pytest", lambda *a, **k: None)
+    monkeypatch.setattr(r, "ctest", lambda: None)
+    monkeypatch.setattr(r, "rostests", lambda: None)
+    assert r.run() == 1
+    tail = capsys.readouterr().out.strip().splitlines()
+    assert tail[-1] == "1 passed, 2 failed, 1 skipped"
+    assert any("FAILED suite suite s" in line for line in tail)
+    assert any("FAILED b: x" in line for line in tail) and any("FAILED d: y" in line for line in tail)
+
+
 def test_timeout_ends_the_whole_process_group(tmp_path):
     pidfile = tmp_path / "child.pid"
     # a parent that starts a grandchild and both sleep; the bound must end both
