@@ -9,6 +9,7 @@
   <arg name="real_time_factor" default="1.0" doc="simulation speed: 1 = real time, X = X times real time, 0 = as fast as possible"/>
   <arg name="object_x" default="nan" doc="object spawn x in map [m]; nan = lab.yaml's spawn"/>
   <arg name="object_y" default="nan" doc="object spawn y in map [m]; nan = lab.yaml's spawn"/>
+  <arg name="object_yaw" default="nan" doc="object spawn yaw in map [rad]; nan = lab.yaml's spawn yaw"/>
   <arg name="rviz_config" default="$(find lab_sim)/rviz/lab.rviz" doc="RViz config (robots, tf, clouds, scan, Rose's estimated and true pose, the signal light, the handover point)"/>
   <arg name="config" default="$(find lab_sim)/config/lab.yaml" doc="lab description file"/>
 
@@ -22,6 +23,7 @@
     <param name="gui" value="$(arg gui)"/>
     <param name="object_x" value="$(arg object_x)"/>
     <param name="object_y" value="$(arg object_y)"/>
+    <param name="object_yaw" value="$(arg object_yaw)"/>
   </node>
 
   <group ns="dummy">

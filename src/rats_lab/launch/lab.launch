@@ -8,6 +8,14 @@
   <arg name="real_time_factor" default="1.0" doc="1 = real time, X = X times real time, 0 = as fast as possible"/>
   <arg name="object_x" default="nan" doc="object spawn x in map [m]; nan = lab.yaml's spawn"/>
   <arg name="object_y" default="nan" doc="object spawn y in map [m]; nan = lab.yaml's spawn"/>
+  <arg name="object_yaw" default="nan" doc="object spawn yaw in map [rad] (with object_x/object_y); nan = lab.yaml's"/>
+  <!-- the thesis' pipeline beside ours in the same simulator (SPEC §9): pipeline:=thesis sets the
+       defaults of the three choices below; each can still be given on its own -->
+  <arg name="pipeline" default="ours" doc="ours | thesis: the defaults of localization, negotiation and hawk_correction (thesis = the thesis' choice for all three)"/>
+  <arg name="localization" default="$(eval {'ours': 'fused', 'thesis': 'thesis'}[arg('pipeline')])"
+       doc="Rose's localization (rose ~localization): fused (EKF of odometry + laser wall lines) | thesis (target as the new pose, one laser correction, the 5 cm odometry check)"/>
+  <arg name="hawk_correction" default="$(eval {'ours': '', 'thesis': 'thesis'}[arg('pipeline')])"
+       doc="Hawk's bias correction model (hawk ~correction): tps | thesis (per-direction linear factors) | quadratic | none; '' = rats_perception's default"/>
 
   <!-- the simulator (replace by the real drivers on hardware) -->
   <include file="$(find lab_sim)/launch/sim.launch">
@@ -18,6 +26,7 @@
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="object_x" value="$(arg object_x)"/>
     <arg name="object_y" value="$(arg object_y)"/>
+    <arg name="object_yaw" value="$(arg object_yaw)"/>
   </include>
 
   <!-- RATS: the core (registry, global memory, task files) and the members that exist so far.
@@ -25,15 +34,20 @@
   <arg name="core" default="true" doc="start rats_core (coordinator and global memory)"/>
   <arg name="memory_file" default="" doc="global memory file; '' = $ROS_HOME/rats/memory.json"/>
   <arg name="members" default="true" doc="start the RATS members (hawk, eye)"/>
-  <arg name="negotiation" default="ours" doc="handover-point negotiation: ours (step from the reach shortfall) | thesis (halve, back off 10 %)"/>
+  <arg name="negotiation" default="$(eval {'ours': 'ours', 'thesis': 'thesis'}[arg('pipeline')])"
+       doc="handover-point negotiation (rats_core ~negotiation): ours (step from the reach shortfall) | thesis (halve, back off 10 %)"/>
   <include if="$(arg core)" file="$(find rats)/launch/core.launch">
     <arg name="memory_file" value="$(arg memory_file)"/>
     <arg name="handover_module" value="rats_youbot.handover_core"/>
   </include>
   <param if="$(arg core)" name="rats_core/negotiation" value="$(arg negotiation)"/>
-  <include if="$(arg members)" file="$(find rats_perception)/launch/perception.launch"/>
+  <include if="$(arg members)" file="$(find rats_perception)/launch/perception.launch">
+    <arg name="hawk_correction" value="$(arg hawk_correction)"/>
+  </include>
   <arg name="youbot_members" default="true" doc="start the arm members dummy and rose (rats_youbot: candle, fold, move_joints, move_to_pose, approach, gripper_open/close)"/>
-  <include if="$(arg youbot_members)" file="$(find rats_youbot)/launch/youbot.launch"/>
+  <include if="$(arg youbot_members)" file="$(find rats_youbot)/launch/youbot.launch">
+    <arg name="localization" value="$(arg localization)"/>
+  </include>
 
   <!-- RViz helpers: the signal light's state as a marker (RViz has no display for a string) -->
   <node if="$(arg rviz)" name="lab_markers" pkg="rats_lab" type="lab_markers">

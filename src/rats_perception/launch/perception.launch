@@ -7,10 +7,12 @@
   <arg name="hawk_calibration" default="$(find rats_perception)/config/hawk_calibration.yaml"
        doc="Hawk's bias correction (calibrate_hawk writes it); '' = the package default"/>
   <arg name="use_calibration" default="true" doc="apply Hawk's bias correction"/>
+  <arg name="hawk_correction" default="" doc="Hawk's correction model (~correction): tps | thesis | quadratic | none; '' = rats_perception.hawk_correction.DEFAULT_MODEL"/>
 
   <node if="$(arg hawk)" name="hawk" pkg="rats_perception" type="hawk" output="screen">
     <param name="calibration_file" value="$(arg hawk_calibration)"/>
     <param name="use_calibration" value="$(arg use_calibration)"/>
+    <param if="$(eval hawk_correction != '')" name="correction" value="$(arg hawk_correction)"/>
   </node>
   <node if="$(arg eye)" name="eye" pkg="rats_perception" type="eye" output="screen"/>
 </launch>

@@ -19,6 +19,7 @@ Private parameters (all optional):
   ~real_time_factor  1 = real time, 0 = as fast as possible, X = X times real time (1.0)
   ~gui               bool, pybullet GUI instead of DIRECT (false)
   ~object_x, ~object_y   m in map, override the object's spawn position (unset / NaN = lab.yaml)
+  ~object_yaw        rad in map, overrides the spawn yaw (unset / NaN = lab.yaml's)
   ~map_frame, ~odom_frame, ~base_frame   frame names (map, rose/odom, rose/base_footprint)
   ~joint_state_rate  Hz of joint_states, odom, base/joint_states, ground truth (50)
   ~clock_rate        Hz of /clock in sim time, at most 250 (100: every node with use_sim_time
@@ -77,8 +78,10 @@ class Bridge:
         object_xy = (ox, oy) if math.isfinite(ox) and math.isfinite(oy) else None
         if object_xy is None and (math.isfinite(ox) or math.isfinite(oy)):
             rospy.logwarn("lab_sim: ~object_x and ~object_y must both be given; using lab.yaml's spawn")
+        oyaw = float(p("~object_yaw", float("nan")))
         self.world = World(cfg_path or None, seed=self.seed, noise=noise, gui=bool(p("~gui", False)),
-                           object_xy=object_xy, on_connect=self._init_renderer)
+                           object_xy=object_xy, object_yaw=oyaw if math.isfinite(oyaw) else None,
+                           on_connect=self._init_renderer)
         cfg = self.world.config
         frames = cfg.get("frames", {})
         self.map_frame = p("~map_frame", frames.get("map", "map"))

@@ -305,16 +305,17 @@ class Arm:
 class World:
     """The whole lab. ``seed`` seeds noise and random spawns; ``noise`` overrides
     config['noise']['enabled']; ``gui`` opens the pybullet GUI instead of DIRECT; ``object_xy``
-    overrides the object's spawn position; ``on_connect(client)`` runs right after connecting."""
+    overrides the object's spawn position and ``object_yaw`` (rad) its spawn yaw; ``on_connect(client)`` runs right after connecting."""
 
     def __init__(self, config=None, seed=0, noise=None, gui=False, object_xy=None, geometry=None,
-                 on_connect=None):
+                 on_connect=None, object_yaw=None):
         if config is None or isinstance(config, str):
             config = load_config(config)
         self.config = config
         self.geometry = geometry or urdf_gen.load_geometry()
         self.noise_enabled = bool(config.get("noise", {}).get("enabled", True) if noise is None else noise)
         self.object_xy_override = object_xy
+        self.object_yaw_override = None if object_yaw is None else float(object_yaw)
         self.client = pb.connect(pb.GUI if gui else pb.DIRECT)
         if on_connect is not None:  # e.g. load a renderer plugin before any body exists
             on_connect(self.client)
@@ -542,6 +543,8 @@ class World:
         else:
             x, y = spawn["xy"]
             yaw = float(spawn.get("yaw", 0.0))
+        if self.object_yaw_override is not None:
+            yaw = self.object_yaw_override
         self.place_object(x, y, yaw)
         for dd in cfg.get("distractors", []):
             b = self.bodies[dd["name"]]

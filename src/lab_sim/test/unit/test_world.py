@@ -269,6 +269,18 @@ def test_random_spawn_is_seeded():
         w.close()
 
 
+def test_spawn_pose_override_survives_a_reset():
+    w = World(seed=2, noise=False, object_xy=(2.1, 1.9), object_yaw=-1.1)
+    try:
+        for _ in range(2):
+            pos, q = w.object_pose()
+            assert pos[:2] == pytest.approx((2.1, 1.9), abs=1e-6)
+            assert 2.0 * math.atan2(q[2], q[3]) == pytest.approx(-1.1, abs=1e-6)
+            w.reset(5)
+    finally:
+        w.close()
+
+
 def test_handover_between_grippers_is_physically_possible():
     """Rose picks the eraser off-centre, holds it out horizontally towards Dummy (tool z along g,
     tool x vertical); Dummy, opposed (its frame = Rose's turned by pi about x) and shifted 30 mm
