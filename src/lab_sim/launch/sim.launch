@@ -10,6 +10,9 @@
   <arg name="object_x" default="nan" doc="object spawn x in map [m]; nan = lab.yaml's spawn"/>
   <arg name="object_y" default="nan" doc="object spawn y in map [m]; nan = lab.yaml's spawn"/>
   <arg name="object_yaw" default="nan" doc="object spawn yaw in map [rad]; nan = lab.yaml's spawn yaw"/>
+  <arg name="rose_x" default="nan" doc="Rose's start x in map [m] (with rose_y); nan = lab.yaml's robots.rose.base"/>
+  <arg name="rose_y" default="nan" doc="Rose's start y in map [m] (with rose_x); nan = lab.yaml's"/>
+  <arg name="rose_yaw" default="nan" doc="Rose's start yaw in map [rad]; nan = lab.yaml's"/>
   <arg name="rviz_config" default="$(find lab_sim)/rviz/lab.rviz" doc="RViz config (robots, tf, clouds, scan, Rose's estimated and true pose, the signal light, the handover point)"/>
   <arg name="config" default="$(find lab_sim)/config/lab.yaml" doc="lab description file"/>
 
@@ -24,6 +27,9 @@
     <param name="object_x" value="$(arg object_x)"/>
     <param name="object_y" value="$(arg object_y)"/>
     <param name="object_yaw" value="$(arg object_yaw)"/>
+    <param name="rose_x" value="$(arg rose_x)"/>
+    <param name="rose_y" value="$(arg rose_y)"/>
+    <param name="rose_yaw" value="$(arg rose_yaw)"/>
   </node>
 
   <group ns="dummy">

@@ -9,6 +9,9 @@
   <arg name="object_x" default="nan" doc="object spawn x in map [m]; nan = lab.yaml's spawn"/>
   <arg name="object_y" default="nan" doc="object spawn y in map [m]; nan = lab.yaml's spawn"/>
   <arg name="object_yaw" default="nan" doc="object spawn yaw in map [rad] (with object_x/object_y); nan = lab.yaml's"/>
+  <arg name="rose_x" default="nan" doc="Rose's start x in map [m]; with rose_y and rose_yaw (all three or none): lab_sim's start pose and Rose's ~initial_pose; nan = lab.yaml's"/>
+  <arg name="rose_y" default="nan" doc="Rose's start y in map [m]; nan = lab.yaml's"/>
+  <arg name="rose_yaw" default="nan" doc="Rose's start yaw in map [rad]; nan = lab.yaml's"/>
   <!-- the thesis' pipeline beside ours in the same simulator (SPEC §9): pipeline:=thesis sets the
        defaults of the three choices below; each can still be given on its own -->
   <arg name="pipeline" default="ours" doc="ours | thesis: the defaults of localization, negotiation and hawk_correction (thesis = the thesis' choice for all three)"/>
@@ -27,6 +30,9 @@
     <arg name="object_x" value="$(arg object_x)"/>
     <arg name="object_y" value="$(arg object_y)"/>
     <arg name="object_yaw" value="$(arg object_yaw)"/>
+    <arg name="rose_x" value="$(arg rose_x)"/>
+    <arg name="rose_y" value="$(arg rose_y)"/>
+    <arg name="rose_yaw" value="$(arg rose_yaw)"/>
   </include>
 
   <!-- RATS: the core (registry, global memory, task files) and the members that exist so far.
@@ -47,6 +53,7 @@
   <arg name="youbot_members" default="true" doc="start the arm members dummy and rose (rats_youbot: candle, fold, move_joints, move_to_pose, approach, gripper_open/close)"/>
   <include if="$(arg youbot_members)" file="$(find rats_youbot)/launch/youbot.launch">
     <arg name="localization" value="$(arg localization)"/>
+    <arg name="initial_pose" value="$(eval '' if arg('rose_x') == 'nan' else '[%s, %s, %s]' % (arg('rose_x'), arg('rose_y'), arg('rose_yaw')))"/>
   </include>
 
   <!-- RViz helpers: the signal light's state as a marker (RViz has no display for a string) -->

@@ -6,6 +6,7 @@
   <arg name="rose" default="true" doc="start the rose member (robot namespace /rose)"/>
   <arg name="inactivity_timeout" default="60.0" doc="s without goals before the arm goes to its safe state (0 = never)"/>
   <arg name="localization" default="fused" doc="Rose's localization: fused (EKF of odometry + laser wall lines) | thesis (target as the new pose, one laser correction, the 5 cm odometry check)"/>
+  <arg name="initial_pose" default="" doc="Rose's start pose [x, y, yaw] in map (m, rad) where her odometry starts; '' = config/lab_map.yaml's rose/start"/>
   <arg name="base_guard" default="true" doc="start base_guard: zero velocity on /rose/cmd_vel when rose's heartbeat stops for 1 s while the base moves"/>
   <arg name="signal_light" default="true" doc="start the signal_light member (/signal_light/state: green | yellow | red)"/>
   <arg name="require_light" default="true"
@@ -25,6 +26,7 @@
     <param name="require_light" value="$(arg require_light)"/>
     <param name="localization" value="$(arg localization)"/>
     <param name="map_file" value="$(find rats_youbot)/config/lab_map.yaml"/>
+    <rosparam if="$(eval initial_pose != '')" param="initial_pose" subst_value="true">$(arg initial_pose)</rosparam>
     <!-- base_guard stops the base after 1 s without a heartbeat: beat 4 times as often as
          the framework's 1 Hz so that load-induced jitter never trips it -->
     <param name="heartbeat_period" value="0.25"/>

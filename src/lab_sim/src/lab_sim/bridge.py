@@ -20,6 +20,7 @@ Private parameters (all optional):
   ~gui               bool, pybullet GUI instead of DIRECT (false)
   ~object_x, ~object_y   m in map, override the object's spawn position (unset / NaN = lab.yaml)
   ~object_yaw        rad in map, overrides the spawn yaw (unset / NaN = lab.yaml's)
+  ~rose_x, ~rose_y, ~rose_yaw   Rose's start pose in map (m, rad; unset / NaN = lab.yaml's robots.rose.base)
   ~map_frame, ~odom_frame, ~base_frame   frame names (map, rose/odom, rose/base_footprint)
   ~joint_state_rate  Hz of joint_states, odom, base/joint_states, ground truth (50)
   ~clock_rate        Hz of /clock in sim time, at most 250 (100: every node with use_sim_time
@@ -38,7 +39,7 @@ import numpy as np
 from lab_sim import base as base_model
 from lab_sim import commands
 from lab_sim.lamp import Lamp
-from lab_sim.world import FINGERS, ROBOTS, World, matrix_to_pos_quat
+from lab_sim.world import FINGERS, ROBOTS, World, load_config, matrix_to_pos_quat
 
 SERVICE_WAIT_S = 10.0  # wall-clock bound for a service waiting on the physics loop
 # youbot_driver_ros_interface publishes the four wheels and four virtual caster joints
@@ -79,7 +80,15 @@ class Bridge:
         if object_xy is None and (math.isfinite(ox) or math.isfinite(oy)):
             rospy.logwarn("lab_sim: ~object_x and ~object_y must both be given; using lab.yaml's spawn")
         oyaw = float(p("~object_yaw", float("nan")))
-        self.world = World(cfg_path or None, seed=self.seed, noise=noise, gui=bool(p("~gui", False)),
+        lab = load_config(cfg_path or None)
+        start = [float(p("~rose_" + k, float("nan"))) for k in ("x", "y", "yaw")]
+        if all(math.isfinite(v) for v in start[:2]):
+            old = lab["robots"]["rose"]["base"]
+            lab["robots"]["rose"]["base"] = {"xyz": [start[0], start[1], 0.0],
+                                             "yaw": start[2] if math.isfinite(start[2]) else float(old["yaw"])}
+        elif any(math.isfinite(v) for v in start):
+            rospy.logwarn("lab_sim: ~rose_x and ~rose_y must both be given; using lab.yaml's start pose")
+        self.world = World(lab, seed=self.seed, noise=noise, gui=bool(p("~gui", False)),
                            object_xy=object_xy, object_yaw=oyaw if math.isfinite(oyaw) else None,
                            on_connect=self._init_renderer)
         cfg = self.world.config
