@@ -99,6 +99,12 @@ object:
     xy: [1.0, 1.3]
     yaw: 0.3
     region: {x: [0.6, 3.4], y: [0.6, 2.4]}
+  # where the tidy-up puts it away (map, m / rad; rats_lab's scenario driver writes it to the
+  # memory as objects/<name>/target): a free spot on Dummy's table, 0.25 m from Dummy's arm base
+  # (left of and behind it, away from the lamp), reached gripper-down both ways round
+  target:
+    xy: [1.8, 3.6]
+    yaw: 0.5
 
 # other boxes on the floor (not the object's colour); hsv = the rgba in HSV (h deg, s, v)
 distractors:

@@ -31,6 +31,8 @@ Task file::
       - retry: 3
         do: {agent: any, action: find_obj}
       - handover: {giver: rose, receiver: dummy, variant: give}
+      # the variant may come from the memory when the step runs (a missing path -> the default):
+      - handover: {giver: rose, receiver: dummy, variant: {$ref: scenario/variant, default: give}}
 """
 import threading
 import time
@@ -41,7 +43,7 @@ from rats_msgs import MAX_MESSAGE_BYTES
 from rats_msgs.error_codes import ErrorCode
 
 from rats import names
-from rats.action import Action, check_refs
+from rats.action import Action, check_refs, is_ref
 from rats.errors import RatsError
 from rats.memory import check_path
 
@@ -245,9 +247,22 @@ class Handover(Node):
         self.timeout = timeout
         self.name = name
 
+    def resolved_variant(self, ctx):
+        """The variant: the literal, or a ``{$ref: path, default: v}`` read from the memory now."""
+        v = self.variant
+        if is_ref(v):
+            try:
+                v = ctx.memory.get(v["$ref"], v["default"]) if "default" in v else ctx.memory.get(v["$ref"])
+            except RatsError as e:
+                raise RatsError(e.code, "%s: variant: %s" % (self.label(), e.message))
+        if v not in HANDOVER_VARIANTS:
+            raise RatsError(ErrorCode.SCHEMA, "%s: handover variant must be one of %s, not %r"
+                            % (self.label(), ", ".join(HANDOVER_VARIANTS), v))
+        return v
+
     def run(self, ctx):
         _fail_if_canceled(ctx, self.label())
-        return ctx.handover(self.giver, self.receiver, self.variant, self.timeout)
+        return ctx.handover(self.giver, self.receiver, self.resolved_variant(ctx), self.timeout)
 
 
 class Task(Action):
@@ -397,7 +412,15 @@ def _parse_node(data, where, default_agent):
         if giver == receiver:
             raise TaskFileError(where, "handover giver and receiver are both %r" % giver)
         variant = h.get("variant", "give")
-        if variant not in HANDOVER_VARIANTS:
+        if is_ref(variant):     # {$ref: scenario/variant, default: give}: read when the step runs
+            try:
+                check_refs({"variant": variant})
+            except RatsError as e:
+                raise TaskFileError(where, e.message)
+            if "default" in variant and variant["default"] not in HANDOVER_VARIANTS:
+                raise TaskFileError(where, "handover variant default must be one of %s, not %r"
+                                    % (", ".join(HANDOVER_VARIANTS), variant["default"]))
+        elif variant not in HANDOVER_VARIANTS:
             raise TaskFileError(where, "handover variant must be one of %s, not %r" % (", ".join(HANDOVER_VARIANTS), variant))
         node = Handover(giver, receiver, variant, _timeout(data, where), name)
     return _tag(node, where)

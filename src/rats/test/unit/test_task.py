@@ -221,3 +221,42 @@ def test_member_task_runs_its_own_actions_locally():
     assert res["header"]["error_code"] == ErrorCode.PRECONDITION      # fail → on_failure ran, error kept
     assert rose.safe == 1
     assert "steps[1].try" in res["header"]["error_message"]
+
+
+def test_handover_variant_from_memory_with_default():
+    from rats.memory import DictMemory
+    t = load_task_text("steps:\n  - handover: {giver: rose, receiver: dummy,"
+                       " variant: {$ref: scenario/variant, default: give}}\n")
+    node = t.steps()[0]
+    seen = []
+
+    class Ctx:
+        memory = DictMemory()
+
+        def cancel_requested(self):
+            return False
+
+        def handover(self, giver, receiver, variant, timeout):
+            seen.append(variant)
+            return {}
+
+    ctx = Ctx()
+    node.run(ctx)
+    ctx.memory.set("scenario/variant", "rendezvous")
+    node.run(ctx)
+    ctx.memory.set("scenario/variant", "throw")
+    with pytest.raises(RatsError) as e:
+        node.run(ctx)
+    assert e.value.code == ErrorCode.SCHEMA and "throw" in e.value.message
+    assert seen == ["give", "rendezvous"]
+    with pytest.raises(RatsError) as e:      # no default and nothing in memory
+        load_task_text("steps:\n  - handover: {giver: rose, receiver: dummy, variant: {$ref: scenario/v}}\n"
+                       ).steps()[0].run(Ctx())
+    assert e.value.code == ErrorCode.MISSING_PARAM and "steps[0]" in e.value.message
+
+
+@pytest.mark.parametrize("variant", ["{$ref: Bad/Path}", "{$ref: scenario/variant, default: throw}"])
+def test_handover_variant_reference_errors_name_the_step(variant):
+    with pytest.raises(RatsError) as e:
+        load_task_text("steps:\n  - handover: {giver: rose, receiver: dummy, variant: %s}\n" % variant)
+    assert e.value.code == ErrorCode.SCHEMA and "steps[0]" in e.value.message

@@ -1,4 +1,5 @@
 """ROS wiring of the scenario driver (the `tidy_up` node and the smoke test use it)."""
+import math
 import os
 import threading
 
@@ -7,7 +8,7 @@ import rospkg
 import rospy
 import tf2_ros
 import yaml
-from geometry_msgs.msg import Point, Pose, PoseStamped
+from geometry_msgs.msg import Point, Pose, PoseStamped, PoseWithCovarianceStamped
 
 from rats.client import RatsClient
 from rats.member_runtime import CoreMemory
@@ -25,26 +26,57 @@ def pose_matrix(pose):
 
 
 class GroundTruth:
-    """Latest /lab_sim/ground_truth/{object,rose} — for the report's error columns only; no RATS
-    node reads them."""
+    """Latest /lab_sim/ground_truth/{object,rose} and Rose's estimate /rose/pose, with Rose's true
+    and estimated paths — for the report's error columns and its picture only; no RATS node reads
+    ground truth."""
 
-    def __init__(self, object_height, ns="/lab_sim/ground_truth/"):
+    def __init__(self, object_height, ns="/lab_sim/ground_truth/", estimate_topic="/rose/pose", path_period=0.2):
         self._lock = threading.Lock()
         self._poses = {}
         self._half_h = 0.5 * float(object_height)
+        self._period = float(path_period)
+        self._paths = {"rose_true": [], "rose_estimate": []}
         self._tf = tf2_ros.Buffer()
         self._tf_listener = tf2_ros.TransformListener(self._tf)
         self._subs = [rospy.Subscriber(ns + k, PoseStamped, self._cb, callback_args=k, queue_size=1)
                       for k in ("object", "rose")]
+        self._subs.append(rospy.Subscriber(estimate_topic, PoseWithCovarianceStamped, self._estimate_cb, queue_size=1))
+
+    def _record(self, key, pose):
+        """Append (t sim, x, y) to a path at most every path_period s (sim)."""
+        t = rospy.get_time()
+        p = self._paths[key]
+        if not p or t - p[-1][0] >= self._period or t < p[-1][0]:
+            p.append([round(t, 2), round(pose.position.x, 4), round(pose.position.y, 4)])
 
     def _cb(self, msg, key):
         with self._lock:
             self._poses[key] = msg.pose
+            if key == "rose":
+                self._record("rose_true", msg.pose)
+
+    def _estimate_cb(self, msg):
+        with self._lock:
+            self._record("rose_estimate", msg.pose.pose)
+
+    def paths(self):
+        with self._lock:
+            return {k: [list(v) for v in p] for k, p in self._paths.items()}
 
     def object_xy(self):
         with self._lock:
             p = self._poses.get("object")
         return None if p is None else (p.position.x, p.position.y)
+
+    def object_pose(self):
+        """(x, y, z, yaw) of the object's true pose in map."""
+        with self._lock:
+            p = self._poses.get("object")
+        if p is None:
+            return None
+        q = p.orientation
+        yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+        return (p.position.x, p.position.y, p.position.z, yaw)
 
     def object_top_in_rose_arm(self, arm_frame="rose/arm_link_0", base_frame="rose/base_footprint"):
         """The object's top-face centre in Rose's arm frame: truth poses + Rose's own tf."""
@@ -70,11 +102,18 @@ def lab_config(path=""):
 
 
 def run_from_params():
-    """Read ~params, run the scenario, return the report."""
-    members = [m for m in rospy.get_param("~members", "hawk,eye,rose,signal_light").split(",") if m]
-    timeout = float(rospy.get_param("~timeout", 120.0))
+    """Read ~params, run the scenario, return the report.
+
+    ~members (str, "hawk,eye,rose,dummy,signal_light"): ids that must be registered first;
+    ~timeout (s, 600): bound of the registration wait and of the task; ~variant (str, "": the
+    task file's, give): give | take | rendezvous; ~lab_config (path, lab_sim's lab.yaml);
+    ~report_ground_truth (bool, true): read /lab_sim/ground_truth for the report."""
+    members = [m for m in rospy.get_param("~members", ",".join(scenario.MEMBERS)).split(",") if m]
+    timeout = float(rospy.get_param("~timeout", 600.0))
+    variant = rospy.get_param("~variant", "") or None
     cfg = lab_config(rospy.get_param("~lab_config", ""))
     truth = GroundTruth(cfg["object"]["size"][2]) if rospy.get_param("~report_ground_truth", True) else None
     return scenario.run(cfg, RatsClient(connect_timeout=30.0), CoreMemory(timeout=10.0),
                         ground_truth=truth and truth.object_xy, members=members, timeout=timeout,
-                        log=rospy.loginfo, eye_truth=truth and truth.object_top_in_rose_arm)
+                        log=rospy.loginfo, variant=variant, object_truth=truth and truth.object_pose,
+                        paths=truth and truth.paths, sim_time=rospy.get_time)

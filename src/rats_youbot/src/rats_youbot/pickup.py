@@ -246,6 +246,44 @@ class Place(_ArmTask):
         T[2, 3] = S[2, 3] + h / 2
         return T
 
+    def held_offset(self, ctx, grasp, h):
+        """(offset m along the tool x from the tool point to the object's centre, tool point depth
+        below the object's top). Picked by this member: centred, ``grasp_depth`` of the height.
+        Taken over in a handover (no pickup here): the offset the handover wrote to memory
+        (``handover/grasp/<id>``) and the receiver's ``insertion`` past the giver's tool point,
+        which held the object's centre."""
+        if grasp.get("depth") is not None:
+            return float(grasp.get("offset", 0.0)), float(grasp["depth"])
+        m = self.member
+        offset = ctx.memory.get("handover/grasp/%s" % m.id, 0.0)
+        cfg = ctx.memory.get("handover/config", None)
+        from rats_youbot.handover import HANDOVER_DEFAULTS     # late: handover imports the member module
+        insertion = (cfg or {}).get("insertion", HANDOVER_DEFAULTS["insertion"]) if isinstance(cfg, dict) \
+            else HANDOVER_DEFAULTS["insertion"]
+        offset = float(offset) if isinstance(offset, (int, float)) else 0.0
+        return offset, h / 2 + float(insertion)
+
+    def release_pose(self, Tc, h, offset, depth):
+        """(tool pose, symmetric) that puts the held object's centre at Tc, or (None, _). A centred
+        grasp may turn by π about the approach axis; an off-centre one is planned both ways round
+        (the object's long axis along the tool x either way) and never flipped afterwards."""
+        m = self.member
+        yaw = _yaw_of(Tc)
+        if abs(offset) < 1e-4:
+            T = rats_ik.pose(Tc[0, 3], Tc[1, 3], Tc[2, 3] + h / 2 - depth, 0.0, math.pi, yaw)
+            return (T, True) if self.reachable(T) else (None, True)
+        best = None
+        for psi in (yaw, yaw + math.pi):
+            T = rats_ik.pose(Tc[0, 3], Tc[1, 3], Tc[2, 3] + h / 2 - depth, 0.0, math.pi, psi)
+            T[:3, 3] -= offset * T[:3, 0]
+            try:
+                p = rats_ik.plan(m.current_q(default=rats_ik.CANDLE), [self.above(T), T], details=True)
+            except (rats_ik.UnreachableError, ValueError):
+                continue
+            if best is None or p.cost < best[0]:
+                best = (p.cost, T)
+        return (None, False) if best is None else (best[1], False)
+
     def execute(self, ctx):
         m = self.member
         c = m.pickup_config
@@ -257,13 +295,14 @@ class Place(_ArmTask):
         if not size:
             raise RatsError(ErrorCode.MISSING_PARAM, "%s place: the held object's size is unknown (give object)" % m.id)
         h = float(size[2])
+        offset, depth = self.held_offset(ctx, grasp, h)
         with m.locked("arm", ctx):
             Tc = self.target_local(ctx, h)
             Tc[2, 3] += c["release_height"]
-            T = self.grasp_pose(Tc[:3, 3], _yaw_of(Tc), h)
-            if not self.reachable(T):
+            T, symmetric = self.release_pose(Tc, h, offset, depth)
+            if T is None:
                 raise RatsError(ErrorCode.UNREACHABLE, "%s place: %s is out of reach" % (m.id, _lst(Tc[:3, 3])))
-            self.own(ctx, "move_to_pose", {"pose": self.above(T).tolist(), "symmetric_gripper": True})
+            self.own(ctx, "move_to_pose", {"pose": self.above(T).tolist(), "symmetric_gripper": symmetric})
             self.own(ctx, "approach", {"distance": c["above"]})
             self.own(ctx, "gripper_open")
             self.own(ctx, "approach", {"distance": -c["above"]})

@@ -4,6 +4,12 @@
 |---|---|---|
 | ``move_base`` | ``{x, y}`` (map, m), ``tolerance`` (0.02 m), ``max_moves`` (5) | ``{x, y, yaw, moves, odom_error: [dx, dy], distance, time, source}`` |
 | ``loc`` | {} | ``{x, y, yaw, frame: "map", source, covariance (3×3: x, y, yaw)}`` |
+| ``drive_to_object`` | ``{object}`` (memory path), ``tolerance`` | ``move_base``'s result of the last leg with ``odom_error``, ``moves``, ``distance``, ``time`` summed over the legs, ``target``, ``legs``, ``spot``, ``object_xy`` |
+
+``drive_to_object`` reads ``<object>/position`` (e.g. Hawk's) and brings the object to the arm's
+``~pickup_spot`` (:mod:`rats_youbot.drive_target`: the nearest clear spot, a straight or
+L-shaped drive that never sweeps the footprint over the object); MISSING_PARAM without a
+position, UNREACHABLE when no spot can be driven to (nothing moves).
 
 ``move_base`` drives without rotating (:mod:`rats_youbot.base`) on the estimate of
 :mod:`rats_youbot.localization` (``~localization``: ``fused`` | ``thesis``); ``odom_error`` is
@@ -19,10 +25,13 @@ The base talks through an injected ``base_io`` (``send``, ``odom``, ``clock``) a
 """
 import math
 
+import numpy as np
+
 from rats import Action, RatsError
 from rats_msgs.error_codes import ErrorCode
 
 from rats_youbot import base as B
+from rats_youbot import drive_target as D
 from rats_youbot.member import ArmMember, EMPTY_SCHEMA
 
 _BASE_CODES = {
@@ -119,6 +128,63 @@ class Loc(Action):
         return out
 
 
+class DriveToObject(Action):
+    id = "drive_to_object"
+    description = ("drive next to an object (its memory position, e.g. Hawk's) so that it comes to the arm's "
+                   "pickup spot; no rotation, around obstacles and the object itself")
+    schema = {"type": "object", "required": ["object"], "additionalProperties": False,
+              "properties": {"object": {"type": "string", "pattern": "^[a-z0-9_]+(/[a-z0-9_]+)*$"},
+                             "tolerance": {"type": "number", "exclusiveMinimum": 0, "maximum": 0.5}}}
+
+    def cost(self, ctx):
+        return 10.0
+
+    def plan(self, ctx):
+        """(DrivePlan, object xy in map) from the memory, the estimate and the arm's tf; no motion."""
+        m = self.member
+        path = ctx.params["object"]
+        pos = ctx.memory.get(path + "/position", None)
+        if not isinstance(pos, dict) or len(pos.get("xyz") or []) != 3 or \
+                not all(isinstance(v, (int, float)) and math.isfinite(v) for v in pos["xyz"]):
+            raise RatsError(ErrorCode.MISSING_PARAM, "%s drive_to_object: no position of %s in memory (%r)"
+                            % (m.id, path, pos))
+        size = ctx.memory.get(path + "/size", None)
+        driver = m.require_base()
+        local = getattr(m.io, "local_frame", "arm_link_0")
+        frame = pos.get("frame", "map")
+        try:
+            arm = np.asarray(m.io.lookup("map", local, 2.0), float)
+            xyz = np.append(np.asarray(pos["xyz"], float), 1.0)
+            if frame != "map":
+                xyz = np.asarray(m.io.lookup("map", frame, 2.0), float) @ xyz
+        except Exception as e:  # noqa: BLE001 - tf errors of any kind
+            raise RatsError(ErrorCode.PRECONDITION, "%s drive_to_object: no tf map -> %s / %s: %s" % (m.id, local, frame, e))
+        size = [float(v) for v in size] if isinstance(size, list) and len(size) == 3 else None
+        try:
+            plan = D.plan_drive(m.lab_map, m.localizer.pose(), arm, xyz[:2], size, m.pickup_config["pickup_spot"],
+                                m.drive_config, driver.cfg["footprint_margin"], driver.cfg["path_step"])
+        except D.DriveError as e:
+            raise RatsError(ErrorCode.UNREACHABLE, "%s drive_to_object: %s" % (m.id, e.message))
+        return plan
+
+    def execute(self, ctx):
+        m = self.member
+        plan = self.plan(ctx)
+        ctx.feedback(0.0, "to (%.3f, %.3f) via %d leg(s), object at spot %s" % (plan.target + (len(plan.legs), plan.spot)))
+        out, eta, moves, dist, t = {}, [0.0, 0.0], 0, 0.0, 0.0
+        for i, (x, y) in enumerate(plan.legs):
+            goal = {"x": x, "y": y}
+            if "tolerance" in ctx.params:
+                goal["tolerance"] = ctx.params["tolerance"]
+            out = m.run_local("move_base", goal, ctx)
+            eta = [eta[0] + out["odom_error"][0], eta[1] + out["odom_error"][1]]
+            moves, dist, t = moves + out["moves"], dist + out["distance"], t + out["time"]
+        out = dict(out, odom_error=[_r(eta[0]), _r(eta[1])], moves=moves, distance=_r(dist), time=round(t, 3),
+                   target=[_r(v) for v in plan.target], legs=[[_r(a), _r(b)] for a, b in plan.legs],
+                   spot=list(plan.spot), object_xy=[_r(v) for v in plan.object_xy])
+        return out
+
+
 class RoseMember(ArmMember):
     """Rose: the arm actions of :class:`ArmMember` plus ``move_base`` and ``loc``.
 
@@ -134,7 +200,8 @@ class RoseMember(ArmMember):
         self.base_config = dict(B.BASE_DEFAULTS, **(base_config or {}))
         self.closed_loop = closed_loop
         self._driver = None
-        for cls in (MoveBase, Loc):
+        self.drive_config = dict(D.DRIVE_DEFAULTS)
+        for cls in (MoveBase, Loc, DriveToObject):
             self.add_action(cls(self))
 
     def on_start(self):

@@ -1,0 +1,139 @@
+"""Where Rose drives to pick an object up (rats_youbot.drive_target) and her drive_to_object
+action on the fake base (no ROS)."""
+import math
+import os
+
+import numpy as np
+import pytest
+
+import rats_ik
+from rats import RatsError
+from rats.testing import FakeContext
+from rats_msgs.error_codes import ErrorCode
+from rats_youbot import drive_target as D
+from rats_youbot import localization as L
+from rats_youbot.base_map import LabMap, rectangle
+from rats_youbot.base_testing import FakeBase
+from rats_youbot.rose import RoseMember
+from rats_youbot.testing import FakeArm, FakeClock
+
+MAP = os.path.join(os.path.dirname(__file__), "..", "..", "config", "lab_map.yaml")
+ARM_IN_BASE = rats_ik.pose(0.143, 0.0, 0.15, 0.0, 0.0, 0.0)   # arm_link_0 on Rose's plate, ahead of the centre
+SPOT = (0.25, 0.0)
+SIZE = [0.06, 0.018, 0.012]
+
+
+@pytest.fixture(scope="module")
+def lab_map():
+    return LabMap.load(MAP)
+
+
+def arm_in_map(x, y, yaw):
+    return rats_ik.pose(x, y, 0.0, 0.0, 0.0, yaw) @ ARM_IN_BASE
+
+
+def object_in_arm(plan_target, yaw, obj):
+    T = arm_in_map(plan_target[0], plan_target[1], yaw)
+    return (np.linalg.inv(T) @ [obj[0], obj[1], 0.15, 1.0])[:2]
+
+
+@pytest.mark.parametrize("yaw", [math.pi, 0.0, 0.5, -2.0])
+def test_base_target_puts_the_object_at_the_spot(yaw):
+    t = D.base_target((1.6, 1.2), arm_in_map(1.6, 1.2, yaw), (1.0, 1.5), SPOT)
+    assert object_in_arm(t, yaw, (1.0, 1.5)) == pytest.approx(SPOT, abs=1e-9)
+
+
+@pytest.mark.parametrize("obj", [(1.0, 1.3), (1.2, 2.2), (0.7, 0.7), (3.3, 2.3), (2.5, 1.5), (2.1, 1.2), (1.6, 1.9)])
+def test_plan_is_clear_and_the_object_at_a_spot_in_reach(lab_map, obj):
+    start = (1.6, 1.2, math.pi)
+    plan = D.plan_drive(lab_map, start, arm_in_map(*start), obj, SIZE, SPOT)
+    local = object_in_arm(plan.target, math.pi, obj)
+    assert local == pytest.approx(plan.spot, abs=1e-6)
+    assert abs(np.hypot(*local) - 0.25) <= 0.06 + 1e-9
+    # the whole drive stays clear of walls, the table and the object's box
+    box = rectangle(obj[0], obj[1], 0.0, 0.06, 0.06)
+    m = D._with_object(lab_map, obj, SIZE, 0.0)
+    assert any(n == "object" for n, _ in m.obstacles) and box.shape == (4, 2)
+    p = start[:2]
+    for q in plan.legs:
+        assert m.check_path(p, q, math.pi, None, 0.0, 0.01) is None, (p, q)
+        p = q
+    assert plan.legs[-1] == pytest.approx(plan.target)
+
+
+def test_an_object_behind_rose_is_not_run_over(lab_map):
+    # Rose faces -x; the object 0.9 m behind her and a bit aside: a straight drive would sweep it
+    start, obj = (1.6, 1.2, math.pi), (2.5, 1.35)
+    plan = D.plan_drive(lab_map, start, arm_in_map(*start), obj, SIZE, SPOT)
+    assert len(plan.legs) >= 2
+    straight = D._with_object(lab_map, obj, SIZE, 0.0).check_path(start[:2], plan.target, math.pi, None, 0.0, 0.01)
+    assert straight is not None and "object" in straight
+
+
+def test_spot_against_a_wall_takes_another_spot(lab_map):
+    # the object 0.2 m from the east wall, which Rose faces: the default spot would put her plate into the wall
+    start, obj = (1.6, 1.2, math.pi), (0.2, 1.2)
+    plan = D.plan_drive(lab_map, start, arm_in_map(*start), obj, SIZE, SPOT)
+    assert plan.spot != SPOT or lab_map.check_pose(*plan.target, math.pi, None, 0.03) is None
+    assert lab_map.check_pose(plan.target[0], plan.target[1], math.pi, None, 0.03) is None
+
+
+def test_no_spot_is_a_drive_error(lab_map):
+    start = (1.6, 1.2, math.pi)
+    with pytest.raises(D.DriveError, match="no spot"):
+        D.plan_drive(lab_map, start, arm_in_map(*start), (2.0, 3.55), SIZE, SPOT)   # on Dummy's table
+    with pytest.raises(D.DriveError):
+        D.plan_drive(lab_map, start, arm_in_map(*start), (float("nan"), 1.0), SIZE, SPOT)
+
+
+def test_spots_start_with_the_given_one():
+    s = D.spots(SPOT)
+    assert s[0] == pytest.approx(SPOT)
+    assert all(0.15 < np.hypot(*p) < 0.35 for p in s) and len(set(s)) == len(s)
+
+
+# -- the action on the fake base ------------------------------------------------------------------
+def make_rose(lab_map):
+    clock = FakeClock()
+    arm = FakeArm(clock)
+    base = FakeBase(clock, lab_map)
+    loc = L.make_localizer("fused", lab_map)
+    base.attach(loc)
+    io = arm.io()
+    io.local_frame = "rose/arm_link_0"
+
+    def lookup(target, source, timeout):
+        T = arm_in_map(*loc.pose())
+        if (target, source) == ("map", "rose/arm_link_0"):
+            return T
+        if (target, source) == ("rose/arm_link_0", "map"):
+            return np.linalg.inv(T)
+        raise KeyError((target, source))
+    io.lookup = lookup
+    m = RoseMember("rose", io=io, base_io=base.io(), localizer=loc, lab_map=lab_map, config={"require_light": False})
+    return m, base
+
+
+def test_drive_to_object_brings_it_to_the_pickup_spot(lab_map):
+    m, base = make_rose(lab_map)
+    obj = (1.0, 1.45)
+    memory = {"objects/eraser/position": {"frame": "map", "xyz": [obj[0], obj[1], 0.006], "yaw": 0.3},
+              "objects/eraser/size": SIZE}
+    ctx = FakeContext({"object": "objects/eraser"}, member=m, memory=memory)
+    res = m.actions["drive_to_object"].execute(ctx)
+    assert set(res) >= {"odom_error", "target", "legs", "spot", "moves", "x", "y"}
+    # ground truth of the fake: the object lands within 2 cm of the spot in the true arm frame
+    true_local = (np.linalg.inv(arm_in_map(*base.true)) @ [obj[0], obj[1], 0.15, 1.0])[:2]
+    assert np.hypot(*(true_local - SPOT)) < 0.02, true_local
+    assert abs(math.remainder(base.true[2] - math.pi, 2 * math.pi)) < math.radians(2)
+
+
+def test_drive_to_object_without_a_position_or_to_nowhere_moves_nothing(lab_map):
+    m, base = make_rose(lab_map)
+    for memory, code in (({}, ErrorCode.MISSING_PARAM),
+                         ({"objects/eraser/position": {"frame": "map", "xyz": [2.0, 3.55, 0.4]}}, ErrorCode.UNREACHABLE)):
+        ctx = FakeContext({"object": "objects/eraser"}, member=m, memory=memory)
+        with pytest.raises(RatsError) as e:
+            m.actions["drive_to_object"].execute(ctx)
+        assert e.value.code == code, e.value
+    assert all(c[:2] == (0.0, 0.0) for c in base.commands)
