@@ -35,7 +35,7 @@ class GroundTruth:
         self._poses = {}
         self._half_h = 0.5 * float(object_height)
         self._period = float(path_period)
-        self._paths = {"rose_true": [], "rose_estimate": []}
+        self._paths = {"rose_true": [], "rose_estimate": [], "object_true": []}
         self._tf = tf2_ros.Buffer()
         self._tf_listener = tf2_ros.TransformListener(self._tf)
         self._subs = [rospy.Subscriber(ns + k, PoseStamped, self._cb, callback_args=k, queue_size=1)
@@ -54,6 +54,15 @@ class GroundTruth:
             self._poses[key] = msg.pose
             if key == "rose":
                 self._record("rose_true", msg.pose)
+            else:
+                self._record_object(msg.pose)
+
+    def _record_object(self, pose):
+        """(t sim, x, y, z) of the object whenever it moved by more than 5 mm."""
+        p = self._paths["object_true"]
+        xyz = (pose.position.x, pose.position.y, pose.position.z)
+        if not p or math.dist(p[-1][1:], xyz) > 0.005:
+            p.append([round(rospy.get_time(), 2)] + [round(v, 4) for v in xyz])
 
     def _estimate_cb(self, msg):
         with self._lock:

@@ -15,10 +15,10 @@ import matplotlib.pyplot as plt  # noqa: E402  (after the backend)
 from matplotlib.patches import Rectangle  # noqa: E402
 
 
-def _arrow(ax, xyyaw, color, label, length=0.12):
+def _arrow(ax, xyyaw, color, label, length=0.12, lw=3, alpha=1.0):
     x, y, yaw = xyyaw[0], xyyaw[1], xyyaw[-1]
     ax.plot([x - 0.5 * length * math.cos(yaw), x + 0.5 * length * math.cos(yaw)],
-            [y - 0.5 * length * math.sin(yaw), y + 0.5 * length * math.sin(yaw)], color=color, lw=3, label=label)
+            [y - 0.5 * length * math.sin(yaw), y + 0.5 * length * math.sin(yaw)], color=color, lw=lw, label=label, alpha=alpha)
 
 
 def draw(report, path, title=None):
@@ -45,6 +45,10 @@ def draw(report, path, title=None):
         if pts:
             ax.plot([q[1] for q in pts], [q[2] for q in pts], style, lw=1.5,
                     color="tab:green" if key == "rose_true" else "tab:orange", label=label)
+    obj = p.get("object_true") or []
+    if len(obj) > 1:
+        ax.plot([q[1] for q in obj], [q[2] for q in obj], "-", color="magenta", lw=0.8, alpha=0.6,
+                label="object path (truth)")
     if p.get("object_truth_start"):
         ax.plot(*p["object_truth_start"], "x", color="k", ms=10, mew=2, label="object (truth, start)")
     if p.get("hawk_xy"):
@@ -64,7 +68,7 @@ def draw(report, path, title=None):
     if p.get("handover_point"):
         ax.plot(*p["handover_point"][:2], "*", color="gold", mec="k", ms=16, label="handover point")
     if p.get("target"):
-        _arrow(ax, p["target"], "tab:cyan", "target")
+        _arrow(ax, p["target"], "tab:cyan", "target", lw=8, alpha=0.6)
     if p.get("object_final"):
         _arrow(ax, [p["object_final"][0], p["object_final"][1], p["object_final"][3]], "magenta",
                "object final (truth)" + ("" if mx.get("final_error_m") is None else ", %.1f cm off" % (100 * mx["final_error_m"])))

@@ -409,6 +409,7 @@ def plot_data(lab_config, facts, truth0, truth1, target, paths):
         "rose_planned": planned,
         "rose_true": paths.get("rose_true") or [],
         "rose_estimate": paths.get("rose_estimate") or [],
+        "object_true": paths.get("object_true") or [],
         "hawk_xy": list(facts["hawk"]["xyz"][:2]) if facts.get("hawk") else None,
         "object_truth_start": list(truth0[:2]) if truth0 else None,
         "negotiation": [{"round": r.get("round"), "mobile_xy": r.get("mobile_xy"), "accept": r.get("accept"),

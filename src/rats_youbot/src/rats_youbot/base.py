@@ -49,6 +49,10 @@ BASE_DEFAULTS = {
     "clock_stall": 5.0,         # s (wall) without the motion clock advancing = simulator dead
     "footprint_margin": 0.03,   # m around Rose's footprint kept clear of walls and obstacles
     "path_step": 0.02,          # m between footprint checks along the path
+    "accel": 0.0,               # m/s^2 per axis the commanded speed may change (closed loop; 0 = no limit)
+    "holding_v_max": 0.15,      # m/s: v_max while the arm holds something (a gentle=True move) ...
+    "holding_accel": 0.1,       # m/s^2: ... and its acceleration limit, so the object stays in the
+                                # gripper (the handover rostest's figures; 0.25 m/s unramped dropped it)
 }
 
 MoveResult = namedtuple("MoveResult", "x y yaw moves odom_error reached distance elapsed")
@@ -119,9 +123,21 @@ class BaseDriver:
         self.io.send(0.0, 0.0, 0.0)
 
     # -- motion --------------------------------------------------------------------------------
-    def move(self, target, tolerance=None, max_moves=None, cancel=None, progress=None, before_drive=None):
+    def move(self, target, tolerance=None, max_moves=None, cancel=None, progress=None, before_drive=None,
+             gentle=False):
         """Drive to ``target`` (x, y) in the map; MoveResult, BaseError on failure (the base is
-        stopped before it raises)."""
+        stopped before it raises). ``gentle``: at ``holding_v_max`` / ``holding_accel`` (the arm
+        holds something)."""
+        if not gentle:
+            return self._move(target, tolerance, max_moves, cancel, progress, before_drive)
+        saved = self.cfg
+        self.cfg = dict(saved, v_max=min(saved["v_max"], saved["holding_v_max"]), accel=saved["holding_accel"])
+        try:
+            return self._move(target, tolerance, max_moves, cancel, progress, before_drive)
+        finally:
+            self.cfg = saved
+
+    def _move(self, target, tolerance, max_moves, cancel, progress, before_drive):
         cfg = self.cfg
         tol = cfg["tolerance"] if tolerance is None else float(tolerance)
         n_max = cfg["max_moves"] if max_moves is None else int(max_moves)
@@ -210,6 +226,7 @@ class BaseDriver:
         t_open = [abs(d) / abs(v) if v else 0.0 for d, v in zip((bx, by), v_open)]
         done = [abs(bx) <= cfg["axis_done"], abs(by) <= cfg["axis_done"]]
         best, t_best = math.hypot(bx, by), t_start
+        v_sent = [0.0, 0.0]
         while True:
             if cancel is not None and cancel():
                 self.stop()
@@ -232,6 +249,10 @@ class BaseDriver:
                     elif abs(r) > cfg["axis_restart"]:
                         done[i] = False
                     v.append(0.0 if done[i] else math.copysign(axis_speed(r, cfg), r))
+                if cfg["accel"] > 0:   # ramp: the commanded speed changes by at most accel per period
+                    dv = cfg["accel"] * cfg["control_period"]
+                    v = [vs + max(-dv, min(dv, vi - vs)) for vi, vs in zip(v, v_sent)]
+                    done = [d and abs(vi) < 1e-9 for d, vi in zip(done, v)]
             else:
                 v = [vi if el < ti else 0.0 for vi, ti in zip(v_open, t_open)]
                 done = [el >= ti for ti in t_open]
@@ -247,6 +268,7 @@ class BaseDriver:
                                 "(blocked? lab_sim reports contacts on /rose/lab_sim/rejected)"
                                 % (cfg["stall_time"], p[0], p[1], rem))
             self.io.send(v[0], v[1], 0.0)
+            v_sent = list(v)
             clock.sleep(cfg["control_period"])
 
     def _settle(self, cancel):

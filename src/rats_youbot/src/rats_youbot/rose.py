@@ -96,7 +96,7 @@ class MoveBase(Action):
             try:
                 res = driver.move(target, ctx.params.get("tolerance"), ctx.params.get("max_moves"),
                                   cancel=ctx.cancel_requested, progress=progress,
-                                  before_drive=lambda n: m.before_motion(ctx, "base"))
+                                  before_drive=lambda n: m.before_motion(ctx, "base"), gentle=bool(m.holding))
             except B.BaseError as e:
                 driver.stop()
                 raise RatsError(_BASE_CODES.get(e.reason, ErrorCode.HARDWARE), "%s: %s" % (m.id, e.message),

@@ -137,3 +137,21 @@ def test_drive_to_object_without_a_position_or_to_nowhere_moves_nothing(lab_map)
             m.actions["drive_to_object"].execute(ctx)
         assert e.value.code == code, e.value
     assert all(c[:2] == (0.0, 0.0) for c in base.commands)
+
+
+def test_a_drive_while_holding_is_gentle(lab_map):
+    m, base = make_rose(lab_map)
+    cfg = m.base_config
+    m.holding = True
+    ctx = FakeContext({"x": 1.6, "y": 1.8}, member=m)
+    m.actions["move_base"].execute(ctx)
+    cmds = [c[:2] for c in base.commands]
+    assert max(abs(v) for c in cmds for v in c) <= cfg["holding_v_max"] + 1e-9
+    steps = [max(abs(a[0] - b[0]), abs(a[1] - b[1])) for a, b in zip(cmds, cmds[1:])]
+    assert max(steps) <= cfg["holding_accel"] * cfg["control_period"] + 1e-9
+    assert np.hypot(base.true[0] - 1.6, base.true[1] - 1.8) < 0.02
+    # not holding: the usual speed
+    m.holding = False
+    base.commands.clear()
+    m.actions["move_base"].execute(FakeContext({"x": 1.6, "y": 1.2}, member=m))
+    assert max(abs(v) for c in base.commands for v in c[:2]) > cfg["holding_v_max"] + 0.01
