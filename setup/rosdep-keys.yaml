@@ -23,6 +23,7 @@ python_modules:
   pybullet: python3-pybullet-pip
   pytest: python3-pytest
   hypothesis: python3-hypothesis
+  matplotlib: python3-matplotlib
 
 # rosdep key -> Debian packages (in setup/debian-packages.txt).
 debian:
@@ -66,6 +67,7 @@ debian:
   gtest: [libgtest-dev, googletest]
   # Python libraries from Debian
   python3-numpy: [python3-numpy]
+  python3-matplotlib: [python3-matplotlib]
   python3-scipy: [python3-scipy]
   python3-yaml: [python3-yaml]
   python3-jsonschema: [python3-jsonschema]

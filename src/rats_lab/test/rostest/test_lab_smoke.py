@@ -1,30 +1,38 @@
 #!/usr/bin/env python3
-"""rostest: lab.launch as a whole + the tidy-up scenario driver."""
+"""rostest: lab.launch as a whole - every member registers with the core and the Hawk finds the
+object within 5 cm of the truth (the whole tidy-up is tidy_up.test)."""
 import unittest
 
 import rospy
 import rostest
 
+from rats.client import RatsClient
+from rats.member_runtime import CoreMemory
 from rats_lab import scenario
-from rats_lab.node import run_from_params
+from rats_lab.node import GroundTruth, lab_config
 
 
 class LabSmoke(unittest.TestCase):
-    def test_scenario_steps_that_exist_succeed(self):
+    def test_members_register_and_hawk_finds_the_object(self):
         rospy.init_node("test_lab_smoke")
-        report = run_from_params()
-        print(scenario.format_report(report))
-        rows = {r["step"].split()[0]: r for r in report["steps"]}
-        self.assertTrue(rows["1"]["ok"])
-        hawk = rows["2"]
-        self.assertIsNotNone(hawk["position"], hawk["detail"])
-        self.assertEqual(hawk["position"]["frame"], "map")
-        self.assertLessEqual(hawk["error_m"], scenario.HAWK_GOAL_M, hawk["detail"])
-        eye = rows["3"]
-        self.assertIsNotNone(eye["position"], eye["detail"])
-        self.assertEqual(eye["position"]["frame"], "rose/arm_link_0")
-        self.assertLessEqual(eye["error_m"], scenario.EYE_GOAL_M, eye["detail"])
-        self.assertTrue(report["ok"])
+        client = RatsClient(connect_timeout=30.0)
+        registry = scenario.wait_for_members(client, scenario.MEMBERS, 120.0)
+        self.assertTrue(set(scenario.MEMBERS) <= set(registry))
+        cfg = lab_config()
+        name, data = scenario.object_data(cfg)
+        memory = CoreMemory(timeout=10.0)
+        memory.set("objects/%s/color" % name, data["color"])
+        memory.set("objects/%s/size" % name, data["size"])
+        truth = GroundTruth(data["size"][2])
+        res = client.call("hawk", "find_obj", {"object": "objects/%s" % name}, timeout=90.0)
+        self.assertEqual(res["position"]["frame"], "map")
+        deadline = rospy.Time.now() + rospy.Duration(10.0)
+        while truth.object_xy() is None and rospy.Time.now() < deadline and not rospy.is_shutdown():
+            rospy.sleep(0.1)
+        self.assertIsNotNone(truth.object_xy(), "no ground truth of the object")
+        err = scenario.planar_error(res["position"]["xyz"], truth.object_xy())
+        print("hawk: %s, %.1f cm from the truth" % (res["position"]["xyz"], 100 * err))
+        self.assertLessEqual(err, scenario.HAWK_GOAL_M)
 
 
 if __name__ == "__main__":
