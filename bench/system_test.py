@@ -150,7 +150,8 @@ def place_run(cls, rng, geo, standoff=STANDOFF, tries=2000):
     mag = np.abs(class_move(cls, rng))
     yaw = geo.yaw
     for _ in range(tries):
-        travel = (float(mag[0]), float(mag[1]) * (1.0 if rng.uniform() < 0.5 else -1.0))
+        side = 1.0 if rng.uniform() < 0.5 else -1.0
+        travel = (float(mag[0]), float(mag[1]) * side if mag[1] else 0.0)
         ox, oy = float(rng.uniform(0.0, geo.room[0])), float(rng.uniform(0.0, geo.room[1]))
         if not geo.in_view(ox, oy) or any(math.hypot(ox - bx, oy - by) < 0.2 for bx, by in geo.boxes):
             continue
@@ -414,7 +415,7 @@ def plot(rows, path, table=None):
     th = thesis_rows(table)
     runs = [r["run"] for r in rows]
     same = len(rows) == len(th)
-    fig, ax = plt.subplots(2, 2, figsize=(13, 8))
+    fig, ax = plt.subplots(2, 2, figsize=(13, 8), constrained_layout=True)
     colors = {"ok": "tab:green", "fail1": "tab:orange", "fail2": "tab:purple", "fail3": "tab:red", "error": "k"}
 
     def series(a, key, label, thesis=None, scale=1.0):
@@ -452,7 +453,6 @@ def plot(rows, path, table=None):
     for a in (ax[0, 0], ax[0, 1], ax[1, 0]):
         a.set_xlabel("run")
     fig.suptitle("RATS system test: %d / %d ok (thesis 14 / 24)" % (s["counts"]["ok"], s["n"]))
-    fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
