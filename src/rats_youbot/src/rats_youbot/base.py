@@ -44,7 +44,7 @@ BASE_DEFAULTS = {
     "wall_factor": 3.0,         # wall-clock bound: wall_factor x timeout + wall_margin
     "wall_margin": 10.0,
     "stall_time": 4.0,          # s (motion time) without 5 mm of progress while driving = blocked
-    "odom_timeout": 1.0,        # s (wall) without odometry while driving = driver unreachable
+    "odom_timeout": 1.0,        # s (wall, and of the motion clock) without odometry while driving = driver unreachable
     "odom_wait": 5.0,           # s (wall) a drive waits for fresh odometry before it starts
     "clock_stall": 5.0,         # s (wall) without the motion clock advancing = simulator dead
     "footprint_margin": 0.03,   # m around Rose's footprint kept clear of walls and obstacles
@@ -104,6 +104,7 @@ class BaseDriver:
         self.map = lab_map
         self.cfg = dict(BASE_DEFAULTS, **(config or {}))
         self.closed_loop = bool(closed_loop)
+        self._odom_seen = None      # (wall stamp of the newest odometry, motion clock when first seen)
 
     # -- checks --------------------------------------------------------------------------------
     def check_target(self, x, y, start=None):
@@ -182,13 +183,18 @@ class BaseDriver:
         return None if o is None else tuple(o[0])
 
     def _check_io(self, w_last_clock, t_last):
+        """HARDWARE when odometry stops (older than odom_timeout in wall time while the motion
+        clock ran on for odom_timeout too: a simulator starved by a loaded machine stops both its
+        clock and its odometry, which is slow, not unreachable) or the clock stops for clock_stall."""
         cfg, clock = self.cfg, self.io.clock
         o = self.io.odom()
-        if o is None or clock.wall() - o[2] > cfg["odom_timeout"]:
+        now = clock.now()
+        if o is not None and (self._odom_seen is None or self._odom_seen[0] != o[2]):
+            self._odom_seen = (o[2], now)           # the motion clock when this reading was first seen
+        if o is None or (clock.wall() - o[2] > cfg["odom_timeout"] and now - self._odom_seen[1] > cfg["odom_timeout"]):
             raise BaseError("HARDWARE", "move_base: no odometry for %.1f s (%s; driver unreachable?)"
                             % (cfg["odom_timeout"], "none received" if o is None
                                else "the newest is %.2f s old" % (clock.wall() - o[2])))
-        now = clock.now()
         if now > t_last:
             return clock.wall(), now
         if clock.wall() - w_last_clock > cfg["clock_stall"]:

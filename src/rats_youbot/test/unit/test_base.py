@@ -229,6 +229,29 @@ def test_silent_odometry_and_a_blocked_base_are_hardware_failures(lab_map):
     assert e.value.reason == "HARDWARE" and base.commands[-1] == (0.0, 0.0, 0.0)
 
 
+def test_a_stalled_simulator_is_not_a_dead_driver(lab_map):
+    """A simulator starved by a loaded machine for 1.5 s wall in mid-drive: its clock and its
+    odometry stop together; the odometry is late in wall time only, so the drive goes on. When the
+    clock runs on and the odometry stops, that is a dead driver (HARDWARE)."""
+    clock, base, loc, driver = setup_base(lab_map)
+    stall = {}
+
+    def starve(dt):
+        if clock.t > 100.5 and "until" not in stall:
+            stall["until"] = clock.w + 1.5
+            clock.rate = 0.0
+        elif clock.rate == 0.0 and clock.w >= stall["until"]:
+            clock.rate = 1.0
+    clock.hooks.insert(0, starve)
+    res = driver.move((1.6, 1.6))
+    assert "until" in stall and res.reached, res
+    clock, base, loc, driver = setup_base(lab_map)
+    clock.hooks.append(lambda dt: setattr(base, "silent", clock.t > 100.5))
+    with pytest.raises(B.BaseError) as e:
+        driver.move((1.6, 2.4))
+    assert e.value.reason == "HARDWARE" and "odometry" in e.value.message
+
+
 # ---- the rose member -------------------------------------------------------------------------
 def make_rose(lab_map):
     clock = FakeClock()
