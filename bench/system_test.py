@@ -8,7 +8,7 @@ Rose's travel (X-short, X-long, X-short+Y-short, X-long+Y-short, X-short+Y-long,
 short < 0.5 m along her base axis, bench/fidelity.py's class_move), the object placed from the
 seed so that the drive to it is of the run's class (object = start pose + travel + the pickup
 standoff, yaw uniform). Per run γ (Hawk, planar error vs truth), η (Rose's move_base odom_error
-of the drive), k_pickup, j, k, ι, t, the final error and the result (ok | fail1 | fail2 | fail3
+of the drive, along her base axes as the thesis has it), k_pickup, j, k, ι, t, the final error and the result (ok | fail1 | fail2 | fail3
 with its error code, SPEC §9; `error` = the run produced no report) go into DIR/system_test.csv,
 DIR/system_test.md (beside the thesis' table 4) and DIR/system_test.png; then the handover times
 per variant (t_parts) against SPEC §8's formulas, the wall time and the mean real-time factor.
@@ -62,7 +62,8 @@ FORMULAS = {
 CSV_COLUMNS = ("run", "class", "variant", "pipeline", "noise", "seed", "lab_seed", "travel_x", "travel_y",
                "object_x", "object_y", "object_yaw", "start_x", "start_y", "result", "error_code", "error_message", "gamma_cm",
                "eta_x_cm", "eta_y_cm", "k_pickup", "j", "k", "iota_cm", "t_s", "t_sim_s", "rtf",
-               "t_handover_s", "t_formula_s", "final_error_cm", "wall_s", "startup_s", "t_parts")
+               "t_handover_s", "t_formula_s", "final_error_cm", "wall_s", "startup_s", "teardown_s", "t_parts",
+               "steps", "cpu")
 
 
 # ---- placement (ROS-free) ---------------------------------------------------------------------------
@@ -243,15 +244,24 @@ def handover_log(report):
     return logs[-1] if isinstance(logs, list) and logs and isinstance(logs[-1], dict) else {}
 
 
+def base_axes(eta, yaw):
+    """η (move_base's odom_error: map dx, dy) along Rose's base axes at ``yaw`` (no rotation during
+    the drive), the thesis' convention: x > 0 = odometry ahead. (None, None) when missing."""
+    if not eta or len(eta) != 2 or any(v is None for v in eta):
+        return None, None
+    c, s = math.cos(yaw), math.sin(yaw)
+    return c * eta[0] + s * eta[1], -s * eta[0] + c * eta[1]
+
+
 def _cm(v):
     return None if v is None else 100.0 * float(v)
 
 
-def make_row(spec, report, opts, wall_s=None, startup_s=None, error=None):
+def make_row(spec, report, opts, wall_s=None, startup_s=None, error=None, cpu=None, teardown_s=None):
     """The CSV row of one run from its spec and the tidy-up's report (report["metrics"], the
     interface of rats_lab.scenario.run); ``error``: why the run produced no report."""
     m = dict((report or {}).get("metrics") or {})
-    eta = m.get("eta") or [None, None]
+    eta_b = base_axes(m.get("eta"), spec["start"][2])
     variant = m.get("variant") or spec["variant"]
     parts = m.get("t_parts") or None
     log = handover_log(report)
@@ -271,12 +281,94 @@ def make_row(spec, report, opts, wall_s=None, startup_s=None, error=None):
         "object_y": spec["object"][1], "object_yaw": spec["object"][2], "start_x": spec["start"][0],
         "start_y": spec["start"][1], "result": result,
         "error_code": m.get("error_code"), "error_message": msg, "gamma_cm": _cm(m.get("gamma_m")),
-        "eta_x_cm": _cm(eta[0]), "eta_y_cm": _cm(eta[1]), "k_pickup": m.get("k_pickup"), "j": m.get("j"),
+        "eta_x_cm": _cm(eta_b[0]), "eta_y_cm": _cm(eta_b[1]), "k_pickup": m.get("k_pickup"), "j": m.get("j"),
         "k": m.get("k"), "iota_cm": _cm(m.get("iota_m")), "t_s": t_s, "t_sim_s": t_sim,
         "rtf": (float(t_sim) / float(t_s)) if t_s and t_sim is not None and float(t_s) > 0 else None,
         "t_handover_s": t_ho, "t_formula_s": t_f, "final_error_cm": _cm(m.get("final_error_m")),
-        "wall_s": wall_s, "startup_s": startup_s, "t_parts": parts,
+        "wall_s": wall_s, "startup_s": startup_s, "teardown_s": teardown_s, "t_parts": parts,
+        "steps": step_times(report) or None, "cpu": cpu or None,
     }
+
+
+# ---- where the time goes (ROS-free) -------------------------------------------------------------------
+def node_name(cmdline):
+    """A ROS process's name from its command line (``__name:=x``, else roslaunch / rosmaster / the
+    program's base name)."""
+    for a in cmdline:
+        if a.startswith("__name:="):
+            return a.split(":=", 1)[1]
+    for a in cmdline:
+        b = os.path.basename(a)
+        if b in ("roslaunch", "rosmaster", "rosout", "tidy_up"):
+            return b
+    return os.path.basename(cmdline[0]) if cmdline else "?"
+
+
+def tree_cpu(root, proc="/proc"):
+    """{process name: CPU seconds (user + system) so far} of ``root`` and its live descendants, read
+    from /proc (roslaunch puts every node into its own session, so a process group misses them)."""
+    tick = float(os.sysconf("SC_CLK_TCK"))
+    procs = {}
+    for pid in os.listdir(proc):
+        if not pid.isdigit():
+            continue
+        try:
+            with open(os.path.join(proc, pid, "stat")) as f:
+                stat = f.read()
+            with open(os.path.join(proc, pid, "cmdline"), "rb") as f:
+                cmd = [a.decode(errors="replace") for a in f.read().split(b"\0") if a]
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()   # from field 3 (state) on
+        procs[int(pid)] = (int(fields[1]), cmd, (int(fields[11]) + int(fields[12])) / tick)
+    keep, todo = set(), [int(root)]
+    while todo:
+        p = todo.pop()
+        if p in keep:
+            continue
+        keep.add(p)
+        todo += [c for c, (pp, _, _) in procs.items() if pp == p]
+    out = {}
+    for p in keep:
+        if p in procs:
+            name = node_name(procs[p][1])
+            out[name] = out.get(name, 0.0) + procs[p][2]
+    return out
+
+
+def step_times(report):
+    """{step: wall s} of a tidy-up report's steps (the ones that ran)."""
+    return {st["step"]: float(st["t_s"]) for st in (report or {}).get("steps", [])
+            if isinstance(st, dict) and isinstance(st.get("t_s"), (int, float)) and st.get("step") not in ("object",)}
+
+
+def time_table(rows):
+    """Markdown lines: the median wall time of start-up, each step and the handover's parts, and the
+    CPU seconds per process summed over the runs (what to make faster first)."""
+    cols = {}
+    for r in rows:
+        for k, v in (("start-up (roslaunch until the task starts)", r.get("startup_s")),
+                     ("shut-down", r.get("teardown_s"))):
+            if v is not None:
+                cols.setdefault(k, []).append(v)
+        for k, v in (r.get("steps") or {}).items():
+            cols.setdefault("step %s" % k, []).append(v)
+        for k, v in (r.get("t_parts") or {}).items():
+            cols.setdefault("  handover part %s" % k, []).append(v)
+    out = ["| phase | runs | median wall s | total wall s |", "|---|---|---|---|"]
+    for k, v in cols.items():
+        out.append("| %s | %d | %.1f | %.0f |" % (k, len(v), float(np.median(v)), float(np.sum(v))))
+    cpu = {}
+    for r in rows:
+        for k, v in (r.get("cpu") or {}).items():
+            cpu[k] = cpu.get(k, 0.0) + v
+    if cpu:
+        total = sum(cpu.values())
+        out += ["", "CPU seconds per process over the runs (%.0f s in all):" % total, "",
+                "| process | CPU s | share |", "|---|---|---|"]
+        for k, v in sorted(cpu.items(), key=lambda kv: -kv[1]):
+            out.append("| %s | %.0f | %.0f %% |" % (k, v, 100.0 * v / total if total else 0.0))
+    return out
 
 
 # ---- outputs (ROS-free) ------------------------------------------------------------------------------
@@ -402,6 +494,7 @@ def write_md(rows, path, opts, table=None, wall_s=None, load=None):
                 "take %.1f s - %s." % (pv["rendezvous"]["t"], pv["give"]["t"], pv["take"]["t"],
                                         "holds" if pv["rendezvous"]["t"] < min(pv["give"]["t"], pv["take"]["t"])
                                         else "does not hold")]
+    out += ["", "## Where the time goes", ""] + time_table(rows)
     with open(path, "w") as f:
         f.write("\n".join(out) + "\n")
     return s
@@ -415,7 +508,8 @@ def plot(rows, path, table=None):
     th = thesis_rows(table)
     runs = [r["run"] for r in rows]
     same = len(rows) == len(th)
-    fig, ax = plt.subplots(2, 2, figsize=(13, 8), constrained_layout=True)
+    fig, ax = plt.subplots(2, 2, figsize=(13, 8))
+    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.07, top=0.91, hspace=0.35, wspace=0.2)
     colors = {"ok": "tab:green", "fail1": "tab:orange", "fail2": "tab:purple", "fail3": "tab:red", "error": "k"}
 
     def series(a, key, label, thesis=None, scale=1.0):
@@ -473,7 +567,8 @@ def _wait_master(uri, proc, timeout):
 
 
 def run_one(spec, args, work, log):
-    """One run in a fresh lab: -> (report or None, wall s, start-up s, error text or None)."""
+    """One run in a fresh lab: -> dict(report or None, wall s (launch start to the driver's end),
+    startup s, teardown s, cpu {process: s}, error text or None)."""
     from procs import free_port, stop_group
     d = os.path.join(work, "run%02d" % spec["run"])
     os.makedirs(d, exist_ok=True)
@@ -488,13 +583,15 @@ def run_one(spec, args, work, log):
            "rose_x:=%.4f" % rx, "rose_y:=%.4f" % ry, "rose_yaw:=%.6f" % ryaw,
            "pipeline:=%s" % args.pipeline, "memory_file:=%s" % os.path.join(d, "memory.json")]
     report_file = os.path.join(d, "report.json")
+    res = {"report": None, "wall": None, "startup": None, "teardown": None, "cpu": None, "error": None}
     t0 = time.monotonic()
     with open(os.path.join(d, "roslaunch.log"), "w") as out:
         lab = subprocess.Popen(cmd, env=env, stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                start_new_session=True)
         try:
             if not _wait_master(env["ROS_MASTER_URI"], lab, 120.0):
-                return None, time.monotonic() - t0, None, "no ROS master within 120 s (%s)" % out.name
+                res["error"] = "no ROS master within 120 s (%s)" % out.name
+                return res
             with open(os.path.join(d, "tidy_up.log"), "w") as tl:
                 drv = subprocess.Popen(["rosrun", "rats_lab", "tidy_up", "_report_file:=%s" % report_file,
                                         "_timeout:=%g" % args.timeout, "_variant:=%s" % spec["variant"]],
@@ -503,22 +600,27 @@ def run_one(spec, args, work, log):
                 try:
                     drv.wait(timeout=args.timeout + 180.0)   # the driver's own bound + member start-up
                 except subprocess.TimeoutExpired:
-                    pass
+                    res["error"] = "the tidy-up driver did not end within %.0f s" % (args.timeout + 180.0)
                 finally:
                     stop_group(drv)
-            wall = time.monotonic() - t0
+            res["wall"] = time.monotonic() - t0
+            res["cpu"] = tree_cpu(lab.pid)
             if lab.poll() is not None:
-                return None, wall, None, "the lab exited early (code %s, %s)" % (lab.returncode, out.name)
+                res["error"] = "the lab exited early (code %s, %s)" % (lab.returncode, out.name)
         finally:
+            t1 = time.monotonic()
             stop_group(lab)
+            res["teardown"] = time.monotonic() - t1
     try:
         with open(report_file) as f:
-            report = json.load(f)
+            res["report"] = json.load(f)
     except (OSError, ValueError) as e:
-        return None, wall, None, "no report (%s; see %s)" % (e, d)
-    m = report.get("metrics") or {}
-    startup = wall - float(m["t_s"]) if m.get("t_s") is not None else None
-    return report, wall, startup, None
+        res["error"] = res["error"] or "no report (%s; see %s)" % (e, d)
+        return res
+    m = res["report"].get("metrics") or {}
+    if m.get("t_s") is not None and res["wall"] is not None:
+        res["startup"] = res["wall"] - float(m["t_s"])
+    return res
 
 
 def thesis_table():
@@ -597,15 +699,17 @@ def main(argv=None):
     t0 = time.monotonic()
     load0 = os.getloadavg()
     for spec in specs:
-        report, wall, startup, err = run_one(spec, args, work, print)
-        row = make_row(spec, report, opts, wall_s=wall, startup_s=startup, error=err)
+        res = run_one(spec, args, work, print)
+        wall, startup = res["wall"], res["startup"]
+        row = make_row(spec, res["report"], opts, wall_s=wall, startup_s=startup, error=res["error"], cpu=res["cpu"],
+                       teardown_s=res["teardown"])
         rows.append(row)
         print("[system_test] run %2d %-16s %-10s travel (%5.2f, %5.2f) m: %-5s gamma %s cm eta (%s, %s) cm "
               "k_pickup %s j %s k %s iota %s cm t %s s, wall %.0f s (start-up %s s)%s" % (
                   spec["run"], spec["class"], row["variant"], row["travel_x"], row["travel_y"], row["result"],
                   _fmt(row["gamma_cm"]), _fmt(row["eta_x_cm"]), _fmt(row["eta_y_cm"]), _fmt(row["k_pickup"], "%s"),
                   _fmt(row["j"], "%s"), _fmt(row["k"], "%s"), _fmt(row["iota_cm"], "%.2f"), _fmt(row["t_s"], "%.0f"),
-                  wall, _fmt(startup, "%.0f"), "" if row["result"] == "ok" else " - %s %s" % (
+                  wall or 0.0, _fmt(startup, "%.0f"), "" if row["result"] == "ok" else " - %s %s" % (
                       _fmt(row["error_code"], "%s"), row["error_message"] or "")), flush=True)
     wall_s = time.monotonic() - t0
     series = rows[:args.runs]

@@ -101,7 +101,11 @@ def report(result="ok", code=0, **kw):
 
 def test_row_from_the_report_metrics():
     r = st.make_row(SPEC, report(), OPTS, wall_s=100.0, startup_s=20.0)
-    assert r["result"] == "ok" and r["gamma_cm"] == pytest.approx(1.2) and r["eta_y_cm"] == pytest.approx(-0.4)
+    # η along Rose's base axes (yaw pi: base x = map -x)
+    assert r["result"] == "ok" and r["gamma_cm"] == pytest.approx(1.2)
+    assert (r["eta_x_cm"], r["eta_y_cm"]) == (pytest.approx(-3.1), pytest.approx(0.4))
+    assert st.base_axes([0.01, 0.02], math.pi / 2) == (pytest.approx(0.02), pytest.approx(-0.01))
+    assert st.base_axes(None, 0.0) == (None, None)
     assert r["iota_cm"] == pytest.approx(0.3) and r["rtf"] == pytest.approx(2.0)
     assert r["t_handover_s"] == pytest.approx(17.0) and r["t_formula_s"] == pytest.approx(14.8)
     bad = st.make_row(SPEC, report("fail3", 23, iota_m=None, k=3), OPTS)
@@ -139,5 +143,30 @@ def test_markdown_sets_the_thesis_run_beside_ours(tmp_path):
     st.write_md(rows, str(tmp_path / "m.md"), OPTS, table=table)
     text = (tmp_path / "m.md").read_text()
     assert "5.0, (1.0, -2.0), 0, 2, 0.5, ok" in text          # |γ| = 5 cm of the thesis' run
-    assert "| X-long | 1 | 1 | 1.2 [5.0] | 3.1 [1.0] | 0.4 [2.0] | 0.30 |" in text
+    assert "| X-long | 1 | 1 | 1.2 [5.0] | 3.1 [1.0] | 0.4 [2.0] | 0.30 |" in text   # medians of |value|
     assert st.summary(rows)["rtf"] == pytest.approx(2.0)
+
+
+def test_cpu_of_a_process_tree_and_the_time_table(tmp_path):
+    import subprocess
+    import time
+    child = subprocess.Popen([sys.executable, "-c", "import time\nwhile True: pass", "__name:=burner"])
+    try:
+        deadline = time.monotonic() + 30.0
+        cpu = {}
+        while time.monotonic() < deadline and cpu.get("burner", 0.0) <= 0.0:
+            cpu = st.tree_cpu(os.getpid())
+            time.sleep(0.05)
+    finally:
+        child.kill()
+        child.wait()
+    assert cpu.get("burner", 0.0) > 0.0                   # the child's CPU, under its ROS name
+    assert st.node_name(["/usr/bin/python3", "/opt/x/rosmaster", "--core"]) == "rosmaster"
+    rows = [{"startup_s": 20.0, "steps": {"find": 4.0, "drive": 9.0}, "t_parts": {"move_A": 7.0},
+             "cpu": {"lab_sim": 30.0, "rose": 10.0}},
+            {"startup_s": 30.0, "steps": {"find": 6.0}, "cpu": {"lab_sim": 50.0}}]
+    text = "\n".join(st.time_table(rows))
+    assert "| step find | 2 | 5.0 | 10 |" in text and "| start-up (roslaunch until the task starts) | 2 | 25.0 | 50 |" in text
+    assert "| lab_sim | 80 | 89 % |" in text
+    assert st.step_times({"steps": [{"step": "object", "t_s": 0.0}, {"step": "find", "t_s": 3.5},
+                                    {"step": "place", "t_s": None}]}) == {"find": 3.5}
