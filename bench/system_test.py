@@ -304,11 +304,10 @@ def node_name(cmdline):
     return os.path.basename(cmdline[0]) if cmdline else "?"
 
 
-def tree_cpu(root, proc="/proc"):
-    """{process name: CPU seconds (user + system) so far} of ``root`` and its live descendants, read
-    from /proc (roslaunch puts every node into its own session, so a process group misses them)."""
+def processes(proc="/proc"):
+    """{pid: (ppid, command line, CPU seconds)} of every live process (read from /proc)."""
     tick = float(os.sysconf("SC_CLK_TCK"))
-    procs = {}
+    out = {}
     for pid in os.listdir(proc):
         if not pid.isdigit():
             continue
@@ -320,20 +319,61 @@ def tree_cpu(root, proc="/proc"):
         except OSError:
             continue
         fields = stat[stat.rindex(")") + 2:].split()   # from field 3 (state) on
-        procs[int(pid)] = (int(fields[1]), cmd, (int(fields[11]) + int(fields[12])) / tick)
+        out[int(pid)] = (int(fields[1]), cmd, (int(fields[11]) + int(fields[12])) / tick)
+    return out
+
+
+def descendants(root, procs=None):
+    """``root`` and every live process below it (roslaunch puts each node into its own session, so
+    its process group misses them)."""
+    procs = processes() if procs is None else procs
     keep, todo = set(), [int(root)]
     while todo:
         p = todo.pop()
-        if p in keep:
-            continue
-        keep.add(p)
-        todo += [c for c, (pp, _, _) in procs.items() if pp == p]
+        if p not in keep:
+            keep.add(p)
+            todo += [c for c, (pp, _, _) in procs.items() if pp == p]
+    return {p for p in keep if p in procs}
+
+
+def tree_cpu(root, procs=None):
+    """{process name: CPU seconds (user + system) so far} of ``root`` and its live descendants."""
+    procs = processes() if procs is None else procs
     out = {}
-    for p in keep:
-        if p in procs:
-            name = node_name(procs[p][1])
-            out[name] = out.get(name, 0.0) + procs[p][2]
+    for p in descendants(root, procs):
+        name = node_name(procs[p][1])
+        out[name] = out.get(name, 0.0) + procs[p][2]
     return out
+
+
+def end_tree(root, grace=3.0):
+    """End ``root`` and all its descendants at once: SIGTERM to every one, SIGKILL to what is left
+    after ``grace`` s. A run's lab is discarded after its report is written, and roslaunch's
+    orderly SIGINT shut-down (every node unregistering each topic with a loaded master) took ~10 s a
+    run. Returns the pids still alive (none expected)."""
+    import signal
+    pids = descendants(root)
+    for sig, wait in ((signal.SIGTERM, grace), (signal.SIGKILL, grace)):
+        for p in pids:
+            try:
+                os.kill(p, sig)
+            except ProcessLookupError:
+                pass
+        deadline = time.monotonic() + wait
+        while time.monotonic() < deadline:
+            pids = {p for p in pids if os.path.exists("/proc/%d" % p) and not _zombie(p)}
+            if not pids:
+                return set()
+            time.sleep(0.05)
+    return pids
+
+
+def _zombie(pid):
+    try:
+        with open("/proc/%d/stat" % pid) as f:
+            return f.read().rsplit(")", 1)[1].split()[0] == "Z"
+    except OSError:
+        return False
 
 
 def step_times(report):
@@ -411,7 +451,7 @@ def summary(rows):
     iotas = [x["iota_cm"] for x in rows if x["iota_cm"] is not None]
     per_variant = {}
     for v in VARIANTS:
-        mine = [x for x in rows if x["variant"] == v and x["t_handover_s"] is not None]
+        mine = [x for x in rows if x["variant"] == v and x["t_handover_s"] is not None and x["iota_cm"] is not None]
         if mine:
             per_variant[v] = {"n": len(mine), "t": _median([x["t_handover_s"] for x in mine]),
                               "formula": _median([x["t_formula_s"] for x in mine]),
@@ -451,8 +491,9 @@ def write_md(rows, path, opts, table=None, wall_s=None, load=None):
         ref = "-" if not t else "%.1f, (%.1f, %.1f), %s, %s, %s, %s" % (
             math.hypot(*t["gamma"]), t["eta"][0], t["eta"][1], t["k"], _fmt(t["j"], "%d"), _fmt(t["iota"]),
             t["result"])
-        res = r["result"] + ("" if r["result"] == "ok" else " (%s: %s)" % (_fmt(r["error_code"], "%d"),
-                                                                          (r["error_message"] or "")[:80]))
+        msg = r["error_message"] or ""
+        res = r["result"] + ("" if r["result"] == "ok" else " (%s: %s)" % (
+            _fmt(r["error_code"], "%d"), msg if len(msg) <= 110 else "..." + msg[-107:]))
         out.append("| %d | %s | %s | %.2f, %.2f | %s | %s, %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             r["run"], r["class"], r["variant"], r["travel_x"], r["travel_y"], _fmt(r["gamma_cm"]),
             _fmt(r["eta_x_cm"]), _fmt(r["eta_y_cm"]), _fmt(r["k_pickup"], "%d"), _fmt(r["j"], "%d"),
@@ -472,7 +513,7 @@ def write_md(rows, path, opts, table=None, wall_s=None, load=None):
             _fmt(_median([r["eta_x_cm"] for r in mine])), _fmt(tm(lambda t: t["eta"][0])),
             _fmt(_median([r["eta_y_cm"] for r in mine])), _fmt(tm(lambda t: t["eta"][1])),
             _fmt(_median([r["iota_cm"] for r in mine]), "%.2f")))
-    out += ["", "## Handover time per variant vs SPEC §8 (median over the variant's handovers, wall s)", "",
+    out += ["", "## Handover time per variant vs SPEC §8 (median over the variant's completed handovers, wall s)", "",
             "measured = the handover log's t without its negotiation; formula = SPEC §8's expression of the "
             "variant evaluated on the measured parts (its last term max(move_A, move_B) models the return "
             "to candle).", "",
@@ -573,8 +614,10 @@ def run_one(spec, args, work, log):
     d = os.path.join(work, "run%02d" % spec["run"])
     os.makedirs(d, exist_ok=True)
     port = free_port()
+    # TMPDIR: what the lab's nodes put in temporary files stays in the run's directory (they are
+    # ended without their clean-up, end_tree)
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_IP="127.0.0.1",
-               ROS_HOSTNAME="127.0.0.1", ROS_HOME=os.path.join(d, "ros_home"))
+               ROS_HOSTNAME="127.0.0.1", ROS_HOME=os.path.join(d, "ros_home"), TMPDIR=d)
     ox, oy, oyaw = spec["object"]
     rx, ry, ryaw = spec["start"]
     cmd = ["roslaunch", "-p", str(port), "rats_lab", "lab.launch", "seed:=%d" % spec["lab_seed"],
@@ -609,7 +652,13 @@ def run_one(spec, args, work, log):
                 res["error"] = "the lab exited early (code %s, %s)" % (lab.returncode, out.name)
         finally:
             t1 = time.monotonic()
-            stop_group(lab)
+            left = end_tree(lab.pid)
+            try:
+                lab.wait(timeout=10.0)
+            except subprocess.TimeoutExpired:
+                left.add(lab.pid)
+            if left:
+                log("[system_test] run %d: processes %s did not end" % (spec["run"], sorted(left)))
             res["teardown"] = time.monotonic() - t1
     try:
         with open(report_file) as f:

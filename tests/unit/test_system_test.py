@@ -130,7 +130,8 @@ def test_csv_md_and_png(tmp_path):
     assert "**3 / 6 ok** (thesis: 14 / 24)" in text
     assert "class 1 (pickup) 1, class 2 (negotiation) 1, class 3 (handover) 0, no report 1" in text
     assert s["counts"] == {"ok": 3, "fail1": 1, "fail2": 1, "fail3": 0, "error": 1}
-    assert s["per_variant"]["give"]["n"] == 3 and s["per_variant"]["take"]["k"] == [5]
+    # the handover times of completed handovers only (the fail2 run logged parts but no handover)
+    assert s["per_variant"]["give"]["n"] == 2 and s["per_variant"]["take"]["k"] == [5]
     assert "| rendezvous | 0 |" in text and st.FORMULAS["give"] in text
     st.plot(rows, str(tmp_path / "system_test.png"))
     assert (tmp_path / "system_test.png").read_bytes()[:4] == b"\x89PNG"
@@ -170,3 +171,26 @@ def test_cpu_of_a_process_tree_and_the_time_table(tmp_path):
     assert "| lab_sim | 80 | 89 % |" in text
     assert st.step_times({"steps": [{"step": "object", "t_s": 0.0}, {"step": "find", "t_s": 3.5},
                                     {"step": "place", "t_s": None}]}) == {"find": 3.5}
+
+
+def test_end_tree_ends_a_process_and_what_it_started_in_other_sessions():
+    import subprocess
+    import time
+    code = ("import subprocess, sys, time\n"
+            "c = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(120)'], start_new_session=True)\n"
+            "print(c.pid, flush=True)\n"
+            "time.sleep(120)\n")
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, universal_newlines=True)
+    try:
+        child = int(parent.stdout.readline())
+        assert child in st.descendants(parent.pid)
+        assert st.end_tree(parent.pid, grace=10.0) == set()
+        parent.wait(timeout=10.0)
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and os.path.exists("/proc/%d" % child) and not st._zombie(child):
+            time.sleep(0.05)
+        assert not os.path.exists("/proc/%d" % child) or st._zombie(child)
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+            parent.wait()
