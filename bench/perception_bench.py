@@ -10,7 +10,10 @@ Figures (medians over repeated runs, one process, whatever else the machine is d
 
 Scenes (issue 11 item 7: <= 20 ms per 640x480 frame in every scene): the fixture, and two
 ray-cast lab.yaml scenes (make_perception_fixture.synthetic) without and with a same-colour
-distractor of >= 10 000 points near the camera; ours is timed on each.
+distractor of >= 10 000 points near the camera; ours is timed on each in CPU time of this
+process (the core runs on one thread; on the shared machine wall time mostly measures the other
+processes), as Hawk calls it: clusters too large to match are rejected before any box is computed
+(``max_footprint``), and "describe all" times the same frame without that rejection.
 
 Open3D runs twice: "o3d same steps" uses our plane strategy (RANSAC on an even 5000-point
 subsample, HSV before the floor test) so it is the same algorithm; "o3d naive" fits the plane on
@@ -148,30 +151,39 @@ def nearest(dets, cam_xyz, cam_rot, truth):
 
 def scenes(lo, hi, size):
     """Our pipeline on the ray-cast lab scene without and with the big same-colour distractor:
-    {name: (median ms, colour points, matched?)}."""
+    {name: (median ms, colour points, matched?)}. As Hawk calls it (common.locate_object):
+    clusters too large to match are not described (max_footprint); "describe all" times the same
+    frame without that early rejection."""
     import yaml
     import rats_perception as rp
     sys.path.insert(0, os.path.join(HERE, "fixtures"))
     import make_perception_fixture as mpf
     with open(mpf.LAB) as f:
         lab = yaml.safe_load(f)
+    limit = rp.match_footprint_limit(size, 0.3, ABS_TOL)
     out = {}
     for name, big in (("plain", False), ("distractor", True)):
         cloud, _, _, _ = mpf.synthetic(lab, 1, big_distractor=big)
         flat = np.ascontiguousarray(cloud.reshape(-1, 6), dtype=np.float32)
+        times = {}
+        for mode, max_footprint in (("hawk", limit), ("describe all", None)):
+            def run():
+                dets, info = rp.detect_objects(flat, lo, hi, PLANE_T, CLUSTER_T, MIN_PTS, max_footprint=max_footprint,
+                                               return_info=True)
+                return rp.match_object(dets, size, 0.3, ABS_TOL), info
 
-        def run():
-            dets, info = rp.detect_objects(flat, lo, hi, PLANE_T, CLUSTER_T, MIN_PTS, return_info=True)
-            return rp.match_object(dets, size, 0.3, ABS_TOL), info
-
-        run()
-        # CPU time of this process (the core is one thread): on a shared machine wall time
-        # mostly measures the other processes
-        t, (det, info) = timeit(run, 20, time.process_time)
+            run()
+            # CPU time of this process (the core is one thread): on a shared machine wall time
+            # mostly measures the other processes
+            times[mode] = timeit(run, sized(40, 10), time.process_time)
+        t, (det, info) = times["hawk"]
+        t_all, (det_all, _) = times["describe all"]
+        same = (det is None) == (det_all is None) and (det is None or np.array_equal(det["center"], det_all["center"]))
         out[name] = (t, info["num_colour"], det is not None)
-        print("[perception] scene %-10s (ray-cast lab.yaml%s): %8.2f ms CPU, %6d points of the object's colour, object %s"
-              % (name, ", 0.6 x 0.35 m same-colour box" if big else "", t, info["num_colour"],
-                 "matched" if det is not None else "NOT matched"))
+        print("[perception] scene %-10s (ray-cast lab.yaml%s): %8.2f ms CPU (describe all: %.2f ms, same match: %s), "
+              "%6d points of the object's colour, %d cluster(s) rejected early, object %s"
+              % (name, ", 0.6 x 0.35 m same-colour box" if big else "", t, t_all, same, info["num_colour"],
+                 info["num_rejected"], "matched" if det is not None else "NOT matched"))
     return out
 
 
@@ -192,11 +204,13 @@ def main():
           % (t_conv, t_read, len(pts), t_read / t_conv, "MET" if t_conv <= 2.0 else "MISSED"))
 
     def ours():
-        dets = rp.detect_objects(rp.pointcloud2_to_array(msg), lo, hi, PLANE_T, CLUSTER_T, MIN_PTS)
+        dets = rp.detect_objects(rp.pointcloud2_to_array(msg), lo, hi, PLANE_T, CLUSTER_T, MIN_PTS,
+                                 max_footprint=rp.match_footprint_limit(truth["size"], 0.3, ABS_TOL))
         return rp.match_object(dets, truth["size"], 0.3, ABS_TOL), dets
 
     ours()  # warm-up
-    t_ours, (det, dets) = timeit(ours, sized(30, 5))
+    t_ours, (det, dets) = timeit(ours, sized(30, 5))  # wall: Open3D below runs on every core
+    t_ours_cpu, _ = timeit(ours, sized(30, 5), time.process_time)
     e_ours = errors(det, cam_xyz, cam_rot, truth)
     rows = [("rats_perception (PCL)", t_ours, e_ours, errors(nearest(dets, cam_xyz, cam_rot, truth), cam_xyz, cam_rot, truth))]
     try:
@@ -213,12 +227,18 @@ def main():
               "   | box nearest the truth: %6.1f mm, %5.2f deg" % (name, t, exy * 1e3, eyaw, nxy * 1e3, nyaw))
     out("Hawk pipeline, rats_perception (PCL)", t_ours, "ms", goal="<= 40 ms", met=t_ours <= 40)
     out("Hawk pipeline xy error, rats_perception (matched)", e_ours[0] * 1e3, "mm")
-    print("[perception] goal pipeline <= 40 ms: %s (%.1f ms)" % ("MET" if t_ours <= 40 else "MISSED", t_ours))
+    print("[perception] goal pipeline <= 40 ms: %s (%.1f ms wall, %.1f ms CPU)"
+          % ("MET" if t_ours <= 40 else "MISSED", t_ours, t_ours_cpu))
+    out("Hawk pipeline per frame (CPU), fixture", t_ours_cpu, "ms", goal="<= 20 ms", met=t_ours_cpu <= 20,
+        load_1min=os.getloadavg()[0])
     scene_times = scenes(lo, hi, truth["size"])
-    worst = max([t_ours] + [t for t, _, _ in scene_times.values()])
-    print("[perception] goal <= 20 ms per frame in every scene: %s (worst %.1f ms; distractor / plain %.2fx)"
-          % ("MET" if worst <= 20 else "MISSED", worst,
-             scene_times["distractor"][0] / scene_times["plain"][0]))
+    for name, (t, n_colour, matched) in scene_times.items():
+        out("Hawk pipeline per frame (CPU), scene %s" % name, t, "ms", goal="<= 20 ms", met=t <= 20 and matched,
+            colour_points=n_colour, matched=matched, load_1min=os.getloadavg()[0])
+    worst = max([t_ours_cpu] + [t for t, _, _ in scene_times.values()])
+    print("[perception] goal <= 20 ms (CPU) per frame in every scene: %s (worst %.1f ms; distractor / plain %.2fx; "
+          "load %.1f)" % ("MET" if worst <= 20 else "MISSED", worst,
+             scene_times["distractor"][0] / scene_times["plain"][0], os.getloadavg()[0]))
     from rats_perception import synthetic as sy
     scan = sy.scan_2d(sy.lab_walls(), (1.32, 1.2, math.pi), sigma_rel=0.01, seed=1)
     t_lines, lines = timeit(lambda: rp.fit_lines_2d(scan, threshold=0.05, max_lines=4, min_inliers=30), sized(50, 5))

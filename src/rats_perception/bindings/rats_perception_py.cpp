@@ -48,7 +48,7 @@ HsvRange hsvRange(const std::array<float, 3>& lo, const std::array<float, 3>& hi
 py::dict detect(py::array arr, const std::string& layout, std::vector<std::size_t> offsets,
                 std::array<float, 3> hsv_min, std::array<float, 3> hsv_max, double plane_threshold,
                 double cluster_tolerance, int min_points, int max_points, double top_tolerance,
-                int plane_max_iterations, int plane_sample_points) {
+                int plane_max_iterations, int plane_sample_points, double max_footprint) {
   CloudView view;
   view.data = static_cast<const std::uint8_t*>(arr.data());
   if (layout == "float6") {
@@ -105,6 +105,7 @@ py::dict detect(py::array arr, const std::string& layout, std::vector<std::size_
   p.top_tolerance = top_tolerance;
   p.plane_max_iterations = plane_max_iterations;
   p.plane_sample_points = plane_sample_points;
+  p.max_footprint = max_footprint;
 
   DetectResult res;
   {
@@ -140,6 +141,7 @@ py::dict detect(py::array arr, const std::string& layout, std::vector<std::size_
   out["num_valid"] = res.num_valid;
   out["num_colour"] = res.num_colour;
   out["num_candidates"] = res.num_candidates;
+  out["num_rejected"] = res.num_rejected;
   return out;
 }
 
@@ -179,7 +181,7 @@ PYBIND11_MODULE(_core, m) {
         py::arg("hsv_min"), py::arg("hsv_max"), py::arg("plane_threshold") = 0.005,
         py::arg("cluster_tolerance") = 0.01, py::arg("min_points") = 30, py::arg("max_points") = 1000000,
         py::arg("top_tolerance") = 0.004, py::arg("plane_max_iterations") = 200,
-        py::arg("plane_sample_points") = 5000,
+        py::arg("plane_sample_points") = 5000, py::arg("max_footprint") = 0.0,
         "Low-level detection; use rats_perception.detect_objects.");
   m.def("fit_lines_2d", &fitLines, py::arg("points"), py::arg("threshold") = 0.02, py::arg("max_lines") = 4,
         py::arg("min_inliers") = 10, py::arg("max_iterations") = 500,

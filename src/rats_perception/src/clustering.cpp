@@ -8,7 +8,6 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
-#include <unordered_map>
 #include <utility>
 
 namespace rats_perception {
@@ -31,51 +30,15 @@ struct UnionFind {
   }
 };
 
-// 21 bits per axis: +-1e6 cells (at a 1 mm tolerance, +-0.6 km)
+// 21 bits per axis: +-1e6 cells (at a 1 mm tolerance, +-0.6 km). Every biased component lies in
+// (3, 2^21 - 3), so a neighbour's key is the cell's key plus a constant per offset (no carries).
 constexpr std::int64_t kBias = 1 << 20;
 std::int64_t cellKey(std::int64_t i, std::int64_t j, std::int64_t k) {
   return ((i + kBias) << 42) | ((j + kBias) << 21) | (k + kBias);
 }
-
-// Open-addressing hash map cell key -> cell index (linear probing, power-of-two capacity): the
-// neighbour lookups are most of the work, and std::unordered_map's nodes cost a cache miss each.
-class CellTable {
- public:
-  explicit CellTable(std::size_t n) {
-    std::size_t cap = 16;
-    while (cap < 2 * n + 1) cap <<= 1;
-    keys_.assign(cap, kEmpty);
-    values_.assign(cap, -1);
-    mask_ = cap - 1;
-  }
-  // the index stored for key, or -1
-  int find(std::int64_t key) const {
-    for (std::size_t i = slot(key);; i = (i + 1) & mask_) {
-      if (keys_[i] == key) return values_[i];
-      if (keys_[i] == kEmpty) return -1;
-    }
-  }
-  // (index, inserted): the stored index, or value if the key was new
-  std::pair<int, bool> insert(std::int64_t key, int value) {
-    for (std::size_t i = slot(key);; i = (i + 1) & mask_) {
-      if (keys_[i] == key) return {values_[i], false};
-      if (keys_[i] == kEmpty) {
-        keys_[i] = key;
-        values_[i] = value;
-        return {value, true};
-      }
-    }
-  }
-
- private:
-  static constexpr std::int64_t kEmpty = -1;  // cellKey() is never negative
-  std::size_t slot(std::int64_t key) const {
-    return static_cast<std::size_t>((static_cast<std::uint64_t>(key) * 0x9E3779B97F4A7C15ull) >> 20) & mask_;
-  }
-  std::vector<std::int64_t> keys_;
-  std::vector<int> values_;
-  std::size_t mask_ = 0;
-};
+std::int64_t keyOffset(int di, int dj, int dk) {
+  return static_cast<std::int64_t>(di) * (std::int64_t{1} << 42) + static_cast<std::int64_t>(dj) * (std::int64_t{1} << 21) + dk;
+}
 
 }  // namespace
 
@@ -87,53 +50,71 @@ std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<flo
   const double cell = tolerance / std::sqrt(3.0);
   const double tol2 = tolerance * tolerance;
 
-  // points -> cells (the points of one cell lie within its diagonal = tolerance of each other)
-  CellTable cell_index(points.size());
-  std::vector<std::array<std::int64_t, 3>> cell_ijk;
-  std::vector<std::vector<int>> cell_points;
+  // points -> cells, sorted by cell key: each cell's points are one run (in point order), and the
+  // cells are in key order, so the neighbours at one offset are found by one merge along the
+  // sorted keys (no hash lookups: they were most of the cost, one cache miss each)
+  std::vector<std::pair<std::int64_t, int>> keyed;
+  keyed.reserve(points.size());
   for (std::size_t p = 0; p < points.size(); ++p) {
     const auto& q = points[p];
     if (!std::isfinite(q[0]) || !std::isfinite(q[1]) || !std::isfinite(q[2])) continue;
-    std::array<std::int64_t, 3> ijk;
+    std::int64_t ijk[3];
     bool in_range = true;
     for (int a = 0; a < 3; ++a) {
       const double c = std::floor(q[a] / cell);
       in_range = in_range && std::fabs(c) < static_cast<double>(kBias - 3);
       ijk[a] = static_cast<std::int64_t>(c);
     }
-    if (!in_range) continue;
-    const auto ins = cell_index.insert(cellKey(ijk[0], ijk[1], ijk[2]), static_cast<int>(cell_ijk.size()));
-    if (ins.second) {
-      cell_ijk.push_back(ijk);
-      cell_points.emplace_back();
-    }
-    cell_points[ins.first].push_back(static_cast<int>(p));
+    if (in_range) keyed.emplace_back(cellKey(ijk[0], ijk[1], ijk[2]), static_cast<int>(p));
   }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::int64_t> cell_key;  // sorted
+  std::vector<int> cell_begin;         // cell c's points: keyed[cell_begin[c] .. cell_begin[c + 1])
+  std::vector<int> cell_of(points.size(), -1);
+  for (std::size_t i = 0; i < keyed.size(); ++i) {
+    if (cell_key.empty() || keyed[i].first != cell_key.back()) {
+      cell_key.push_back(keyed[i].first);
+      cell_begin.push_back(static_cast<int>(i));
+    }
+    cell_of[keyed[i].second] = static_cast<int>(cell_key.size()) - 1;
+  }
+  const int num_cells = static_cast<int>(cell_key.size());
+  cell_begin.push_back(static_cast<int>(keyed.size()));
 
   // neighbour offsets within two cells whose nearest corners can be closer than the tolerance,
-  // half of them (each unordered cell pair is visited once)
-  std::vector<std::array<int, 3>> offsets;
-  for (int di = -2; di <= 2; ++di)
-    for (int dj = -2; dj <= 2; ++dj)
+  // half of them (each unordered cell pair is visited once; every kept offset's key is > 0),
+  // grouped by (di, dj): the kept dk of one group are a contiguous range, whose cells' keys are
+  // one contiguous key range (k is the key's lowest field)
+  struct Column {
+    int di, dj, dk_min, dk_max;
+  };
+  std::vector<Column> columns;
+  for (int di = 0; di <= 2; ++di)
+    for (int dj = -2; dj <= 2; ++dj) {
+      Column col{di, dj, 3, -3};
       for (int dk = -2; dk <= 2; ++dk) {
         const std::array<int, 3> d{{di, dj, dk}};
-        if (d < std::array<int, 3>{{0, 0, 0}} || (di == 0 && dj == 0 && dk == 0)) continue;
+        if (d <= std::array<int, 3>{{0, 0, 0}}) continue;
         double gap2 = 0;
         for (int a : d) gap2 += std::pow(std::max(std::abs(a) - 1, 0) * cell, 2);
-        if (gap2 < tol2) offsets.push_back(d);
+        if (gap2 >= tol2) continue;
+        col.dk_min = std::min(col.dk_min, dk);
+        col.dk_max = std::max(col.dk_max, dk);
       }
+      if (col.dk_min <= col.dk_max) columns.push_back(col);
+    }
 
   // the bounding box of each cell's points: a cell pair whose boxes lie farther apart than the
   // tolerance cannot link, one whose boxes lie within it always links (no point checks)
-  std::vector<std::array<float, 6>> box(cell_ijk.size());
-  for (std::size_t c = 0; c < cell_ijk.size(); ++c) {
+  std::vector<std::array<float, 6>> box(static_cast<std::size_t>(num_cells));
+  for (int c = 0; c < num_cells; ++c) {
     std::array<float, 6> b{{std::numeric_limits<float>::max(), std::numeric_limits<float>::max(),
                             std::numeric_limits<float>::max(), std::numeric_limits<float>::lowest(),
                             std::numeric_limits<float>::lowest(), std::numeric_limits<float>::lowest()}};
-    for (int p : cell_points[c])
+    for (int i = cell_begin[c]; i < cell_begin[c + 1]; ++i)
       for (int a = 0; a < 3; ++a) {
-        b[a] = std::min(b[a], points[p][a]);
-        b[3 + a] = std::max(b[3 + a], points[p][a]);
+        b[a] = std::min(b[a], points[keyed[i].second][a]);
+        b[3 + a] = std::max(b[3 + a], points[keyed[i].second][a]);
       }
     box[c] = b;
   }
@@ -148,17 +129,17 @@ std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<flo
     }
   };
 
-  UnionFind uf(cell_ijk.size());
+  UnionFind uf(static_cast<std::size_t>(num_cells));
   auto link = [&](int c, int n) {
     if (uf.find(c) == uf.find(n)) return;
     double near2, far2;
     box_gaps(c, n, near2, far2);
     if (near2 > tol2) return;
     bool linked = far2 <= tol2;
-    for (std::size_t i = 0; !linked && i < cell_points[c].size(); ++i) {
-      const auto& a = points[cell_points[c][i]];
-      for (int q : cell_points[n]) {
-        const auto& b = points[q];
+    for (int i = cell_begin[c]; !linked && i < cell_begin[c + 1]; ++i) {
+      const auto& a = points[keyed[i].second];
+      for (int j = cell_begin[n]; j < cell_begin[n + 1]; ++j) {
+        const auto& b = points[keyed[j].second];
         const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
         if (dx * dx + dy * dy + dz * dz <= tol2) {
           linked = true;
@@ -168,30 +149,44 @@ std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<flo
     }
     if (linked) uf.unite(c, n);
   };
-  // two passes: touching cells first (they link a dense surface into one cluster), then the
-  // cells two apart, most of which by then share a cluster and cost one lookup
+  // two passes: touching cells first (they link a dense surface into one cluster), then all
+  // (the cells two apart, most of which by then share a cluster and cost one comparison). Per
+  // column one merge along the sorted keys: lo is the first cell at or above the column's key
+  // range for cell c, and it only moves forward as c does.
   for (int pass = 0; pass < 2; ++pass)
-    for (std::size_t c = 0; c < cell_ijk.size(); ++c) {
-      const auto& ijk = cell_ijk[c];
-      for (const auto& d : offsets) {
-        const bool touching = std::abs(d[0]) <= 1 && std::abs(d[1]) <= 1 && std::abs(d[2]) <= 1;
-        if (touching != (pass == 0)) continue;
-        const int n = cell_index.find(cellKey(ijk[0] + d[0], ijk[1] + d[1], ijk[2] + d[2]));
-        if (n >= 0) link(static_cast<int>(c), n);
+    for (const Column& col : columns) {
+      int k0 = col.dk_min, k1 = col.dk_max;
+      if (pass == 0) {
+        if (std::abs(col.dj) > 1 || col.di > 1) continue;
+        k0 = std::max(k0, -1);
+        k1 = std::min(k1, 1);
+        if (k0 > k1) continue;
+      }
+      const std::int64_t first = keyOffset(col.di, col.dj, k0), last = keyOffset(col.di, col.dj, k1);
+      for (int c = 0, lo = 0; c < num_cells && lo < num_cells; ++c) {
+        const std::int64_t from = cell_key[c] + first, to = cell_key[c] + last;  // increase with c
+        while (lo < num_cells && cell_key[lo] < from) ++lo;
+        for (int n = lo; n < num_cells && cell_key[n] <= to; ++n) link(c, n);
       }
     }
 
-  std::unordered_map<int, std::vector<int>> by_root;
-  for (std::size_t c = 0; c < cell_ijk.size(); ++c) {
-    auto& members = by_root[uf.find(static_cast<int>(c))];
-    members.insert(members.end(), cell_points[c].begin(), cell_points[c].end());
+  // clusters in point order (each one's indices come out sorted)
+  std::vector<int> cluster_of_root(static_cast<std::size_t>(num_cells), -1);
+  std::vector<std::vector<int>> by_root;
+  for (std::size_t p = 0; p < points.size(); ++p) {
+    if (cell_of[p] < 0) continue;
+    int& k = cluster_of_root[uf.find(cell_of[p])];
+    if (k < 0) {
+      k = static_cast<int>(by_root.size());
+      by_root.emplace_back();
+    }
+    by_root[k].push_back(static_cast<int>(p));
   }
   std::vector<std::vector<int>> clusters;
-  for (auto& kv : by_root) {
-    const auto n = static_cast<long long>(kv.second.size());
+  for (auto& members : by_root) {
+    const auto n = static_cast<long long>(members.size());
     if (n < min_points || n > max_points) continue;
-    std::sort(kv.second.begin(), kv.second.end());
-    clusters.push_back(std::move(kv.second));
+    clusters.push_back(std::move(members));
   }
   std::sort(clusters.begin(), clusters.end(), [](const std::vector<int>& a, const std::vector<int>& b) {
     return a.size() != b.size() ? a.size() > b.size() : a.front() < b.front();

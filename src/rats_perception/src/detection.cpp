@@ -23,8 +23,9 @@ namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
-
-double quantile(std::vector<double> v, double q) {
+// The order statistic k = round(q (n - 1)) of v, reordering v (no copy; the value does not depend
+// on v's order, so several quantiles of one vector can be taken one after the other).
+double quantile(std::vector<double>& v, double q) {
   if (v.empty()) return 0.0;
   const std::size_t k = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
@@ -62,6 +63,7 @@ void validate(const DetectParams& p) {
   if (p.plane_sample_points < 100) bad("plane_sample_points must be >= 100");
   if (!(p.top_tolerance >= 0)) bad("top_tolerance must be >= 0 m");
   if (p.moment_sample_points < 3) bad("moment_sample_points must be >= 3");
+  if (!(p.max_footprint >= 0)) bad("max_footprint must be >= 0 m (0: off), got " + std::to_string(p.max_footprint));
   const HsvRange& h = p.hsv;
   for (float x : {h.h_min, h.h_max})
     if (!(x >= 0 && x <= 360)) bad("hue limits must lie in [0, 360] degrees, got " + std::to_string(x));
@@ -105,10 +107,13 @@ Plane fitFloor(const Cloud::Ptr& sample, std::size_t step, const DetectParams& p
 // PCL's oriented bounding box of a cluster; the angle step is coarse because RATS uses only the
 // axes and the box, not the moment-of-inertia / eccentricity tables (their 370 projections per
 // call at the default 10 degrees would cost more than the whole rest of the pipeline).
-bool momentBox(const Cloud::Ptr& cloud, Vec3& center, Mat3& rot, Vec3& extent, Vec3& major) {
+// ``indices``: the points of ``cloud`` to use (null: all), read in place.
+bool momentBox(const Cloud::ConstPtr& cloud, const pcl::IndicesPtr& indices, Vec3& center, Mat3& rot, Vec3& extent,
+               Vec3& major) {
   pcl::MomentOfInertiaEstimation<pcl::PointXYZ> moi;
   moi.setAngleStep(180.0f);
   moi.setInputCloud(cloud);
+  if (indices) moi.setIndices(indices);
   moi.compute();
   pcl::PointXYZ mn, mx, pos;
   Eigen::Matrix3f r;
@@ -123,26 +128,70 @@ bool momentBox(const Cloud::Ptr& cloud, Vec3& center, Mat3& rot, Vec3& extent, V
   return true;
 }
 
-// An even subsample of at most n points (the cloud itself when it is small enough): PCL's moment
-// analysis costs ~1 us per point, so a 14 000-point distractor would cost more than the rest of
-// the frame; its axes from 2000 evenly spread points are the same to a fraction of a degree.
-Cloud::Ptr evenSample(const Cloud::Ptr& cloud, std::size_t n) {
-  if (cloud->size() <= n) return cloud;
-  Cloud::Ptr out(new Cloud);
-  const double step = static_cast<double>(cloud->size()) / static_cast<double>(n);
-  out->reserve(n);
-  for (std::size_t i = 0; i < n; ++i) out->push_back((*cloud)[static_cast<std::size_t>(i * step)]);
-  out->width = static_cast<std::uint32_t>(out->size());
-  out->height = 1;
+// Positions in idx of an even subsample of at most n of its points (all of them when there are
+// few enough): PCL's moment analysis costs ~1 us per point, so a 14 000-point distractor would
+// cost more than the rest of the frame; its axes from 2000 evenly spread points are the same to
+// a fraction of a degree.
+std::vector<std::size_t> evenSample(std::size_t size, std::size_t n) {
+  std::vector<std::size_t> out;
+  if (size <= n) {
+    out.resize(size);
+    for (std::size_t i = 0; i < size; ++i) out[i] = i;
+    return out;
+  }
+  const double step = static_cast<double>(size) / static_cast<double>(n);
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) out.push_back(static_cast<std::size_t>(i * step));
   return out;
 }
 
-Detection describe(const Cloud::Ptr& cluster, const Plane& plane, const DetectParams& params) {
+// Two orthogonal unit directions in the plane.
+void planeAxes(const Vec3& n, Vec3& e1, Vec3& e2) {
+  e1 = std::fabs(n[0]) < 0.9 ? Vec3{{1, 0, 0}} : Vec3{{0, 1, 0}};
+  const double k = dot(e1, n);
+  for (int i = 0; i < 3; ++i) e1[i] -= k * n[i];
+  normalize(e1);
+  e2 = cross(n, e1);
+}
+
+// Early rejection (DetectParams::max_footprint), from one projection per floor direction and two
+// order statistics, before any moment analysis. describe() takes a box's l and w as the 1 %..99 %
+// spans of the points along its floor axes, so at most 4 % of the points (+2 from rounding) lie
+// outside the l x w rectangle; along any floor direction e the 10 %..90 % span of the points then
+// lies within the rectangle's projection, <= sqrt(l^2 + w^2), once 10 % of the points exceed that
+// 4 % + 2, i.e. from kMinRejectPoints points on. A span above the limit therefore proves that the
+// box's diagonal exceeds it (smaller clusters cost little to describe and are never rejected).
+constexpr std::size_t kMinRejectPoints = 100;
+
+bool footprintExceeds(const Cloud& cand, const std::vector<int>& idx, const Plane& plane, double limit,
+                      std::vector<double>& work) {
+  if (!(limit > 0) || !plane.valid || idx.size() < kMinRejectPoints) return false;
+  Vec3 e1, e2;
+  planeAxes(plane.normal, e1, e2);
+  work.resize(idx.size());
+  for (const Vec3& e : {e1, e2}) {
+    for (std::size_t i = 0; i < idx.size(); ++i) {
+      const pcl::PointXYZ& p = cand[static_cast<std::size_t>(idx[i])];
+      work[i] = e[0] * p.x + e[1] * p.y + e[2] * p.z;
+    }
+    const double lo = quantile(work, 0.1), hi = quantile(work, 0.9);
+    if (hi - lo > limit * (1.0 + 1e-9)) return true;  // (rounding never rejects a box at the limit)
+  }
+  return false;
+}
+
+// The box of the cluster idx (indices into cand), read in place: only the moment analysis'
+// subsamples are copied (the flattened one has to be).
+Detection describe(const Cloud::ConstPtr& cand, const std::vector<int>& idx, const Plane& plane,
+                   const DetectParams& params) {
   Detection det;
-  det.num_points = static_cast<int>(cluster->size());
+  det.num_points = static_cast<int>(idx.size());
   Vec3 major{{1, 0, 0}};
-  const std::size_t n_moment = static_cast<std::size_t>(params.moment_sample_points);
-  if (!momentBox(evenSample(cluster, n_moment), det.obb_center, det.obb_rotation, det.obb_extent, major)) return det;
+  const std::vector<std::size_t> sample = evenSample(idx.size(), static_cast<std::size_t>(params.moment_sample_points));
+  pcl::IndicesPtr sample_idx(new pcl::Indices);
+  sample_idx->reserve(sample.size());
+  for (std::size_t i : sample) sample_idx->push_back(idx[i]);
+  if (!momentBox(cand, sample_idx, det.obb_center, det.obb_rotation, det.obb_extent, major)) return det;
   det.center = det.obb_center;
   det.rotation = det.obb_rotation;
   det.extent = det.obb_extent;
@@ -156,13 +205,14 @@ Detection describe(const Cloud::Ptr& cluster, const Plane& plane, const DetectPa
   // footprint's edges, so a partial, oblique view still spans it); depth noise spreads the
   // points symmetrically, so the midrange stays unbiased.
   const Vec3& n = plane.normal;
-  std::vector<double> heights(cluster->size());
-  Cloud::Ptr flat(new Cloud);
-  flat->reserve(cluster->size());
-  for (std::size_t i = 0; i < cluster->size(); ++i) {
-    const pcl::PointXYZ& p = (*cluster)[i];
-    const double h = n[0] * p.x + n[1] * p.y + n[2] * p.z + plane.d;
-    heights[i] = h;
+  auto height = [&](const pcl::PointXYZ& p) { return n[0] * p.x + n[1] * p.y + n[2] * p.z + plane.d; };
+  std::vector<double> heights(idx.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) heights[i] = height((*cand)[static_cast<std::size_t>(idx[i])]);
+  Cloud::Ptr flat(new Cloud);  // the subsample, flattened onto the floor
+  flat->reserve(sample.size());
+  for (std::size_t i : sample) {
+    const pcl::PointXYZ& p = (*cand)[static_cast<std::size_t>(idx[i])];
+    const double h = heights[i];
     flat->push_back(pcl::PointXYZ(static_cast<float>(p.x - h * n[0]), static_cast<float>(p.y - h * n[1]),
                                   static_cast<float>(p.z - h * n[2])));
   }
@@ -180,25 +230,22 @@ Detection describe(const Cloud::Ptr& cluster, const Plane& plane, const DetectPa
   {
     Vec3 c, e;
     Mat3 r;
-    if (flat->size() >= 3) momentBox(evenSample(flat, n_moment), c, r, e, a);
+    if (flat->size() >= 3) momentBox(flat, nullptr, c, r, e, a);
   }
   const double an = dot(a, n);
   for (int k = 0; k < 3; ++k) a[k] -= an * n[k];
   if (!normalize(a)) {  // degenerate: any direction in the plane
-    a = std::fabs(n[0]) < 0.9 ? Vec3{{1, 0, 0}} : Vec3{{0, 1, 0}};
-    const double k0 = dot(a, n);
-    for (int k = 0; k < 3; ++k) a[k] -= k0 * n[k];
-    normalize(a);
+    Vec3 unused;
+    planeAxes(n, a, unused);
   }
   Vec3 b = cross(n, a);
 
-  std::vector<double> u, v;
-  u.reserve(cluster->size());
-  v.reserve(cluster->size());
-  for (const pcl::PointXYZ& p : *cluster) {
+  std::vector<double> u(idx.size()), v(idx.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) {
+    const pcl::PointXYZ& p = (*cand)[static_cast<std::size_t>(idx[i])];
     const Vec3 q{{p.x, p.y, p.z}};
-    u.push_back(dot(q, a));
-    v.push_back(dot(q, b));
+    u[i] = dot(q, a);
+    v[i] = dot(q, b);
   }
   const double u_lo = quantile(u, 0.01), u_hi = quantile(u, 0.99);
   const double v_lo = quantile(v, 0.01), v_hi = quantile(v, 0.99);
@@ -241,17 +288,21 @@ DetectResult detectObjects(const CloudView& cloud, const DetectParams& params) {
   Cloud::Ptr sample(new Cloud);
   sample->reserve(n / step + 1);
   Cloud::Ptr colour(new Cloud);
-  for (std::size_t i = 0; i < n; ++i) {
+  std::size_t next_sample = 0;  // every step-th point (if finite) joins the floor sample
+  const HsvFilter in_colour(params.hsv);
+  const CloudView view = cloud;  // a local copy: its offsets stay in registers during the loop
+  view.forEach([&](std::size_t i, const std::uint8_t* p) {
+    const bool sampled = i == next_sample;
+    if (sampled) next_sample += step;
     float x, y, z;
-    cloud.xyz(i, x, y, z);
-    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;
+    view.xyzAt(p, x, y, z);
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) return;
     ++result.num_valid;
-    if (i % step == 0) sample->push_back(pcl::PointXYZ(x, y, z));
-    float r, g, b, hh, s, v;
-    cloud.rgb(i, r, g, b);
-    rgbToHsv(r, g, b, hh, s, v);
-    if (params.hsv.contains(hh, s, v)) colour->push_back(pcl::PointXYZ(x, y, z));
-  }
+    if (sampled) sample->push_back(pcl::PointXYZ(x, y, z));
+    float r, g, b;
+    view.rgbAt(p, r, g, b);
+    if (in_colour(r, g, b)) colour->push_back(pcl::PointXYZ(x, y, z));
+  });
   sample->width = static_cast<std::uint32_t>(sample->size());
   sample->height = 1;
   result.num_colour = colour->size();
@@ -281,13 +332,13 @@ DetectResult detectObjects(const CloudView& cloud, const DetectParams& params) {
   const std::vector<std::vector<int>> clusters =
       euclideanClusters(pts, params.cluster_tolerance, params.min_points, params.max_points);
 
+  std::vector<double> work;
   for (const std::vector<int>& idx : clusters) {
-    Cloud::Ptr c(new Cloud);
-    c->reserve(idx.size());
-    for (int i : idx) c->push_back((*cand)[static_cast<std::size_t>(i)]);
-    c->width = static_cast<std::uint32_t>(c->size());
-    c->height = 1;
-    result.detections.push_back(describe(c, result.plane, params));
+    if (footprintExceeds(*cand, idx, result.plane, params.max_footprint, work)) {
+      ++result.num_rejected;
+      continue;
+    }
+    result.detections.push_back(describe(cand, idx, result.plane, params));
   }
   std::stable_sort(result.detections.begin(), result.detections.end(),
                    [](const Detection& x, const Detection& y) { return x.num_points > y.num_points; });

@@ -3,6 +3,8 @@
 // ROS-free and PCL-free: the bindings include only this header and detection.h / line_fit.h.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -28,22 +30,35 @@ struct CloudView {
     return data + static_cast<std::ptrdiff_t>(r) * row_stride + static_cast<std::ptrdiff_t>(c) * col_stride;
   }
 
+  // Calls f(i, p) for every point in order (i = index, p = its first byte): the batch loops'
+  // way through the buffer, without the two integer divisions of point(i).
+  template <class F>
+  void forEach(F&& f) const {
+    const std::size_t n_rows = rows, n_cols = cols;
+    const std::ptrdiff_t rs = row_stride, cs = col_stride;
+    std::size_t i = 0;
+    for (std::size_t r = 0; r < n_rows; ++r) {
+      const std::uint8_t* p = data + static_cast<std::ptrdiff_t>(r) * rs;
+      for (std::size_t c = 0; c < n_cols; ++c, ++i, p += cs) f(i, p);
+    }
+  }
+
   static float readFloat(const std::uint8_t* p) {
     float f;
     std::memcpy(&f, p, sizeof f);
     return f;
   }
 
-  void xyz(std::size_t i, float& x, float& y, float& z) const {
-    const std::uint8_t* p = point(i);
+  void xyzAt(const std::uint8_t* p, float& x, float& y, float& z) const {
     x = readFloat(p + off_x);
     y = readFloat(p + off_y);
     z = readFloat(p + off_z);
   }
 
+  void xyz(std::size_t i, float& x, float& y, float& z) const { xyzAt(point(i), x, y, z); }
+
   // Colour channels 0..255.
-  void rgb(std::size_t i, float& r, float& g, float& b) const {
-    const std::uint8_t* p = point(i);
+  void rgbAt(const std::uint8_t* p, float& r, float& g, float& b) const {
     if (packed_rgb) {
       std::uint32_t v;
       std::memcpy(&v, p + off_rgb, sizeof v);
@@ -56,6 +71,8 @@ struct CloudView {
       b = readFloat(p + off_b);
     }
   }
+
+  void rgb(std::size_t i, float& r, float& g, float& b) const { rgbAt(point(i), r, g, b); }
 };
 
 // HSV exactly as PCL's PointXYZRGBtoXYZHSV: h in degrees [0, 360), s and v in [0, 1].
@@ -94,6 +111,31 @@ struct HsvRange {
     if (h_min <= h_max) return h >= h_min && h <= h_max;
     return h >= h_min || h <= h_max;
   }
+};
+
+// HsvRange::contains(rgbToHsv(r, g, b)) for one range and many pixels, with the same answer for
+// every colour; a colour clearly below s_min or v_min (the floor and the walls: nearly every
+// pixel) is rejected from its max and min channel, without a division or a branch on the channel
+// order. The margin (1e-5 relative) lies far above float rounding, so only clear cases take the
+// shortcut; a NaN channel takes the exact path.
+class HsvFilter {
+ public:
+  explicit HsvFilter(const HsvRange& range)
+      : range_(range), mx_min_(range.v_min * 255.0f * kMargin), s_min_(range.s_min * kMargin) {}
+
+  bool operator()(float r, float g, float b) const {
+    const float mx = std::max(r, std::max(g, b)), mn = std::min(r, std::min(g, b));
+    if (!std::isnan(r + g + b) && (mx < mx_min_ || mx - mn < s_min_ * mx)) return false;
+    float h, s, v;
+    rgbToHsv(r, g, b, h, s, v);
+    return range_.contains(h, s, v);
+  }
+
+ private:
+  static constexpr float kMargin = 1.0f - 1e-5f;
+  HsvRange range_;
+  float mx_min_;  // v = mx / 255 < v_min
+  float s_min_;   // s = (mx - mn) / mx < s_min
 };
 
 }  // namespace rats_perception

@@ -1,5 +1,6 @@
 // Object detection on one XYZRGB cloud (SPEC §7): floor removal (RANSAC plane), HSV filter,
-// Euclidean clustering on a k-d tree, and a box per cluster from PCL's MomentOfInertiaEstimation.
+// Euclidean clustering (clustering.h), and a box per cluster from PCL's MomentOfInertiaEstimation
+// (clusters too large for the object can be rejected first, DetectParams::max_footprint).
 // All coordinates are in the cloud's frame (metres). ROS-free; the PCL types stay in the .cpp.
 #pragma once
 
@@ -25,6 +26,9 @@ struct DetectParams {
   double top_tolerance = 0.004;     // m below the highest part that still counts as top surface
   int moment_sample_points = 2000;  // a larger cluster's box axes come from an even subsample
                                     // of this many (obb_* too); its footprint from all points
+  double max_footprint = 0;         // m, 0 = off: a cluster whose floor box certainly has a longer
+                                    // diagonal (sqrt(l^2 + w^2)) is counted in num_rejected and not
+                                    // described (cheap statistics, no moment analysis); needs the floor
 };
 
 struct Plane {
@@ -55,6 +59,7 @@ struct DetectResult {
   std::size_t num_valid = 0;     // finite points
   std::size_t num_colour = 0;    // finite, in the HSV range
   std::size_t num_candidates = 0;  // in range and off the floor
+  std::size_t num_rejected = 0;    // clusters dropped by max_footprint before describing them
 };
 
 // Throws std::invalid_argument on inconsistent parameters. An empty or all-NaN cloud gives an

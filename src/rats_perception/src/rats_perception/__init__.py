@@ -14,7 +14,7 @@ import numpy as np
 
 from rats_perception import _core
 
-__all__ = ["detect_objects", "pointcloud2_to_array", "match_object", "fit_lines_2d", "innermost_lines", "nearest_parallel_line",
+__all__ = ["detect_objects", "pointcloud2_to_array", "match_object", "match_footprint_limit", "fit_lines_2d", "innermost_lines", "nearest_parallel_line",
            "yaw_of", "yaw_mod_pi", "rgb_to_hsv", "pack_rgb"]
 
 # sensor_msgs/PointField datatypes -> numpy
@@ -69,7 +69,7 @@ def _layout(cloud):
 
 def detect_objects(cloud, hsv_min, hsv_max, plane_threshold=0.005, cluster_tolerance=0.01,
                    min_points=30, max_points=1000000, top_tolerance=0.004, plane_sample_points=5000,
-                   return_info=False):
+                   max_footprint=None, return_info=False):
     """Detect boxes of one colour standing on the floor.
 
     ``cloud``: (N, 6) float32 ``x y z r g b`` (rgb 0–255) or a structured array with float32
@@ -85,6 +85,11 @@ def detect_objects(cloud, hsv_min, hsv_max, plane_threshold=0.005, cluster_toler
     ``num_points``, ``top_center`` (centre of the top face), and PCL's raw oriented box of the
     whole cluster (``obb_center``, ``obb_rotation``, ``obb_extent``). With ``return_info`` the
     result is ``(detections, info)`` with the floor plane and point counts.
+
+    ``max_footprint`` (m, e.g. :func:`match_footprint_limit`): a cluster whose box would certainly
+    have a floor diagonal ``hypot(l, w)`` above it is left out before any box is computed (a large
+    distractor of the object's colour then costs two projections instead of its moment analysis);
+    every other detection is the same as without it. ``info["num_rejected"]`` counts them.
     """
     arr, layout, offsets = _layout(cloud)
     lo, hi = _hsv(hsv_min, "hsv_min"), _hsv(hsv_max, "hsv_max")
@@ -97,9 +102,12 @@ def detect_objects(cloud, hsv_min, hsv_max, plane_threshold=0.005, cluster_toler
         raise ValueError("plane_sample_points must be >= 100, got %r" % (plane_sample_points,))
     if int(min_points) < 1 or int(max_points) < int(min_points):
         raise ValueError("need 1 <= min_points <= max_points, got %r, %r" % (min_points, max_points))
+    if max_footprint is not None and not (isinstance(max_footprint, (int, float)) and math.isfinite(max_footprint)
+                                          and max_footprint > 0):
+        raise ValueError("max_footprint must be a positive length in metres or None, got %r" % (max_footprint,))
     out = _core.detect_objects(arr, layout, offsets, lo, hi, float(plane_threshold),
                                float(cluster_tolerance), int(min_points), int(max_points),
-                               float(top_tolerance), 200, int(plane_sample_points))
+                               float(top_tolerance), 200, int(plane_sample_points), float(max_footprint or 0.0))
     dets = out.pop("detections")
     return (dets, out) if return_info else dets
 
@@ -145,16 +153,8 @@ def _sorted3(v):
     return sorted((abs(float(x)) for x in v), reverse=True)
 
 
-def match_object(detections, expected_extent, tolerance=0.3, abs_tolerance=0.0, min_points=1):
-    """The detection whose box fits ``expected_extent`` ([l, w, h] in m) best, or ``None``.
-
-    A detection qualifies if its floor extents (long, short) are each within
-    ``tolerance · expected + abs_tolerance`` of the expected ones (relative tolerance 0.3 =
-    ±30 %; ``abs_tolerance`` in m absorbs depth noise at range, which widens a small box by about
-    two noise sigmas) and its aspect ratio l/w lies within the ratios those bounds allow; among
-    those, the smallest relative size error wins (ties: more points). The height is not compared:
-    a flat box's height is the least reliable figure at a distance.
-    """
+def _match_bounds(expected_extent, tolerance, abs_tolerance):
+    """((l, dl), (w, dw)): the expected floor extents (long first) and the slack match_object allows."""
     try:
         exp = [float(x) for x in expected_extent]
     except (TypeError, ValueError):
@@ -166,7 +166,20 @@ def match_object(detections, expected_extent, tolerance=0.3, abs_tolerance=0.0, 
     if not (isinstance(abs_tolerance, (int, float)) and 0 <= abs_tolerance < 1):
         raise ValueError("abs_tolerance must be a length in [0, 1) m, got %r" % (abs_tolerance,))
     el, ew = sorted(exp[:2], reverse=True)
-    dl, dw = tolerance * el + abs_tolerance, tolerance * ew + abs_tolerance
+    return (el, tolerance * el + abs_tolerance), (ew, tolerance * ew + abs_tolerance)
+
+
+def match_object(detections, expected_extent, tolerance=0.3, abs_tolerance=0.0, min_points=1):
+    """The detection whose box fits ``expected_extent`` ([l, w, h] in m) best, or ``None``.
+
+    A detection qualifies if its floor extents (long, short) are each within
+    ``tolerance · expected + abs_tolerance`` of the expected ones (relative tolerance 0.3 =
+    ±30 %; ``abs_tolerance`` in m absorbs depth noise at range, which widens a small box by about
+    two noise sigmas) and its aspect ratio l/w lies within the ratios those bounds allow; among
+    those, the smallest relative size error wins (ties: more points). The height is not compared:
+    a flat box's height is the least reliable figure at a distance.
+    """
+    (el, dl), (ew, dw) = _match_bounds(expected_extent, tolerance, abs_tolerance)
     ratio_lo, ratio_hi = max(el - dl, 1e-9) / (ew + dw), (el + dl) / max(ew - dw, 1e-9)
     best, best_key = None, None
     for d in detections:
@@ -179,6 +192,14 @@ def match_object(detections, expected_extent, tolerance=0.3, abs_tolerance=0.0, 
         if best_key is None or key < best_key:
             best, best_key = d, key
     return best
+
+
+def match_footprint_limit(expected_extent, tolerance=0.3, abs_tolerance=0.0):
+    """The largest floor diagonal ``hypot(l, w)`` (m) a detection can have and still pass
+    :func:`match_object` with these arguments: ``detect_objects(..., max_footprint=...)`` may skip
+    describing anything larger without changing the match."""
+    (el, dl), (ew, dw) = _match_bounds(expected_extent, tolerance, abs_tolerance)
+    return math.hypot(el + dl, ew + dw)
 
 
 def fit_lines_2d(points, threshold=0.02, max_lines=4, min_inliers=10, max_iterations=500):

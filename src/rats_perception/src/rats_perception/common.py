@@ -61,12 +61,14 @@ def locate_object(cloud, T_target_cam, color, size, cfg, point="center"):
     """The object in one cloud (SPEC §7 steps 2-6), the one pipeline of Hawk and Eye.
 
     Detects with ``cfg``'s ``plane_threshold``, ``cluster_tolerance``, ``min_points``, matches by
-    size with ``match_tolerance``/``match_abs_tolerance``, and maps the detection's ``point``
+    size with ``match_tolerance``/``match_abs_tolerance`` (clusters too large to match are not
+    described, :func:`rats_perception.match_footprint_limit`), and maps the detection's ``point``
     (``"center"`` or ``"top_center"``) and yaw through ``T_target_cam`` (4x4 camera -> target).
-    Returns dict(xyz, yaw (mod π), extent, num_points, candidates) or None.
+    Returns dict(xyz, yaw (mod π), extent, num_points, candidates (clusters described)) or None.
     """
+    limit = rp.match_footprint_limit(size, cfg["match_tolerance"], cfg["match_abs_tolerance"])
     dets = rp.detect_objects(cloud, color["hsv_min"], color["hsv_max"], cfg["plane_threshold"],
-                             cfg["cluster_tolerance"], int(cfg["min_points"]))
+                             cfg["cluster_tolerance"], int(cfg["min_points"]), max_footprint=limit)
     best = rp.match_object(dets, size, cfg["match_tolerance"], cfg["match_abs_tolerance"])
     if best is None:
         return None

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -121,4 +122,135 @@ TEST(Lines, TwoWalls) {
   EXPECT_NEAR(std::fabs(lines[0].angle), M_PI / 2, 1e-6);
   EXPECT_NEAR(lines[0].distance, 0.0, 1e-6);
   EXPECT_THROW(fitLines2D(xy.data(), 2, LineFitParams{-1.0, 2, 10, 100}), std::invalid_argument);
+}
+
+TEST(Hsv, FilterAgreesWithContainsOnEveryColour) {
+  // HsvFilter's shortcut (no division for colours clearly below s_min or v_min) must not change a
+  // single answer: every 8-bit colour against a range whose limits fall exactly on 8-bit colours
+  // (s = 0.5 at (200, 100, 100), v = 100 / 255); every third one against a wrapping range, a
+  // saturated-only and the full range.
+  std::vector<HsvRange> ranges(4);
+  ranges[0].h_min = 300;
+  ranges[0].h_max = 350;
+  ranges[0].s_min = 0.5f;
+  ranges[0].v_min = 100.0f / 255.0f;
+  ranges[1].h_min = 340;
+  ranges[1].h_max = 20;
+  ranges[1].s_min = 0.45f;
+  ranges[1].v_min = 0.55f;
+  ranges[1].s_max = 0.9f;
+  ranges[1].v_max = 0.95f;
+  ranges[2].s_min = 1.0f;  // only fully saturated colours
+  ranges[2].v_min = 1.0f;
+  // ranges[3]: everything
+  for (const HsvRange& range : ranges) {
+    const HsvFilter filter(range);
+    const int step = &range == &ranges[0] ? 1 : 3;
+    long mismatches = 0, inside = 0;
+    for (int r = 0; r < 256; r += step)
+      for (int g = 0; g < 256; g += step)
+        for (int b = 0; b < 256; b += step) {
+          float h, s, v;
+          rgbToHsv(r, g, b, h, s, v);
+          const bool want = range.contains(h, s, v);
+          inside += want;
+          mismatches += filter(r, g, b) != want;
+        }
+    EXPECT_EQ(mismatches, 0) << "range h " << range.h_min << ".." << range.h_max << " s_min " << range.s_min;
+    EXPECT_GT(inside, 0);
+  }
+  // non-finite channels (a float6 cloud may hold anything) take the exact path
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  for (const HsvRange& range : ranges) {
+    const HsvFilter filter(range);
+    for (float x : {nan, inf, -inf, 0.0f, 255.0f})
+      for (float y : {nan, 0.0f, 128.0f, 255.0f}) {
+        float h, s, v;
+        rgbToHsv(x, y, 20.0f, h, s, v);
+        EXPECT_EQ(filter(x, y, 20.0f), range.contains(h, s, v)) << x << " " << y;
+        rgbToHsv(y, 20.0f, x, h, s, v);
+        EXPECT_EQ(filter(y, 20.0f, x), range.contains(h, s, v)) << y << " " << x;
+      }
+  }
+}
+
+namespace {
+
+bool sameDetection(const Detection& a, const Detection& b) {
+  return a.center == b.center && a.rotation == b.rotation && a.extent == b.extent && a.top_center == b.top_center &&
+         a.num_points == b.num_points && a.num_top_points == b.num_top_points && a.obb_center == b.obb_center &&
+         a.obb_rotation == b.obb_rotation && a.obb_extent == b.obb_extent;
+}
+
+// the scene of scene() plus a pink slab (0.3 x 0.2 m, 4 cm high) of the object's colour
+Float6 sceneWithSlab(double cx, double cy, double yaw) {
+  Float6 c = scene(cx, cy, yaw);
+  for (int i = 0; i <= 100; ++i)
+    for (int j = 0; j <= 66; ++j) c.add(-0.45f + 0.003f * i, 0.1f + 0.003f * j, -0.96f, 250, 30, 150);
+  return c;
+}
+
+}  // namespace
+
+TEST(Detection, LargeClusterRejectedBeforeDescribing) {
+  const Float6 c = sceneWithSlab(0.1, -0.05, 0.4);
+  const DetectResult all = detectObjects(c.view(), pink());
+  ASSERT_EQ(all.detections.size(), 2u);  // the slab (6767 points) first, then the box
+  EXPECT_NEAR(all.detections[0].extent[0], 0.3, 0.01);
+  EXPECT_EQ(all.num_rejected, 0u);
+  // the box's match bounds (l, w within 30 % + 1.2 cm) allow a diagonal of at most ~0.1 m
+  DetectParams p = pink();
+  p.max_footprint = std::hypot(0.06 * 1.3 + 0.012, 0.018 * 1.3 + 0.012);
+  const DetectResult some = detectObjects(c.view(), p);
+  EXPECT_EQ(some.num_rejected, 1u);
+  ASSERT_EQ(some.detections.size(), 1u);
+  EXPECT_TRUE(sameDetection(some.detections[0], all.detections[1]));  // the box, bit for bit
+  // a limit just above the box's own diagonal keeps it; one below may drop it, never the reverse
+  const double diag = std::hypot(all.detections[1].extent[0], all.detections[1].extent[1]);
+  p.max_footprint = diag * 1.01;
+  const DetectResult kept = detectObjects(c.view(), p);
+  ASSERT_EQ(kept.detections.size(), 1u);
+  EXPECT_TRUE(sameDetection(kept.detections[0], all.detections[1]));
+  p.max_footprint = -1;
+  EXPECT_THROW(detectObjects(c.view(), p), std::invalid_argument);
+}
+
+TEST(Detection, RejectionNeverDropsAClusterThatFits) {
+  // soundness over random clusters with outliers: a cluster is rejected only if its described
+  // footprint diagonal exceeds the limit (the bound in detection.cpp footprintExceeds)
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int rejected = 0, kept = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    Float6 c;
+    for (int i = 0; i < 100; ++i)
+      for (int j = 0; j < 100; ++j) c.add(-0.5f + 0.01f * i, -0.5f + 0.01f * j, -1.0f, 120, 120, 120);
+    // a pink strip of random size and yaw, some points of it flung out along a chain
+    const double l = 0.03 + 0.3 * u(rng), w = 0.01 + 0.1 * u(rng), yaw = 3.0 * u(rng);
+    const double ca = std::cos(yaw), sa = std::sin(yaw);
+    const int n = 400 + static_cast<int>(1600 * u(rng));
+    for (int i = 0; i < n; ++i) {
+      double a = (u(rng) - 0.5) * l, b = (u(rng) - 0.5) * w;
+      if (i % 17 == 0) a = l / 2 + 0.005 * (i % 5);  // a short tail beyond the end
+      c.add(static_cast<float>(ca * a - sa * b), static_cast<float>(sa * a + ca * b), -0.98f, 255, 20, 147);
+    }
+    DetectParams p = pink();
+    p.cluster_tolerance = 0.03;  // one cluster however sparse the strip
+    const DetectResult all = detectObjects(c.view(), p);
+    ASSERT_EQ(all.detections.size(), 1u) << "trial " << trial;
+    const Detection& d = all.detections[0];
+    const double diag = std::hypot(d.extent[0], d.extent[1]);
+    p.max_footprint = diag * (0.3 + 1.0 * u(rng));  // the bound is loose by ~0.8: both ways occur
+    const DetectResult r = detectObjects(c.view(), p);
+    if (r.num_rejected > 0) {
+      ++rejected;
+      EXPECT_GT(diag, p.max_footprint) << "trial " << trial;
+    } else {
+      ++kept;
+      ASSERT_EQ(r.detections.size(), all.detections.size());
+      EXPECT_TRUE(sameDetection(r.detections[0], d));
+    }
+  }
+  EXPECT_GT(rejected, 5);  // the test exercised both ways
+  EXPECT_GT(kept, 5);
 }

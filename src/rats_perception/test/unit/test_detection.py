@@ -102,6 +102,15 @@ def test_large_same_colour_distractor_is_one_box_and_the_object_still_matches():
     assert best is dets[1]
     c = cam + rot @ best["center"]
     assert np.hypot(c[0] - 1.0, c[1] - 1.3) < 0.01
+    # as Hawk calls it: the distractor is rejected before its box is computed, the eraser's
+    # detection is the same to the last bit
+    limit = rp.match_footprint_limit(ERASER, 0.3, 0.012)
+    early, info = rp.detect_objects(cloud.reshape(-1, 6), PINK_MIN, PINK_MAX, cluster_tolerance=0.02,
+                                    min_points=10, max_footprint=limit, return_info=True)
+    assert info["num_rejected"] == 1 and len(early) == 1
+    for key in ("center", "rotation", "extent", "top_center", "obb_center", "obb_rotation", "obb_extent"):
+        assert np.array_equal(early[0][key], best[key]), key
+    assert rp.match_object(early, ERASER, 0.3, abs_tolerance=0.012) is early[0]
 
 
 def test_all_nan_and_object_free_clouds_give_nothing():
@@ -170,6 +179,8 @@ def test_bad_cloud_raises_value_error(cloud, match):
     (dict(plane_threshold=0), "plane_threshold"),
     (dict(cluster_tolerance=-1.0), "cluster_tolerance"),
     (dict(min_points=0), "min_points"),
+    (dict(max_footprint=0.0), "max_footprint"),
+    (dict(max_footprint=float("nan")), "max_footprint"),
 ])
 def test_bad_parameters_raise_value_error(kw, match):
     args = dict(hsv_min=PINK_MIN, hsv_max=PINK_MAX)
@@ -190,6 +201,23 @@ def test_match_object_prefers_size_and_rejects_misfits():
     assert rp.match_object([], ERASER) is None
     with pytest.raises(ValueError):
         rp.match_object(dets, [0.06, -1, 0.01])
+
+
+def test_match_footprint_limit_bounds_every_match():
+    """No detection that match_object accepts has a floor diagonal above the limit."""
+    rng = np.random.default_rng(3)
+    for tol, abs_tol in ((0.3, 0.0), (0.3, 0.012), (0.1, 0.005)):
+        limit = rp.match_footprint_limit(ERASER, tol, abs_tol)
+        assert limit == pytest.approx(math.hypot(0.06 * (1 + tol) + abs_tol, 0.018 * (1 + tol) + abs_tol))
+        accepted = 0
+        for l, w in rng.uniform(0.0, 0.12, size=(3000, 2)):
+            d = {"extent": np.array([l, w, 0.01]), "num_points": 50}
+            if rp.match_object([d], ERASER, tol, abs_tol) is not None:
+                accepted += 1
+                assert math.hypot(l, w) <= limit
+        assert accepted > 10
+    with pytest.raises(ValueError):
+        rp.match_footprint_limit([0.06, 0.0, 0.01])
 
 
 def test_rgb_to_hsv_and_pack():
