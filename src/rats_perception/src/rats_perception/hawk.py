@@ -27,7 +27,8 @@ DEFAULTS = {
     "map_frame": "map",
     "n_clouds": 3,                 # detections averaged per request ...
     "max_clouds": 8,               # ... from at most this many clouds (far away, noise can hide it in one)
-    "cloud_timeout": 10.0,         # s (wall) to wait for each fresh cloud
+    "cloud_timeout": 10.0,         # s (wall) to wait for each fresh cloud; the first one missing -> TIMEOUT,
+                                   # a later one ends the search (find_obj waits <= max_clouds x this)
     "tf_timeout": 2.0,             # s (wall)
     "plane_threshold": 0.005,      # m, floor RANSAC (SPEC §7)
     "cluster_tolerance": 0.02,     # m: points lie ~5 mm apart at 2.5 m, with ~1 cm depth noise
@@ -84,7 +85,9 @@ class FindObj(Action):
                 if cloud is None:
                     if seen:
                         break  # the camera stopped; judge what was seen
-                    raise RatsError(ErrorCode.TIMEOUT, "no cloud on %s within %.0f s" % (cfg["cloud_topic"], cfg["cloud_timeout"]))
+                    raise RatsError(ErrorCode.TIMEOUT, "no cloud on %s within %.1f s of wall time (~cloud_timeout); "
+                                    "the camera renders only while find_obj listens, so a slow simulator or "
+                                    "a dead camera driver shows here" % (cfg["cloud_topic"], cfg["cloud_timeout"]))
                 after = stamp + 1e-6
                 seen += 1
                 T = io.lookup(cfg["map_frame"], frame, stamp, float(cfg["tf_timeout"]))

@@ -155,6 +155,41 @@ def test_find_obj_failures_are_clear():
     FindObj(hawk).validate({"object": "objects/eraser"})
 
 
+class SilentCameraIO(FakeHawkIO):
+    """A camera that never delivers (a dead driver, or a simulator too loaded to render): the
+    wait goes through the real one-slot buffer and its timeout."""
+
+    def __init__(self):
+        FakeHawkIO.__init__(self, [])
+        self.slot = CloudSlot(stamp_of=lambda m: m[2])
+        self.waits = []
+
+    def next_cloud(self, after, timeout):
+        self.waits.append(timeout)
+        with self.slot.hold(after, timeout) as msg:
+            return msg if msg is not None else (None, None, None)
+
+
+def test_find_obj_wait_is_bounded_by_cloud_timeout_and_unsubscribes():
+    io = SilentCameraIO()
+    hawk = Hawk(io=io, correction=hc.NoCorrection(), config={"cloud_timeout": 0.3})
+    t0 = time.monotonic()
+    with pytest.raises(RatsError) as e:
+        FindObj(hawk).execute(FakeContext({"object": {"color": COLOR, "size": ERASER}}))
+    took = time.monotonic() - t0
+    assert e.value.code == ErrorCode.TIMEOUT
+    assert "within 0.3 s of wall time (~cloud_timeout)" in str(e.value)
+    assert io.waits == [0.3] and 0.25 < took < 5.0   # one bounded wait, not one per max_clouds
+    assert io.started == io.stopped == 1               # the camera is released (it renders no more)
+
+
+def test_find_obj_judges_what_it_saw_when_the_camera_stops():
+    io = FakeHawkIO([hawk_cloud(2.2, 1.6, 0.1, bias=None)])  # one cloud, then nothing
+    hawk = Hawk(io=io, correction=hc.NoCorrection(), config={"n_clouds": 3})
+    res = FindObj(hawk).execute(FakeContext({"object": {"color": COLOR, "size": ERASER}}))
+    assert res["detections"] == 1 and res["clouds"] == 1 and io.stopped == 1
+
+
 # ---- Eye ---------------------------------------------------------------------------------------
 # Rose at (1.6, 1.2) facing -x (lab.yaml), arm base 0.15 m up on the plate; camera in candle
 # 0.86 m above the floor, tilted 12° from straight down towards the base's +x.
