@@ -10,21 +10,15 @@ from rats_perception import hawk_correction as hc
 from rats_perception import synthetic as sy
 from rats_perception.hawk import Hawk
 
-PINK = (255, 89, 166)
+from test_members import COLOR, ERASER, HAWK_ROT, HAWK_XYZ, NOISE, PINK, T_of  # the same wall camera and eraser
+
 GREY = (90, 90, 95)
-ERASER = [0.060, 0.018, 0.012]
-COLOR = {"hsv_min": [310.0, 0.45, 0.55], "hsv_max": [350.0, 1.0, 1.0]}
-NOISE = (0.0012, 0.0019, 0.4)
-HAWK_XYZ = np.array([2.0, 0.1, 2.2])
-HAWK_ROT = sy.looking_down_rotation(math.radians(62.0))
 # Rose at her lab.yaml start pose (1.6, 1.2), yaw pi: the base with its plate, the folded arm
 ROSE = [sy.Box(1.6, 1.2, math.pi, (0.60, 0.40, 0.15), GREY), sy.Box(1.75, 1.2, 0.0, (0.20, 0.16, 0.40), GREY)]
 
 
 def T_cam():
-    t = np.eye(4)
-    t[:3, :3], t[:3, 3] = HAWK_ROT, HAWK_XYZ
-    return t
+    return T_of(HAWK_XYZ, HAWK_ROT)
 
 
 class FakeLab:
