@@ -5,7 +5,10 @@ bench's sizes — 2500 inputs of each of four kinds (any goal text, mutated enve
 paths/values, task files: 10 000 in all) and 8 clients × 1000 goals + 4 writers × 1000 memory
 writes — and prints what it measured: inputs, crashes/hangs (any failed case), error codes,
 p50/p99 round trip and throughput under load. Peer: the CI run of the same suite (1400 inputs,
-8 × 50 goals). Ends every process it started (rostest owns its master and nodes).
+8 × 50 goals). Then the lab bridge's fuzz rostest (src/lab_sim/test/rostest/bridge_fuzz.test:
+brics_actuator and cmd_vel messages to lab_sim, every refusal as the driver's rules say, lab_sim
+still answering) with 2500 inputs of each of its four kinds (10 000; CI 1040). Ends every process
+it started (rostest owns its master and nodes).
 
 Run: make bench   (or: source devel/setup.bash; .venv/bin/python bench/fuzz_load.py [--examples N --goals M])
 """
@@ -30,7 +33,10 @@ def main():
     ap.add_argument("--goals", type=int, default=sized(1000, 50), help="goals per client")
     ap.add_argument("--writers", type=int, default=4)
     ap.add_argument("--writes", type=int, default=sized(1000, 50), help="memory writes per writer")
+    ap.add_argument("--bridge-examples", type=int, default=sized(2500, 100),
+                    help="lab bridge fuzz: hypothesis examples per input kind (4 kinds)")
     args = ap.parse_args()
+    rc_bridge = bridge(args.bridge_examples)
     env = dict(os.environ, RATS_FUZZ_EXAMPLES=str(args.examples), RATS_LOAD_CLIENTS=str(args.clients),
                RATS_LOAD_GOALS=str(args.goals), RATS_LOAD_WRITERS=str(args.writers),
                RATS_LOAD_WRITES=str(args.writes))
@@ -40,11 +46,7 @@ def main():
     proc = subprocess.run(["rostest", "--text", "rats", "fuzz.test", "time_limit:=3000"], env=env, cwd=ROOT,
                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True, timeout=3300)
     wall = time.monotonic() - t0
-    text = proc.stdout
-    for f in glob.glob(os.path.join(home, "**", "*"), recursive=True):
-        if os.path.isfile(f):
-            with open(f, errors="replace") as fh:
-                text += fh.read()
+    text = output(proc, home)
     fuzz = re.search(r"fuzz: (\d+) inputs, (\d+) answered with a result, error codes (\{.*\})", text)
     load = re.search(r"load: .*", text)
     failures = re.search(r"\* FAILURES: (\d+)", text)
@@ -70,6 +72,40 @@ def main():
         out("goal round trip p50 under load", float(nums.group(1)), "ms")
         out("goal round trip p99 under load", float(nums.group(2)), "ms")
         out("goal throughput under load", float(nums.group(3)), "goals/s")
+    if proc.returncode != 0:
+        print(proc.stdout[-4000:])
+    return proc.returncode or rc_bridge
+
+
+def output(proc, home):
+    """rostest's stdout and every log file under its ROS_HOME (the test's lines may be in either)."""
+    text = proc.stdout
+    for f in glob.glob(os.path.join(home, "**", "*"), recursive=True):
+        if os.path.isfile(f):
+            with open(f, errors="replace") as fh:
+                text += fh.read()
+    return text
+
+
+def bridge(examples):
+    """The lab bridge fuzz rostest at ``examples`` per kind; prints and emits its figures."""
+    home = tempfile.mkdtemp(prefix="rats_bridge_fuzz_")
+    env = dict(os.environ, RATS_BRIDGE_FUZZ_EXAMPLES=str(examples), ROS_HOME=home)
+    t0 = time.monotonic()
+    proc = subprocess.run(["rostest", "--text", "lab_sim", "bridge_fuzz.test", "time_limit:=3000"], env=env, cwd=ROOT,
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True, timeout=3300)
+    wall = time.monotonic() - t0
+    m = re.search(r"bridge fuzz: (\d+) inputs, refusals by reason (\{.*\})", output(proc, home))
+    n = int(m.group(1)) if m else None
+    print("lab bridge fuzz (lab_sim bridge_fuzz rostest), %.0f s wall" % wall)
+    print("  inputs            %s; refusals by reason %s" % (n if n is not None else "?", m.group(2) if m else "?"))
+    print("  result            %s" % ("every refusal as the driver's rules, lab_sim still answering"
+                                     if proc.returncode == 0 else "FAILED - see the log below"))
+    out = Emitter("fuzz_load", bridge_examples_per_kind=examples)
+    out("lab bridge fuzz inputs (refusals as upstream, lab_sim alive)", n, "inputs",
+        peer="the CI run of the same suite (1040 inputs)", peer_value=1040, ratio=(n / 1040.0) if n else None,
+        ratio_of="ours / CI", goal=">= %d inputs, 0 failed" % (4 * examples),
+        met=bool(n and n >= 4 * examples and proc.returncode == 0))
     if proc.returncode != 0:
         print(proc.stdout[-4000:])
     return proc.returncode

@@ -35,4 +35,5 @@
   <test_depend>rosgraph</test_depend>
   <test_depend>rosservice</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
 </package>
