@@ -26,6 +26,12 @@ _TERMINAL = (GoalStatus.PREEMPTED, GoalStatus.SUCCEEDED, GoalStatus.ABORTED, Goa
 
 
 RESEND_MAX_S = 2.0   # s wall, longest gap between re-sends of a goal nobody acknowledged yet
+SERVER_GONE_S = 1.0  # s wall without the server's result link before we ask whether its node still runs
+
+
+def _server_node(ns):
+    """The node that serves an action namespace ``/<member>/rats`` (the member id is the node name)."""
+    return ns[:-len("/rats")].lstrip("/") if ns.endswith("/rats") else ""
 
 
 class _Pending:
@@ -109,8 +115,9 @@ class RatsClient:
 
     _ids = itertools.count(1)
 
-    def __init__(self, connect_timeout=5.0):
+    def __init__(self, connect_timeout=5.0, node_alive=None):
         self.connect_timeout = connect_timeout
+        self._node_alive = node_alive
         self._conns = {}
         self._lock = threading.Lock()
         self._prefix = "%s-%d-" % (rospy.get_name().strip("/") or "rats", os.getpid())
@@ -129,7 +136,9 @@ class RatsClient:
 
         RatsError(UNKNOWN_ACTION) if no server answers at ``/<member>/rats`` within the
         connect timeout, RatsError(TIMEOUT) if no result within ``timeout`` (the goal is then
-        canceled).
+        canceled), RatsError(MEMBER_LOST) as soon as the server's node is gone while we wait (its
+        result link closed and its node no longer answers: killed, crashed) — a link that is only
+        slow or cut keeps waiting, the member's heartbeat tells that case.
         """
         conn = self.connection(member)
         ct = self.connect_timeout if connect_timeout is None else connect_timeout
@@ -152,9 +161,20 @@ class RatsClient:
             # server ignores a goal id it already tracks, so re-sending until we hear of the goal
             # (feedback or result) is safe and cures that race
             resend_at = start + 0.5
+            gone_since = None
+            node = _server_node(conn.ns)
             while True:
                 wait = 0.1
                 now_m = time.monotonic()
+                if node and not conn.connected():
+                    gone_since = gone_since or now_m
+                    if now_m - gone_since >= SERVER_GONE_S:
+                        gone_since = now_m    # ask the master at most once per SERVER_GONE_S
+                        if not self.node_alive(node):
+                            raise RatsError(ErrorCode.MEMBER_LOST, "%s: the node /%s is gone while the goal ran"
+                                            % (conn.ns, node), {"lost_member": node})
+                else:
+                    gone_since = None
                 if not pending.acked and now_m >= resend_at and not pending.event.is_set():
                     conn.goal_pub.publish(msg)
                     # back off, but never more than RESEND_MAX_S apart: after a link outage the
@@ -179,6 +199,13 @@ class RatsClient:
         finally:
             with conn.lock:
                 conn.pending.pop(gid, None)
+
+    def node_alive(self, node):
+        """Does ``/<node>`` still run (the master knows it and it answers)? Bounded (1 s per call)."""
+        if self._node_alive is not None:
+            return self._node_alive(node)
+        from rats.member_runtime import node_alive
+        return node_alive(node, rospy.get_name(), 1.0)
 
     def call_envelope(self, member, action, params=None, timeout=None, feedback_cb=None, cancel_event=None):
         """Returns the result envelope (dict), failed or not; RatsError only for transport problems."""

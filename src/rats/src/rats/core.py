@@ -23,7 +23,7 @@ from rats.contract_net import contract
 from rats.errors import RatsError
 from rats.handover import get_handover, required_actions
 from rats.memory import MemoryStore
-from rats.task import Handover, load_task_text
+from rats.task import Handover, _AnyEvent, load_task_text
 
 REGISTRATION_SCHEMA = {
     "type": "object",
@@ -66,6 +66,7 @@ class Core:
         self.busy = {}             # id -> number of running steps
         self._lock = threading.RLock()
         self._runs = 0
+        self._active = {}          # run id -> {"members", "abort" (Event), "lost" (member, why) or None}
 
     # ---- registry ---------------------------------------------------------------------------
     def register(self, member_id, payload):
@@ -86,6 +87,10 @@ class Core:
                     return ErrorCode.BUSY, "member id %r is registered and alive (pid %s on %s)" % (
                         member_id, old.get("pid"), old.get("host"))
                 return ErrorCode.OK, "id %r is free" % member_id
+            # a member that registers again from another process while its entry is still here was
+            # not shut down cleanly (a clean exit unregisters): its predecessor died, its hardware
+            # is in whatever state the crash left it
+            restarted = bool(old) and (old.get("pid"), old.get("host")) != (payload.get("pid"), payload.get("host", ""))
             now = self.clock()
             self.members[member_id] = {
                 "member_id": member_id,
@@ -98,7 +103,22 @@ class Core:
         self.log("info", "member %s registered (%d actions)%s" % (
             member_id, len(payload.get("actions", [])), " again" if old else ""))
         self.progress({"event": "registered", "member": member_id})
+        if restarted:
+            self._abort_runs_with(member_id, "it was restarted (its previous process vanished)")
+            threading.Thread(target=self.make_safe, args=([member_id], "%s was restarted" % member_id),
+                             daemon=True, name="rats-core-safe").start()
         return ErrorCode.OK, ""
+
+    def _abort_runs_with(self, member_id, why):
+        """Abort every running task that involves ``member_id`` (MEMBER_LOST): SPEC §4, the core
+        aborts the whole task when a member stops answering — whichever step runs."""
+        with self._lock:
+            runs = [r for r in self._active.values() if member_id in r["members"] and r["lost"] is None]
+            for r in runs:
+                r["lost"] = (member_id, why)
+        for r in runs:
+            r["abort"].set()
+        return len(runs)
 
     def unregister(self, member_id):
         with self._lock:
@@ -139,6 +159,7 @@ class Core:
         for mid in newly:
             self.log("warn", "member %s lost (no heartbeat for %.0f s)" % (mid, self.lost_after))
             self.progress({"event": "lost", "member": mid})
+            self._abort_runs_with(mid, "no heartbeat for %.0f s" % self.lost_after)
         return newly
 
     def candidates(self, action_id):
@@ -207,7 +228,9 @@ class Core:
                 involved |= set(self.candidates(node.action))
             else:
                 involved.add(node.agent)
-        cancel = cancel_event or threading.Event()
+        abort = threading.Event()      # set when an involved member is lost or restarted
+        run = {"members": involved, "abort": abort, "lost": None}
+        cancel = _AnyEvent(abort, cancel_event) if cancel_event is not None else abort
         ctx = Context({}, self.memory, feedback_cb=feedback_cb, cancel_event=cancel,
                       caller=lambda a, act, p, t, c: self.dispatch(a, act, p, t, c, run_id),
                       agent_id=names.CORE_NODE, action_id=task.id, goal_id=run_id,
@@ -216,16 +239,28 @@ class Core:
         self.progress({"event": "task_start", "task": task.id, "run": run_id, "steps": len(task.steps()),
                        "members": sorted(involved)})
         self.log("info", "task %s started (%d steps)" % (run_id, len(task.steps())))
+        with self._lock:
+            self._active[run_id] = run
         try:
-            result = task.execute(ctx)
+            try:
+                result = task.execute(ctx)
+            finally:
+                with self._lock:
+                    self._active.pop(run_id, None)
+            if run["lost"] is not None:   # the task got through despite the loss: it still aborts
+                raise RatsError(ErrorCode.ABORTED_BY_CORE, "task canceled")
         except RatsError as e:
+            if run["lost"] is not None and e.code != ErrorCode.MEMBER_LOST:
+                lost, why = run["lost"]
+                e = RatsError(ErrorCode.MEMBER_LOST, "member %s lost during task %s: %s (the step then ended: %s)"
+                              % (lost, run_id, why, e.message), {"lost_member": lost})
             self.progress({"event": "task_end", "task": task.id, "run": run_id, "error_code": int(e.code),
                            "error_message": e.message, "members": sorted(involved)})
             self.log("error", "task %s aborted: %s" % (run_id, e))
             if e.code in (ErrorCode.MEMBER_LOST, ErrorCode.TIMEOUT, ErrorCode.ABORTED_BY_CORE):
                 lost = e.params.get("lost_member") if isinstance(e.params, dict) else None
                 self.make_safe(involved - {lost}, "task %s aborted: %s" % (run_id, e.message))
-            raise
+            raise e
         self.progress({"event": "task_end", "task": task.id, "run": run_id, "error_code": 0,
                        "members": sorted(involved)})
         self.log("info", "task %s succeeded" % run_id)

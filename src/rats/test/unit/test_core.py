@@ -186,3 +186,87 @@ def test_default_handover_hook_sequences_member_actions_and_logs():
     assert calls.index(("dummy", "gripper_close")) < calls.index(("rose", "gripper_open"))
     assert out["handovers"][0]["variant"] == "give"
     assert core.memory.get("handover/log/0/variant") == "give"
+
+
+def _run_in_thread(core, text, box):
+    def run():
+        try:
+            box["result"] = core.run_task_text(text)
+        except RatsError as e:
+            box["e"] = e
+    t = threading.Thread(target=run, daemon=True)
+    t.start()
+    return t
+
+
+def test_involved_member_lost_while_another_runs_its_step_aborts_the_task():
+    # issue 12 / thesis 7.4: beta dies while alpha works; the task must not carry on without it
+    clock = Clock()
+    safe, started = [], threading.Event()
+
+    def send(agent, action, params, timeout, cancel):
+        if action == "safe":
+            safe.append(agent)
+            return {}
+        started.set()
+        while not cancel.is_set():
+            time.sleep(0.01)
+        raise RatsError(ErrorCode.ABORTED_BY_CORE, "canceled")
+
+    core = Core(DictMemory(), send=send, clock=clock)
+    reg(core, "alpha", ["work"])
+    reg(core, "beta", ["work"])
+    box = {}
+    t = _run_in_thread(core, "steps:\n  - {agent: alpha, action: work}\n  - {agent: beta, action: work}\n", box)
+    assert started.wait(5.0)
+    clock.t += 6.0
+    core.heartbeat("alpha")      # alpha fresh, beta silent for 6 s
+    assert core.check_lost() == ["beta"]
+    t.join(5.0)
+    assert not t.is_alive()
+    assert box["e"].code == ErrorCode.MEMBER_LOST and "beta" in box["e"].message, box
+    assert box["e"].params["lost_member"] == "beta"
+    assert safe == ["alpha"]
+
+
+def test_member_restarted_by_another_process_aborts_its_tasks_and_is_told_to_go_safe():
+    safe, started = [], threading.Event()
+
+    def send(agent, action, params, timeout, cancel):
+        if action == "safe":
+            safe.append(agent)
+            return {}
+        started.set()
+        while not cancel.is_set():
+            time.sleep(0.01)
+        raise RatsError(ErrorCode.ABORTED_BY_CORE, "canceled")
+
+    core = Core(DictMemory(), send=send)
+    reg(core, "alpha", ["work"])
+    reg(core, "beta", ["work"])
+    box = {}
+    t = _run_in_thread(core, "steps:\n  - {agent: alpha, action: work}\n  - {agent: beta, action: work}\n", box)
+    assert started.wait(5.0)
+    reg(core, "beta", ["work"])            # same process registering again (an epoch change): nothing happens
+    time.sleep(0.2)
+    assert t.is_alive() and safe == []
+    code, msg = core.register("beta", {"member_id": "beta", "actions": [{"id": "work"}], "pid": 2, "host": "h"})
+    assert code == 0, msg
+    t.join(5.0)
+    assert not t.is_alive()
+    assert box["e"].code == ErrorCode.MEMBER_LOST and "beta" in box["e"].message and "restarted" in box["e"].message
+    deadline = time.monotonic() + 5.0
+    while sorted(safe) != ["alpha", "beta"] and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert sorted(safe) == ["alpha", "beta"]   # the others by the abort, the restarted one by its registration
+
+
+def test_fresh_registration_after_a_clean_unregister_is_not_a_restart():
+    safe = []
+    core = Core(DictMemory(), send=lambda a, act, p, t, c: safe.append(a) or {})
+    reg(core, "alpha", ["work"])
+    assert core.unregister("alpha")[0] == 0
+    code, _ = core.register("alpha", {"member_id": "alpha", "actions": [{"id": "work"}], "pid": 7, "host": "h"})
+    assert code == 0
+    time.sleep(0.2)
+    assert safe == []

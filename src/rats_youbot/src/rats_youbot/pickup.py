@@ -113,8 +113,8 @@ class Pickup(_ArmTask):
                 res = ctx.call(c["eye_id"], "find_obj_near", {"object": path}, timeout=c["call_timeout"])
                 pos, top = res.get("position"), True
             except RatsError as e:
-                if e.code == ErrorCode.ABORTED_BY_CORE:
-                    raise
+                if e.code in (ErrorCode.ABORTED_BY_CORE, ErrorCode.MEMBER_LOST):
+                    raise       # canceled, or the Eye died: not a miss to correct for
                 m.log.info("%s pickup: %s did not find %s: %s" % (m.id, c["eye_id"], path, e.message))
                 return None
         else:

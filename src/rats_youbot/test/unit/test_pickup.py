@@ -131,6 +131,22 @@ def test_object_not_where_memory_says_fails_after_ten_attempts_in_candle():
     assert len(moves) <= 1                                               # one correction, then nothing to correct
 
 
+def test_an_eye_that_died_ends_the_pickup_member_lost_not_a_miss_to_retry():
+    lab = FakeRoseLab(obj=(1.2, 1.2, 0.3))
+    m, arm = rose(lab)
+
+    def dead_eye(params):
+        lab.calls.append("find_obj_near")
+        raise RatsError(ErrorCode.MEMBER_LOST, "/eye/rats: the node /eye is gone while the goal ran",
+                        {"lost_member": "eye"})
+    lab.eye = dead_eye
+    with pytest.raises(RatsError) as e:
+        run(m, "pickup", {"object": "objects/eraser"}, memory({"frame": "map", "xyz": [1.2, 1.2, 0.006],
+                                                               "yaw": 0.0, "source": "hawk"}), lab)
+    assert e.value.code == ErrorCode.MEMBER_LOST and e.value.params["lost_member"] == "eye"
+    assert lab.calls == ["find_obj_near"] and not arm.gripper_commands
+
+
 def test_a_grasp_on_nothing_counts_as_an_attempt():
     lab = FakeRoseLab(obj=(1.2, 1.2, 0.3))
     m, arm = rose(lab, width=None)                                       # the fingers close to 0: nothing held
