@@ -61,6 +61,14 @@ class _Connection:
         self.feedback_sub = rospy.Subscriber(self.ns + "/feedback", RatsActionFeedback, self._on_feedback,
                                              queue_size=100, tcp_nodelay=True)
 
+    def server_uri(self):
+        """The XML-RPC URI of the node whose result link we hold ('' if none): which process serves."""
+        impl = self.result_sub.impl
+        for c in list((impl.connections if impl is not None else None) or []):
+            if getattr(c, "header", None) is not None and not c.done:
+                return getattr(c, "endpoint_id", "") or ""
+        return ""
+
     def connected(self):
         # no /status subscription: the server's status array grows with every recent goal and
         # decoding it per goal costs more than the round trip itself.
@@ -115,9 +123,9 @@ class RatsClient:
 
     _ids = itertools.count(1)
 
-    def __init__(self, connect_timeout=5.0, node_alive=None):
+    def __init__(self, connect_timeout=5.0, node_uri=None):
         self.connect_timeout = connect_timeout
-        self._node_alive = node_alive
+        self._node_uri = node_uri
         self._conns = {}
         self._lock = threading.Lock()
         self._prefix = "%s-%d-" % (rospy.get_name().strip("/") or "rats", os.getpid())
@@ -137,8 +145,9 @@ class RatsClient:
         RatsError(UNKNOWN_ACTION) if no server answers at ``/<member>/rats`` within the
         connect timeout, RatsError(TIMEOUT) if no result within ``timeout`` (the goal is then
         canceled), RatsError(MEMBER_LOST) as soon as the server's node is gone while we wait (its
-        result link closed and its node no longer answers: killed, crashed) — a link that is only
-        slow or cut keeps waiting, the member's heartbeat tells that case.
+        result link closed and its node no longer answers, or another process now has its name:
+        killed, crashed, restarted — the goal died with it) — a link that is only slow or cut keeps
+        waiting, the member's heartbeat tells that case.
         """
         conn = self.connection(member)
         ct = self.connect_timeout if connect_timeout is None else connect_timeout
@@ -163,6 +172,7 @@ class RatsClient:
             resend_at = start + 0.5
             gone_since = None
             node = _server_node(conn.ns)
+            served_by = conn.server_uri()     # the process our goal went to
             while True:
                 wait = 0.1
                 now_m = time.monotonic()
@@ -170,9 +180,11 @@ class RatsClient:
                     gone_since = gone_since or now_m
                     if now_m - gone_since >= SERVER_GONE_S:
                         gone_since = now_m    # ask the master at most once per SERVER_GONE_S
-                        if not self.node_alive(node):
-                            raise RatsError(ErrorCode.MEMBER_LOST, "%s: the node /%s is gone while the goal ran"
-                                            % (conn.ns, node), {"lost_member": node})
+                        uri = self.node_uri(node)
+                        if uri is None or (served_by and uri != served_by):
+                            raise RatsError(ErrorCode.MEMBER_LOST, "%s: the node /%s %s while the goal ran"
+                                            % (conn.ns, node, "is gone" if uri is None else "was restarted"),
+                                            {"lost_member": node})
                 else:
                     gone_since = None
                 if not pending.acked and now_m >= resend_at and not pending.event.is_set():
@@ -200,12 +212,12 @@ class RatsClient:
             with conn.lock:
                 conn.pending.pop(gid, None)
 
-    def node_alive(self, node):
-        """Does ``/<node>`` still run (the master knows it and it answers)? Bounded (1 s per call)."""
-        if self._node_alive is not None:
-            return self._node_alive(node)
-        from rats.member_runtime import node_alive
-        return node_alive(node, rospy.get_name(), 1.0)
+    def node_uri(self, node):
+        """The URI of the running ``/<node>``, None if none answers. Bounded (1 s per call)."""
+        if self._node_uri is not None:
+            return self._node_uri(node)
+        from rats.member_runtime import node_uri
+        return node_uri(node, rospy.get_name(), 1.0)
 
     def call_envelope(self, member, action, params=None, timeout=None, feedback_cb=None, cancel_event=None):
         """Returns the result envelope (dict), failed or not; RatsError only for transport problems."""

@@ -53,15 +53,20 @@ def _ping_node(uri, timeout=1.0):
         return False
 
 
-def node_alive(node_name, caller_id, timeout=1.0):
-    """True if the master knows ``/<node_name>`` and its XML-RPC server answers; each call is
-    bounded by ``timeout`` s (a master behind a dead link must not block the caller)."""
+def node_uri(node_name, caller_id, timeout=1.0):
+    """The XML-RPC URI of the running ``/<node_name>`` (the master knows it and it answers), else
+    None; each call is bounded by ``timeout`` s (a master behind a dead link must not block)."""
     import rosgraph
     try:
         code, _msg, uri = _proxy(rosgraph.get_master_uri(), timeout).lookupNode(caller_id, "/" + node_name)
     except (OSError, xmlrpc.client.Error, ValueError):
-        return False
-    return code == 1 and _ping_node(uri, timeout)
+        return None
+    return uri if code == 1 and _ping_node(uri, timeout) else None
+
+
+def node_alive(node_name, caller_id, timeout=1.0):
+    """True if the master knows ``/<node_name>`` and its XML-RPC server answers (bounded)."""
+    return node_uri(node_name, caller_id, timeout) is not None
 
 
 class GoalThreads:

@@ -188,6 +188,19 @@ def test_default_handover_hook_sequences_member_actions_and_logs():
     assert core.memory.get("handover/log/0/variant") == "give"
 
 
+def _working_until_canceled(safe, started):
+    """A send(): 'safe' is noted in ``safe``; any other step sets ``started`` and runs until canceled."""
+    def send(agent, action, params, timeout, cancel):
+        if action == "safe":
+            safe.append(agent)
+            return {}
+        started.set()
+        while not cancel.is_set():
+            time.sleep(0.01)
+        raise RatsError(ErrorCode.ABORTED_BY_CORE, "canceled")
+    return send
+
+
 def _run_in_thread(core, text, box):
     def run():
         try:
@@ -203,17 +216,7 @@ def test_involved_member_lost_while_another_runs_its_step_aborts_the_task():
     # issue 12 / thesis 7.4: beta dies while alpha works; the task must not carry on without it
     clock = Clock()
     safe, started = [], threading.Event()
-
-    def send(agent, action, params, timeout, cancel):
-        if action == "safe":
-            safe.append(agent)
-            return {}
-        started.set()
-        while not cancel.is_set():
-            time.sleep(0.01)
-        raise RatsError(ErrorCode.ABORTED_BY_CORE, "canceled")
-
-    core = Core(DictMemory(), send=send, clock=clock)
+    core = Core(DictMemory(), send=_working_until_canceled(safe, started), clock=clock)
     reg(core, "alpha", ["work"])
     reg(core, "beta", ["work"])
     box = {}
@@ -231,17 +234,7 @@ def test_involved_member_lost_while_another_runs_its_step_aborts_the_task():
 
 def test_member_restarted_by_another_process_aborts_its_tasks_and_is_told_to_go_safe():
     safe, started = [], threading.Event()
-
-    def send(agent, action, params, timeout, cancel):
-        if action == "safe":
-            safe.append(agent)
-            return {}
-        started.set()
-        while not cancel.is_set():
-            time.sleep(0.01)
-        raise RatsError(ErrorCode.ABORTED_BY_CORE, "canceled")
-
-    core = Core(DictMemory(), send=send)
+    core = Core(DictMemory(), send=_working_until_canceled(safe, started))
     reg(core, "alpha", ["work"])
     reg(core, "beta", ["work"])
     box = {}
