@@ -200,6 +200,10 @@ class BridgeFuzz(unittest.TestCase):
         STATS["inputs"] += 1
         STATS.update(r for _, r in seen.elements())
 
+    def send_positions(self, robot, kind, es, p):
+        _, unit, joints, inside = TOPICS[kind]
+        self.send(robot, kind, JointPositions(poisonStamp=p, positions=es), expected_entries(es, unit, joints, inside))
+
     def _collect(self, robot, topic, is_sentinel):
         deadline = time.monotonic() + SENTINEL_WAIT_S
         cv = self.reports.cv
@@ -219,9 +223,7 @@ class BridgeFuzz(unittest.TestCase):
     @FUZZ
     @given(robots, entry_lists(commands.ARM_POSITION_UNIT), poison)
     def test_1_arm_positions(self, robot, es, p):
-        _, unit, joints, inside = TOPICS["arm_position"]
-        self.send(robot, "arm_position", JointPositions(poisonStamp=p, positions=es),
-                  expected_entries(es, unit, joints, inside))
+        self.send_positions(robot, "arm_position", es, p)
 
     @FUZZ
     @given(robots, entry_lists(commands.ARM_VELOCITY_UNIT), poison)
@@ -233,9 +235,7 @@ class BridgeFuzz(unittest.TestCase):
     @FUZZ
     @given(robots, entry_lists(commands.GRIPPER_POSITION_UNIT), poison)
     def test_3_gripper_positions(self, robot, es, p):
-        _, unit, joints, inside = TOPICS["gripper_position"]
-        self.send(robot, "gripper_position", JointPositions(poisonStamp=p, positions=es),
-                  expected_entries(es, unit, joints, inside))
+        self.send_positions(robot, "gripper_position", es, p)
 
     @FUZZ
     @given(twists)
