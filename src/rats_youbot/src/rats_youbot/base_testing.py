@@ -132,3 +132,22 @@ class FakeBaseIO:
 
     def odom(self):
         return self.base.odom()
+
+
+def make_rose(lab_map, arm_in_map=None, **base_kw):
+    """(RoseMember on a FakeArm and this FakeBase with the fused localization, the FakeBase) for
+    unit tests; it moves without the signal light. ``arm_in_map(x, y, yaw)`` → 4x4: her arm frame
+    ``rose/arm_link_0`` in map for a base pose (tf follows the estimate), if given."""
+    from rats_youbot import localization as L
+    from rats_youbot.rose import RoseMember
+    from rats_youbot.testing import FakeArm, FakeClock
+    clock = FakeClock()
+    arm = FakeArm(clock)
+    base = FakeBase(clock, lab_map, **base_kw)
+    loc = L.make_localizer("fused", lab_map)
+    base.attach(loc)
+    io = arm.io()
+    if arm_in_map is not None:
+        io.follow("rose/arm_link_0", lambda: arm_in_map(*loc.pose()))
+    m = RoseMember("rose", io=io, base_io=base.io(), localizer=loc, lab_map=lab_map, config={"require_light": False})
+    return m, base

@@ -124,11 +124,20 @@ class FakeIO:
     def send_gripper(self, left, right):
         self.arm.send_gripper(left, right)
 
+    def follow(self, local, T_map_local):
+        """The arm frame is ``local`` and lies in map at ``T_map_local()`` (4x4), asked at every
+        lookup (an arm on a moving base)."""
+        self.local_frame = local
+        self.transforms[("map", local)] = T_map_local
+        self.transforms[(local, "map")] = lambda: np.linalg.inv(T_map_local())
+        return self
+
     def lookup(self, target, source, timeout):
         try:
-            return np.array(self.transforms[(target, source)], float)
+            T = self.transforms[(target, source)]
         except KeyError:
             raise LookupError("no transform %s <- %s" % (target, source))
+        return np.array(T() if callable(T) else T, float)
 
 
 # ---- rostest helpers (rospy needed; imported lazily) -------------------------------------------

@@ -11,12 +11,12 @@ from rats import RatsError
 from rats.testing import FakeContext
 from rats_msgs.error_codes import ErrorCode
 from rats_youbot import base as B
+from rats_youbot import base_testing
 from rats_youbot import localization as L
 from rats_youbot.base_guard import BaseGuard
 from rats_youbot.base_map import LabMap
 from rats_youbot.base_testing import FakeBase
-from rats_youbot.rose import RoseMember
-from rats_youbot.testing import FakeArm, FakeClock
+from rats_youbot.testing import FakeClock
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 MAP_FILE = os.path.join(HERE, "..", "..", "config", "lab_map.yaml")
@@ -254,15 +254,8 @@ def test_a_stalled_simulator_is_not_a_dead_driver(lab_map):
 
 # ---- the rose member -------------------------------------------------------------------------
 def make_rose(lab_map):
-    clock = FakeClock()
-    arm = FakeArm(clock)
-    base = FakeBase(clock, lab_map)
-    loc = L.make_localizer("fused", lab_map)
-    base.attach(loc)
     # about the base: it moves without the signal light (test_light.py tests the announcement)
-    m = RoseMember("rose", io=arm.io(), base_io=base.io(), localizer=loc, lab_map=lab_map,
-                   config={"require_light": False})
-    return m, base
+    return base_testing.make_rose(lab_map)
 
 
 def test_rose_member_move_base_and_loc(lab_map):

@@ -11,11 +11,8 @@ from rats import RatsError
 from rats.testing import FakeContext
 from rats_msgs.error_codes import ErrorCode
 from rats_youbot import drive_target as D
-from rats_youbot import localization as L
+from rats_youbot import base_testing
 from rats_youbot.base_map import LabMap, rectangle
-from rats_youbot.base_testing import FakeBase
-from rats_youbot.rose import RoseMember
-from rats_youbot.testing import FakeArm, FakeClock
 
 MAP = os.path.join(os.path.dirname(__file__), "..", "..", "config", "lab_map.yaml")
 ARM_IN_BASE = rats_ik.pose(0.143, 0.0, 0.15, 0.0, 0.0, 0.0)   # arm_link_0 on Rose's plate, ahead of the centre
@@ -94,24 +91,7 @@ def test_spots_start_with_the_given_one():
 
 # -- the action on the fake base ------------------------------------------------------------------
 def make_rose(lab_map):
-    clock = FakeClock()
-    arm = FakeArm(clock)
-    base = FakeBase(clock, lab_map)
-    loc = L.make_localizer("fused", lab_map)
-    base.attach(loc)
-    io = arm.io()
-    io.local_frame = "rose/arm_link_0"
-
-    def lookup(target, source, timeout):
-        T = arm_in_map(*loc.pose())
-        if (target, source) == ("map", "rose/arm_link_0"):
-            return T
-        if (target, source) == ("rose/arm_link_0", "map"):
-            return np.linalg.inv(T)
-        raise KeyError((target, source))
-    io.lookup = lookup
-    m = RoseMember("rose", io=io, base_io=base.io(), localizer=loc, lab_map=lab_map, config={"require_light": False})
-    return m, base
+    return base_testing.make_rose(lab_map, arm_in_map)
 
 
 def test_drive_to_object_brings_it_to_the_pickup_spot(lab_map):

@@ -33,19 +33,7 @@ class FakeRoseLab:
         return yaw_pose(self.arm_xy[0], self.arm_xy[1], PLATE, math.pi)
 
     def install(self, m, arm):
-        io = arm.io()
-        io.local_frame = "rose/arm_link_0"
-        m.io = io
-        lab = self
-
-        def lookup(target, source, timeout):
-            T = lab.T_map_local()
-            if (target, source) == ("map", "rose/arm_link_0"):
-                return T
-            if (target, source) == ("rose/arm_link_0", "map"):
-                return np.linalg.inv(T)
-            raise KeyError((target, source))
-        io.lookup = lookup
+        m.io = arm.io().follow("rose/arm_link_0", self.T_map_local)
 
     def eye(self, params):
         self.calls.append("find_obj_near")
