@@ -24,6 +24,9 @@ class TidyUp(unittest.TestCase):
         variant = rospy.get_param("~variant", "give")
         report = run_from_params()
         print(scenario.format_report(report), file=sys.stderr, flush=True)
+        out = os.path.join(os.environ.get("ROS_HOME", "/tmp"), "tidy_up_report.json")
+        with open(out, "w") as f:       # for the post-mortem of a failed run (paths, handover log)
+            f.write(scenario.to_json(report))
         mx = report["metrics"]
         self.assertEqual(mx["result"], "ok", scenario.format_report(report))
         self.assertEqual(mx["variant"], variant)

@@ -31,9 +31,7 @@ PICKUP_DEFAULTS = {
     "max_attempts": 10,            # measurements / grasps before PICKUP_FAILED
     "eye_id": "",                  # member with find_obj_near ("" = use the memory position)
     "pickup_spot": [0.25, 0.0],    # m in the arm frame: where a base correction brings the object
-    "grasp_depth": 0.5,            # the tool point (fingertips) this fraction of the height below the top:
-                                   # half, so that the object's centre is at the fingertips and its other
-                                   # half sticks out for a handover's receiver (rats_youbot.handover)
+    "grasp_depth": 0.75,           # the fingers cover this fraction of the object height
     "above": 0.04,                 # m: start of the linear approach above the grasp
     "stable_tolerance": 0.01,      # m: two measurements without base motion further apart are not trusted
     "min_correction": 0.005,       # m: smaller base corrections are not driven
