@@ -346,14 +346,15 @@ def tree_cpu(root, procs=None):
     return out
 
 
-def end_tree(root, grace=3.0):
+def end_tree(root, grace=0.5):
     """End ``root`` and all its descendants at once: SIGTERM to every one, SIGKILL to what is left
-    after ``grace`` s. A run's lab is discarded after its report is written, and roslaunch's
-    orderly SIGINT shut-down (every node unregistering each topic with a loaded master) took ~10 s a
-    run. Returns the pids still alive (none expected)."""
+    after ``grace`` s. A run's lab is discarded after its report is written (the memory file is
+    written atomically), and roslaunch's orderly SIGINT shut-down (every node unregistering each
+    topic with a loaded master) took a median 9.8 s a run; rospy takes SIGTERM the same slow way
+    (3.3 s with a 3 s grace). Returns the pids still alive (none expected)."""
     import signal
     pids = descendants(root)
-    for sig, wait in ((signal.SIGTERM, grace), (signal.SIGKILL, grace)):
+    for sig, wait in ((signal.SIGTERM, grace), (signal.SIGKILL, 10.0)):
         for p in pids:
             try:
                 os.kill(p, sig)
@@ -482,6 +483,10 @@ def write_md(rows, path, opts, table=None, wall_s=None, load=None):
            "class 3 (handover) %d, no report %d (thesis: 3 / 1 / 6). Max ι %s cm over %d handovers (goal < 1 cm)."
            % (c["ok"], s["n"], THESIS_OK, c["fail1"], c["fail2"], c["fail3"], c["error"],
               _fmt(s["iota_max_cm"], "%.2f"), s["iota_n"]), "",
+           "Each run: a fresh `roslaunch rats_lab lab.launch` (empty memory file), Rose's start and the object "
+           "placed from the seed so that her drive to the object is of the run's class (x forward to the "
+           "object, y to either side; short < 0.5 m); η along Rose's base axes (x > 0: odometry ahead); "
+           "result ok / fail1 (pickup) / fail2 (negotiation) / fail3 (handover), `error` = no report.", "",
            "## Runs", "",
            "| run | class | variant | travel x, y (m) | γ (cm) | η x, y (cm) | k_pickup | j | k | ι (cm) | t (s) "
            "| final (cm) | result | thesis: γ, η, k, j, ι, result |",
