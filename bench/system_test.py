@@ -8,13 +8,15 @@ Rose's travel (X-short, X-long, X-short+Y-short, X-long+Y-short, X-short+Y-long,
 short < 0.5 m along her base axis, bench/fidelity.py's class_move), the object placed from the
 seed so that the drive to it is of the run's class (object = start pose + travel + the pickup
 standoff, yaw uniform). Per run γ (Hawk, planar error vs truth), η (Rose's move_base odom_error
-of the drive, along her base axes as the thesis has it), k_pickup, j, k, ι, t, the final error and the result (ok | fail1 | fail2 | fail3
-with its error code, SPEC §9; `error` = the run produced no report) go into DIR/system_test.csv,
-DIR/system_test.md (beside the thesis' table 4) and DIR/system_test.png; then the handover times
-per variant (t_parts) against SPEC §8's formulas, the wall time and the mean real-time factor.
+of the drive, along her base axes as the thesis has it), k_pickup, j, k, ι, t, the final error and
+the result (ok | fail1 | fail2 | fail3 with its error code, SPEC §9; `error` = the run produced no
+report) go into DIR/system_test.csv, DIR/system_test.md (beside the thesis' table 4) and
+DIR/system_test.png; the md adds the handover times per variant (t_parts) against SPEC §8's
+formulas and where the time goes (start-up, steps, handover parts, CPU seconds per process); the
+wall time and the mean real-time factor are printed.
 
   bench/system_test.py [--runs 24] [--seed S] [--variant give|take|rendezvous[,...]] [--noise on|off]
-                       [--pipeline ours|thesis] [--out DIR] [--rtf 0] [--timeout 240]
+                       [--pipeline ours|thesis] [--out DIR] [--rtf 0] [--timeout 300]
 
 `--variant a,b,c` cycles the variants over the runs; `--variant-runs N` (1) adds N runs per
 variant the main series did not cover, so the handover-time table has all three. `--pipeline
@@ -60,8 +62,8 @@ FORMULAS = {
     "rendezvous": "max(move_A + near_A, move_B + near_B) + close_A + open_B + near_A + max(move_A, move_B)",
 }
 CSV_COLUMNS = ("run", "class", "variant", "pipeline", "noise", "seed", "lab_seed", "travel_x", "travel_y",
-               "object_x", "object_y", "object_yaw", "start_x", "start_y", "result", "error_code", "error_message", "gamma_cm",
-               "eta_x_cm", "eta_y_cm", "k_pickup", "j", "k", "iota_cm", "t_s", "t_sim_s", "rtf",
+               "object_x", "object_y", "object_yaw", "start_x", "start_y", "result", "error_code", "error_message",
+               "gamma_cm", "eta_x_cm", "eta_y_cm", "k_pickup", "j", "k", "iota_cm", "t_s", "t_sim_s", "rtf",
                "t_handover_s", "t_formula_s", "final_error_cm", "wall_s", "startup_s", "teardown_s", "t_parts",
                "steps", "cpu")
 

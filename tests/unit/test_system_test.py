@@ -167,7 +167,8 @@ def test_cpu_of_a_process_tree_and_the_time_table(tmp_path):
              "cpu": {"lab_sim": 30.0, "rose": 10.0}},
             {"startup_s": 30.0, "steps": {"find": 6.0}, "cpu": {"lab_sim": 50.0}}]
     text = "\n".join(st.time_table(rows))
-    assert "| step find | 2 | 5.0 | 10 |" in text and "| start-up (roslaunch until the task starts) | 2 | 25.0 | 50 |" in text
+    assert "| step find | 2 | 5.0 | 10 |" in text
+    assert "| start-up (roslaunch until the task starts) | 2 | 25.0 | 50 |" in text
     assert "| lab_sim | 80 | 89 % |" in text
     assert st.step_times({"steps": [{"step": "object", "t_s": 0.0}, {"step": "find", "t_s": 3.5},
                                     {"step": "place", "t_s": None}]}) == {"find": 3.5}

@@ -33,6 +33,7 @@ class GroundTruth:
     def __init__(self, object_height, ns="/lab_sim/ground_truth/", estimate_topic="/rose/pose", path_period=0.2):
         self._lock = threading.Lock()
         self._poses = {}
+        self._have_object = threading.Event()
         self._half_h = 0.5 * float(object_height)
         self._period = float(path_period)
         self._paths = {"rose_true": [], "rose_estimate": [], "object_true": []}
@@ -56,6 +57,14 @@ class GroundTruth:
                 self._record("rose_true", msg.pose)
             else:
                 self._record_object(msg.pose)
+        if key == "object":
+            self._have_object.set()
+
+    def wait_for_object(self, timeout):
+        """Block (wall, at most ``timeout`` s) until the object's true pose arrived; True if it did.
+        The scenario reads the truth at its start: with a lab that came up quickly the subscription
+        had not delivered yet and the report's gamma was missing."""
+        return self._have_object.wait(timeout)
 
     def _record_object(self, pose):
         """(t sim, x, y, z) of the object whenever it moved by more than 5 mm."""
@@ -122,6 +131,8 @@ def run_from_params():
     variant = rospy.get_param("~variant", "") or None
     cfg = lab_config(rospy.get_param("~lab_config", ""))
     truth = GroundTruth(cfg["object"]["size"][2]) if rospy.get_param("~report_ground_truth", True) else None
+    if truth is not None and not truth.wait_for_object(30.0):
+        rospy.logwarn("tidy_up: no /lab_sim/ground_truth/object within 30 s; the report's error columns stay empty")
     return scenario.run(cfg, RatsClient(connect_timeout=30.0), CoreMemory(timeout=10.0),
                         ground_truth=truth and truth.object_xy, members=members, timeout=timeout,
                         log=rospy.loginfo, variant=variant, object_truth=truth and truth.object_pose,
