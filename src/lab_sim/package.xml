@@ -25,6 +25,7 @@
   <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>brics_actuator</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>rats</exec_depend>
   <exec_depend>rats_ik</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

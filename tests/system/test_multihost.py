@@ -27,13 +27,14 @@ process group; the namespaces are deleted.
 import json
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
 import time
 
 import pytest
+
+from rats.testing import start_group, stop_group
 
 SUBNET = "169.254.10."
 IP = {"lab": SUBNET + "1", "rose": SUBNET + "2", "dummy": SUBNET + "3", "sim": SUBNET + "4"}
@@ -273,10 +274,8 @@ class Hosts:
         return e
 
     def start(self, host, args):
-        log = open(os.path.join(self.tmp, host + ".log"), "a")
         cmd = ["ip", "netns", "exec", self.net.ns[host]] + args
-        p = subprocess.Popen(cmd, env=self.env(host), stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                             start_new_session=True)
+        p = start_group(cmd, os.path.join(self.tmp, host + ".log"), env=self.env(host), append=True)
         self.procs.append(p)
         return p
 
@@ -303,15 +302,7 @@ class Hosts:
 
     def close(self):
         for p in reversed(self.procs):
-            for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-                try:
-                    os.killpg(p.pid, sig)
-                    p.wait(15 if sig == signal.SIGINT else 5)
-                    break
-                except ProcessLookupError:
-                    break
-                except subprocess.TimeoutExpired:
-                    continue
+            stop_group(p, 15.0)
         self.net.close()
         shutil.rmtree(self.tmp, ignore_errors=True)
 

@@ -113,43 +113,48 @@ def _entries(entries, unit, limits, kind):
     return values, refusals
 
 
-def check_positions(msg, limits, unit, kind="position"):
-    """Check a JointPositions-like message against ``limits`` (JointLimits) -> Verdict."""
-    entries = list(getattr(msg, "positions", []))
+def _check(entries, unit, limits, kind, judge):
+    """What both checks share: no entries -> EMPTY; wrong units, repeats and unknown joints
+    (:func:`_entries`); then ``judge(name, value)`` -> (the accepted value or None, a Refusal or
+    None) for each joint left."""
+    entries = list(entries)
     if not entries:
         return Verdict({}, [Refusal(None, EMPTY, "%s command has no entries; nothing to do" % kind)])
     values, refusals = _entries(entries, unit, limits, kind)
     accepted = {}
     for name, v in values.items():
+        value, refusal = judge(name, v)
+        if refusal is not None:
+            refusals.append(refusal)
+        if value is not None:
+            accepted[name] = value
+    return Verdict(accepted, refusals)
+
+
+def check_positions(msg, limits, unit, kind="position"):
+    """Check a JointPositions-like message against ``limits`` (JointLimits) -> Verdict."""
+    def judge(name, v):
         if math.isfinite(v) and limits.inside(name, v):
-            accepted[name] = v
-            continue
+            return v, None
         lo, hi = limits.limits[name]
         bounds = "(%.9g, %.9g)" % (lo, hi) if limits.strict else "[%.9g, %.9g]" % (lo, hi)
-        refusals.append(Refusal(name, LIMIT, "%s command: joint %s setpoint %r %s is out of range %s; "
-                                "refused (the command's other joints apply)" % (kind, name, v, unit, bounds)))
-    return Verdict(accepted, refusals)
+        return None, Refusal(name, LIMIT, "%s command: joint %s setpoint %r %s is out of range %s; "
+                             "refused (the command's other joints apply)" % (kind, name, v, unit, bounds))
+    return _check(getattr(msg, "positions", []), unit, limits, kind, judge)
 
 
 def check_velocities(msg, limits, unit=ARM_VELOCITY_UNIT, kind="velocity"):
     """Check a JointVelocities-like message: non-finite refused, |v| > limits.vmax saturated."""
-    entries = list(getattr(msg, "velocities", []))
-    if not entries:
-        return Verdict({}, [Refusal(None, EMPTY, "%s command has no entries; nothing to do" % kind)])
-    values, refusals = _entries(entries, unit, limits, kind)
-    accepted = {}
-    for name, v in values.items():
+    def judge(name, v):
         if not math.isfinite(v):
-            refusals.append(Refusal(name, LIMIT, "%s command: joint %s velocity %r is not finite; refused"
-                                    % (kind, name, v)))
-            continue
+            return None, Refusal(name, LIMIT, "%s command: joint %s velocity %r is not finite; refused"
+                                 % (kind, name, v))
         if limits.vmax is not None and abs(v) > limits.vmax:
             sat = math.copysign(limits.vmax, v)
-            refusals.append(Refusal(name, SATURATED, "%s command: joint %s velocity %.6g %s saturates at %.6g"
-                                    % (kind, name, v, unit, sat)))
-            v = sat
-        accepted[name] = v
-    return Verdict(accepted, refusals)
+            return sat, Refusal(name, SATURATED, "%s command: joint %s velocity %.6g %s saturates at %.6g"
+                                % (kind, name, v, unit, sat))
+        return v, None
+    return _check(getattr(msg, "velocities", []), unit, limits, kind, judge)
 
 
 def check_twist(vx, vy, wz, max_speed, max_yaw_rate):

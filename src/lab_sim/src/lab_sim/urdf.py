@@ -20,7 +20,8 @@ import sys
 from xml.sax.saxutils import escape
 
 import numpy as np
-import yaml
+
+from rats.transforms import matrix_to_rpy, rpy_to_matrix
 from rats_ik import geometry as rats_ik_geometry
 
 # --- base figures (SPEC §2), metres --------------------------------------------------------
@@ -56,16 +57,14 @@ def default_geometry_path():
 
 
 def load_geometry(path=None):
-    with open(path or default_geometry_path()) as f:
-        return yaml.safe_load(f)
+    """rats_ik's youbot_arm.yaml, checked by rats_ik.geometry.load (ValueError naming a bad entry)."""
+    return rats_ik_geometry.load(path) if path else rats_ik_geometry.default()
 
 
 # --- small transform helpers ---------------------------------------------------------------
 def rot_rpy(r, p, y):
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
+    """URDF R = Rz(y) Ry(p) Rx(r) (rats.transforms.rpy_to_matrix)."""
+    return rpy_to_matrix((r, p, y))
 
 
 def rot_axis(axis, q):
@@ -75,12 +74,7 @@ def rot_axis(axis, q):
     return np.eye(3) + math.sin(q) * k + (1 - math.cos(q)) * k @ k
 
 
-def rpy_of(rot):
-    """URDF rpy (R = Rz(y) Ry(p) Rx(r)) of a rotation matrix."""
-    p = math.atan2(-rot[2, 0], math.hypot(rot[0, 0], rot[1, 0]))
-    if abs(math.cos(p)) < 1e-9:
-        return 0.0, p, math.atan2(-rot[0, 1], rot[1, 1])
-    return math.atan2(rot[2, 1], rot[2, 2]), p, math.atan2(rot[1, 0], rot[0, 0])
+rpy_of = matrix_to_rpy  # URDF rpy (R = Rz(y) Ry(p) Rx(r)) of a rotation matrix
 
 
 def homogeneous(rot=None, xyz=(0, 0, 0)):

@@ -8,7 +8,14 @@
 
 ``run_action(action, params, memory)`` runs the full pipeline instead (validation against the
 schema, reference resolution, execute, write-back), like a member does for a goal.
+
+For tests that start processes (rostests, tools/, tests/system/): ``start_group(args, log)`` runs
+a command in its own process group with its output in ``log``; ``stop_group(proc)`` ends the
+group, bounded (SIGINT, then SIGTERM, then SIGKILL).
 """
+import os
+import signal
+import subprocess
 import threading
 
 from rats_msgs.error_codes import ErrorCode
@@ -58,3 +65,36 @@ def run_action(action, params=None, memory=None, calls=None):
     helper = FakeContext({}, mem, calls)
     result = invoke(action, params or {}, mem, caller=helper._fake_call, agent_id="test")
     return result, mem
+
+
+# ---- processes a test starts -------------------------------------------------------------------
+_ESCALATION = (signal.SIGINT, signal.SIGTERM, signal.SIGKILL)
+
+
+def start_group(args, log, env=None, append=False):
+    """``subprocess.Popen(args)`` in a new session (its own process group, so :func:`stop_group`
+    reaches the nodes roslaunch or rosrun start), stdin closed, stdout and stderr into the file
+    ``log`` (appended with ``append``)."""
+    with open(log, "a" if append else "w") as f:
+        return subprocess.Popen(args, stdout=f, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                start_new_session=True, env=env)
+
+
+def stop_group(proc, timeout=15.0, first=signal.SIGINT):
+    """End a process started in its own session and everything in its group: ``first`` (SIGINT:
+    roslaunch and rospy shut down cleanly; SIGKILL: a crash), waiting up to ``timeout`` s, then
+    the harder signals after it (SIGTERM, SIGKILL), up to 5 s each. Returns the exit code (None
+    if even SIGKILL did not end it within its wait)."""
+    wait = float(timeout)
+    for sig in _ESCALATION[_ESCALATION.index(first):]:
+        if proc.poll() is not None:
+            break
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            break
+        try:
+            proc.wait(timeout=wait)
+        except subprocess.TimeoutExpired:
+            wait = min(wait, 5.0)
+    return proc.poll()

@@ -23,29 +23,16 @@ from rats_msgs.srv import MemoryGet, MemorySet
 
 from rats import RatsError
 from rats.client import RatsClient
+from rats.testing import start_group, stop_group
 from rats_msgs.error_codes import ErrorCode
 
 PROCS = []
 
 
 def start(args, log):
-    f = open(log, "w")
-    p = subprocess.Popen(args, stdout=f, stderr=subprocess.STDOUT, start_new_session=True, stdin=subprocess.DEVNULL)
+    p = start_group(args, log)
     PROCS.append(p)
     return p
-
-
-def stop(p, sig=signal.SIGINT, timeout=10.0):
-    if p.poll() is None:
-        try:
-            os.killpg(p.pid, sig)
-        except ProcessLookupError:
-            pass
-        try:
-            p.wait(timeout)
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            p.wait(5)
 
 
 def wait_for(pred, timeout, period=0.05):
@@ -74,7 +61,7 @@ class Framework(unittest.TestCase):
     @classmethod
     def tearDownClass(cls):
         for p in PROCS:
-            stop(p)
+            stop_group(p, 10.0)
         shutil.rmtree(cls.tmp, ignore_errors=True)
 
     @classmethod
@@ -178,7 +165,7 @@ class Framework(unittest.TestCase):
         rospy.wait_for_service("/rats_core/memory/set", 10)
         rospy.ServiceProxy("/rats_core/memory/set", MemorySet)(path="objects/eraser/size", json="[0.06, 0.018, 0.012]")
         epoch = self.registry()["epoch"]
-        stop(self.core, signal.SIGKILL)
+        stop_group(self.core, 10.0, signal.SIGKILL)
         time.sleep(0.5)
         self.start_core()
         reg = wait_for(lambda: self.both_registered(epoch), 20.0)
@@ -189,7 +176,7 @@ class Framework(unittest.TestCase):
 
     def test_07_members_back_within_5s_of_core_start(self):
         epoch = self.registry()["epoch"]
-        stop(self.core, signal.SIGINT)
+        stop_group(self.core, 10.0, signal.SIGINT)
         self.start_core()
         # as soon as the new core answers at all, both members must be registered within 5 s
         first = wait_for(lambda: self.client.call("rats_core", "members", {}, timeout=2.0), 20.0)
@@ -219,7 +206,7 @@ class Framework(unittest.TestCase):
         t.start()
         self.assertTrue(wait_for(lambda: self.client.call("rats_core", "members", {}, timeout=2)["members"]["gamma"]["busy"], 10.0))
         t_kill = time.monotonic()
-        stop(gamma, signal.SIGKILL)
+        stop_group(gamma, 10.0, signal.SIGKILL)
         t.join(30)
         self.assertFalse(t.is_alive(), "task not aborted within 30 s of the member's death")
         self.assertEqual(box["e"].code, ErrorCode.MEMBER_LOST)
@@ -231,7 +218,7 @@ class Framework(unittest.TestCase):
     def test_09_unregister_while_idle_leaves_planning(self):
         delta = start(["rosrun", "rats", "toy_member", "__name:=delta"], os.path.join(self.tmp, "delta.log"))
         self.assertTrue(wait_for(lambda: "delta" in self.registry()["members"], 20.0))
-        stop(delta, signal.SIGINT)          # clean shutdown → unregister
+        stop_group(delta, 10.0, signal.SIGINT)          # clean shutdown → unregister
         self.assertTrue(wait_for(lambda: "delta" not in self.registry()["members"], 10.0))
         with self.assertRaises(RatsError) as e:
             self.client.call("rats_core", "check_task", {"task": "steps: [{agent: delta, action: echo}]"}, timeout=5)
@@ -244,7 +231,7 @@ class Framework(unittest.TestCase):
         t = threading.Thread(target=lambda: box.update(r=self.client.call("beta", "sleep", {"seconds": 2.0}, timeout=20)))
         t.start()
         time.sleep(0.5)
-        stop(self.core, signal.SIGINT)
+        stop_group(self.core, 10.0, signal.SIGINT)
         t.join(20)
         self.assertEqual(box["r"]["slept"], 2.0)      # the running action finished
         self.assertTrue(wait_for(lambda: self.client.call("beta", "count", {}, timeout=5)["safe_calls"] > before, 5.0),
@@ -313,12 +300,12 @@ class Framework(unittest.TestCase):
         log = os.path.join(self.tmp, "eps-%d.log")
         eps = start(["rosrun", "rats", "toy_member", "__name:=epsilon"], log % 1)
         self.assertTrue(wait_for(lambda: "epsilon" in self.registry()["members"], 20.0))
-        stop(eps, signal.SIGKILL)     # no unregister: master and core still list it
+        stop_group(eps, 10.0, signal.SIGKILL)     # no unregister: master and core still list it
         again = start(["rosrun", "rats", "toy_member", "__name:=epsilon"], log % 2)
         self.assertTrue(wait_for(lambda: self.client.call("epsilon", "add", {"a": 2, "b": 2}, timeout=2) == {"sum": 4},
                                  20.0), "a killed member could not come back under its id")
         self.assertIsNone(again.poll())
-        stop(again)
+        stop_group(again, 10.0)
 
 
     def test_15_inactivity_safe_state_but_never_during_a_task(self):
@@ -338,7 +325,7 @@ class Framework(unittest.TestCase):
             # zeta idled 3.5 s inside the task: no inactivity safe_state then
             self.assertEqual(self.client.call("zeta", "count", {}, timeout=5)["safe_calls"], before)
         finally:
-            stop(zeta)
+            stop_group(zeta, 10.0)
 
 
     def test_16_repeated_core_restarts(self):
@@ -346,7 +333,7 @@ class Framework(unittest.TestCase):
         worst = 0.0
         for i in range(3):
             epoch = self.registry()["epoch"]
-            stop(self.core, signal.SIGKILL if i % 2 else signal.SIGINT)
+            stop_group(self.core, 10.0, signal.SIGKILL if i % 2 else signal.SIGINT)
             self.start_core()
             self.assertIsNotNone(wait_for(lambda: self.client.call("rats_core", "members", {}, timeout=2.0), 20.0))
             t_up = time.monotonic()
@@ -398,7 +385,7 @@ class Framework(unittest.TestCase):
         before = self.client.call("beta", "count", {}, timeout=5)["safe_calls"]
         time.sleep(0.2)
         t0 = time.monotonic()
-        stop(self.core, signal.SIGKILL)
+        stop_group(self.core, 10.0, signal.SIGKILL)
         try:
             went = wait_for(lambda: self.client.call("beta", "count", {}, timeout=5)["safe_calls"] > before, 10.0)
             dt = time.monotonic() - t0

@@ -16,8 +16,6 @@ memory writes), RATS_LOAD_CLIENTS 8, RATS_LOAD_GOALS 50, RATS_LOAD_WRITERS 4, RA
 import json
 import os
 import shutil
-import signal
-import subprocess
 import sys
 import tempfile
 import threading
@@ -35,6 +33,7 @@ from rats_msgs.srv import MemoryGet, MemorySet
 from rats.client import RatsClient
 from rats.errors import RatsError
 from rats.protocol import encode, make_envelope
+from rats.testing import start_group, stop_group
 
 N = int(os.environ.get("RATS_FUZZ_EXAMPLES", "350"))
 FUZZ = settings(max_examples=N, deadline=None, suppress_health_check=list(HealthCheck), database=None,
@@ -59,31 +58,13 @@ def deep(n):
     return v
 
 
-def start(args, log):
-    f = open(log, "w")
-    return subprocess.Popen(args, stdout=f, stderr=subprocess.STDOUT, start_new_session=True, stdin=subprocess.DEVNULL)
-
-
-def stop(p, timeout=10.0):
-    if p.poll() is None:
-        for sig in (signal.SIGINT, signal.SIGKILL):
-            try:
-                os.killpg(p.pid, sig)
-                p.wait(timeout)
-                return
-            except ProcessLookupError:
-                return
-            except subprocess.TimeoutExpired:
-                continue
-
-
 class Fuzz(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_rats_fuzz")
         cls.tmp = tempfile.mkdtemp(prefix="rats_fuzz_")
         cls.memory_file = os.path.join(cls.tmp, "memory.json")
-        cls.core = start(["rosrun", "rats", "rats_core", "_memory_file:=" + cls.memory_file],
+        cls.core = start_group(["rosrun", "rats", "rats_core", "_memory_file:=" + cls.memory_file],
                          os.path.join(cls.tmp, "core.log"))
         cls.client = RatsClient(connect_timeout=20.0)
         cls.mset = rospy.ServiceProxy("/rats_core/memory/set", MemorySet)
@@ -101,7 +82,7 @@ class Fuzz(unittest.TestCase):
 
     @classmethod
     def tearDownClass(cls):
-        stop(cls.core)
+        stop_group(cls.core, 10.0)
         print("fuzz: %d inputs, %d answered with a result, error codes %s"
               % (STATS["inputs"], STATS["ok"], json.dumps(STATS["errors"], sort_keys=True)), file=sys.stderr)
         shutil.rmtree(cls.tmp, ignore_errors=True)

@@ -42,7 +42,7 @@ STATUSES = tuple(_core.STATUS_NAMES)
 _PARAM_NAMES = ("base_z", "j2_x", "j2_z", "a2", "a3", "d5", "tool_z", "candle", "sign", "lower", "upper",
                 "limit_tolerance")
 
-VELOCITY_LIMIT = math.pi / 2  # rad/s, every joint (SPEC §2; youbot_arm.yaml velocity_limit)
+VELOCITY_LIMIT = geometry.velocity_limit()  # rad/s, every joint (SPEC §2: π/2; youbot_arm.yaml velocity_limit)
 # rad: the driver's limits are strict (a setpoint ON a limit is refused, SPEC §10); RATS' own
 # targets (FOLD, CANDLE, holds) keep at least this far inside them
 LIMIT_MARGIN = 1e-4

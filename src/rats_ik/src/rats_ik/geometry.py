@@ -3,8 +3,11 @@
 ``load()`` returns the parsed file after checking that it describes the youBot structure the
 closed-form solver assumes (j1, j5 about +-z; j2..j4 about +-y; links along z; rpy offsets that
 make q = candle the straight-up pose). ``arm_params()`` turns it into the keyword arguments of
-``rats_ik.YoubotArm``. lab_sim's URDF generator may read the same file directly.
+``rats_ik.YoubotArm``; ``velocity_limit()`` and ``gripper_travel()`` are the joint speed limit and the
+finger travel every package takes from it (lab_sim's URDF and driver limits, rats_youbot's
+watchers); ``default()`` is the default file, read and checked once.
 """
+import copy
 import math
 import os
 
@@ -85,7 +88,42 @@ def load(path=None):
                          % (path, txyz, trpy))
     if "candle" in geo and any(abs(a - j["candle"]) > 1e-12 for a, j in zip(geo["candle"], joints)):
         raise ValueError("%s: top-level 'candle' disagrees with the joints' candle values" % path)
+    vmax = geo.get("velocity_limit")
+    if isinstance(vmax, bool) or not isinstance(vmax, (int, float)) or not math.isfinite(vmax) or vmax <= 0:
+        raise ValueError("%s: velocity_limit must be a positive number (rad/s), got %r" % (path, vmax))
+    gripper = geo.get("gripper")
+    if not isinstance(gripper, dict):
+        raise ValueError("%s: 'gripper' must be a mapping with joints and travel, got %r" % (path, gripper))
+    lo, hi = _vec(gripper.get("travel"), 2, "%s: gripper travel" % path)
+    if not 0.0 <= lo < hi:
+        raise ValueError("%s: gripper travel must be [closed, open] m with 0 <= closed < open, got %r"
+                         % (path, gripper.get("travel")))
+    fingers = gripper.get("joints")
+    if not isinstance(fingers, list) or len(fingers) != 2 or not all(isinstance(f, str) for f in fingers):
+        raise ValueError("%s: gripper joints must name the 2 finger joints, got %r" % (path, fingers))
     return geo
+
+
+_DEFAULT = None
+
+
+def default():
+    """The checked default geometry file, read once (a copy: callers may change it)."""
+    global _DEFAULT
+    if _DEFAULT is None:
+        _DEFAULT = load()
+    return copy.deepcopy(_DEFAULT)
+
+
+def velocity_limit(geo=None):
+    """rad/s, every joint (``velocity_limit``)."""
+    return float((geo or default())["velocity_limit"])
+
+
+def gripper_travel(geo=None):
+    """(closed, open) m per finger (``gripper.travel``)."""
+    lo, hi = (geo or default())["gripper"]["travel"]
+    return float(lo), float(hi)
 
 
 def arm_params(geo=None):

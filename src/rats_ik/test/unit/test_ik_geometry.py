@@ -90,6 +90,12 @@ def test_from_yaml_with_override():
     (lambda g: g["joints"].pop(), "5 arm joints"),
     (lambda g: g["joints"].__setitem__(2, [0, 0, 0.135]), r"joints\[2\] must be a mapping"),
     (lambda g: g.__setitem__("tool", 0.105), "'tool' must be a mapping"),
+    (lambda g: g.__setitem__("velocity_limit", 0.0), "velocity_limit"),
+    (lambda g: g.pop("velocity_limit"), "velocity_limit"),
+    (lambda g: g["gripper"].__setitem__("travel", [0.0115, 0.0]), "gripper travel"),
+    (lambda g: g["gripper"].__setitem__("travel", [0.0]), "gripper travel"),
+    (lambda g: g["gripper"].__setitem__("joints", ["gripper_finger_joint_l"]), "gripper joints"),
+    (lambda g: g.pop("gripper"), "'gripper' must be a mapping"),
 ])
 def test_yaml_that_is_no_youbot_is_refused(tmp_path, geo_raw, mutate, match):
     g = copy.deepcopy(geo_raw)
@@ -123,3 +129,12 @@ def test_fk_equals_lab_sims_urdf_chain(arm):
     rng = np.random.default_rng(12)
     for q in random_q(rng, 200, arm):
         assert np.abs(lab_urdf.arm_fk(geo, q) - arm.fk(q)).max() < 1e-9
+
+
+def test_speed_and_finger_travel_come_from_the_file(geo_raw):
+    assert geometry.velocity_limit() == pytest.approx(geo_raw["velocity_limit"])
+    assert rats_ik.VELOCITY_LIMIT == geometry.velocity_limit()
+    assert geometry.gripper_travel() == tuple(geo_raw["gripper"]["travel"])
+    d = geometry.default()
+    d["velocity_limit"] = -1.0             # a copy: the next caller still gets the file's figures
+    assert geometry.default()["velocity_limit"] == geo_raw["velocity_limit"]

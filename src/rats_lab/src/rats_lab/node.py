@@ -6,23 +6,15 @@ import threading
 import numpy as np
 import rospkg
 import rospy
-import tf2_ros
 import yaml
-from geometry_msgs.msg import Point, Pose, PoseStamped, PoseWithCovarianceStamped
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 
+from rats import RatsError
 from rats.client import RatsClient
 from rats.member_runtime import CoreMemory
+from rats.ros_io import TfLookup
+from rats.transforms import msg_matrix as pose_matrix  # 4x4 of a geometry_msgs/Pose
 from rats_lab import scenario
-
-
-def pose_matrix(pose):
-    """4x4 of a geometry_msgs/Pose."""
-    q, p = pose.orientation, pose.position
-    x, y, z, w = q.x, q.y, q.z, q.w
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w), p.x],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w), p.y],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y), p.z],
-                     [0, 0, 0, 1]])
 
 
 class GroundTruth:
@@ -37,8 +29,7 @@ class GroundTruth:
         self._half_h = 0.5 * float(object_height)
         self._period = float(path_period)
         self._paths = {"rose_true": [], "rose_estimate": [], "object_true": []}
-        self._tf = tf2_ros.Buffer()
-        self._tf_listener = tf2_ros.TransformListener(self._tf)
+        self._tf = TfLookup()
         self._subs = [rospy.Subscriber(ns + k, PoseStamped, self._cb, callback_args=k, queue_size=1)
                       for k in ("object", "rose")]
         self._subs.append(rospy.Subscriber(estimate_topic, PoseWithCovarianceStamped, self._estimate_cb, queue_size=1))
@@ -103,11 +94,9 @@ class GroundTruth:
         if obj is None or rose is None:
             return None
         try:
-            t = self._tf.lookup_transform(base_frame, arm_frame, rospy.Time(0), rospy.Duration(2.0))
-        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
+            base_arm = self._tf.lookup(base_frame, arm_frame, None, 2.0)
+        except RatsError:
             return None
-        tr, q = t.transform.translation, t.transform.rotation
-        base_arm = pose_matrix(Pose(position=Point(tr.x, tr.y, tr.z), orientation=q))
         map_arm = pose_matrix(rose) @ base_arm
         top = np.array([obj.position.x, obj.position.y, obj.position.z + self._half_h, 1.0])
         return tuple((np.linalg.inv(map_arm) @ top)[:3])

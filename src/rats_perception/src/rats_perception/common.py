@@ -7,6 +7,7 @@ import time
 import numpy as np
 
 from rats import RatsError
+from rats.transforms import transform_matrix  # noqa: F401  (4x4 from xyz + quaternion; callers import it here)
 from rats_msgs.error_codes import ErrorCode
 
 import rats_perception as rp
@@ -76,21 +77,6 @@ def locate_object(cloud, T_target_cam, color, size, cfg, point="center"):
     xyz = T[:3, :3] @ best[point] + T[:3, 3]
     return {"xyz": xyz, "yaw": rp.yaw_of(best["rotation"], T[:3, :3]), "extent": best["extent"],
             "num_points": int(best["num_points"]), "candidates": len(dets)}
-
-
-def transform_matrix(translation, quaternion):
-    """4x4 from (x, y, z) and a quaternion (x, y, z, w)."""
-    x, y, z, w = quaternion
-    n = math.sqrt(x * x + y * y + z * z + w * w)
-    if n < 1e-12:
-        raise ValueError("zero quaternion")
-    x, y, z, w = x / n, y / n, z / n, w / n
-    t = np.eye(4)
-    t[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                 [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                 [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
-    t[:3, 3] = translation
-    return t
 
 
 yaw_mod_pi = rp.yaw_mod_pi  # (-π/2, π/2]; here too for the members' callers

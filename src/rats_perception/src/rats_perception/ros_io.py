@@ -2,26 +2,20 @@
 
 * :class:`CloudSource` — subscribes to a PointCloud2 topic only while an action needs clouds
   (a simulated camera renders only while someone listens), feeding a :class:`CloudSlot`.
-* :class:`TfLookup` — tf2 buffer + listener; ``lookup(target, source, stamp_s, timeout)`` → 4x4.
+* :class:`TfLookup` — ``rats.ros_io.TfLookup``: ``lookup(target, source, stamp_s, timeout)`` → 4x4
+  or RatsError(PRECONDITION).
 * :class:`RosCameraIO` — both, as the ``io`` object the Hawk and Eye members take.
-* :func:`load_params` — a member's DEFAULTS overridden by its node's private params.
+* :func:`load_params` — ``rats.params.load_params``: a member's DEFAULTS overridden by its node's
+  private params, typed as the defaults.
 
 Every wait is bounded by wall-clock time, so a dead simulator cannot hang an action.
 """
 import threading
-import time
 
-from rats import RatsError
-from rats_msgs.error_codes import ErrorCode
+from rats.ros_io import TfLookup, load_params  # noqa: F401  (the shared tf lookup and ~param loader)
 
 import rats_perception as rp
-from rats_perception.common import CloudSlot, transform_matrix
-
-
-def load_params(defaults, prefix="~"):
-    """``defaults`` overridden by the node's private params."""
-    import rospy
-    return {k: rospy.get_param(prefix + k, v) for k, v in defaults.items()}
+from rats_perception.common import CloudSlot
 
 
 class CloudSource:
@@ -55,37 +49,6 @@ class CloudSource:
     def now(self):
         import rospy
         return rospy.Time.now().to_sec()
-
-
-class TfLookup:
-    def __init__(self, cache_s=30.0):
-        import rospy
-        import tf2_ros
-        self.buffer = tf2_ros.Buffer(rospy.Duration(cache_s))
-        self.listener = tf2_ros.TransformListener(self.buffer)
-
-    def lookup(self, target, source, stamp_s=None, timeout=2.0):
-        """4x4 transform taking points in ``source`` to ``target`` at ``stamp_s`` (None: latest).
-        Retries until ``timeout`` wall seconds; RatsError(PRECONDITION) when tf has no answer."""
-        import rospy
-        import tf2_ros
-        stamp = rospy.Time(0) if stamp_s is None else rospy.Time.from_sec(stamp_s)
-        deadline = time.monotonic() + timeout
-        last = None
-        while True:
-            try:
-                t = self.buffer.lookup_transform(target, source, stamp)
-                tr, q = t.transform.translation, t.transform.rotation
-                return transform_matrix((tr.x, tr.y, tr.z), (q.x, q.y, q.z, q.w))
-            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as e:
-                last = e
-                if stamp_s is not None and isinstance(e, tf2_ros.ExtrapolationException) and \
-                        time.monotonic() > deadline - timeout / 2:
-                    stamp = rospy.Time(0)  # static or slow transforms: fall back to the latest
-            if time.monotonic() >= deadline:
-                raise RatsError(ErrorCode.PRECONDITION, "no transform %s -> %s within %.1f s: %s"
-                                % (source, target, timeout, last))
-            time.sleep(0.02)
 
 
 class _HeldCloud:

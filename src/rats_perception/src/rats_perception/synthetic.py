@@ -109,33 +109,13 @@ def render(cam_xyz, cam_rot, boxes=(), width=640, height=480, hfov_deg=58.0, nea
     return out.reshape(height, width, 6)
 
 
-def to_pointcloud2_bytes(cloud):
-    """(H, W, 6) float32 → (data bytes, point_step 32, row_step) in the openni2 x y z rgb layout."""
-    h, w = cloud.shape[:2]
-    rec = np.zeros((h, w), dtype=np.dtype({"names": ["x", "y", "z", "rgb"], "formats": ["<f4"] * 4,
-                                           "offsets": [0, 4, 8, 16], "itemsize": 32}))
-    rec["x"], rec["y"], rec["z"] = cloud[..., 0], cloud[..., 1], cloud[..., 2]
-    c = np.nan_to_num(cloud[..., 3:6]).astype(np.uint32)
-    rec["rgb"] = ((c[..., 0] << 16) | (c[..., 1] << 8) | c[..., 2]).view(np.float32)
-    return rec.tobytes(), 32, 32 * w
-
-
 def make_pointcloud2(cloud, frame_id="camera", stamp=None):
-    """A sensor_msgs/PointCloud2 (openni2 layout: point_step 32, x y z at 0/4/8, rgb at 16)."""
-    from sensor_msgs.msg import PointCloud2, PointField
-    data, step, row = to_pointcloud2_bytes(cloud)
-    msg = PointCloud2()
-    msg.header.frame_id = frame_id
-    if stamp is not None:
-        msg.header.stamp = stamp
-    msg.height, msg.width = cloud.shape[0], cloud.shape[1]
-    msg.fields = [PointField("x", 0, PointField.FLOAT32, 1), PointField("y", 4, PointField.FLOAT32, 1),
-                  PointField("z", 8, PointField.FLOAT32, 1), PointField("rgb", 16, PointField.FLOAT32, 1)]
-    msg.is_bigendian = False
-    msg.point_step, msg.row_step = step, row
-    msg.data = data
-    msg.is_dense = False
-    return msg
+    """A sensor_msgs/PointCloud2 of an (H, W, 6) cloud, packed as lab_sim's cameras pack theirs
+    (lab_sim.sensors.cloud.to_cloud_msg: openni2 layout, point_step 32, x y z at 0/4/8, rgb at 16)."""
+    from lab_sim.sensors.cloud import to_cloud_msg
+    cloud = np.asarray(cloud, dtype=np.float32)
+    rgb = np.clip(np.round(np.nan_to_num(cloud[..., 3:6])), 0, 255).astype(np.uint8)
+    return to_cloud_msg(cloud[..., :3], rgb, frame_id, stamp)
 
 
 def world_to_camera(cam_xyz, cam_rot, p):

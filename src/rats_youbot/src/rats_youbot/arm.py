@@ -32,16 +32,17 @@ Messages (:func:`arm_command`, :func:`gripper_command`) are ``brics_actuator/Joi
 with joint_uri ``arm_joint_1..5`` (unit ``rad``) and ``gripper_finger_joint_l/_r`` (unit ``m``).
 """
 import collections
-import math
 import time
 
 import numpy as np
 
+from rats_ik import geometry as _geometry
+
 ARM_JOINTS = tuple("arm_joint_%d" % i for i in range(1, 6))
 FINGERS = ("gripper_finger_joint_l", "gripper_finger_joint_r")
-GRIPPER_MIN = 0.0        # m per finger (closed)
-GRIPPER_MAX = 0.0115     # m per finger (open: ~23 mm between the fingers)
-VELOCITY_LIMIT = math.pi / 2   # rad/s, every joint (SPEC §2)
+# from rats_ik's geometry file (config/youbot_arm.yaml), as lab_sim's driver limits
+GRIPPER_MIN, GRIPPER_MAX = _geometry.gripper_travel()   # m per finger: closed 0, open 0.0115 (~23 mm apart)
+VELOCITY_LIMIT = _geometry.velocity_limit()             # rad/s, every joint (SPEC §2: π/2)
 
 WATCHER_DEFAULTS = {
     "tolerance": 0.01,          # rad, per joint

@@ -323,15 +323,14 @@ class ArmMember(Member):
         if not self.ros:
             return
         import rospy
+        from rats.params import load_params
         from rats_youbot.ros_io import RosArmIO, read_params
-        self.robot, cfg, wcfg, gcfg, topics = read_params(rospy, self.id)
+        self.robot, cfg, wcfg, gcfg, topics = read_params(rospy, self.id, MEMBER_DEFAULTS)
         self.config.update(cfg)
         self.watcher_config.update(wcfg)
         self.gripper_config.update(gcfg)
         self.io = RosArmIO(self.robot, **topics)
-        for k, v in self.pickup_config.items():
-            val = rospy.get_param("~" + k, v)
-            self.pickup_config[k] = [float(x) for x in val] if isinstance(v, list) else type(v)(val)
+        self.pickup_config.update(load_params(self.pickup_config, "~", rospy.get_param))
         rospy.loginfo("%s: arm of robot /%s (%s)", self.id, self.robot, ", ".join("%s=%s" % kv for kv in sorted(topics.items())))
 
     # -- state ---------------------------------------------------------------------------------

@@ -19,7 +19,8 @@ import math
 import threading
 import time
 
-import numpy as np
+from rats.params import load_params
+from rats.transforms import yaw_of_quat as yaw_of_quaternion  # noqa: F401  (callers import it here)
 
 from rats_youbot import arm as A
 
@@ -30,14 +31,14 @@ TOPIC_DEFAULTS = {
 }
 
 
-def read_params(rospy, member_id):
-    """(robot, member config, watcher config, gripper config, RosArmIO kwargs) from ~params."""
-    from rats_youbot.member import MEMBER_DEFAULTS
+def read_params(rospy, member_id, member_defaults):
+    """(robot, member config, watcher config, gripper config, RosArmIO kwargs) from ~params;
+    ``member_defaults``: the member's own defaults (rats_youbot.member.MEMBER_DEFAULTS)."""
     robot = str(rospy.get_param("~robot", member_id)).strip("/") or member_id
-    cfg = {k: type(v)(rospy.get_param("~" + k, v)) for k, v in MEMBER_DEFAULTS.items()}
-    wcfg = {k: type(v)(rospy.get_param("~" + k, v)) for k, v in A.WATCHER_DEFAULTS.items()}
-    gcfg = {k: type(v)(rospy.get_param("~gripper/" + k, v)) for k, v in A.GRIPPER_DEFAULTS.items()}
-    topics = {k: str(rospy.get_param("~" + k, v)) for k, v in TOPIC_DEFAULTS.items()}
+    cfg = load_params(member_defaults, "~", rospy.get_param)
+    wcfg = load_params(A.WATCHER_DEFAULTS, "~", rospy.get_param)
+    gcfg = load_params(A.GRIPPER_DEFAULTS, "~gripper/", rospy.get_param)
+    topics = load_params(TOPIC_DEFAULTS, "~", rospy.get_param)
     topics["local_frame"] = str(rospy.get_param("~local_frame", robot + "/arm_link_0"))
     return robot, cfg, wcfg, gcfg, topics
 
@@ -105,20 +106,12 @@ class RosArmIO:
         self.grip_pub.publish(A.gripper_command(left, right))
 
     def lookup(self, target, source, timeout):
-        import rospy
-        import tf2_ros
+        """The latest 4x4 ``source`` -> ``target`` (rats.ros_io.TfLookup: RatsError(PRECONDITION)
+        after ``timeout`` wall seconds without one)."""
         if self._tf is None:
-            self._tf_buffer = tf2_ros.Buffer()
-            self._tf = tf2_ros.TransformListener(self._tf_buffer)
-        t = self._tf_buffer.lookup_transform(target, source, rospy.Time(0), rospy.Duration(timeout))
-        tr, r = t.transform.translation, t.transform.rotation
-        x, y, z, w = r.x, r.y, r.z, r.w
-        T = np.eye(4)
-        T[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
-        T[:3, 3] = [tr.x, tr.y, tr.z]
-        return T
+            from rats.ros_io import TfLookup
+            self._tf = TfLookup()
+        return self._tf.lookup(target, source, None, timeout)
 
 
 # ---- Rose's base (rats_youbot.rose) ------------------------------------------------------------
@@ -160,9 +153,9 @@ def read_base_params(rospy, robot):
     kind = str(rospy.get_param("~localization", "fused"))
     initial = rospy.get_param("~initial_pose", None)
     laser_offset = [float(v) for v in rospy.get_param("~laser_offset", [0.28, 0.0, 0.0])]
-    bcfg = {k: type(v)(rospy.get_param("~base/" + k, v)) for k, v in B.BASE_DEFAULTS.items()}
-    lcfg = {k: type(v)(rospy.get_param("~localization/" + k, v)) for k, v in L.LOCALIZATION_DEFAULTS.items()}
-    io = {k: str(rospy.get_param("~" + k, v)) for k, v in BASE_TOPIC_DEFAULTS.items()}
+    bcfg = load_params(B.BASE_DEFAULTS, "~base/", rospy.get_param)
+    lcfg = load_params(L.LOCALIZATION_DEFAULTS, "~localization/", rospy.get_param)
+    io = load_params(BASE_TOPIC_DEFAULTS, "~", rospy.get_param)
     io.update(map_frame=str(rospy.get_param("~map_frame", lab_map.frame)),
               odom_frame=str(rospy.get_param("~odom_frame", robot + "/odom")),
               base_frame=str(rospy.get_param("~base_frame", robot + "/base_footprint")),
@@ -171,10 +164,6 @@ def read_base_params(rospy, robot):
               transform_tolerance=float(rospy.get_param("~transform_tolerance", 0.1)))
     localizer = L.make_localizer(kind, lab_map, laser_offset, initial, lcfg)
     return {"lab_map": lab_map, "map_file": map_file, "localizer": localizer, "base": bcfg, "io": io}
-
-
-def yaw_of_quaternion(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 class RosBaseIO:
@@ -303,7 +292,7 @@ LIGHT_TOPIC_DEFAULTS = {
 def read_light_params(rospy):
     """(light config, [(topic, "joint_states" | "odom")]) from the signal light's ~params."""
     from rats_youbot.light import LIGHT_DEFAULTS
-    cfg = {k: float(rospy.get_param("~" + k, v)) for k, v in LIGHT_DEFAULTS.items()}
+    cfg = load_params(LIGHT_DEFAULTS, "~", rospy.get_param)
     sources = []
     for key, kind in (("joint_states_topics", "joint_states"), ("odom_topics", "odom")):
         topics = rospy.get_param("~" + key, LIGHT_TOPIC_DEFAULTS[key])

@@ -213,3 +213,9 @@ def test_gripper_open_close_and_stop_on_object():
     with pytest.raises(A.LimitError, match="gripper_finger_joint_l"):
         g.move(0.02)
     assert len(fake.gripper_commands) == n
+
+
+def test_finger_travel_and_joint_speed_are_the_geometry_files():
+    from rats_ik import geometry
+    assert (A.GRIPPER_MIN, A.GRIPPER_MAX) == geometry.gripper_travel() == (0.0, 0.0115)
+    assert A.VELOCITY_LIMIT == geometry.velocity_limit() == pytest.approx(math.pi / 2)

@@ -13,7 +13,7 @@ class FakeRospy:
 
 
 def test_defaults_are_the_driver_topics_in_the_member_namespace():
-    robot, cfg, wcfg, gcfg, topics = read_params(FakeRospy({}), "rose")
+    robot, cfg, wcfg, gcfg, topics = read_params(FakeRospy({}), "rose", MEMBER_DEFAULTS)
     assert robot == "rose"
     assert cfg == MEMBER_DEFAULTS and wcfg == A.WATCHER_DEFAULTS and gcfg == A.GRIPPER_DEFAULTS
     assert topics["local_frame"] == "rose/arm_link_0"
@@ -26,7 +26,7 @@ def test_defaults_are_the_driver_topics_in_the_member_namespace():
 def test_overrides():
     robot, cfg, wcfg, gcfg, topics = read_params(FakeRospy({
         "~robot": "/youbot2", "~joint_states_topic": "/joint_states", "~tolerance": 0.02, "~max_resends": 3.0,
-        "~settle_time": 0.5, "~gripper/timeout": 9, "~lock_timeout": 0}), "dummy")
+        "~settle_time": 0.5, "~gripper/timeout": 9, "~lock_timeout": 0}), "dummy", MEMBER_DEFAULTS)
     assert robot == "youbot2" and topics["local_frame"] == "youbot2/arm_link_0"
     assert _resolve(robot, topics["joint_states_topic"]) == "/joint_states"      # absolute stays
     assert wcfg["tolerance"] == 0.02 and wcfg["max_resends"] == 3 and isinstance(wcfg["max_resends"], int)

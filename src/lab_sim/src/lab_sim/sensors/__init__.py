@@ -17,11 +17,19 @@ return within range_max.
 ROS-free building blocks (no master needed):
 
 - ``camera``: ``render(client, T_map_optical, cfg) -> (xyz (H, W, 3) float32, rgb uint8)``,
-  ``camera_config``, ``to_cloud_msg``, ``from_cloud_msg``, ``init_renderer``
+  ``camera_config``, ``init_renderer``
+- ``cloud``: ``to_cloud_msg``, ``from_cloud_msg``, ``pack_points`` (numpy only, no pybullet)
 - ``laser``: ``scan(client, T_map_laser, cfg, rng=None, noise_cfg=None, ignore_bodies=())``,
   ``laser_config``, ``scan_angles``, ``to_scan_msg``
 - ``noise``: ``noise_configs``, ``depth_sigma``, ``add_depth_noise``, ``add_laser_noise``,
   ``hawk_bias_offset``, ``apply_hawk_bias``
 - ``testing``: small pybullet scenes and ``look_at`` poses for tests and benchmarks
 """
-from lab_sim.sensors.publishers import CloudSensor, ScanSensor, make_sensors  # noqa: F401
+_PUBLISHERS = ("CloudSensor", "ScanSensor", "make_sensors")
+
+
+def __getattr__(name):  # lazy: ``lab_sim.sensors.cloud`` imports without pybullet
+    if name in _PUBLISHERS:
+        from lab_sim.sensors import publishers
+        return getattr(publishers, name)
+    raise AttributeError(name)

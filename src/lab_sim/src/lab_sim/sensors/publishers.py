@@ -3,13 +3,12 @@
 ``make_sensors(world, noise_cfg, rng)`` builds them from ``world.config`` (lab.yaml); the bridge
 calls ``maybe_publish(sim_time)`` on each one every loop iteration.
 """
-import math
 import time
 
 import numpy as np
 
 from lab_sim.sensors import camera, laser, noise
-from lab_sim.urdf import rot_rpy
+from rats.transforms import quat_to_matrix, rpy_to_matrix  # noqa: F401  (tests import them here)
 
 HAWK_TOPIC = "/hawk/depth_registered/points"
 HAWK_FRAME = "hawk_rgb_optical_frame"
@@ -35,24 +34,6 @@ def _to_sec(t):
 def _stamp(t):
     import rospy
     return t if hasattr(t, "to_sec") else rospy.Time.from_sec(float(t))
-
-
-def quat_to_matrix(q):
-    """Quaternion (x, y, z, w) -> 3x3 rotation."""
-    x, y, z, w = [float(c) for c in q]
-    n = math.sqrt(x * x + y * y + z * z + w * w)
-    if n < 1e-9:
-        raise ValueError("zero quaternion")
-    x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
-def rpy_to_matrix(rpy):
-    """R = Rz(yaw) Ry(pitch) Rx(roll) from [roll, pitch, yaw] (the URDF generator's rot_rpy)."""
-    r, pch, y = [float(c) for c in rpy]
-    return rot_rpy(r, pch, y)
 
 
 def pose_from_config(cfg):
