@@ -6,7 +6,11 @@
 Modules: ``protocol`` (JSON envelope), ``memory`` (global memory store), ``action`` (Action,
 Context, references), ``task`` (serial/parallel/fallback/retry tasks, task files),
 ``member`` (Member, run_member), ``client`` (RatsClient), ``contract_net``, ``core``
-(rats_core), ``console`` (the ``rats`` CLI), ``testing`` (FakeContext).
+(rats_core), ``console`` (the ``rats`` CLI), ``testing`` (FakeContext, start_group/stop_group).
+A member's ROS side: ``member_runtime`` (MemberRuntime, main) from ``goal_threads``,
+``memory_client`` (CoreMemory), ``registration`` (CoreLink: registration, heartbeat, epoch) and
+``inactivity``. Shared by every package: ``transforms`` (quaternion / rpy / matrix, ROS-free),
+``params`` (the typed ~param loader), ``ros_io`` (TfLookup, rospy logging).
 """
 from rats_msgs.error_codes import ErrorCode  # noqa: F401
 

@@ -28,7 +28,9 @@ from rats.action import Action
 from rats.core import Core
 from rats.errors import RatsError
 from rats.member import Member
-from rats.member_runtime import GoalThreads, _RospyLog, node_alive, pin_rosout_param
+from rats.goal_threads import GoalThreads
+from rats.registration import node_alive
+from rats.ros_io import RospyLog, pin_rosout_param
 from rats.memory import MemoryStore, decode_value
 
 
@@ -116,7 +118,7 @@ class CoreNode:
         self.front = Member(names.CORE_NODE, actions=[RunTask(), CheckTask(), Members(), CoreSafe()])
         self.front.core = self.core
         self.front.memory = memory
-        self.front.log = _RospyLog(rospy)
+        self.front.log = RospyLog(rospy)
         self.goals = GoalThreads(names.CORE_NODE, self.front.handle_goal)
         self.server = actionlib.ActionServer(names.action_ns(names.CORE_NODE), RatsAction, self.goals.on_goal,
                                              self.goals.on_cancel, auto_start=False)
@@ -222,7 +224,7 @@ class CoreNode:
 
 def main(argv=None):
     import sys
-    from rats.member_runtime import id_in_use
+    from rats.registration import id_in_use
     try:
         why = id_in_use(names.CORE_NODE, check_core=False)
     except RatsError as e:

@@ -194,7 +194,7 @@ class _StderrLog:
 
 
 def run_member(member_factory, argv=None):
-    """The whole main of a member node: ``run_member(Hawk)``. Returns the exit code (also exits)."""
+    """The whole main of a member node; returns its exit code (0; 2 a bad id; 3 the id is taken or
+    refused by the core), never exits itself: a node does ``sys.exit(run_member(Hawk))``."""
     from rats.member_runtime import main
-    code = main(member_factory, argv)
-    sys.exit(code)
+    return main(member_factory, argv)

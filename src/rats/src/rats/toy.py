@@ -95,4 +95,4 @@ class ToyMember(Member):
 
 def main():
     from rats.member import run_member
-    run_member(ToyMember)   # the id comes from __name:= (run_member), ~cost_scale from on_start
+    return run_member(ToyMember)   # the id comes from __name:= (run_member), ~cost_scale from on_start

@@ -1,0 +1,253 @@
+"""A member's link to the core: who is alive (the master, a node's XML-RPC), the duplicate-id
+check, and :class:`CoreLink` — registration, the heartbeat, the core's epoch and the core tasks
+that involve the member (rospy).
+
+Private parameters (read by rats.member_runtime.MemberRuntime):
+  ~core_timeout        s, the core counts as gone after this long without its heartbeat (5)
+  ~heartbeat_period    s, wall time between heartbeats (1)
+"""
+import json
+import threading
+import time
+import xmlrpc.client
+
+from rats_msgs.error_codes import ErrorCode
+
+from rats import names
+from rats.errors import RatsError
+
+
+class _TimeoutTransport(xmlrpc.client.Transport):
+    """XML-RPC over HTTP with a socket timeout for this connection only (socket.setdefaulttimeout
+    would change every socket the process opens meanwhile, rospy's included)."""
+
+    def __init__(self, timeout):
+        super().__init__()
+        self._timeout = timeout
+
+    def make_connection(self, host):
+        conn = super().make_connection(host)
+        conn.timeout = self._timeout
+        return conn
+
+
+def _proxy(uri, timeout):
+    return xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(timeout))
+
+
+def _ping_node(uri, timeout=1.0):
+    """True if the node's XML-RPC server at ``uri`` answers getPid within ``timeout`` s."""
+    try:
+        code, _msg, _pid = _proxy(uri, timeout).getPid("/rats_id_check")
+        return code == 1
+    except (OSError, xmlrpc.client.Error, ValueError):
+        return False
+
+
+def node_uri(node_name, caller_id, timeout=1.0):
+    """The XML-RPC URI of the running ``/<node_name>`` (the master knows it and it answers), else
+    None; each call is bounded by ``timeout`` s (a master behind a dead link must not block)."""
+    import rosgraph
+    try:
+        code, _msg, uri = _proxy(rosgraph.get_master_uri(), timeout).lookupNode(caller_id, "/" + node_name)
+    except (OSError, xmlrpc.client.Error, ValueError):
+        return None
+    return uri if code == 1 and _ping_node(uri, timeout) else None
+
+
+def node_alive(node_name, caller_id, timeout=1.0):
+    """True if the master knows ``/<node_name>`` and its XML-RPC server answers (bounded)."""
+    return node_uri(node_name, caller_id, timeout) is not None
+
+
+def id_in_use(member_id, check_core=True, timeout=2.0):
+    """Why ``member_id`` is taken (str), or "" if free. Asks the master and the core.
+
+    Must run BEFORE rospy.init_node: a new node with the same name would make the master shut
+    the older one down (SPEC §4).
+    """
+    import rosgraph
+    master = rosgraph.Master("/rats_id_check")
+    try:
+        uri = master.lookupNode("/" + member_id)
+    except rosgraph.MasterError:
+        uri = None
+    except (OSError, xmlrpc.client.Error) as e:
+        raise RatsError(ErrorCode.HARDWARE, "ROS master %s unreachable: %s" % (rosgraph.get_master_uri(), e))
+    if uri and _ping_node(uri, timeout / 2):
+        return "a node /%s is running at %s" % (member_id, uri)
+    if check_core:
+        try:
+            svc_uri = master.lookupService(names.REGISTER)
+        except (rosgraph.MasterError, OSError, xmlrpc.client.Error):
+            svc_uri = None
+        if svc_uri:
+            try:
+                import rospy
+                from rats_msgs.srv import Register
+                proxy = rospy.ServiceProxy(names.REGISTER, Register)
+                resp = proxy(member_id=member_id, json=json.dumps({"member_id": member_id, "check_only": True}))
+                if resp.error_code == ErrorCode.BUSY:
+                    return "the core says: %s" % resp.error_message
+            except Exception:  # a core that cannot answer cannot object
+                pass
+    return ""
+
+
+class CoreLink:
+    """Registration, heartbeat and epoch of one member (create after rospy.init_node, then
+    :meth:`start`).
+
+    Registers with the core (again whenever ``/rats_core/epoch`` or the core's heartbeat names a
+    new epoch), publishes the member's heartbeat every ``heartbeat_period`` s (wall) with the
+    state ``state()`` gives ("busy" | "safe" | "idle") and calls ``on_tick()`` after each one,
+    follows the core's heartbeat (``core_alive`` / ``core_gone`` / ``core_lost``) and the core
+    tasks that involve the member (``in_task``, from /rats_core/progress). A core that refuses
+    the id (BUSY) shuts the node down with ``refused`` set. :meth:`stop` unregisters."""
+
+    def __init__(self, rospy, member, heartbeat_period=names.HEARTBEAT_PERIOD_S, core_timeout=names.LOST_AFTER_S,
+                 state=lambda: "idle", on_tick=None):
+        from rats_msgs.msg import Heartbeat
+        from std_msgs.msg import String
+
+        self.rospy = rospy
+        self.member = member
+        self.heartbeat_period = float(heartbeat_period)
+        self.core_timeout = float(core_timeout)
+        self.state = state
+        self.on_tick = on_tick
+        self.epoch = ""                 # the epoch we are registered under
+        self.core_epoch = ""            # the latest epoch seen on /rats_core/epoch
+        self.last_core_heartbeat = 0.0  # monotonic
+        self.refused = ""
+        self.register_sent = False
+        self._stop = threading.Event()
+        self._register_now = threading.Event()
+        self._Heartbeat = Heartbeat
+
+        self.hb_pub = rospy.Publisher(names.HEARTBEAT, Heartbeat, queue_size=10)
+        rospy.Subscriber(names.HEARTBEAT, Heartbeat, self._on_heartbeat, queue_size=50)
+        rospy.Subscriber(names.EPOCH, String, self._on_epoch, queue_size=1)
+        self.tasks = set()   # core task runs that involve this member (from /rats_core/progress)
+        rospy.Subscriber(names.PROGRESS, String, self._on_progress, queue_size=100)
+        self._threads = []
+
+    def start(self):
+        self._threads = [threading.Thread(target=self._heartbeat_loop, name="rats-heartbeat", daemon=True),
+                         threading.Thread(target=self._register_loop, name="rats-register", daemon=True)]
+        for t in self._threads:
+            t.start()
+
+    # ---- core presence ----------------------------------------------------------------------
+    def core_alive(self):
+        return time.monotonic() - self.last_core_heartbeat < self.core_timeout
+
+    def core_gone(self):
+        """The core was seen and now is not: silent too long, or its node no longer answers."""
+        if self.last_core_heartbeat <= 0:
+            return False
+        if not self.core_alive():
+            return True
+        return not node_alive(names.CORE_NODE, self.rospy.get_name(), 0.5)
+
+    def core_lost(self):
+        """Cheap check for the heartbeat loop: the core was seen, and its heartbeat is older than
+        ``~core_timeout`` — or late by half a period and its node no longer answers (a killed core
+        is noticed within ~2 s instead of 5)."""
+        if self.last_core_heartbeat <= 0:
+            return False
+        age = time.monotonic() - self.last_core_heartbeat
+        if age >= self.core_timeout:
+            return True
+        return age > 1.5 * self.heartbeat_period and not node_alive(names.CORE_NODE, self.rospy.get_name(), 0.5)
+
+    def _on_heartbeat(self, msg):
+        if msg.member_id == names.CORE_NODE:
+            self.last_core_heartbeat = time.monotonic()
+            if msg.epoch and msg.epoch != self.epoch:
+                self.core_epoch = msg.epoch
+                self.tasks.clear()   # a new core runs none of the old core's tasks
+                self._register_now.set()
+
+    def _on_epoch(self, msg):
+        self.core_epoch = msg.data
+        self.last_core_heartbeat = time.monotonic()
+        if msg.data != self.epoch:
+            self._register_now.set()
+
+    def _on_progress(self, msg):
+        try:
+            e = json.loads(msg.data)
+        except ValueError:
+            return
+        if not isinstance(e, dict) or self.member.id not in (e.get("members") or []):
+            return
+        if e.get("event") == "task_start":
+            self.tasks.add(e.get("run"))
+        elif e.get("event") == "task_end":
+            self.tasks.discard(e.get("run"))
+
+    @property
+    def in_task(self):
+        if self.tasks and self.core_gone():
+            self.tasks.clear()
+        return bool(self.tasks)
+
+    # ---- registration and heartbeat -----------------------------------------------------------
+    def _register_loop(self):
+        from rats_msgs.srv import Register
+        rospy = self.rospy
+        proxy = rospy.ServiceProxy(names.REGISTER, Register)
+        payload = json.dumps(self.member.describe())
+        first = True
+        while not self._stop.is_set() and not rospy.is_shutdown():
+            need = not self.epoch or (self.core_epoch and self.core_epoch != self.epoch)
+            if need:
+                try:
+                    rospy.wait_for_service(names.REGISTER, timeout=0.5)
+                    self.register_sent = True    # the core may list us before we read its answer
+                    resp = proxy(member_id=self.member.id, json=payload)
+                    if resp.error_code == 0:
+                        self.epoch = resp.epoch
+                        self.core_epoch = self.core_epoch or resp.epoch
+                        self.last_core_heartbeat = time.monotonic()
+                        rospy.loginfo("%s: registered with %s (epoch %s)", self.member.id, names.CORE_NODE, resp.epoch)
+                    elif resp.error_code == ErrorCode.BUSY:
+                        self.refused = resp.error_message
+                        rospy.logfatal("%s: the core refused the id: %s; exiting", self.member.id, resp.error_message)
+                        rospy.signal_shutdown("member id refused by the core")
+                        return
+                    else:
+                        rospy.logwarn("%s: registration refused: %s", self.member.id, resp.error_message)
+                except rospy.ROSException:
+                    if first:
+                        rospy.loginfo("%s: no %s yet; serving actions alone (memory unavailable)",
+                                      self.member.id, names.CORE_NODE)
+                except (rospy.ServiceException, OSError) as e:
+                    rospy.logwarn("%s: registration failed: %s", self.member.id, e)
+                first = False
+            self._register_now.wait(0.5)
+            self._register_now.clear()
+
+    def _heartbeat_loop(self):
+        rospy = self.rospy
+        while not self._stop.wait(self.heartbeat_period) and not rospy.is_shutdown():
+            try:
+                self.hb_pub.publish(self._Heartbeat(stamp=rospy.Time.from_sec(time.time()),
+                                                    member_id=self.member.id, epoch=self.epoch, state=self.state()))
+            except rospy.ROSException:
+                return
+            if self.on_tick is not None:
+                self.on_tick()
+            # an epoch-less core (restarted) is noticed by the register loop
+
+    def stop(self):
+        """End the loops; unregister if we registered (or may have: the core may list us)."""
+        self._stop.set()
+        self._register_now.set()
+        if self.epoch or self.register_sent:   # a shutdown right after registering must unregister too
+            try:
+                from rats_msgs.srv import Unregister
+                self.rospy.ServiceProxy(names.UNREGISTER, Unregister)(member_id=self.member.id)
+            except Exception:
+                pass
