@@ -6,7 +6,7 @@ Peers: KDL ChainIkSolverPos_NR_JL (seeded at mid-limits, maxiter 100, eps 1e-6) 
 ChainIkSolverPos_LMA (seeded at mid-limits, maxiter 500, eps 1e-7: with its default 1e-5
 and weights (1, 1, 1, 0.01, 0.01, 0.01) it stops up to ~1e-3 rad off, which would count as failure), both on the chain that
 rats_ik.YoubotArm builds from THE geometry file (identical to lab_sim's URDF chain), run
-  * in C++ (rats_ik._core.kdl_ik_batch: a C++ loop over the batch, per-solve steady_clock), and
+  * in C++ (rats_ik._bench.kdl_ik_batch: a C++ loop over the batch, per-solve steady_clock), and
   * per call through PyKDL (python3-pykdl) on a subset.
 A solve succeeds when the result reproduces the pose to 1e-5 m / 1e-4 rad inside the limits.
 Goals: 100 % success, >= 100x faster than KDL's numeric solver, <= 2 us per solve in C++.
@@ -20,6 +20,7 @@ import numpy as np
 import PyKDL
 
 import rats_ik
+from rats_ik import _bench
 from _results import Emitter, sized
 
 POS_TOL, ROT_TOL = 1e-5, 1e-4
@@ -101,13 +102,13 @@ def main():
         idx = np.flatnonzero(configs == c)
         if not len(idx):
             continue
-        mean_c, each = arm._k.time_ik(Ts[idx], c, 5)
+        mean_c, each = _bench.time_ik(arm._k, Ts[idx], c, 5)
         ns_one[idx] = each
         mean_one += mean_c * len(idx) / args.n
         Q_one[idx] = arm._k.ik_batch(Ts[idx], c)[0]
     ok_one = successes(arm, Ts, Q_one)
     row("rats_ik ik (one configuration)", ok_one, ns_one, "batch-loop mean %.3f us" % (mean_one / 1000.0))
-    mean_all, ns_all = arm._k.time_ik_all(Ts, 5)
+    mean_all, ns_all = _bench.time_ik_all(arm._k, Ts, 5)
     Q_all, _ = arm.ik_all_batch(Ts)
     ok_all = successes(arm, Ts, Q_all)
     contains = np.abs(Q_all - Q[:, None]).max(axis=2)
@@ -117,7 +118,7 @@ def main():
     kdl = {}
     for name, solver, iters, eps in (("KDL ChainIkSolverPos_NR_JL (mid-limits seed)", "nr_jl", 100, 1e-6),
                                      ("KDL ChainIkSolverPos_LMA (mid-limits seed)", "lma", 500, 1e-7)):
-        Qk, rc, ns = arm._k.kdl_ik_batch(Ts, solver, mid, iters, eps)
+        Qk, rc, ns = _bench.kdl_ik_batch(arm._k, Ts, solver, mid, iters, eps)
         ok = successes(arm, Ts, Qk) & (rc >= 0)
         kdl[solver] = (ok, ns)
         anywhere = successes(arm, Ts, Qk, limits=False) & (rc >= 0)

@@ -23,6 +23,8 @@ set_target_properties(rats_ik PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # rats_ik._core for Python (merges with src/rats_ik/*.py).
 include(rats_pybind11)
 rats_add_pybind11_module(rats_ik_core bindings/rats_ik_py.cpp LINK_LIBRARIES rats_ik)
+# rats_ik._bench: the timing loops of bench/ik_bench.py, apart from the API.
+rats_add_pybind11_module(rats_ik_bench bindings/rats_ik_bench_py.cpp LINK_LIBRARIES rats_ik MODULE_NAME _bench)
 
 rats_add_gtest(rats_ik_gtest test/gtest/test_ik.cpp LINK_LIBRARIES rats_ik)
 

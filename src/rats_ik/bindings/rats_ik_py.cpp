@@ -1,22 +1,16 @@
-// pybind11 module rats_ik._core: the C++ kinematics core for Python. Every input is checked here
-// (shape, NaN/inf, orthonormal rotation) and a bad one raises ValueError with a message, so the
-// core itself can assume proper rigid transforms. The Python API lives in rats_ik/__init__.py.
-#include <chrono>
-#include <cmath>
-#include <sstream>
-#include <stdexcept>
+// pybind11 module rats_ik._core: the C++ kinematics core for Python. Every input is checked
+// (rats_ik_args.h: shape, NaN/inf, orthonormal rotation) and a bad one raises ValueError with a
+// message, so the core itself can assume proper rigid transforms. The Python API lives in
+// rats_ik/__init__.py; the benchmark's timing loops are the separate module rats_ik._bench.
+#include <algorithm>
 #include <string>
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <kdl/chainfksolverpos_recursive.hpp>
-#include <kdl/chainiksolverpos_lma.hpp>
-#include <kdl/chainiksolverpos_nr_jl.hpp>
-#include <kdl/chainiksolvervel_pinv.hpp>
-
 #include "rats_ik/youbot_kinematics.h"
+#include "rats_ik_args.h"
 
 namespace py = pybind11;
 using rats_ik::Config;
@@ -25,191 +19,7 @@ using rats_ik::kNumConfigs;
 using rats_ik::kNumJoints;
 using rats_ik::Status;
 using rats_ik::YoubotKinematics;
-
-namespace
-{
-using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-constexpr double kOrthoTol = 1e-6;
-
-std::string shapeOf(const py::array& a)
-{
-  std::ostringstream s;
-  s << "(";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i)
-    s << (i ? ", " : "") << a.shape(i);
-  s << (a.ndim() == 1 ? ",)" : ")");
-  return s.str();
-}
-
-// "what" or "what[index]" (index >= 0): the argument an error message names. Built only when
-// there is an error, so the batch loops do not format a string per element.
-std::string argName(const char* what, py::ssize_t index)
-{
-  return index < 0 ? std::string(what) : std::string(what) + "[" + std::to_string(index) + "]";
-}
-
-// Reads one 4x4 row-major pose; throws py::value_error naming the argument when it is no rigid
-// transform.
-KDL::Frame toFrame(const double* d, const char* what, py::ssize_t index = -1)
-{
-  for (int i = 0; i < 16; ++i)
-    if (!std::isfinite(d[i]))
-      throw py::value_error(argName(what, index) + " contains NaN or infinity");
-  if (std::fabs(d[12]) > 1e-9 || std::fabs(d[13]) > 1e-9 || std::fabs(d[14]) > 1e-9 || std::fabs(d[15] - 1.0) > 1e-9)
-    throw py::value_error(argName(what, index) + " is not a homogeneous transform: its last row must be [0, 0, 0, 1]");
-  double worst = 0.0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-    {
-      double s = 0.0;
-      for (int k = 0; k < 3; ++k)
-        s += d[4 * k + i] * d[4 * k + j];
-      worst = std::max(worst, std::fabs(s - (i == j ? 1.0 : 0.0)));
-    }
-  const double det = d[0] * (d[5] * d[10] - d[6] * d[9]) - d[1] * (d[4] * d[10] - d[6] * d[8]) +
-                     d[2] * (d[4] * d[9] - d[5] * d[8]);
-  if (worst > kOrthoTol || det < 0.0)
-  {
-    std::ostringstream s;
-    s << argName(what, index) << ": the rotation part is not orthonormal (max |R^T R - I| = " << worst << ", det = " << det
-      << "; tolerance " << kOrthoTol << ")";
-    throw py::value_error(s.str());
-  }
-  return KDL::Frame(KDL::Rotation(d[0], d[1], d[2], d[4], d[5], d[6], d[8], d[9], d[10]),
-                    KDL::Vector(d[3], d[7], d[11]));
-}
-
-KDL::Frame frameArg(const py::object& obj, const char* what)
-{
-  Array a = Array::ensure(obj);
-  if (!a)
-    throw py::value_error(std::string(what) + " must be a 4x4 array of numbers");
-  if (a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4)
-    throw py::value_error(std::string(what) + " must be a 4x4 homogeneous transform, got shape " + shapeOf(a));
-  return toFrame(a.data(), what);
-}
-
-// (N, 4, 4) poses.
-std::vector<KDL::Frame> framesArg(const py::object& obj, const char* what)
-{
-  Array a = Array::ensure(obj);
-  if (!a)
-    throw py::value_error(std::string(what) + " must be an (N, 4, 4) array of numbers");
-  if (a.ndim() != 3 || a.shape(1) != 4 || a.shape(2) != 4)
-    throw py::value_error(std::string(what) + " must have shape (N, 4, 4), got " + shapeOf(a));
-  std::vector<KDL::Frame> out(a.shape(0));
-  for (py::ssize_t i = 0; i < a.shape(0); ++i)
-    out[i] = toFrame(a.data() + 16 * i, what, i);
-  return out;
-}
-
-void jointsFrom(const double* d, JointVector* q, const char* what, py::ssize_t index = -1)
-{
-  for (int i = 0; i < kNumJoints; ++i)
-  {
-    if (!std::isfinite(d[i]))
-      throw py::value_error(argName(what, index) + " contains NaN or infinity");
-    (*q)[i] = d[i];
-  }
-}
-
-JointVector jointsArg(const py::object& obj, const char* what)
-{
-  Array a = Array::ensure(obj);
-  if (!a)
-    throw py::value_error(std::string(what) + " must be 5 joint angles (rad)");
-  if (a.ndim() != 1 || a.shape(0) != kNumJoints)
-    throw py::value_error(std::string(what) + " must be 5 joint angles (rad), got shape " + shapeOf(a));
-  JointVector q;
-  jointsFrom(a.data(), &q, what);
-  return q;
-}
-
-Array frameOut(const KDL::Frame& f, double* out = nullptr)
-{
-  Array a;
-  if (!out)
-  {
-    a = Array({ 4, 4 });
-    out = a.mutable_data();
-  }
-  for (int i = 0; i < 3; ++i)
-  {
-    for (int j = 0; j < 3; ++j)
-      out[4 * i + j] = f.M(i, j);
-    out[4 * i + 3] = f.p(i);
-  }
-  out[12] = out[13] = out[14] = 0.0;
-  out[15] = 1.0;
-  return a;
-}
-
-Array jointsOut(const JointVector& q)
-{
-  Array a(kNumJoints);
-  std::copy(q.begin(), q.end(), a.mutable_data());
-  return a;
-}
-
-Config configArg(int c)
-{
-  if (c < 0 || c >= kNumConfigs)
-    throw py::value_error("config must be 0..3 (front_elbow_up, front_elbow_down, back_elbow_up, back_elbow_down)");
-  return static_cast<Config>(c);
-}
-
-std::unique_ptr<JointVector> optionalJoints(const py::object& obj, const char* what)
-{
-  if (obj.is_none())
-    return nullptr;
-  return std::make_unique<JointVector>(jointsArg(obj, what));
-}
-
-KDL::JntArray toJnt(const JointVector& q)
-{
-  KDL::JntArray j(kNumJoints);
-  for (int i = 0; i < kNumJoints; ++i)
-    j(i) = q[i];
-  return j;
-}
-
-double nowNs()
-{
-  return static_cast<double>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
-}
-
-// Times solve(i) for i < n without the GIL: (mean ns per call of the best of `repeats` whole
-// loops, ns of each call timed alone). solve returns a value that is summed into a sink so the
-// optimiser cannot drop the work.
-template <class Solve>
-py::tuple timeSolves(py::ssize_t n, int repeats, Solve solve)
-{
-  py::array_t<double> each(n);
-  double* e = each.mutable_data();
-  double best_total = 1e300;
-  volatile double sink = 0.0;
-  {
-    py::gil_scoped_release release;
-    for (int r = 0; r < std::max(1, repeats); ++r)
-    {
-      const double t0 = nowNs();
-      for (py::ssize_t i = 0; i < n; ++i)
-        sink = sink + solve(i);
-      best_total = std::min(best_total, nowNs() - t0);
-    }
-    for (py::ssize_t i = 0; i < n; ++i)
-    {
-      const double t0 = nowNs();
-      const double v = solve(i);
-      e[i] = nowNs() - t0;
-      sink = sink + v;
-    }
-  }
-  return py::make_tuple(best_total / std::max<py::ssize_t>(1, n), each);
-}
-
-}  // namespace
+using namespace rats_ik_py;
 
 PYBIND11_MODULE(_core, m)
 {
@@ -390,69 +200,5 @@ PYBIND11_MODULE(_core, m)
              d["flipped"] = flipped;
              return d;
            },
-           py::arg("q_start"), py::arg("poses"), py::arg("symmetric_gripper") = false)
-      // ---- timing entry points for bench/ik_bench.py (C++ loops, no Python in the timed part) ----
-      .def("time_ik",
-           [](const YoubotKinematics& k, const py::object& Ts, int config, int repeats) {
-             const auto frames = framesArg(Ts, "poses");
-             const Config c = configArg(config);
-             JointVector q;
-             return timeSolves(frames.size(), repeats, [&](py::ssize_t i) {
-               k.ik(frames[i], c, &q);
-               return q[0];
-             });
-           },
-           py::arg("poses"), py::arg("config"), py::arg("repeats") = 5,
-           "(mean ns per solve of the best batch loop, per-solve ns array)")
-      .def("time_ik_all",
-           [](const YoubotKinematics& k, const py::object& Ts, int repeats) {
-             const auto frames = framesArg(Ts, "poses");
-             std::array<rats_ik::IkSolution, kNumConfigs> sols;
-             return timeSolves(frames.size(), repeats, [&](py::ssize_t i) {
-               k.ikAll(frames[i], &sols);
-               return sols[0].q[0];
-             });
-           },
-           py::arg("poses"), py::arg("repeats") = 5,
-           "all four configurations per pose: (mean ns per pose of the best batch loop, per-pose ns array)")
-      .def("kdl_ik_batch",
-           [](const YoubotKinematics& k, const py::object& Ts, const std::string& solver, const py::object& seed,
-              int max_iter, double eps) {
-             const auto frames = framesArg(Ts, "poses");
-             const JointVector q0 = jointsArg(seed, "seed");
-             if (solver != "nr_jl" && solver != "lma")
-               throw py::value_error("solver must be 'nr_jl' or 'lma'");
-             const py::ssize_t n = frames.size();
-             Array q({ n, py::ssize_t(kNumJoints) });
-             py::array_t<int> rc(n);
-             py::array_t<double> each(n);
-             {
-               py::gil_scoped_release release;
-               const KDL::Chain chain = k.chain();
-               KDL::JntArray lo(kNumJoints), hi(kNumJoints);
-               for (int j = 0; j < kNumJoints; ++j)
-               {
-                 lo(j) = k.params().lower[j];
-                 hi(j) = k.params().upper[j];
-               }
-               KDL::ChainFkSolverPos_recursive fk(chain);
-               KDL::ChainIkSolverVel_pinv vel(chain);
-               KDL::ChainIkSolverPos_NR_JL nr(chain, lo, hi, fk, vel, max_iter, eps);
-               KDL::ChainIkSolverPos_LMA lma(chain, eps, max_iter);
-               KDL::ChainIkSolverPos* ik = solver == "lma" ? static_cast<KDL::ChainIkSolverPos*>(&lma) : &nr;
-               const KDL::JntArray init = toJnt(q0);
-               KDL::JntArray out(kNumJoints);
-               for (py::ssize_t i = 0; i < n; ++i)
-               {
-                 const double t0 = nowNs();
-                 rc.mutable_data()[i] = ik->CartToJnt(init, frames[i], out);
-                 each.mutable_data()[i] = nowNs() - t0;
-                 for (int j = 0; j < kNumJoints; ++j)
-                   q.mutable_data()[kNumJoints * i + j] = out(j);
-               }
-             }
-             return py::make_tuple(q, rc, each);
-           },
-           py::arg("poses"), py::arg("solver"), py::arg("seed"), py::arg("max_iter") = 100, py::arg("eps") = 1e-6,
-           "KDL's numeric solvers over a batch: (q (N,5), return codes (N,), per-solve ns (N,))");
+           py::arg("q_start"), py::arg("poses"), py::arg("symmetric_gripper") = false);
 }
