@@ -13,28 +13,21 @@
        doc="every arm and gripper motion waits for the signal light's warn (5 s yellow blink when idle); false = move without it"/>
   <node if="$(arg signal_light)" name="signal_light" pkg="rats_youbot" type="signal_light" output="screen"/>
   <node if="$(arg dummy)" name="dummy" pkg="rats_youbot" type="dummy" output="screen">
-    <param name="robot" value="dummy"/>
+    <rosparam command="load" file="$(find rats_youbot)/config/dummy.yaml"/>
     <param name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
     <param name="require_light" value="$(arg require_light)"/>
   </node>
   <node if="$(arg rose)" name="rose" pkg="rats_youbot" type="rose" output="screen">
-    <param name="robot" value="rose"/>
-    <!-- pickup measures with the Eye and puts objects on the floor (map z = 0) -->
-    <param name="eye_id" value="eye"/>
-    <param name="surface_frame" value="map"/>
+    <!-- robot, the Eye for pickup, the floor for place, the heartbeat base_guard watches -->
+    <rosparam command="load" file="$(find rats_youbot)/config/rose.yaml"/>
     <param name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
     <param name="require_light" value="$(arg require_light)"/>
     <param name="localization" value="$(arg localization)"/>
     <param name="map_file" value="$(find rats_youbot)/config/lab_map.yaml"/>
     <rosparam if="$(eval initial_pose != '')" param="initial_pose" subst_value="true">$(arg initial_pose)</rosparam>
-    <!-- base_guard stops the base after 1 s without a heartbeat: beat 4 times as often as
-         the framework's 1 Hz so that load-induced jitter never trips it -->
-    <param name="heartbeat_period" value="0.25"/>
   </node>
   <!-- Rose's host, beside the driver (SPEC §10) -->
   <node if="$(arg base_guard)" name="base_guard" pkg="rats_youbot" type="base_guard" output="screen">
-    <param name="member" value="rose"/>
-    <param name="robot" value="rose"/>
-    <param name="timeout" value="1.0"/>
+    <rosparam command="load" file="$(find rats_youbot)/config/base_guard.yaml"/>
   </node>
 </launch>

@@ -1,0 +1,7 @@
+# nodes/rose (youbot.launch loads it): Rose's arm and base. Every other ~param keeps its default in
+# the code (rats_youbot.ros_io.read_params and read_base_params; rats.member_runtime.RUNTIME_DEFAULTS).
+robot: rose                   # (name) robot namespace: /rose/arm_1/..., /rose/cmd_vel, /rose/odom, /rose/scan
+eye_id: eye                   # (member id) pickup measures the object with this member's find_obj_near
+surface_frame: map            # (frame) place puts objects on the floor: map, z = surface_z (0 m)
+heartbeat_period: 0.25        # s (wall): base_guard stops the base after 1 s without a heartbeat, so
+                              # beat 4 times as often as the framework's 1 s that load jitter never trips it
