@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Run every RATS test suite and print one summary line: ``N passed, N failed``.
+"""Run every RATS test suite; the last line is ``N passed, N failed, N skipped``, the failed suites
+and test cases are listed just above it.
 
 Suites are discovered, so a package only has to put its tests in the usual places:
 

@@ -271,7 +271,7 @@ class BaseDriver:
                 best, t_best = rem, now
             elif self.closed_loop and now - t_best > cfg["stall_time"]:
                 raise BaseError("HARDWARE", "move_base: no progress for %.1f s at (%.3f, %.3f), %.3f m short "
-                                "(blocked? lab_sim reports contacts on /rose/lab_sim/rejected)"
+                                "(blocked? lab_sim reports contacts on /rose/lab_sim/contact)"
                                 % (cfg["stall_time"], p[0], p[1], rem))
             self.io.send(v[0], v[1], 0.0)
             v_sent = list(v)

@@ -272,3 +272,22 @@ def test_safe_action_reports_a_failed_safe_state():
     env = m.handle_goal(encode(make_envelope("dummy", "safe", {})))
     assert env["header"]["error_code"] == ErrorCode.HARDWARE
     m.call_safe_state("test")                   # the runtime's path logs and does not raise
+
+
+def test_the_readme_names_every_action_of_the_members():
+    import os
+    import re
+    from rats_youbot.light import SignalLightMember
+    from rats_youbot.rose import RoseMember
+    readme = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "README.md")
+    with open(readme) as f:
+        text = f.read()
+    documented = set()
+    for line in text.splitlines():
+        if line.startswith("| `"):                   # a table row: the ids in its first cell
+            documented.update(re.findall(r"`(\w+)`", line.split("|")[1]))
+        elif line.startswith("* `"):                 # a list item: its first id
+            documented.add(re.match(r"\* `(\w+)", line).group(1))
+    for member in (ArmMember("dummy"), RoseMember("rose"), SignalLightMember("signal_light")):
+        missing = sorted(set(member.actions) - documented)
+        assert not missing, "README.md has no table row or list item for %s's %s" % (member.id, missing)
