@@ -14,6 +14,7 @@ from rats.client import RatsClient
 from rats.member_runtime import CoreMemory
 from rats.ros_io import TfLookup
 from rats.transforms import msg_matrix as pose_matrix  # 4x4 of a geometry_msgs/Pose
+from rats.transforms import yaw_of_quat
 from rats_lab import scenario
 
 
@@ -83,9 +84,7 @@ class GroundTruth:
             p = self._poses.get("object")
         if p is None:
             return None
-        q = p.orientation
-        yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
-        return (p.position.x, p.position.y, p.position.z, yaw)
+        return (p.position.x, p.position.y, p.position.z, yaw_of_quat(p.orientation))
 
     def object_top_in_rose_arm(self, arm_frame="rose/arm_link_0", base_frame="rose/base_footprint"):
         """The object's top-face centre in Rose's arm frame: truth poses + Rose's own tf."""

@@ -19,7 +19,9 @@ import math
 import threading
 import time
 
+from rats import RatsError
 from rats.params import load_params
+from rats.ros_io import TfLookup
 from rats.transforms import yaw_of_quat as yaw_of_quaternion  # noqa: F401  (callers import it here)
 
 from rats_youbot import arm as A
@@ -189,8 +191,7 @@ class RosBaseIO:
         self.pose_pub = rospy.Publisher("~pose", PoseWithCovarianceStamped, queue_size=10)
         self._PoseMsg = PoseWithCovarianceStamped
         self.tf_pub = tf2_ros.TransformBroadcaster()
-        self._tf_buffer = tf2_ros.Buffer()
-        self._tf_listener = tf2_ros.TransformListener(self._tf_buffer)
+        self._tf = TfLookup()
         self.odom_sub = rospy.Subscriber(_resolve(robot, odom_topic), Odometry, self._on_odom, queue_size=20)
         self.scan_sub = rospy.Subscriber(_resolve(robot, scan_topic), LaserScan, self._on_scan, queue_size=2)
         self._stop = threading.Event()
@@ -213,13 +214,12 @@ class RosBaseIO:
             return
         import rospy
         try:
-            t = self._tf_buffer.lookup_transform(self.frames[2], frame, rospy.Time(0), rospy.Duration(0.5))
-        except Exception as e:
+            T = self._tf.lookup(self.frames[2], frame, None, 0.5)
+        except RatsError as e:
             rospy.logwarn_throttle(10.0, "rose base: no tf %s -> %s yet (%s); laser offset %s from ~laser_offset"
-                                   % (self.frames[2], frame, e, self.loc.laser_offset))
+                                   % (self.frames[2], frame, e.message, self.loc.laser_offset))
             return
-        tr, r = t.transform.translation, t.transform.rotation
-        self.loc.laser_offset = (tr.x, tr.y, yaw_of_quaternion(r))
+        self.loc.laser_offset = (T[0, 3], T[1, 3], math.atan2(T[1, 0], T[0, 0]))
         self._laser_frame = frame
 
     def _on_scan(self, msg):
