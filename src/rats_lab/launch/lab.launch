@@ -35,8 +35,9 @@
     <arg name="rose_yaw" value="$(arg rose_yaw)"/>
   </include>
 
-  <!-- RATS: the core (registry, global memory, task files) and the members that exist so far.
-       Dummy's and Rose's arm members and the signal light (rats_youbot) are here. -->
+  <!-- RATS: the core (registry, global memory, task files) and every member: the cameras hawk
+       and eye (rats_perception), the arms dummy and rose, Rose's base_guard and the signal light
+       (rats_youbot). -->
   <arg name="core" default="true" doc="start rats_core (coordinator and global memory)"/>
   <arg name="memory_file" default="" doc="global memory file; '' = $ROS_HOME/rats/memory.json"/>
   <arg name="members" default="true" doc="start the RATS members (hawk, eye)"/>
@@ -50,7 +51,7 @@
   <include if="$(arg members)" file="$(find rats_perception)/launch/perception.launch">
     <arg name="hawk_correction" value="$(arg hawk_correction)"/>
   </include>
-  <arg name="youbot_members" default="true" doc="start the arm members dummy and rose (rats_youbot: candle, fold, move_joints, move_to_pose, approach, gripper_open/close)"/>
+  <arg name="youbot_members" default="true" doc="start the arm members dummy and rose, base_guard and the signal light (rats_youbot; the actions: rats_youbot/README.md)"/>
   <include if="$(arg youbot_members)" file="$(find rats_youbot)/launch/youbot.launch">
     <arg name="localization" value="$(arg localization)"/>
     <arg name="initial_pose" value="$(eval '' if arg('rose_x') == 'nan' else '[%s, %s, %s]' % (arg('rose_x'), arg('rose_y'), arg('rose_yaw')))"/>
