@@ -65,7 +65,7 @@ class Fuzz(unittest.TestCase):
         cls.tmp = tempfile.mkdtemp(prefix="rats_fuzz_")
         cls.memory_file = os.path.join(cls.tmp, "memory.json")
         cls.core = start_group(["rosrun", "rats", "rats_core", "_memory_file:=" + cls.memory_file],
-                         os.path.join(cls.tmp, "core.log"))
+                               os.path.join(cls.tmp, "core.log"))
         cls.client = RatsClient(connect_timeout=20.0)
         cls.mset = rospy.ServiceProxy("/rats_core/memory/set", MemorySet)
         cls.mget = rospy.ServiceProxy("/rats_core/memory/get", MemoryGet)

@@ -52,7 +52,7 @@ from rats.handover import set_handover
 from rats_msgs.error_codes import ErrorCode
 
 from rats_youbot import negotiation as N
-from rats_youbot.member import POSE_SCHEMA, Approach, ArmAction, _qlist, to_pose_matrix
+from rats_youbot.member import POSE_SCHEMA, Approach, ArmAction, _qlist
 
 REQUIRED_ACTIONS = ("arm_base", "handover_prepare", "handover_approach", "handover_retreat", "gripper_open",
                     "gripper_close", "candle")
@@ -125,11 +125,7 @@ class HandoverPrepare(ArmAction):
 
     def plan(self, ctx, q_now):
         m = self.member
-        try:
-            T = to_pose_matrix(ctx.params["pose"])
-        except ValueError as e:
-            raise RatsError(ErrorCode.SCHEMA, "%s handover_prepare: %s" % (m.id, e))
-        T = m.to_local(T, ctx.params.get("frame", "map"))
+        T = m.goal_pose(ctx, self.id, "map")
         standoff = float(ctx.params.get("standoff", HANDOVER_DEFAULTS["standoff"]))
         step = float(ctx.params.get("step", HANDOVER_DEFAULTS["step"]))
         pre = T.copy()

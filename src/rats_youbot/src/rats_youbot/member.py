@@ -171,11 +171,7 @@ class MoveToPose(ArmAction):
     def plan(self, ctx, q_now):
         """(q, config, T_local) or RatsError; read-only."""
         m = self.member
-        try:
-            T = to_pose_matrix(ctx.params["pose"])
-        except ValueError as e:
-            raise RatsError(ErrorCode.SCHEMA, "%s move_to_pose: %s" % (m.id, e))
-        T = m.to_local(T, ctx.params.get("frame", "local"))
+        T = m.goal_pose(ctx, self.id, "local")
         try:
             p = rats_ik.plan(q_now, [T], symmetric_gripper=bool(ctx.params.get("symmetric_gripper", False)),
                              details=True)
@@ -379,6 +375,15 @@ class ArmMember(Member):
 
     def gripper_watcher(self):
         return A.GripperWatcher(self.io.send_gripper, self.io.fingers, self.io.clock, self.gripper_config)
+
+    def goal_pose(self, ctx, action, default_frame):
+        """The goal's ``pose`` (6-vector or 4x4) in the arm frame, from its ``frame`` (default
+        ``default_frame``): SCHEMA when it is no pose, PRECONDITION when tf has no transform."""
+        try:
+            T = to_pose_matrix(ctx.params["pose"])
+        except ValueError as e:
+            raise RatsError(ErrorCode.SCHEMA, "%s %s: %s" % (self.id, action, e))
+        return self.to_local(T, ctx.params.get("frame", default_frame))
 
     def to_local(self, T, frame):
         local = getattr(self.io, "local_frame", "arm_link_0")
