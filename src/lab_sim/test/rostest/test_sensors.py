@@ -20,7 +20,6 @@ import numpy as np
 import rosgraph
 import rospy
 import rostest
-import tf2_ros
 import yaml
 from brics_actuator.msg import JointPositions, JointValue
 from geometry_msgs.msg import PoseStamped
@@ -29,8 +28,9 @@ from sensor_msgs.msg import JointState, LaserScan, PointCloud2
 
 from lab_sim import testing
 from lab_sim.sensors.camera import camera_config, from_cloud_msg
-from lab_sim.sensors.publishers import quat_to_matrix
 from lab_sim.sensors.testing import rgb_to_hsv
+from rats.ros_io import TfLookup
+from rats.transforms import msg_matrix as matrix  # geometry_msgs Transform or Pose -> 4x4
 
 LAB = yaml.safe_load(open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
                                        "config", "lab.yaml")))
@@ -41,16 +41,6 @@ WALL_S = 60.0   # every wait is bounded in wall-clock seconds
 
 # lab_sim.testing's bounded poll, at 20 Hz here (some predicates ask the master)
 wait_until = functools.partial(testing.wait_until, period=0.05)
-
-
-def matrix(tr):
-    """geometry_msgs Transform or Pose -> 4x4."""
-    t = getattr(tr, "translation", None) or tr.position
-    q = getattr(tr, "rotation", None) or tr.orientation
-    T = np.eye(4)
-    T[:3, :3] = quat_to_matrix((q.x, q.y, q.z, q.w))
-    T[:3, 3] = [t.x, t.y, t.z]
-    return T
 
 
 def in_hsv_range(hsv, lo, hi):
@@ -84,8 +74,7 @@ class Sensors(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_lab_sim_sensors")
-        cls.tf = tf2_ros.Buffer()
-        cls.tfl = tf2_ros.TransformListener(cls.tf)
+        cls.tf = TfLookup()
         ok = wait_until(lambda: rosgraph.Master("/t").getSystemState() and
                         any(t == HAWK_TOPIC for t, _ in rospy.get_published_topics()), WALL_S)
         assert ok, "lab_sim does not publish %s" % HAWK_TOPIC
@@ -94,8 +83,7 @@ class Sensors(unittest.TestCase):
         cls.obj_cfg = LAB["object"]
 
     def lookup(self, target, source):
-        tr = self.tf.lookup_transform(target, source, rospy.Time(0), rospy.Duration(15.0))
-        return matrix(tr.transform)
+        return self.tf.lookup(target, source, None, 30.0)   # the latest, bounded in wall time
 
     def ground_truth(self, name):
         msg = rospy.wait_for_message("/lab_sim/ground_truth/" + name, PoseStamped, WALL_S)

@@ -18,6 +18,7 @@ from sensor_msgs.msg import LaserScan, PointCloud2
 
 from lab_sim.sensors import noise
 from lab_sim.sensors.camera import camera_config, from_cloud_msg
+from rats.ros_io import TfLookup
 
 import test_sensors as ts  # the helpers of the exact suite (same directory)
 
@@ -28,17 +29,14 @@ class SensorNoise(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_lab_sim_sensor_noise")
-        import tf2_ros
-        cls.tf = tf2_ros.Buffer()
-        cls.tfl = tf2_ros.TransformListener(cls.tf)
+        cls.tf = TfLookup()
         assert ts.wait_until(lambda: rospy.get_time() > 0.5, ts.WALL_S), "no /clock"
 
     def test_hawk_bias_field_and_depth_noise(self):
         depth_cfg, _, bias_cfg = noise.noise_configs(LAB["noise"])
         self.assertTrue(bias_cfg["enabled"] and depth_cfg["enabled"])
         cam = camera_config(LAB["cameras"]["hawk"])
-        tr = self.tf.lookup_transform("map", "hawk_rgb_optical_frame", rospy.Time(0), rospy.Duration(15))
-        T = ts.matrix(tr.transform)
+        T = self.tf.lookup("map", "hawk_rgb_optical_frame", None, 30.0)
         sub = ts.Latest(ts.HAWK_TOPIC, PointCloud2)
         try:
             msg = sub.wait(1)
