@@ -245,9 +245,14 @@ class Place(_ArmTask):
         if not all(math.isfinite(v) for v in vals):
             raise RatsError(ErrorCode.SCHEMA, "%s place: x, y, yaw must be finite" % m.id)
         T = m.to_local(rats_ik.pose(vals[0], vals[1], 0.0, 0.0, 0.0, vals[2]), frame)
-        S = m.to_local(rats_ik.pose(0.0, 0.0, c["surface_z"], 0.0, 0.0, 0.0), c["surface_frame"] or "local")
-        T[2, 3] = S[2, 3] + h / 2
+        T[2, 3] = self.surface_z(m) + h / 2
         return T
+
+    @staticmethod
+    def surface_z(m):
+        """The surface's height in the arm frame."""
+        c = m.pickup_config
+        return m.to_local(rats_ik.pose(0.0, 0.0, c["surface_z"], 0.0, 0.0, 0.0), c["surface_frame"] or "local")[2, 3]
 
     def held_offset(self, ctx, grasp, h):
         """(offset m along the tool x from the tool point to the object's centre, tool point depth
@@ -272,12 +277,16 @@ class Place(_ArmTask):
         (the object's long axis along the tool x either way) and never flipped afterwards."""
         m = self.member
         yaw = _yaw_of(Tc)
+        # the fingertips (the tool point) never go below the release height above the surface:
+        # fingers reaching past the object (a handover's receiver grips its whole height) let it
+        # drop the rest
+        z = max(Tc[2, 3] + h / 2 - depth, self.surface_z(m) + m.pickup_config["release_height"])
         if abs(offset) < 1e-4:
-            T = rats_ik.pose(Tc[0, 3], Tc[1, 3], Tc[2, 3] + h / 2 - depth, 0.0, math.pi, yaw)
+            T = rats_ik.pose(Tc[0, 3], Tc[1, 3], z, 0.0, math.pi, yaw)
             return (T, True) if self.reachable(T) else (None, True)
         best = None
         for psi in (yaw, yaw + math.pi):
-            T = rats_ik.pose(Tc[0, 3], Tc[1, 3], Tc[2, 3] + h / 2 - depth, 0.0, math.pi, psi)
+            T = rats_ik.pose(Tc[0, 3], Tc[1, 3], z, 0.0, math.pi, psi)
             T[:3, 3] -= offset * T[:3, 0]
             try:
                 p = rats_ik.plan(m.current_q(default=rats_ik.CANDLE), [self.above(T), T], details=True)
