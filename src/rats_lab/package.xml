@@ -19,11 +19,13 @@
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>rats_ik</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-rospkg</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <test_depend>rostest</test_depend>
-  <test_depend>rats_ik</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>
