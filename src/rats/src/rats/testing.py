@@ -98,3 +98,40 @@ def stop_group(proc, timeout=15.0, first=signal.SIGINT):
         except subprocess.TimeoutExpired:
             wait = min(wait, 5.0)
     return proc.poll()
+
+
+class Heartbeats:
+    """What each member runtime's heartbeat thread does, for a :class:`rats.core.Core` in a unit
+    test: ``core.heartbeat(id)`` for every id in ``members`` each ``period`` s (wall), from a thread
+    of its own. Without it fake members never beat, so a step that runs longer than the core's
+    ``lost_after`` (5 s; a negotiation on a loaded machine) makes them MEMBER_LOST although they
+    answer. ``stop()`` (or leaving the ``with`` block) ends the thread; ``stop(member)`` silences
+    one member, as a killed one would be."""
+
+    def __init__(self, core, members, period=0.5):
+        self.core, self.period = core, float(period)
+        self.members = set(members)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="fake-heartbeats", daemon=True)
+        self._thread.start()
+
+    def _run(self):
+        while True:
+            for m in sorted(self.members):
+                self.core.heartbeat(m)
+            if self._stop.wait(self.period):
+                return
+
+    def stop(self, member=None):
+        if member is not None:
+            self.members.discard(member)
+            return
+        self._stop.set()
+        self._thread.join(5.0)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.stop()
+        return False

@@ -13,6 +13,7 @@ from rats import RatsError
 from rats.core import Core
 from rats.handover import required_actions, set_handover
 from rats.memory import DictMemory
+from rats.testing import Heartbeats
 from rats_msgs.error_codes import ErrorCode
 from rats_youbot import handover as H
 from rats_youbot.member import ArmMember
@@ -99,21 +100,31 @@ class FakeLab:
 ACTIONS = list(H.REQUIRED_ACTIONS)
 
 
+_HEARTBEATS = []
+
+
 @pytest.fixture(autouse=True)
 def youbot_handover():
-    """The core's handover step = the youBot one for each test, the default again afterwards."""
+    """The core's handover step = the youBot one for each test, the default again afterwards;
+    the fake members' heartbeats end with the test."""
     step = H.register()
     yield step
     set_handover(None)
+    while _HEARTBEATS:
+        _HEARTBEATS.pop().stop()
 
 
 def make_core(lab):
+    """A core with dummy and rose registered; they beat like live members (their runtime's
+    heartbeat thread), so a negotiation slower than the core's 5 s loss timeout on a loaded
+    machine is still a negotiation, not MEMBER_LOST."""
     core = Core(DictMemory(), send=lab.send)
     for mid in ("dummy", "rose"):
         acts = ACTIONS + (["move_base", "loc"] if mid == "rose" else [])
         code, msg = core.register(mid, {"member_id": mid, "actions": [{"id": a, "description": a} for a in acts],
                                         "pid": 1, "host": "h"})
         assert code == 0, msg
+    _HEARTBEATS.append(Heartbeats(core, ("dummy", "rose")))
     return core
 
 
