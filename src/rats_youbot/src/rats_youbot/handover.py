@@ -52,7 +52,7 @@ from rats.handover import set_handover
 from rats_msgs.error_codes import ErrorCode
 
 from rats_youbot import negotiation as N
-from rats_youbot.member import POSE_SCHEMA, Approach, ArmAction, _qlist
+from rats_youbot.member import POSE_SCHEMA, Approach, ArmAction, _qlist, plan_to_pose
 
 REQUIRED_ACTIONS = ("arm_base", "handover_prepare", "handover_approach", "handover_retreat", "gripper_open",
                     "gripper_close", "candle")
@@ -124,19 +124,12 @@ class HandoverPrepare(ArmAction):
                              "dry_run": {"type": "boolean", "default": False}}}
 
     def plan(self, ctx, q_now):
-        m = self.member
-        T = m.goal_pose(ctx, self.id, "map")
-        standoff = float(ctx.params.get("standoff", HANDOVER_DEFAULTS["standoff"]))
-        step = float(ctx.params.get("step", HANDOVER_DEFAULTS["step"]))
-        pre = T.copy()
-        pre[:3, 3] -= standoff * T[:3, 2]
-        poses = [pre] + (list(rats_ik.linear_path(pre, T, step)) if standoff > 1e-9 else [])
-        try:
-            p = rats_ik.plan(q_now, poses, symmetric_gripper=True, details=True)
-        except rats_ik.UnreachableError as e:
-            what = "the stand-off pose" if e.index == 0 else "the linear stretch (pose %d of %d)" % (e.index, len(poses) - 1)
-            raise RatsError(ErrorCode.UNREACHABLE, "%s handover_prepare: %s is unreachable: %s" % (m.id, what, e))
-        return p.q[0], pre, p.q[-1]
+        """(q at the stand-off, the stand-off pose (local), q at the pose); read-only."""
+        p, _, poses = plan_to_pose(self.member, self.id, ctx, "map", q_now,
+                                   standoff=float(ctx.params.get("standoff", HANDOVER_DEFAULTS["standoff"])),
+                                   step=float(ctx.params.get("step", HANDOVER_DEFAULTS["step"])),
+                                   symmetric_gripper=True)
+        return p.q[0], poses[0], p.q[-1]
 
     def target(self, ctx, q_now):
         return self.plan(ctx, q_now)[0]

@@ -102,6 +102,32 @@ def _qlist(q):
     return [round(float(v), 6) for v in q]
 
 
+def plan_to_pose(member, what, ctx, default_frame, q_now, standoff=0.0, step=0.005, symmetric_gripper=False):
+    """The one planner of the pose actions (``move_to_pose``, ``handover_prepare``): the goal's
+    ``pose`` in its ``frame`` (:meth:`ArmMember.goal_pose`) → ``rats_ik.plan`` from ``q_now``.
+    With ``standoff`` > 0 the plan starts ``standoff`` m back along the pose's approach (z) axis
+    and continues linearly to the pose in ``step`` m waypoints. Returns (rats_ik plan with
+    details, T_local of the pose, the planned local poses). Read-only; RatsError SCHEMA (not a
+    pose), PRECONDITION (no tf), UNREACHABLE (naming the first pose out of reach)."""
+    m = member
+    T = m.goal_pose(ctx, what, default_frame)
+    poses = [T]
+    if standoff > 1e-9:
+        pre = T.copy()
+        pre[:3, 3] -= standoff * T[:3, 2]
+        poses = [pre] + list(rats_ik.linear_path(pre, T, step))
+    try:
+        p = rats_ik.plan(q_now, poses, symmetric_gripper=symmetric_gripper, details=True)
+    except rats_ik.UnreachableError as e:
+        if len(poses) == 1:
+            raise RatsError(ErrorCode.UNREACHABLE, "%s %s: %s" % (m.id, what, e))
+        where = "the stand-off pose" if e.index == 0 else "the linear stretch (pose %d of %d)" % (e.index, len(poses) - 1)
+        raise RatsError(ErrorCode.UNREACHABLE, "%s %s: %s is unreachable: %s" % (m.id, what, where, e))
+    except ValueError as e:
+        raise RatsError(ErrorCode.SCHEMA, "%s %s: %s" % (m.id, what, e))
+    return p, T, poses
+
+
 # ---- actions -----------------------------------------------------------------------------------
 class ArmAction(Action):
     """Base of the arm actions: ``target(ctx, q_now)`` → joint vector; move with the watcher."""
@@ -170,15 +196,8 @@ class MoveToPose(ArmAction):
 
     def plan(self, ctx, q_now):
         """(q, config, T_local) or RatsError; read-only."""
-        m = self.member
-        T = m.goal_pose(ctx, self.id, "local")
-        try:
-            p = rats_ik.plan(q_now, [T], symmetric_gripper=bool(ctx.params.get("symmetric_gripper", False)),
-                             details=True)
-        except rats_ik.UnreachableError as e:
-            raise RatsError(ErrorCode.UNREACHABLE, "%s move_to_pose: %s" % (m.id, e))
-        except ValueError as e:
-            raise RatsError(ErrorCode.SCHEMA, "%s move_to_pose: %s" % (m.id, e))
+        p, T, _ = plan_to_pose(self.member, self.id, ctx, "local", q_now,
+                               symmetric_gripper=bool(ctx.params.get("symmetric_gripper", False)))
         return p.q[0], p.configs[0], T
 
     def target(self, ctx, q_now):
