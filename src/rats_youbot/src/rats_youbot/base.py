@@ -49,10 +49,12 @@ BASE_DEFAULTS = {
     "clock_stall": 5.0,         # s (wall) without the motion clock advancing = simulator dead
     "footprint_margin": 0.03,   # m around Rose's footprint kept clear of walls and obstacles
     "path_step": 0.02,          # m between footprint checks along the path
-    "accel": 0.0,               # m/s^2 per axis the commanded speed may change (closed loop; 0 = no limit)
-    "holding_v_max": 0.15,      # m/s: v_max while the arm holds something (a gentle=True move) ...
-    "holding_accel": 0.1,       # m/s^2: ... and its acceleration limit, so the object stays in the
-                                # gripper (the handover rostest's figures; 0.25 m/s unramped dropped it)
+    "accel": 0.0,               # m/s^2 per axis the commanded speed may change (0 = no limit); the open loop
+                                # lengthens each axis' drive by v/a so its distance stays
+    "holding_v_max": 0.1,       # m/s per axis while the gripper holds something (a gentle=True move): in
+                                # lab_sim motion along the finger axis squeezes the fingers 3.3 mm at 0.1 m/s,
+                                # 5.6 mm at 0.15, pushes the eraser out at 0.2 and drops it at 0.3
+    "holding_accel": 0.1,       # m/s^2 per axis while holding: velocity changes ramp at most this fast
 }
 
 MoveResult = namedtuple("MoveResult", "x y yaw moves odom_error reached distance elapsed")
@@ -81,9 +83,45 @@ def base_frame(dx, dy, yaw):
     return c * dx + s * dy, -s * dx + c * dy
 
 
+def holding_config(cfg):
+    """The drive settings while the gripper holds something: ``v_max`` at most ``holding_v_max``,
+    ``accel`` = ``holding_accel`` (m/s², per axis; 0 = unlimited)."""
+    out = dict(cfg)
+    out["v_max"] = min(float(cfg["v_max"]), float(cfg["holding_v_max"]))
+    out["accel"] = float(cfg["holding_accel"])
+    return out
+
+
+def ramp(v_now, v_want, accel, dt):
+    """``v_want`` reached from ``v_now`` at most ``accel`` × ``dt`` per axis (accel 0 = at once)."""
+    if not accel or accel <= 0:
+        return list(v_want)
+    dv = accel * max(0.0, dt)
+    return [vn + max(-dv, min(dv, vw - vn)) for vn, vw in zip(v_now, v_want)]
+
+
+def open_loop_profile(d, cfg):
+    """(speed m/s signed, cut time s, end time s) of one axis' open-loop drive of ``d`` m: full speed
+    until the cut, then (with ``accel``) the ramp down ends at the end time; the ramps up and down
+    together lose v²/a, so the cut is d / v and the speed is lowered to √(d·a) when d < v²/a."""
+    if abs(d) <= 0:
+        return 0.0, 0.0, 0.0
+    v = axis_speed(d, cfg)
+    a = float(cfg.get("accel") or 0.0)
+    if a <= 0:
+        t = abs(d) / v
+        return math.copysign(v, d), t, t
+    v = min(v, math.sqrt(abs(d) * a))
+    t = abs(d) / v
+    return math.copysign(v, d), t, t + v / a
+
+
 def planned_time(bx, by, cfg):
     """Motion time (s) of one drive of (bx, by) m along the base axes at the per-axis speeds
-    (each axis slows down proportionally towards its target, never below v_min)."""
+    (each axis slows down proportionally towards its target, never below v_min; with ``accel``
+    plus the ramp up to v_max)."""
+    a = float(cfg.get("accel") or 0.0)
+    t_ramp = float(cfg["v_max"]) / a if a > 0 else 0.0
     t = 0.0
     for d in (abs(bx), abs(by)):
         if d <= cfg["axis_done"]:
@@ -93,7 +131,7 @@ def planned_time(bx, by, cfg):
         cruise = max(0.0, d - d_slow) / cfg["v_max"]
         d_min = cfg["v_min"] / cfg["gain"]
         slow = math.log(max(min(d, d_slow), d_min) / d_min) / cfg["gain"] + d_min / cfg["v_min"]
-        t = max(t, cruise + slow if v0 >= cfg["v_min"] else d / cfg["v_min"])
+        t = max(t, t_ramp + (cruise + slow if v0 >= cfg["v_min"] else d / cfg["v_min"]))
     return t
 
 
@@ -127,19 +165,9 @@ class BaseDriver:
     def move(self, target, tolerance=None, max_moves=None, cancel=None, progress=None, before_drive=None,
              gentle=False):
         """Drive to ``target`` (x, y) in the map; MoveResult, BaseError on failure (the base is
-        stopped before it raises). ``gentle``: at ``holding_v_max`` / ``holding_accel`` (the arm
-        holds something)."""
-        if not gentle:
-            return self._move(target, tolerance, max_moves, cancel, progress, before_drive)
-        saved = self.cfg
-        self.cfg = dict(saved, v_max=min(saved["v_max"], saved["holding_v_max"]), accel=saved["holding_accel"])
-        try:
-            return self._move(target, tolerance, max_moves, cancel, progress, before_drive)
-        finally:
-            self.cfg = saved
-
-    def _move(self, target, tolerance, max_moves, cancel, progress, before_drive):
-        cfg = self.cfg
+        stopped before it raises). ``gentle``: the gripper holds something — slower and with
+        ramped velocity changes (:func:`holding_config`)."""
+        cfg = holding_config(self.cfg) if gentle else self.cfg
         tol = cfg["tolerance"] if tolerance is None else float(tolerance)
         n_max = cfg["max_moves"] if max_moves is None else int(max_moves)
         tx, ty = float(target[0]), float(target[1])
@@ -159,7 +187,7 @@ class BaseDriver:
                 before_drive(moves)
             moves += 1
             try:
-                self._drive((tx, ty), cancel, progress, d0, moves)
+                self._drive((tx, ty), cancel, progress, d0, moves, cfg)
             finally:
                 self.stop()
             self._settle(cancel)
@@ -216,23 +244,22 @@ class BaseDriver:
                 return          # _check_io reports it
             clock.sleep(cfg["control_period"])
 
-    def _drive(self, target, cancel, progress, d0, move_no):
-        cfg, clock = self.cfg, self.io.clock
+    def _drive(self, target, cancel, progress, d0, move_no, cfg=None):
+        cfg, clock = cfg or self.cfg, self.io.clock
         self._wait_odometry(cancel)
         p = self.loc.pose()
         bx, by = base_frame(target[0] - p[0], target[1] - p[1], p[2])
-        plan_t = planned_time(bx, by, cfg) if self.closed_loop else max(
-            [abs(d) / axis_speed(d, cfg) for d in (bx, by) if abs(d) > 0] or [0.0])
+        # open loop: fixed per-axis speeds and durations from the estimate at the start
+        prof = [open_loop_profile(d, cfg) for d in (bx, by)]
+        plan_t = planned_time(bx, by, cfg) if self.closed_loop else max(pr[2] for pr in prof)
         timeout = cfg["timeout_factor"] * plan_t + cfg["timeout_margin"]
         wall_bound = cfg["wall_factor"] * timeout + cfg["wall_margin"]
         t_start, w_start = clock.now(), clock.wall()
         w_clock, t_clock = w_start, t_start
-        # open loop: fixed per-axis speeds and durations from the estimate at the start
-        v_open = [math.copysign(axis_speed(d, cfg), d) if abs(d) > 0 else 0.0 for d in (bx, by)]
-        t_open = [abs(d) / abs(v) if v else 0.0 for d, v in zip((bx, by), v_open)]
+        accel = float(cfg.get("accel") or 0.0)
+        v_sent, t_sent = [0.0, 0.0], t_start
         done = [abs(bx) <= cfg["axis_done"], abs(by) <= cfg["axis_done"]]
         best, t_best = math.hypot(bx, by), t_start
-        v_sent = [0.0, 0.0]
         while True:
             if cancel is not None and cancel():
                 self.stop()
@@ -255,14 +282,10 @@ class BaseDriver:
                     elif abs(r) > cfg["axis_restart"]:
                         done[i] = False
                     v.append(0.0 if done[i] else math.copysign(axis_speed(r, cfg), r))
-                if cfg["accel"] > 0:   # ramp: the commanded speed changes by at most accel per period
-                    dv = cfg["accel"] * cfg["control_period"]
-                    v = [vs + max(-dv, min(dv, vi - vs)) for vi, vs in zip(v, v_sent)]
-                    done = [d and abs(vi) < 1e-9 for d, vi in zip(done, v)]
             else:
-                v = [vi if el < ti else 0.0 for vi, ti in zip(v_open, t_open)]
-                done = [el >= ti for ti in t_open]
-            if all(done):
+                v = [vi if el < cut else 0.0 for vi, cut, _ in prof]
+                done = [el >= end for _, _, end in prof]
+            if all(done) and (not accel or not any(v_sent)):
                 return
             if el > timeout or clock.wall() - w_start > wall_bound:
                 raise BaseError("TIMEOUT", "move_base: drive %d not finished after %.1f s (planned %.1f s)"
@@ -273,8 +296,11 @@ class BaseDriver:
                 raise BaseError("HARDWARE", "move_base: no progress for %.1f s at (%.3f, %.3f), %.3f m short "
                                 "(blocked? lab_sim reports contacts on /rose/lab_sim/contact)"
                                 % (cfg["stall_time"], p[0], p[1], rem))
+            if accel:
+                v = ramp(v_sent, v, accel, now - t_sent)
+                v = [0.0 if abs(x) < 1e-9 else x for x in v]
+            v_sent, t_sent = list(v), now
             self.io.send(v[0], v[1], 0.0)
-            v_sent = list(v)
             clock.sleep(cfg["control_period"])
 
     def _settle(self, cancel):

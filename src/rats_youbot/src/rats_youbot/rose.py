@@ -75,7 +75,7 @@ class MoveBase(Action):
         x, y = ctx.params.get("x", p[0]), ctx.params.get("y", p[1])
         if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in (x, y)):
             return 1.0
-        cfg = m.base_config
+        cfg = B.holding_config(m.base_config) if m.holding else m.base_config
         bx, by = B.base_frame(x - p[0], y - p[1], p[2])
         return B.planned_time(bx, by, cfg) + cfg["settle_scans"] * 0.1 + 0.5
 

@@ -189,6 +189,51 @@ def test_thesis_open_loop_drive(lab_map):
     assert truth_error(base, (1.6, 2.4)) > 0.1    # the thesis' weakness on long y moves
 
 
+def _timed_commands(base):
+    """base.send also records (motion time, vx, vy)."""
+    log, send = [], base.send
+
+    def timed(vx, vy, wz):
+        log.append((base.clock.now(), vx, vy))
+        send(vx, vy, wz)
+    base.send = timed
+    return log
+
+
+def _assert_ramped(log, v_max, accel):
+    """Every command within v_max per axis, every change of it within accel x the time since the last."""
+    assert log and all(max(abs(vx), abs(vy)) <= v_max + 1e-9 for _, vx, vy in log)
+    for (t0, x0, y0), (t1, x1, y1) in zip(log, log[1:]):
+        assert max(abs(x1 - x0), abs(y1 - y0)) <= accel * (t1 - t0) + 1e-9, (t0, t1, x0, x1, y0, y1)
+
+
+def test_holding_drives_slower_and_ramps_its_velocity(lab_map):
+    """While the gripper holds something move_base keeps holding_v_max (m/s per axis) and changes
+    its velocity at most holding_accel (m/s^2) per axis, and still ends within 2 cm (fused)."""
+    cfg = B.BASE_DEFAULTS
+    clock, base, loc, driver = setup_base(lab_map, slip_y=0.3, short_x=0.07)
+    log = _timed_commands(base)
+    res = driver.move((1.6, 2.4), gentle=True)
+    assert res.reached and truth_error(base, (1.6, 2.4)) < 0.02
+    _assert_ramped(log, cfg["holding_v_max"], cfg["holding_accel"])
+    assert max(abs(vy) for _, _, vy in log) == pytest.approx(cfg["holding_v_max"])
+    clock, base, loc, driver = setup_base(lab_map, slip_y=0.3, short_x=0.07)
+    log = _timed_commands(base)
+    driver.move((1.6, 2.4))
+    assert max(abs(vy) for _, _, vy in log) == pytest.approx(cfg["v_max"])     # not holding: as before
+
+
+@pytest.mark.parametrize("target", [(1.6, 2.4), (1.3, 1.15), (1.48, 1.2)])
+def test_holding_open_loop_still_covers_the_planned_distance(lab_map, target):
+    """The thesis' open loop drives each axis for a time; with the holding ramps that time grows
+    by v / a (and the speed drops to sqrt(d a) on short moves) so an exact base still arrives."""
+    clock, base, loc, driver = setup_base(lab_map, kind="thesis", slip_y=0.0, short_x=0.0, yaw_per_m=0.0)
+    log = _timed_commands(base)
+    driver.move(target, max_moves=1, gentle=True)
+    _assert_ramped(log, B.BASE_DEFAULTS["holding_v_max"], B.BASE_DEFAULTS["holding_accel"])
+    assert truth_error(base, target) < 0.006
+
+
 @pytest.mark.parametrize("target,reason", [((float("nan"), 1.0), "SCHEMA"), ((1.6, float("inf")), "SCHEMA"),
                                            ((6.0, 1.0), "UNREACHABLE"), ((0.1, 1.2), "UNREACHABLE"),
                                            ((2.0, 3.3), "UNREACHABLE"), ((1.6, 3.2), "UNREACHABLE")])
