@@ -166,6 +166,47 @@ def within(q, target, tolerance, sum_sq_tolerance):
     return m <= tolerance and s <= sum_sq_tolerance
 
 
+# ---- linear motions through an unsynchronised driver ----------------------------------------------
+def driver_path(q_from, q_to, samples=8):
+    """Joint vectors (samples, 5) the arm passes on its way from ``q_from`` to ``q_to`` when every
+    joint runs at the same top speed and stops at its own target (the youBot driver's joint
+    controllers are not synchronised; lab_sim moves each setpoint at the velocity limit): the
+    joint with the smallest step arrives first, the largest last."""
+    q_from, q_to = np.asarray(q_from, float), np.asarray(q_to, float)
+    d = q_to - q_from
+    span = float(np.max(np.abs(d)))
+    s = np.linspace(0.0, span, samples + 2)[1:-1]
+    return q_from[None] + np.sign(d)[None] * np.minimum(np.abs(d)[None], s[:, None])
+
+
+def _segment_distance(P, a, b):
+    """Distances (N,) of points P (N, 3) from the segment a-b."""
+    ab = b - a
+    n = float(ab @ ab)
+    t = np.zeros(len(P)) if n <= 0 else np.clip((P - a) @ ab / n, 0.0, 1.0)
+    return np.linalg.norm(P - (a[None] + t[:, None] * ab[None]), axis=1)
+
+
+def via_points(q_from, q_to, tool_points, tolerance, max_parts=64, samples=8):
+    """Joint vectors to command on the way from ``q_from`` to ``q_to`` (``q_to`` itself not
+    included) so that the tool point stays within ``tolerance`` (m) of the straight segment
+    between their tool points although the driver moves every joint at its own pace
+    (:func:`driver_path`): the step is cut into equal joint-space parts, their number doubled
+    until every part's driver path (and its end) is within the tolerance, at most ``max_parts``.
+    ``tool_points(Q (N, 5))`` → (N, 3) tool points (forward kinematics). Near a stretched arm a
+    5 mm step of a linear approach can be 0.1 rad of the elbow and sweep the fingers 18 mm off
+    the line (issue 10: Dummy's fingers into Rose's)."""
+    q_from, q_to = np.asarray(q_from, float), np.asarray(q_to, float)
+    a, b = (np.asarray(p, float) for p in tool_points(np.stack([q_from, q_to])))
+    n = 1
+    while True:
+        ends = q_from[None] + (q_to - q_from)[None] * (np.arange(n + 1) / n)[:, None]
+        Q = np.concatenate([driver_path(ends[k], ends[k + 1], samples) for k in range(n)] + [ends[1:-1]])
+        if n >= max_parts or float(np.max(_segment_distance(np.asarray(tool_points(Q), float), a, b))) <= tolerance:
+            return [e for e in ends[1:-1]]
+        n *= 2
+
+
 # ---- brics_actuator messages -------------------------------------------------------------------
 def _brics():
     from brics_actuator.msg import JointPositions, JointValue
@@ -273,14 +314,18 @@ class ArmWatcher:
         r = self.joints()
         return None if r is None else np.asarray(r[0], float)
 
-    def move(self, target, cancel=None, progress=None, q_start=None):
+    def move(self, target, cancel=None, progress=None, q_start=None, via=()):
         """Watch one motion to ``target`` (5 rad). Raises LimitError (nothing sent) for a target
         beyond the limits; otherwise returns a MoveResult (reached or why not).
 
         ``cancel()`` → True stops the wait (the arm is then told to hold where it is);
-        ``progress(fraction, q)`` is called on every reading."""
+        ``progress(fraction, q)`` is called on every reading. ``via``: joint vectors commanded
+        first, one after the other, each for the time its largest step takes at ``velocity``
+        (no wait for them to be reached: the joints move together through them, see
+        :func:`via_points`)."""
         c = self.cfg
         target = check_arm_limits(target, self.lower, self.upper)
+        via = [check_arm_limits(v, self.lower, self.upper) for v in via]
         reading = self.joints()
         start = np.asarray(reading[0], float) if reading is not None else (
             np.asarray(q_start, float) if q_start is not None else None)
@@ -292,6 +337,20 @@ class ArmWatcher:
             timeout = motion_timeout(start, target, c)
         d0 = errors(start, target)[0] if start is not None else None
         wait = _Wait(self.clock, c, timeout)
+        prev = start
+        for v in via:
+            self.send(v)
+            t_end = self.clock.now() + (errors(prev, v)[0] / c["velocity"] if prev is not None else 0.0)
+            prev = v
+            while self.clock.now() < t_end:
+                reading = self.joints()
+                why = wait.check(reading, cancel)
+                if why is not None:
+                    q = None if reading is None else np.asarray(reading[0], float)
+                    if why == CANCELED and q is not None:
+                        self._hold(q)
+                    return self._result(why, q, target, 0, wait)
+                self.clock.sleep(c["period"])
         command = target.copy()
         self.send(command)
         resends = 0

@@ -42,6 +42,8 @@ MEMBER_DEFAULTS = {
     "approach_step": 0.005,          # m, waypoint spacing
     "feedback_period": 0.2,          # s wall between progress messages
     "projection_tolerance": 0.001,   # m / rad: a pose moved more than this by the 5-DOF projection is "projected"
+    "linear_tolerance": 0.001,       # m: linear motions (approach, retreat) stay this close to their line between
+                                     # waypoints although the driver's joints are not synchronised (arm.via_points)
     "require_light": True,           # every motion waits for the signal light's warn (PRECONDITION without it)
     "light_id": "signal_light",      # member id of the signal light
     "light_timeout": 60.0,           # s wall: bound of one warn (the blink is 5 s of sim time)
@@ -92,6 +94,11 @@ def to_pose_matrix(value):
             raise ValueError("pose last row must be [0, 0, 0, 1]")
         return a
     raise ValueError("pose must be [x, y, z, roll, pitch, yaw] or a 4x4 matrix, got shape %s" % (a.shape,))
+
+
+def _tool_points(Q):
+    """Tool points (N, 3) in arm_link_0 of joint vectors Q (N, 5)."""
+    return rats_ik.fk_batch(np.asarray(Q, float))[:, :3, 3]
 
 
 def _pose_list(T):
@@ -258,8 +265,11 @@ class Approach(ArmAction):
             qs, T1 = self.waypoints(ctx, q_now)
             n = len(qs)
             res, resends, elapsed = None, 0, 0.0
+            prev, tol = m.intended_q(q_now), float(m.config["linear_tolerance"])
             for i, q in enumerate(qs):
-                res = m.move_arm(q, ctx, progress_range=(i / n, (i + 1) / n), what="waypoint %d/%d" % (i + 1, n))
+                via = A.via_points(prev, q, _tool_points, tol)
+                res = m.move_arm(q, ctx, progress_range=(i / n, (i + 1) / n), what="waypoint %d/%d" % (i + 1, n), via=via)
+                prev = q
                 resends += res.resends
                 elapsed += res.elapsed
             q_end = res.q if res is not None else q_now
@@ -368,11 +378,15 @@ class ArmMember(Member):
 
     @property
     def holding(self):
-        """True after gripper_close stopped on something; unknown (after a start) is inferred
-        from the finger width — a half-closed gripper counts as holding (candle is safe)."""
+        """True after gripper_close stopped on something, as long as the fingers still stand on it
+        (closed below ``holding_min_width`` since = the object slipped out of them); unknown
+        (after a start) is inferred from the finger width — a half-closed gripper counts as
+        holding (candle is safe)."""
+        f = self.io.fingers() if self.io is not None else None
         if self._holding is None:
-            f = self.io.fingers() if self.io is not None else None
             return bool(f is not None and self.gripper_watcher().holding(f[0]))
+        if self._holding and f is not None and float(np.sum(f[0])) < self.gripper_watcher().cfg["holding_min_width"]:
+            return False
         return self._holding
 
     @holding.setter
@@ -482,8 +496,9 @@ class ArmMember(Member):
             raise RatsError(ErrorCode.PRECONDITION, "%s: no %s motion without the signal light %r (%s); "
                             "~require_light false moves without it" % (self.id, what, light, e.message))
 
-    def move_arm(self, q, ctx=None, progress_range=(0.0, 1.0), what="moving"):
-        """Watch one arm motion; RatsError on any failure. Returns the MoveResult."""
+    def move_arm(self, q, ctx=None, progress_range=(0.0, 1.0), what="moving", via=()):
+        """Watch one arm motion (through the joint vectors ``via`` first, see ArmWatcher.move);
+        RatsError on any failure. Returns the MoveResult."""
         lo, hi = progress_range
         last = [-1e9]
 
@@ -496,7 +511,7 @@ class ArmMember(Member):
         self.before_motion(ctx, "arm")
         try:
             res = self.watcher().move(q, cancel=ctx.cancel_requested if ctx is not None else None,
-                                      progress=progress)
+                                      progress=progress, via=via)
         except A.LimitError as e:
             raise RatsError(ErrorCode.UNREACHABLE, "%s: %s" % (self.id, e))
         if not res.reached:

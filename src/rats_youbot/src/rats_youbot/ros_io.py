@@ -13,7 +13,8 @@ Private params (defaults; topic names are relative to the robot namespace ``/<~r
   ~gripper/<key>          the gripper watcher (rats_youbot.arm.GRIPPER_DEFAULTS: tolerance 0.0005 m,
                           stall_time 0.3 s, timeout 5 s, holding_min_width 0.002 m, ...)
   ~lock_timeout 1 s, ~safe_lock_timeout 30 s, ~approach_distance 0.04 m, ~approach_step 0.005 m,
-  ~feedback_period 0.2 s, ~projection_tolerance 0.001   (rats_youbot.member.MEMBER_DEFAULTS)
+  ~feedback_period 0.2 s, ~projection_tolerance 0.001, ~linear_tolerance 0.001 m
+                          (rats_youbot.member.MEMBER_DEFAULTS)
 """
 import math
 import threading

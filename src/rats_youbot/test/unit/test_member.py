@@ -121,9 +121,12 @@ def test_approach_eight_steps_of_5mm_and_retreat():
     res = m.actions["approach"].execute(ctx)
     assert res["waypoints"] == 8
     assert len(arm.arm_commands) - n0 >= 8
-    cmds = [rats_ik.fk(q)[:3, 3] for q in arm.arm_commands[n0:n0 + 8]]
-    steps = np.diff(np.vstack([APPROACH_START[:3, 3]] + cmds), axis=0)
-    assert np.allclose(steps, [0, 0, -0.005], atol=1e-6)      # straight down along the gripper z
+    pts = np.array([rats_ik.fk(q)[:3, 3] for q in arm.arm_commands[n0:]]) - APPROACH_START[:3, 3]
+    # the 8 waypoints 5 mm apart straight down along the gripper z, via points between them
+    # (ArmWatcher.move via) within linear_tolerance of that line
+    for k in range(1, 9):
+        assert np.min(np.linalg.norm(pts - [0, 0, -0.005 * k], axis=1)) < 1e-6, k
+    assert np.all(np.linalg.norm(pts[:, :2], axis=1) <= m.config["linear_tolerance"] + 1e-9)
     assert np.allclose(rats_ik.fk(arm.q)[:3, 3], APPROACH_START[:3, 3] + [0, 0, -0.04], atol=0.005)
     prog = [p for p, _, _ in ctx.feedback_log]
     assert prog == sorted(prog) and prog[-1] == pytest.approx(1.0)
@@ -291,3 +294,34 @@ def test_the_readme_names_every_action_of_the_members():
     for member in (ArmMember("dummy"), RoseMember("rose"), SignalLightMember("signal_light")):
         missing = sorted(set(member.actions) - documented)
         assert not missing, "README.md has no table row or list item for %s's %s" % (member.id, missing)
+
+
+def test_holding_ends_when_the_fingers_close_past_the_object():
+    """The object slipping out of a closed gripper shows in the joint states: the fingers close
+    below holding_min_width, and the member no longer counts as holding (fold is allowed again)."""
+    clock = FakeClock()
+    arm = FakeArm(clock, q=rats_ik.CANDLE, fingers=(0.008, 0.008))
+    m = ArmMember("dummy", io=arm.io(), config={"require_light": False})
+    m.holding = True
+    assert m.holding
+    arm.f[:] = 0.0003           # slipped out: the fingers went on closing
+    assert not m.holding
+
+
+@pytest.mark.parametrize("tolerance,within", [(0.001, True), (1.0, False)])
+def test_linear_approach_stays_on_its_line_near_the_stretched_arm(tolerance, within):
+    """The driver moves each joint at its own pace (FakeArm as lab_sim: every joint at the
+    velocity limit, each stopping at its target). Near the stretched arm a 5 mm step of the
+    approach is up to 0.13 rad of the elbow: commanded at once, the fingers swept 16 mm off the
+    line (Dummy's into Rose's in lab_sim's give handover). Through via points (linear_tolerance
+    1 mm) the tool point stays within 1.5 mm of the line; without them (tolerance 1 m) it does not."""
+    q0 = [2.9496, 2.0711, -1.379, 1.2539, 2.9234]     # Dummy at the stand-off of a handover at full reach
+    m, arm = make(q=q0, config={"linear_tolerance": tolerance})
+    path = []
+    arm.clock.hooks.append(lambda dt: path.append(rats_ik.fk(arm.q)[:3, 3].copy()))
+    T0 = rats_ik.fk(q0)
+    run(m, "approach", {"distance": 0.04})
+    a, b = T0[:3, 3], T0[:3, 3] + 0.04 * T0[:3, 2]
+    off = max(float(np.linalg.norm(np.cross(p - a, b - a))) / 0.04 for p in path)
+    assert np.linalg.norm(rats_ik.fk(arm.q)[:3, 3] - b) < 0.002
+    assert (off < 0.0015) == within, off
