@@ -26,7 +26,7 @@ from rats_msgs.srv import MemoryGet, MemorySet
 from test_youbot_lab import YoubotLab
 
 OBJ = (1.21, 1.18, 0.3)     # map x, y, yaw: in front of Rose's start pose (rats_youbot's pick test)
-GRASP_Z = 0.006             # tool point at the object's half height: half of it sticks out beyond the fingertips for the receiver
+GRASP_Z = 0.003             # tool point 3 mm above the floor: the fingers cover 9 of the 12 mm, as pickup's grasp_depth 0.75
 HANDOVER_ARM_XY = (2.0, 2.75)   # Rose's arm base for the handover: 0.70 m in front of Dummy's
 START_ARM_XY = (1.457, 1.2)     # Rose's arm base at her start pose (lab.yaml), where she picks
 
@@ -90,9 +90,10 @@ class HandoverLab(unittest.TestCase):
         c.call("rose", "candle", {}, timeout=60.0)
         self.assertTrue(wait_until(lambda: self.obj.get().pose.position.z > 0.6, 10.0))
 
-    def drive_rose_arm_to(self, xy, tol=0.01, timeout=90.0, v_max=0.15, accel=0.1, check_object=True):
+    def drive_rose_arm_to(self, xy, tol=0.01, timeout=120.0, v_max=0.1, accel=0.1, check_object=True):
         """cmd_vel closed on ground truth (test set-up; RATS itself never reads it), speed and
-        acceleration limited so that the held object stays in the gripper."""
+        acceleration limited as move_base's while holding (base.BASE_DEFAULTS holding_v_max,
+        holding_accel) so that the held object stays between the fingers."""
         rose = self.lab["rose"]
         ok, v, period = False, np.zeros(2), 0.05
         deadline = time.monotonic() + timeout
@@ -121,6 +122,7 @@ class HandoverLab(unittest.TestCase):
         self.settle(0.5)
         if check_object:
             self.assertGreater(self.obj.get().pose.position.z, 0.6, "Rose lost the object while driving")
+            self.assertGreater(self.q("rose")[1].sum(), 0.002, "the object slipped out of Rose's fingers")
 
     def dummy_tool_in_map(self):
         t = load_config()["robots"]["dummy"]["arm_base"]
@@ -148,32 +150,12 @@ class HandoverLab(unittest.TestCase):
     def assert_candle(self, robot):
         self.assertLessEqual(np.abs(self.q(robot)[0] - rats_ik.CANDLE).max(), 0.02, robot)
 
-    # KNOWN ISSUE (issue 10): in lab_sim the receiver misses the object in about one handover in
-    # four (class 3, "closed on nothing"; seen in ci-like and full runs, cause not found yet). A
-    # miss must end the class-3 way - HANDOVER_FAILED, both arms in candle, the giver still
-    # holding - and the handover is then tried once more from a fresh pick. Remove the retry when
-    # the miss is fixed: the goal is 24 / 24.
-    MISS_RETRIES = 1
-
     def fetch_and_hand_over(self, variant):
         """Rose fetches the object from the floor near her start pose and hands it to Dummy."""
-        for attempt in range(self.MISS_RETRIES + 1):
-            self.drive_rose_arm_to(START_ARM_XY, v_max=0.3, accel=0.3, check_object=False)
-            self.pick_up_with_rose()
-            self.drive_rose_arm_to(HANDOVER_ARM_XY)
-            try:
-                log = self.run_handover("rose", "dummy", variant)
-                break
-            except RatsError as e:
-                if e.code != ErrorCode.HANDOVER_FAILED or attempt == self.MISS_RETRIES:
-                    raise
-                rospy.logwarn("handover %s missed (attempt %d): %s - retrying from a fresh pick",
-                              variant, attempt + 1, e)
-                self.settle(1.0)
-                self.assert_candle("dummy")
-                self.assert_candle("rose")
-                self.assert_holds("rose")
-                self.client.call("rose", "gripper_open", {}, timeout=30.0)
+        self.drive_rose_arm_to(START_ARM_XY, v_max=0.3, accel=0.3, check_object=False)
+        self.pick_up_with_rose()
+        self.drive_rose_arm_to(HANDOVER_ARM_XY)
+        log = self.run_handover("rose", "dummy", variant)
         self.assertEqual(log["k"], {"give": 4, "take": 5, "rendezvous": 5}[variant])
         self.assertEqual(log["j"], 1)
         self.assertLess(log["iota"], 0.01)
