@@ -37,7 +37,7 @@ between the receiver's grasp (its reached tool pose) and where the giver's reach
 the grasp (the opposed frame with T_τ).
 
 Configuration: :data:`HANDOVER_DEFAULTS`, overridden by the core's private params (``~negotiation``:
-ours | thesis, ``~handover_tau``, ``~handover_standoff``, ``~handover_min_distance``) and by the
+ours | thesis, ``~handover_tau``, ``~handover_insertion`` (m), ``~handover_standoff``, ``~handover_min_distance``) and by the
 memory entry ``handover/config`` (a mapping with the same keys as HANDOVER_DEFAULTS).
 """
 import math
@@ -506,8 +506,8 @@ def _ros_config():
         if not rospy.core.is_initialized():
             return {}
         out = {}
-        for key, name in (("negotiation", "~negotiation"), ("tau", "~handover_tau"), ("standoff", "~handover_standoff"),
-                          ("min_distance", "~handover_min_distance")):
+        for key, name in (("negotiation", "~negotiation"), ("tau", "~handover_tau"), ("insertion", "~handover_insertion"),
+                          ("standoff", "~handover_standoff"), ("min_distance", "~handover_min_distance")):
             if rospy.has_param(name):
                 out[key] = rospy.get_param(name)
         return out
