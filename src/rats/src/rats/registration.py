@@ -143,23 +143,26 @@ class CoreLink:
         return time.monotonic() - self.last_core_heartbeat < self.core_timeout
 
     def core_gone(self):
-        """The core was seen and now is not: silent too long, or its node no longer answers."""
-        if self.last_core_heartbeat <= 0:
-            return False
-        if not self.core_alive():
-            return True
-        return not node_alive(names.CORE_NODE, self.rospy.get_name(), 0.5)
+        """The core was seen and now is not: silent too long, or late and its node no longer
+        answers (:meth:`core_lost`; a ping alone that is slow on a loaded machine is no proof —
+        it sent members to their safe state between two steps of a running task)."""
+        return self.core_lost()
 
     def core_lost(self):
         """Cheap check for the heartbeat loop: the core was seen, and its heartbeat is older than
-        ``~core_timeout`` — or late by half a period and its node no longer answers (a killed core
-        is noticed within ~2 s instead of 5)."""
+        ``~core_timeout`` — or late by half of *the core's* period (names.HEARTBEAT_PERIOD_S, 1 s)
+        and its node no longer answers (a killed core is noticed within ~2 s instead of 5). Not
+        the member's own ``~heartbeat_period``: rose beats every 0.25 s, so 1.5 of those is less
+        than the core's period, every beat pinged the core, and on a loaded machine a ping that
+        took longer than 0.5 s sent Rose to her safe state in the middle of a handover (issue 10:
+        the arm went to candle while Dummy approached the object in her gripper)."""
         if self.last_core_heartbeat <= 0:
             return False
         age = time.monotonic() - self.last_core_heartbeat
         if age >= self.core_timeout:
             return True
-        return age > 1.5 * self.heartbeat_period and not node_alive(names.CORE_NODE, self.rospy.get_name(), 0.5)
+        late = 1.5 * max(self.heartbeat_period, names.HEARTBEAT_PERIOD_S)
+        return age > late and not node_alive(names.CORE_NODE, self.rospy.get_name(), 0.5)
 
     def _on_heartbeat(self, msg):
         if msg.member_id == names.CORE_NODE:
