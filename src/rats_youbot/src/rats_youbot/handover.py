@@ -61,11 +61,12 @@ K_EXPECTED = {"give": 4, "take": 5, "rendezvous": 5}
 HANDOVER_DEFAULTS = {
     "negotiation": "ours",     # ours | thesis (rats_youbot.negotiation)
     "tau": 0.026,              # m, T_τ along the giver's tool x axis: one finger width (0.016 m) + 0.010 m clear
-    "insertion": 0.012,        # m, the receiver's fingertips past the giver's along its approach: its
-                               # fingers (T_τ along x beside the giver's, which they never meet) cover the
-                               # whole height of the 12 mm eraser however deep the giver holds it. The giver
-                               # holds it deep (pickup: 9 of 12 mm): a pick at half height let the object
-                               # squeeze out of the fingers while Rose drove (lab_sim; issue 10)
+    "insertion": 0.006,        # m, the receiver's fingertips past the giver's along its approach. The giver
+                               # holds the eraser 9 of 12 mm deep (pickup's grasp_depth 0.75; half the height
+                               # let it squeeze out of Rose's fingers while she drove, lab_sim): 3 mm stick
+                               # out, and the receiver's fingers, T_tau beside the giver's (never on them),
+                               # hold 9 mm as well - with their tips 3 mm short of the far face, so a place
+                               # afterwards does not put them into the table
     "standoff": 0.04,          # m, linear approach / retreat along the tool z axes
     "step": 0.005,             # m, waypoint spacing of the linear stretches
     "min_distance": 0.45,      # m, closest xy distance between the arm bases

@@ -31,7 +31,10 @@ PICKUP_DEFAULTS = {
     "max_attempts": 10,            # measurements / grasps before PICKUP_FAILED
     "eye_id": "",                  # member with find_obj_near ("" = use the memory position)
     "pickup_spot": [0.25, 0.0],    # m in the arm frame: where a base correction brings the object
-    "grasp_depth": 0.75,           # the fingers cover this fraction of the object height
+    "grasp_depth": 0.75,           # the tool point (fingertips) this fraction of the height below the top:
+                                   # 9 of the eraser's 12 mm between the fingers. Half (0.5) let it squeeze
+                                   # out of Rose's fingers as soon as she drove (lab_sim, issue 10); a
+                                   # handover's receiver grips beside the giver's fingers anyway
     "above": 0.04,                 # m: start of the linear approach above the grasp
     "stable_tolerance": 0.01,      # m: two measurements without base motion further apart are not trusted
     "min_correction": 0.005,       # m: smaller base corrections are not driven
@@ -258,8 +261,9 @@ class Place(_ArmTask):
         """(offset m along the tool x from the tool point to the object's centre, tool point depth
         below the object's top). Picked by this member: centred, ``grasp_depth`` of the height.
         Taken over in a handover (no pickup here): the offset the handover wrote to memory
-        (``handover/grasp/<id>``) and the receiver's ``insertion`` past the giver's tool point,
-        which held the object's centre."""
+        (``handover/grasp/<id>``); the receiver's tool point ``insertion`` past the giver's, which
+        held the object ``grasp_depth`` of its height deep (the same pickup settings): depth
+        h (1 - grasp_depth) + insertion below the face at the receiver's palm."""
         if grasp.get("depth") is not None:
             return float(grasp.get("offset", 0.0)), float(grasp["depth"])
         m = self.member
@@ -269,7 +273,7 @@ class Place(_ArmTask):
         insertion = (cfg or {}).get("insertion", HANDOVER_DEFAULTS["insertion"]) if isinstance(cfg, dict) \
             else HANDOVER_DEFAULTS["insertion"]
         offset = float(offset) if isinstance(offset, (int, float)) else 0.0
-        return offset, h / 2 + float(insertion)
+        return offset, h * (1.0 - float(m.pickup_config["grasp_depth"])) + float(insertion)
 
     def release_pose(self, Tc, h, offset, depth):
         """(tool pose, symmetric) that puts the held object's centre at Tc, or (None, _). A centred

@@ -122,6 +122,7 @@ def test_drive_to_object_without_a_position_or_to_nowhere_moves_nothing(lab_map)
 def test_a_drive_while_holding_is_gentle(lab_map):
     m, base = make_rose(lab_map)
     cfg = m.base_config
+    m.io.arm.f[:] = 0.008           # the fingers stand on the object (holding ends when they close past it)
     m.holding = True
     ctx = FakeContext({"x": 1.6, "y": 1.8}, member=m)
     m.actions["move_base"].execute(ctx)

@@ -92,7 +92,7 @@ def test_pickup_in_reach_grasps_from_above_and_lifts():
     assert np.dot(g[:3, 2], [0, 0, 1]) < -0.999                     # straight down
     local_obj_axis = np.linalg.inv(lab.T_map_local())[:3, :3] @ [math.cos(0.3), math.sin(0.3), 0]
     assert abs(np.dot(g[:3, 1], local_obj_axis)) < 1e-6                # fingers across the long axis
-    assert g[2, 3] == pytest.approx(-PLATE + SIZE[2] * 0.25, abs=1e-6)
+    assert g[2, 3] == pytest.approx(-PLATE + SIZE[2] * 0.25, abs=1e-6)   # 9 of 12 mm between the fingers (grasp_depth 0.75)
     assert arm.gripper_commands and lab.calls == ["find_obj_near"]
     assert "pickup" in m.task_ids and "place" in m.task_ids
 
