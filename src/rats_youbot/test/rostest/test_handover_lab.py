@@ -22,7 +22,7 @@ from lab_sim.world import load_config
 from rats import RatsError
 from rats.client import RatsClient
 from rats_msgs.error_codes import ErrorCode
-from rats_msgs.srv import MemoryGet, MemorySet
+from rats_msgs.srv import MemoryDelete, MemoryGet, MemorySet
 from test_youbot_lab import YoubotLab
 
 OBJ = (1.21, 1.18, 0.3)     # map x, y, yaw: in front of Rose's start pose (rats_youbot's pick test)
@@ -184,14 +184,21 @@ class HandoverLab(unittest.TestCase):
         self.fetch_and_hand_over("rendezvous")     # Dummy keeps it for test 4
 
     def test_4_receiver_that_misses_fails_class_3_giver_never_opens(self):
-        # the object vanishes from Dummy's gripper (put on the floor): Rose closes on nothing
-        place = rospy.ServiceProxy("/lab_sim/place_object", PlaceObject)
-        self.assertTrue(place(3.5, 1.0, 0.0).success)
+        # Dummy still holds the object (test 3); Rose as the receiver is configured to stop 3 cm
+        # short of Dummy's fingertips (handover/config insertion -0.03), so she closes on nothing
+        # while the giver genuinely holds it. (An object that vanishes from the giver's gripper is
+        # no longer a miss: the giver's fingers close past it and it no longer counts as holding.)
+        self.assert_holds("dummy")
+        self._memory_set("handover/config", {"insertion": -0.03})
         grip = Latest("/dummy/arm_1/gripper_controller/position_command", JointPositions, keep_all=True)
         self.settle(0.5)
-        with self.assertRaises(RatsError) as e:
-            self.run_handover("dummy", "rose", "give")
+        try:
+            with self.assertRaises(RatsError) as e:
+                self.run_handover("dummy", "rose", "give")
+        finally:
+            self._memory_delete("handover/config")
         self.assertEqual(e.exception.code, ErrorCode.HANDOVER_FAILED, e.exception)
+        self.assertIn("closed on nothing", e.exception.message)
         opened = [v.value for m in grip.all for v in m.positions if v.value > 0.005]
         self.assertEqual(opened, [], "Dummy's gripper was told to open")
         log = self._memory_get("handover/log")
@@ -199,6 +206,12 @@ class HandoverLab(unittest.TestCase):
         self.settle(1.0)
         self.assert_candle("dummy")
         self.assert_candle("rose")
+        self.assert_holds("dummy")                 # the giver kept it
+
+    def _memory_delete(self, path):
+        rospy.wait_for_service("/rats_core/memory/delete", timeout=10.0)
+        r = rospy.ServiceProxy("/rats_core/memory/delete", MemoryDelete)(path=path)
+        self.assertEqual(r.error_code, 0, r.error_message)
 
     def _memory_set(self, path, value):
         rospy.wait_for_service("/rats_core/memory/set", timeout=10.0)
