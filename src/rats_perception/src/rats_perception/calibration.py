@@ -11,8 +11,8 @@ spot, so the two sets are disjoint.
 A spot Hawk cannot see properly is skipped and reported, never fitted (:func:`collect`): one the
 camera's depth does not reach or that something stands in front of (:func:`spot_view`; in the lab
 Rose's start pose covers one spot of the grid), and one whose measurements are not one steady
-object near the spot (:func:`check_measurement`: seen in every cloud, a small spread, an offset a
-bias field can explain). The loop takes its I/O as arguments (``place``, ``wait``, Hawk's ``io``),
+object near the spot (:func:`check_measurement`: seen in most of its clouds, a small spread, an
+offset a bias field can explain). The loop takes its I/O as arguments (``place``, ``wait``, Hawk's ``io``),
 so it runs without ROS in the unit tests; :func:`run` wires it to lab_sim.
 """
 import math
@@ -99,12 +99,15 @@ def spot_view(cloud, T_map_cam, xy, occlusion_margin=CHECKS["occlusion_margin"],
     return "visible", "depth %.2f m along the ray, the spot %.2f m away" % (float(np.median(ranges)), r_spot)
 
 
-def check_measurement(hits, xy, n_clouds, max_offset=CHECKS["max_offset"], max_spread=CHECKS["max_spread"]):
+def check_measurement(hits, xy, n_clouds, clouds=None, max_offset=CHECKS["max_offset"],
+                      max_spread=CHECKS["max_spread"]):
     """Why the per-cloud measurements ``hits`` ((x, y) each, map) of the spot ``xy`` cannot be
-    fitted (a sentence), or None when they can: the object seen in every one of ``n_clouds``
-    clouds, each within ``max_spread`` of their mean, the mean within ``max_offset`` of the spot."""
-    if len(hits) < n_clouds:
-        return "object seen in %d of %d clouds" % (len(hits), n_clouds)
+    fitted (a sentence), or None when they can: ``n_clouds`` of them at least, from at most twice
+    as many ``clouds`` (default: as many as hits; a spot seen in a minority of its clouds is
+    doubtful), each within ``max_spread`` of their mean, the mean within ``max_offset`` of the spot."""
+    clouds = len(hits) if clouds is None else int(clouds)
+    if len(hits) < n_clouds or 2 * len(hits) < clouds:
+        return "object seen in %d of %d clouds (%d needed, in most of them)" % (len(hits), clouds, n_clouds)
     h = np.asarray(hits, dtype=float).reshape(-1, 2)
     m = h.mean(axis=0)
     spread = float(np.max(np.hypot(*(h - m).T)))
@@ -117,13 +120,18 @@ def check_measurement(hits, xy, n_clouds, max_offset=CHECKS["max_offset"], max_s
     return None
 
 
-def measure(hawk, color, size, after, n_clouds=3, timeout=10.0):
-    """Hawk's uncorrected look at the object: dict(hits = [(x, y) map per cloud it was found
-    in], clouds (received), T (the last camera pose T_map_cam), cloud (the last cloud))."""
+def measure(hawk, color, size, after, n_clouds=3, timeout=10.0, max_clouds=None):
+    """Hawk's uncorrected look at the object, as find_obj looks: ``n_clouds`` detections from at
+    most ``max_clouds`` clouds (default Hawk's ``max_clouds``; depth noise can hide the object in
+    one). dict(hits = [(x, y) map per cloud it was found in], clouds (received), T (the last
+    camera pose T_map_cam), cloud (the last cloud))."""
     from rats_perception.hawk import locate
     io = hawk.get_io()
     out = {"hits": [], "clouds": 0, "T": None, "cloud": None}
-    for _ in range(n_clouds):
+    n_max = max(n_clouds, int(hawk.config["max_clouds"] if max_clouds is None else max_clouds))
+    for _ in range(n_max):
+        if len(out["hits"]) >= n_clouds:
+            break
         cloud, frame, stamp = io.next_cloud(after, timeout)
         if cloud is None:
             break
@@ -169,7 +177,7 @@ def collect(spots, place, wait, hawk, color, size, n_clouds=3, log=print, **chec
             if view != "visible":
                 skip("%s: %s" % (view, detail))
                 continue
-            why = check_measurement(obs["hits"], (x, y), n_clouds, lim["max_offset"], lim["max_spread"])
+            why = check_measurement(obs["hits"], (x, y), n_clouds, obs["clouds"], lim["max_offset"], lim["max_spread"])
             if why:
                 skip(why)
                 continue

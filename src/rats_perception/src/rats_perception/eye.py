@@ -90,7 +90,8 @@ class FindObjNear(Action):
             with io.hold(after + FRESH_EPS, float(cfg["cloud_timeout"])) as held:
                 if held is None:
                     raise RatsError(ErrorCode.TIMEOUT, "no cloud captured after %.3f s (the request) on %s "
-                                    "within %.0f s" % (after, cfg["cloud_topic"], cfg["cloud_timeout"]))
+                                    "within %.1f s of wall time (~cloud_timeout)"
+                                    % (after, cfg["cloud_topic"], cfg["cloud_timeout"]))
                 cloud, frame, stamp = held
                 if stamp <= after:            # the slot's contract, checked: never an old frame
                     raise RatsError(ErrorCode.HARDWARE, "cloud stamped %.3f s, not after the request %.3f s"

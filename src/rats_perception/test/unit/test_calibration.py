@@ -65,7 +65,7 @@ def test_spots_hawk_cannot_see_are_skipped_and_reported():
     pushed = (3.1, 1.15)                                  # lands 0.35 m away (knocked aside)
     spots = visible[:2] + [under_rose, behind_rose] + visible[2:] + [pushed, (4.9, 0.1)]
     lab = FakeLab(refuse={(4.9, 0.1)}, where={pushed: (2.8, 1.3)})
-    hawk = Hawk(io=lab, correction=hc.NoCorrection())
+    hawk = Hawk(io=lab, correction=hc.NoCorrection(), config={"max_clouds": 2})  # a second look at most
     lines = []
     commanded, measured, T, skipped = cal.collect(spots, lab.place, lab.wait, hawk, COLOR, ERASER, n_clouds=1,
                                                   log=lines.append)
@@ -102,7 +102,9 @@ def test_spot_view_out_of_view_and_occlusion_from_depth_alone():
 
 def test_check_measurement():
     assert cal.check_measurement([(1.02, 1.01)] * 3, (1.0, 1.0), 3) is None
-    assert "2 of 3" in cal.check_measurement([(1.02, 1.01)] * 2, (1.0, 1.0), 3)
+    assert "2 of 3" in cal.check_measurement([(1.02, 1.01)] * 2, (1.0, 1.0), 3, clouds=3)
+    assert cal.check_measurement([(1.02, 1.01)] * 3, (1.0, 1.0), 3, clouds=4) is None  # one noisy miss
+    assert "3 of 7" in cal.check_measurement([(1.02, 1.01)] * 3, (1.0, 1.0), 3, clouds=7)  # mostly unseen
     assert "spread" in cal.check_measurement([(1.02, 1.01), (1.02, 1.01), (1.08, 1.01)], (1.0, 1.0), 3)
     assert "not the object" in cal.check_measurement([(1.3, 1.01)] * 3, (1.0, 1.0), 3)
     assert cal.check_measurement([(1.3, 1.01)] * 3, (1.0, 1.0), 3, max_offset=0.5) is None

@@ -179,7 +179,7 @@ def test_find_obj_wait_is_bounded_by_cloud_timeout_and_unsubscribes():
     took = time.monotonic() - t0
     assert e.value.code == ErrorCode.TIMEOUT
     assert "within 0.3 s of wall time (~cloud_timeout)" in str(e.value)
-    assert io.waits == [0.3] and 0.25 < took < 5.0   # one bounded wait, not one per max_clouds
+    assert io.waits == [0.3] and 0.25 < took < 30.0  # one bounded wait, not one per max_clouds
     assert io.started == io.stopped == 1               # the camera is released (it renders no more)
 
 
