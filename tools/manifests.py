@@ -106,9 +106,12 @@ def launch_files(pkg_dir):
 
 
 def is_local(module, path, pkg_dir):
-    """A module next to the importing file (test helpers) or one of the package's own modules."""
-    here = os.path.dirname(path)
-    for d in (here, os.path.join(pkg_dir, "src")):
+    """A module next to the importing file, a test helper in the package's test/ tree (a debug
+    script may reuse a rostest's module), or one of the package's own modules."""
+    dirs = [os.path.dirname(path), os.path.join(pkg_dir, "src")]
+    if os.path.relpath(path, pkg_dir).split(os.sep)[0] == "test":
+        dirs += sorted(d for d in glob.glob(os.path.join(pkg_dir, "test", "**", ""), recursive=True))
+    for d in dirs:
         if os.path.exists(os.path.join(d, module + ".py")) or os.path.isdir(os.path.join(d, module)):
             return True
     return False

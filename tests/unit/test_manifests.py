@@ -84,6 +84,16 @@ def test_checker_names_an_undeclared_import_and_launch_package(ws):
     assert len(problems) == 6, text
 
 
+def test_a_test_helper_elsewhere_in_test_is_local_but_not_for_package_code(ws):
+    ws("demo", "<exec_depend>rospy</exec_depend><test_depend>python3-pytest</test_depend>", {
+        "test/rostest/test_lab.py": "import rospy\n",
+        "test/debug/loop.py": "import test_lab\n",          # a debug script reusing a rostest's module
+        "src/demo/a.py": "import test_lab\n",               # package code may not lean on test files
+    })
+    assert manifests.check_imports(ws.root) == [
+        "demo: import test_lab (src/demo/a.py) has no rosdep key: add it to setup/rosdep-keys.yaml python_modules"]
+
+
 def test_checker_accepts_test_only_deps_in_test_depend(ws):
     ws("demo", "<exec_depend>rospy</exec_depend><test_depend>python3-pytest</test_depend>",
        {"test/unit/test_a.py": "import pytest, rospy\n", "src/demo/a.py": "import rospy\n"})
