@@ -15,6 +15,7 @@ group, bounded (SIGINT, then SIGTERM, then SIGKILL).
 """
 import os
 import signal
+import socket
 import subprocess
 import threading
 
@@ -68,6 +69,13 @@ def run_action(action, params=None, memory=None, calls=None):
 
 
 # ---- processes a test starts -------------------------------------------------------------------
+def free_port():
+    """A free TCP port on loopback (for a private ROS master)."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
 _ESCALATION = (signal.SIGINT, signal.SIGTERM, signal.SIGKILL)
 
 

@@ -22,7 +22,6 @@ import json
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import tempfile
 import threading
@@ -31,6 +30,7 @@ import xmlrpc.client
 
 import numpy as np
 from rats_msgs.error_codes import ErrorCode
+from rats.testing import free_port, stop_group
 
 from rats_lab import robustness as R
 
@@ -41,27 +41,6 @@ STABLE_S = 1.0        # s wall a robot must stay safe to count as safe
 MONITOR_CAP_S = 60.0  # s wall after the kill at most spent watching the robots
 NODE_GONE_S = 10.0    # s wall for a SIGKILLed process to vanish
 RESTART_S = 120.0     # s wall for a restarted node to be up (a loaded 2-core machine: 20-30 s seen)
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def stop_group(proc, timeout=15.0):
-    """End a process started with start_new_session=True and its group: SIGINT, SIGTERM, SIGKILL."""
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-        if proc.poll() is not None:
-            return
-        try:
-            os.killpg(proc.pid, sig)
-        except ProcessLookupError:
-            return
-        try:
-            proc.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            continue
 
 
 def _pid_gone(pid):
