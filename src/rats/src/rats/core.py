@@ -38,6 +38,7 @@ REGISTRATION_SCHEMA = {
         "tasks": {"type": "array", "items": {"type": "object", "required": ["id"]}},
         "pid": {"type": "integer"},
         "host": {"type": "string"},
+        "state": {"enum": ["busy", "safe", "idle"]},
     },
 }
 _REG_VALIDATOR = jsonschema.Draft202012Validator(REGISTRATION_SCHEMA)
@@ -98,7 +99,9 @@ class Core:
                             for a in payload.get("actions", [])},
                 "tasks": {t["id"]: {"description": t.get("description", "")} for t in payload.get("tasks", [])},
                 "pid": payload.get("pid"), "host": payload.get("host", ""),
-                "registered": now, "last_heartbeat": now, "state": "idle", "lost": False,
+                "registered": now, "last_heartbeat": now, "lost": False,
+                # the member's own state when it says it (a reconnect may find it busy), else idle
+                "state": payload.get("state", "idle"),
             }
         self.log("info", "member %s registered (%d actions)%s" % (
             member_id, len(payload.get("actions", [])), " again" if old else ""))

@@ -201,7 +201,7 @@ class CoreLink:
         from rats_msgs.srv import Register
         rospy = self.rospy
         proxy = rospy.ServiceProxy(names.REGISTER, Register)
-        payload = json.dumps(self.member.describe())
+        description = self.member.describe()
         first = True
         while not self._stop.is_set() and not rospy.is_shutdown():
             need = not self.epoch or (self.core_epoch and self.core_epoch != self.epoch)
@@ -209,6 +209,9 @@ class CoreLink:
                 try:
                     rospy.wait_for_service(names.REGISTER, timeout=0.5)
                     self.register_sent = True    # the core may list us before we read its answer
+                    # with the state now: a member that re-registers after an outage may still be
+                    # busy with what the outage left running (the core would list it idle)
+                    payload = json.dumps(dict(description, state=self.state()))
                     resp = proxy(member_id=self.member.id, json=payload)
                     if resp.error_code == 0:
                         self.epoch = resp.epoch

@@ -254,6 +254,17 @@ def test_member_restarted_by_another_process_aborts_its_tasks_and_is_told_to_go_
     assert sorted(safe) == ["alpha", "beta"]   # the others by the abort, the restarted one by its registration
 
 
+def test_registration_carries_the_members_state():
+    # a member re-registering after a link outage may still be busy with what the outage left
+    # running: the registry must not call it idle (an operator re-triggering then got BUSY)
+    core = Core(DictMemory(), send=lambda a, act, p, t, c: {})
+    assert core.register("alpha", {"member_id": "alpha", "actions": [], "pid": 1, "state": "busy"})[0] == 0
+    assert core.members["alpha"]["state"] == "busy"
+    assert core.register("beta", {"member_id": "beta", "pid": 2})[0] == 0
+    assert core.members["beta"]["state"] == "idle"
+    assert core.register("gamma", {"member_id": "gamma", "state": "asleep"})[0] == ErrorCode.SCHEMA
+
+
 def test_fresh_registration_after_a_clean_unregister_is_not_a_restart():
     safe = []
     core = Core(DictMemory(), send=lambda a, act, p, t, c: safe.append(a) or {})
