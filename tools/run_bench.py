@@ -8,14 +8,19 @@ started, and per bench the command that produced it, how it ended and a table of
 (value, peer, peer value, ratio, goal, met). A bench that fails, times out or prints no result
 lines is marked and the tail of its output kept; the others still run.
 
-  tools/run_bench.py [--only ik,rtt] [--quick] [--out bench/RESULTS.md] [--timeout 1800]
+  tools/run_bench.py [--only ik,rtt] [--quick] [--update] [--out bench/RESULTS.md] [--timeout 1800]
 
 ``--quick`` sets RATS_BENCH_QUICK=1: every bench takes its small sizes (``_results.sized``).
+``--update`` re-runs only the selected benches and keeps the other benches' sections of the
+existing RESULTS.md as they are, each with its own date, machine, load and sizes, so the file can
+be filled in pieces (the long benches on a quiet machine). Each section carries its run as JSON in
+an HTML comment (``<!-- run_bench {...} -->``), which is what ``--update`` reads back.
 Files in bench/ starting with ``_`` are helpers, not benches.
 """
 import argparse
 import datetime
 import glob
+import json
 import os
 import platform
 import subprocess
@@ -66,14 +71,20 @@ def discover(root, only=""):
             and (not keys or any(k in os.path.basename(b) for k in keys))]
 
 
-def run_one(path, root, quick, timeout, echo=True):
-    """Run one bench, streaming its output; -> dict(name, command, rc, status, seconds, load, results, tail)."""
+def utc_now():
+    return datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M UTC")
+
+
+def run_one(path, root, quick, timeout, echo=True, machine=None):
+    """Run one bench, streaming its output; -> dict(name, command, rc, status, seconds, load, date,
+    machine, quick, results, tail): one section of RESULTS.md."""
     cmd = [sys.executable, os.path.relpath(path, root)]
     env = dict(os.environ)
     if quick:
         env[_results.QUICK_ENV] = "1"
     shown = ("%s=1 " % _results.QUICK_ENV if quick else "") + "python " + " ".join(cmd[1:])
     load = load_average()
+    date = utc_now()
     t0 = time.monotonic()
     lines = []
     rc = None
@@ -107,7 +118,8 @@ def run_one(path, root, quick, timeout, echo=True):
         status = "ok"
     human = [l for l in lines if not l.startswith(_results.TAG + " ")]
     return {"name": os.path.basename(path), "command": shown, "rc": rc, "status": status,
-            "seconds": time.monotonic() - t0, "load": load, "results": results, "tail": human[-TAIL_LINES:]}
+            "seconds": time.monotonic() - t0, "load": load, "date": date, "machine": machine or machine_info(),
+            "quick": bool(quick), "results": results, "tail": human[-TAIL_LINES:]}
 
 
 def _fmt(v):
@@ -125,34 +137,90 @@ def _conditions(c):
     return ", ".join("%s=%s" % (k, _fmt(v)) for k, v in sorted((c or {}).items()))
 
 
-def render(machine, runs, started, quick, argv):
-    """RESULTS.md text for ``runs`` (the dicts of ``run_one``)."""
-    la = runs[0]["load"] if runs else load_average()
+SECTION_TAG = "<!-- run_bench "
+
+
+def _machine_text(m):
+    return "CPU %s, %s cores, %s GiB RAM, OS %s, Python %s" % (
+        m.get("cpu", "?"), m.get("cores", "?"), m.get("ram_gib", "?"), m.get("os", "?"), m.get("python", "?"))
+
+
+def _load_text(load):
+    return "/".join("%.2f" % x for x in load) if load else "?"
+
+
+def _embed(run):
+    """The run as one HTML comment line: invisible in rendered markdown, read back by ``--update``.
+    JSON has ``--`` only inside strings, where ``\u002d`` stands for the second dash."""
+    keep = {k: run.get(k) for k in ("name", "command", "rc", "status", "seconds", "load", "date", "machine",
+                                    "quick", "results")}
+    keep["tail"] = run.get("tail", []) if _shows_tail(run) else []
+    return SECTION_TAG + json.dumps(keep, sort_keys=True).replace("--", "-\\u002d") + " -->"
+
+
+def _shows_tail(run):
+    return not run.get("results") or run.get("status") != "ok"
+
+
+def parse_sections(text):
+    """The runs embedded in a RESULTS.md (``render``'s comments), by bench name; a broken one is skipped."""
+    runs = {}
+    for line in text.splitlines():
+        line = line.strip()
+        if line.startswith(SECTION_TAG) and line.endswith("-->"):
+            try:
+                run = json.loads(line[len(SECTION_TAG):-3])
+            except ValueError:
+                continue
+            if isinstance(run, dict) and isinstance(run.get("name"), str):
+                runs[run["name"]] = run
+    return runs
+
+
+def merge(old, new):
+    """Sections of ``old`` (by name) with the runs of ``new`` replacing theirs, in bench order."""
+    runs = dict(old)
+    runs.update({r["name"]: r for r in new})
+    return [runs[k] for k in sorted(runs)]
+
+
+def render(runs, written, argv):
+    """RESULTS.md text for ``runs`` (the dicts of ``run_one``, each with its own date, machine, load, sizes)."""
+    machines = []
+    for r in runs:
+        t = _machine_text(r.get("machine") or {})
+        if t not in machines:
+            machines.append(t)
+    quick = [r["name"] for r in runs if r.get("quick")]
+    dates = sorted(r.get("date") or "?" for r in runs)
     out = ["# RATS bench results", "",
-           "Written by `tools/run_bench.py` (`make bench`); do not edit by hand.", "",
+           "Written by `tools/run_bench.py` (`make bench`); do not edit by hand. Each section below keeps the date,",
+           "machine, load and sizes of its own run: `tools/run_bench.py --only X --update` re-runs some benches and",
+           "keeps the others' sections.", "",
            "| | |", "|---|---|",
-           "| date (UTC) | %s |" % started,
-           "| command | `%s` |" % " ".join(argv),
-           "| sizes | %s |" % ("**quick** (RATS_BENCH_QUICK=1: reduced sizes, figures are indicative only)"
-                                if quick else "full (each bench's defaults)"),
-           "| CPU | %s |" % machine["cpu"],
-           "| cores | %s |" % machine["cores"],
-           "| RAM | %s GiB |" % machine["ram_gib"],
-           "| OS | %s |" % machine["os"],
-           "| Python | %s |" % machine["python"],
-           "| load average at start (1/5/15 min) | %s |" % ("/".join("%.2f" % x for x in la) if la else "?"),
-           "", "## Summary", "",
-           "| bench | status | figures | goals met | wall s | load at start |", "|---|---|---|---|---|---|"]
+           "| last written (UTC) | %s |" % written,
+           "| last command | `%s` |" % " ".join(argv),
+           "| runs dated (UTC) | %s |" % (dates[0] if dates and dates[0] == dates[-1] else
+                                          "%s .. %s" % (dates[0], dates[-1]) if dates else "-"),
+           "| sizes | %s |" % ("**quick** for %s (RATS_BENCH_QUICK=1: reduced sizes, figures are indicative only)"
+                                % ", ".join(quick) if quick else "full (each bench's defaults)")]
+    for i, m in enumerate(machines):
+        out.append("| machine%s | %s |" % (" %d" % (i + 1) if len(machines) > 1 else "", m))
+    out += ["", "## Summary", "",
+            "| bench | status | figures | goals met | wall s | date (UTC) | load at start | sizes |",
+            "|---|---|---|---|---|---|---|---|"]
     for r in runs:
         goals = [x["met"] for x in r["results"] if x.get("met") is not None]
-        out.append("| %s | %s | %d | %s | %.0f | %s |" % (
+        out.append("| %s | %s | %d | %s | %.0f | %s | %s | %s |" % (
             r["name"], r["status"], len(r["results"]), "%d / %d" % (sum(goals), len(goals)) if goals else "-",
-            r["seconds"], "%.2f" % r["load"][0] if r["load"] else "?"))
+            r["seconds"], r.get("date") or "?", "%.2f" % r["load"][0] if r.get("load") else "?",
+            "quick" if r.get("quick") else "full"))
     for r in runs:
-        out += ["", "## %s" % r["name"], "",
-                "`%s` - %s, %.0f s, load average at start %s" % (
-                    r["command"], r["status"], r["seconds"],
-                    "/".join("%.2f" % x for x in r["load"]) if r["load"] else "?"), ""]
+        out += ["", "## %s" % r["name"], "", _embed(r), "",
+                "`%s` - %s, %.0f s; %s, load average at start %s; %s sizes" % (
+                    r["command"], r["status"], r["seconds"], r.get("date") or "?", _load_text(r.get("load")),
+                    "quick" if r.get("quick") else "full"), "",
+                "Machine: %s" % _machine_text(r.get("machine") or {}), ""]
         if r["results"]:
             out += ["| figure | value | unit | peer | peer value | ratio | goal | met | conditions |",
                     "|---|---|---|---|---|---|---|---|---|"]
@@ -164,7 +232,7 @@ def render(machine, runs, started, quick, argv):
                     _fmt(x.get("figure")), _fmt(x.get("value")), _fmt(x.get("unit")), _fmt(x.get("peer")),
                     _fmt(x.get("peer_value")), ratio, _fmt(x.get("goal")), _fmt(x.get("met")),
                     _conditions(x.get("conditions"))]))
-        if not r["results"] or r["status"] != "ok":
+        if _shows_tail(r):
             out += ["", "Last %d lines of its output:" % len(r["tail"]), "", "```"] + r["tail"] + ["```"]
     return "\n".join(out) + "\n"
 
@@ -175,6 +243,8 @@ def main(argv=None):
     parser.add_argument("--root", default=ROOT)
     parser.add_argument("--only", default="", help="comma-separated parts of bench file names to run")
     parser.add_argument("--quick", action="store_true", help="small sizes (RATS_BENCH_QUICK=1)")
+    parser.add_argument("--update", action="store_true",
+                        help="keep the sections of the benches not run from the existing results file")
     parser.add_argument("--out", default=None, help="results file (default <root>/bench/RESULTS.md)")
     parser.add_argument("--timeout", type=float, default=3600.0, help="s per bench")
     parser.add_argument("--quiet", action="store_true", help="do not echo the benches' output")
@@ -183,16 +253,25 @@ def main(argv=None):
     if not benches:
         print("[bench] no benchmarks in bench/ match %r" % args.only)
         return 1
-    started = datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M UTC")
+    out = args.out or os.path.join(args.root, "bench", "RESULTS.md")
+    old = {}
+    if args.update and os.path.exists(out):
+        old = parse_sections(_read(out))
+        if not old:   # refuse rather than drop what the file holds
+            print("[bench] --update: %s has no run_bench sections to keep (written by hand or by an older "
+                  "run_bench?); move it away or run without --update" % out)
+            return 2
     machine = machine_info()
     runs = []
     for b in benches:
         print("\n[bench] ===== %s =====" % os.path.basename(b), flush=True)
-        runs.append(run_one(b, args.root, args.quick, args.timeout, echo=not args.quiet))
-    out = args.out or os.path.join(args.root, "bench", "RESULTS.md")
-    with open(out, "w") as f:
-        f.write(render(machine, runs, started, args.quick, ["tools/run_bench.py"] + list(argv)))
-    print("\n[bench] summary (written to %s)" % os.path.relpath(out, os.getcwd()))
+        runs.append(run_one(b, args.root, args.quick, args.timeout, echo=not args.quiet, machine=machine))
+    with open(out + ".tmp", "w") as f:
+        f.write(render(merge(old, runs), utc_now(), ["tools/run_bench.py"] + list(argv)))
+    os.replace(out + ".tmp", out)
+    print("\n[bench] summary (written to %s%s)" % (
+        os.path.relpath(out, os.getcwd()), ", kept %d other section(s)" % len(set(old) - {r["name"] for r in runs})
+        if args.update else ""))
     for r in runs:
         print("[bench]   %-28s %-22s %3d figures %6.1f s" % (r["name"], r["status"], len(r["results"]), r["seconds"]))
     return 0 if all(r["rc"] == 0 for r in runs) else 1

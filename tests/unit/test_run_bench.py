@@ -66,7 +66,7 @@ def test_runner_collects_marks_failures_and_keeps_going(tmp_path):
     rc = run_bench.main(["--root", root, "--quick", "--out", str(out), "--quiet"])
     assert rc == 1  # one bench failed
     text = out.read_text()
-    for key in ("CPU", "cores", "RAM", "OS", "load average at start", "date (UTC)", "**quick**"):
+    for key in ("CPU ", " cores", "GiB RAM", "OS ", "load average at start", "date (UTC)", "**quick**"):
         assert key in text
     # every bench ran and is marked
     assert "| a_good.py | ok | 2 | 1 / 2 |" in text
@@ -89,6 +89,82 @@ def test_runner_times_out_a_hung_bench(tmp_path):
     assert rc == 1 and time.monotonic() - t0 < 30
     text = out.read_text()
     assert "TIMEOUT (2 s)" in text and "starting" in text
+
+
+OTHER = '''import _results
+_results.Emitter("other")("latency", 7.0, "ms", peer="stock", peer_value=14.0, ratio=2.0, ratio_of="peer / ours")
+'''
+CHANGED = GOOD.replace("1.5, ", "2.5, ")
+
+
+def _section(text, name):
+    """The lines of one bench's section (## name up to the next ## or the end)."""
+    lines = text.splitlines()
+    i = lines.index("## " + name)
+    j = next((k for k in range(i + 1, len(lines)) if lines[k].startswith("## ")), len(lines))
+    return lines[i:j]
+
+
+def test_update_reruns_some_and_keeps_the_others_sections(tmp_path, monkeypatch):
+    root = make_root(tmp_path, {"a_good.py": GOOD, "b_other.py": OTHER, "c_failing.py": FAILING})
+    out = tmp_path / "RESULTS.md"
+    assert run_bench.main(["--root", root, "--out", str(out), "--quiet"]) == 1
+    first = out.read_text()
+    kept_b, kept_c = _section(first, "b_other.py"), _section(first, "c_failing.py")
+    # a later run on another machine, at another load and time, of one bench only, at quick sizes
+    (tmp_path / "bench" / "a_good.py").write_text(CHANGED)
+    monkeypatch.setattr(run_bench, "machine_info", lambda read=None: {
+        "cpu": "Quiet CPU 1", "cores": 64, "ram_gib": 256.0, "os": "Test OS", "python": "3.99"})
+    monkeypatch.setattr(run_bench, "load_average", lambda: (0.25, 0.5, 0.75))
+    monkeypatch.setattr(run_bench, "utc_now", lambda: "2099-01-02 03:04 UTC")
+    assert run_bench.main(["--root", root, "--out", str(out), "--quiet", "--only", "a_good", "--quick",
+                           "--update"]) == 0
+    text = out.read_text()
+    # the others' sections are as they were: same lines, their own date, machine and load
+    assert _section(text, "b_other.py") == kept_b and _section(text, "c_failing.py") == kept_c
+    assert "something broke" in text and "Quiet CPU" not in "\n".join(kept_b)
+    # the re-run one has its new figures, date, machine, load and sizes
+    a = "\n".join(_section(text, "a_good.py"))
+    assert "| solve time | 2.50 | us |" in a and "| solve time | 1.50" not in text
+    assert "2099-01-02 03:04 UTC" in a and "0.25/0.50/0.75" in a and "Quiet CPU 1, 64 cores" in a
+    assert "quick sizes" in a and "`RATS_BENCH_QUICK=1 python bench/a_good.py`" in a
+    # the header names both machines and the span of dates; the summary keeps every bench in order
+    assert "| machine 1 |" in text and "| machine 2 |" in text and "**quick** for a_good.py" in text
+    assert ".. 2099-01-02 03:04 UTC |" in text
+    rows = [l.split(" | ")[0] for l in text.splitlines() if l.startswith("| ") and ".py |" in l]
+    assert rows == ["| a_good.py", "| b_other.py", "| c_failing.py"]
+    # a later update of another bench keeps the first re-run's section too
+    assert run_bench.main(["--root", root, "--out", str(out), "--quiet", "--only", "b_other", "--update"]) == 0
+    assert "\n".join(_section(out.read_text(), "a_good.py")) == a
+
+
+def test_update_adds_a_new_bench_and_starts_a_missing_file(tmp_path):
+    root = make_root(tmp_path, {"a_good.py": GOOD, "b_other.py": OTHER})
+    out = tmp_path / "RESULTS.md"
+    assert run_bench.main(["--root", root, "--out", str(out), "--quiet", "--only", "b_other", "--update"]) == 0
+    assert "## b_other.py" in out.read_text() and "## a_good.py" not in out.read_text()
+    assert run_bench.main(["--root", root, "--out", str(out), "--quiet", "--only", "a_good", "--update"]) == 0
+    sections = run_bench.parse_sections(out.read_text())
+    assert sorted(sections) == ["a_good.py", "b_other.py"]
+    assert sections["b_other.py"]["results"][0]["ratio"] == 2.0
+
+
+def test_update_refuses_a_file_it_cannot_read_back(tmp_path):
+    root = make_root(tmp_path, {"a_good.py": GOOD})
+    out = tmp_path / "RESULTS.md"
+    out.write_text("# results written by hand\n")
+    assert run_bench.main(["--root", root, "--out", str(out), "--quiet", "--update"]) == 2
+    assert out.read_text() == "# results written by hand\n"
+
+
+def test_embedded_run_survives_comment_breakers_in_the_output():
+    run = {"name": "x.py", "command": "python bench/x.py", "rc": 1, "status": "FAILED (exit 1)", "seconds": 1.0,
+           "load": None, "date": "d", "machine": {}, "quick": False, "results": [],
+           "tail": ["<!-- -->", "a --> b", "---", "back\\--slash"]}
+    text = run_bench.render([run], "now", ["tools/run_bench.py"])
+    embedded = [l for l in text.splitlines() if l.startswith(run_bench.SECTION_TAG)]
+    assert len(embedded) == 1 and embedded[0].count("-->") == 1
+    assert run_bench.parse_sections(text)["x.py"]["tail"] == run["tail"]
 
 
 def test_machine_info_reads_the_injected_files():
