@@ -4,8 +4,9 @@
 bench's sizes — 2500 inputs of each of four kinds (any goal text, mutated envelopes, memory
 paths/values, task files: 10 000 in all) and 8 clients × 1000 goals + 4 writers × 1000 memory
 writes — and prints what it measured: inputs, crashes/hangs (any failed case), error codes,
-p50/p99 round trip and throughput under load. Peer: the CI run of the same suite (1400 inputs,
-8 × 50 goals). Then the lab bridge's fuzz rostest (src/lab_sim/test/rostest/bridge_fuzz.test:
+p50/p99 round trip and throughput under load. Peers: the CI run of the same suite (1400 inputs,
+8 × 50 goals) for the fuzzing; for the load figures the same suite once more with one client and no
+writers (the same member, the same number of goals, sequential: the unloaded round trip). Then the lab bridge's fuzz rostest (src/lab_sim/test/rostest/bridge_fuzz.test:
 brics_actuator and cmd_vel messages to lab_sim, every refusal as the driver's rules say, lab_sim
 still answering) with 2500 inputs of each of its four kinds (10 000; CI 1040). Ends every process
 it started (rostest owns its master and nodes).
@@ -16,6 +17,7 @@ import argparse
 import glob
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -40,13 +42,11 @@ def main():
     env = dict(os.environ, RATS_FUZZ_EXAMPLES=str(args.examples), RATS_LOAD_CLIENTS=str(args.clients),
                RATS_LOAD_GOALS=str(args.goals), RATS_LOAD_WRITERS=str(args.writers),
                RATS_LOAD_WRITES=str(args.writes))
-    home = tempfile.mkdtemp(prefix="rats_fuzz_bench_")
-    env["ROS_HOME"] = home
-    t0 = time.monotonic()
-    proc = subprocess.run(["rostest", "--text", "rats", "fuzz.test", "time_limit:=3000"], env=env, cwd=ROOT,
-                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True, timeout=3300)
-    wall = time.monotonic() - t0
-    text = output(proc, home)
+    proc, text, wall = fuzz_suite(env)
+    # the unloaded peer: one client, no writers, a single example of each fuzz kind
+    base_proc, base_text, _ = fuzz_suite(dict(env, RATS_FUZZ_EXAMPLES="1", RATS_LOAD_CLIENTS="1",
+                                              RATS_LOAD_WRITERS="0"))
+    base = LOAD_RE.search(base_text) if base_proc.returncode == 0 else None
     fuzz = re.search(r"fuzz: (\d+) inputs, (\d+) answered with a result, error codes (\{.*\})", text)
     load = re.search(r"load: .*", text)
     failures = re.search(r"\* FAILURES: (\d+)", text)
@@ -67,14 +67,35 @@ def main():
             met=int(fuzz.group(1)) >= 4 * args.examples and proc.returncode == 0)
     out("failed cases (crash, hang or wrong answer)", int(failures.group(1)) + int(errors.group(1))
         if failures and errors else None, "cases", goal="0", met=proc.returncode == 0)
-    nums = re.search(r"p50 ([\d.]+) ms, p99 ([\d.]+) ms, (\d+) goals/s", load.group(0)) if load else None
+    nums = LOAD_RE.search(load.group(0)) if load else None
+    print("  unloaded peer     %s" % (base.group(0) if base else "no figures (the one-client run failed)"))
     if nums:
-        out("goal round trip p50 under load", float(nums.group(1)), "ms")
-        out("goal round trip p99 under load", float(nums.group(2)), "ms")
-        out("goal throughput under load", float(nums.group(3)), "goals/s")
+        peer = "1 client, no writers (same member, same suite)"
+        for i, (name, unit) in enumerate((("goal round trip p50 under load", "ms"),
+                                          ("goal round trip p99 under load", "ms"),
+                                          ("goal throughput under load", "goals/s"))):
+            v, pv = float(nums.group(i + 1)), float(base.group(i + 1)) if base else None
+            out(name, v, unit, peer=peer, peer_value=pv, ratio=v / pv if pv else None,
+                ratio_of="loaded / unloaded", conditions={"peer_goals": args.goals})
     if proc.returncode != 0:
         print(proc.stdout[-4000:])
     return proc.returncode or rc_bridge
+
+
+LOAD_RE = re.compile(r"p50 ([\d.]+) ms, p99 ([\d.]+) ms, (\d+) goals/s")
+
+
+def fuzz_suite(env):
+    """The rats fuzz rostest with ``env``'s sizes -> (process, its output and logs, wall s)."""
+    home = tempfile.mkdtemp(prefix="rats_fuzz_bench_")
+    env = dict(env, ROS_HOME=home)
+    t0 = time.monotonic()
+    proc = subprocess.run(["rostest", "--text", "rats", "fuzz.test", "time_limit:=3000"], env=env, cwd=ROOT,
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True, timeout=3300)
+    wall = time.monotonic() - t0
+    text = output(proc, home)
+    shutil.rmtree(home, ignore_errors=True)
+    return proc, text, wall
 
 
 def output(proc, home):
@@ -96,6 +117,7 @@ def bridge(examples):
                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True, timeout=3300)
     wall = time.monotonic() - t0
     m = re.search(r"bridge fuzz: (\d+) inputs, refusals by reason (\{.*\})", output(proc, home))
+    shutil.rmtree(home, ignore_errors=True)
     n = int(m.group(1)) if m else None
     print("lab bridge fuzz (lab_sim bridge_fuzz rostest), %.0f s wall" % wall)
     print("  inputs            %s; refusals by reason %s" % (n if n is not None else "?", m.group(2) if m else "?"))

@@ -94,8 +94,10 @@ def main():
         print("[sim_rtf] ratio camera / no camera: %s"
               % ("n/a" if rtf_cam is None else "%.2f" % (rtf_cam[0] / rtf_plain[0])))
         out = Emitter("sim_rtf", measured_s=MEASURE_S, load_1min=round(load, 1))
-        out("real-time factor, no camera subscribed", rtf_plain[0], "x real time", goal=">= %.1fx" % GOAL,
-            met=rtf_plain[0] >= GOAL, conditions={"sim_s_per_cpu_s": rtf_plain[1]})
+        out("real-time factor, no camera subscribed", rtf_plain[0], "x real time",
+            peer="real time (the thesis' lab: hardware runs at 1x)", peer_value=1.0, ratio=rtf_plain[0],
+            ratio_of="sim s / wall s", goal=">= %.1fx" % GOAL, met=rtf_plain[0] >= GOAL,
+            conditions={"sim_s_per_cpu_s": rtf_plain[1]})
         if rtf_cam is not None:
             out("real-time factor, hawk camera subscribed (5 Hz)", rtf_cam[0], "x real time",
                 peer="no camera subscribed", peer_value=rtf_plain[0], ratio=rtf_cam[0] / rtf_plain[0],
