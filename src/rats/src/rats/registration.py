@@ -100,7 +100,8 @@ class CoreLink:
 
     Registers with the core (again whenever ``/rats_core/epoch`` or the core's heartbeat names a
     new epoch), publishes the member's heartbeat every ``heartbeat_period`` s (wall) with the
-    state ``state()`` gives ("busy" | "safe" | "idle") and calls ``on_tick()`` after each one,
+    state ``state()`` gives ("busy" | "safe" | "idle") and calls ``on_tick()`` as often in a
+    thread of its own (it may block: a ping, a safe-state motion; the beat never waits for it),
     follows the core's heartbeat (``core_alive`` / ``core_gone`` / ``core_lost``) and the core
     tasks that involve the member (``in_task``, from /rats_core/progress). A core that refuses
     the id (BUSY) shuts the node down with ``refused`` set. :meth:`stop` unregisters."""
@@ -135,6 +136,8 @@ class CoreLink:
     def start(self):
         self._threads = [threading.Thread(target=self._heartbeat_loop, name="rats-heartbeat", daemon=True),
                          threading.Thread(target=self._register_loop, name="rats-register", daemon=True)]
+        if self.on_tick is not None:
+            self._threads.append(threading.Thread(target=self._tick_loop, name="rats-inactivity", daemon=True))
         for t in self._threads:
             t.start()
 
@@ -236,6 +239,10 @@ class CoreLink:
             self._register_now.clear()
 
     def _heartbeat_loop(self):
+        """Only the beat: nothing here may block. The safe-state rule (``on_tick``) has its own
+        thread (:meth:`_tick_loop`): it pings the core when its heartbeat is late and may move
+        the arm to its safe state (a 5 s blink and the motion), and while it ran here the member
+        fell silent - the core counted a live Rose lost during a tidy-up on a loaded machine."""
         rospy = self.rospy
         while not self._stop.wait(self.heartbeat_period) and not rospy.is_shutdown():
             try:
@@ -243,9 +250,15 @@ class CoreLink:
                                                     member_id=self.member.id, epoch=self.epoch, state=self.state()))
             except rospy.ROSException:
                 return
-            if self.on_tick is not None:
-                self.on_tick()
             # an epoch-less core (restarted) is noticed by the register loop
+
+    def _tick_loop(self):
+        """``on_tick()`` every heartbeat period (wall), beside the heartbeat, never inside it."""
+        while not self._stop.wait(self.heartbeat_period) and not self.rospy.is_shutdown():
+            try:
+                self.on_tick()
+            except Exception as e:   # noqa: BLE001 - the rule must keep running; say why it failed
+                self.rospy.logerr("%s: inactivity check failed: %s: %s", self.member.id, type(e).__name__, e)
 
     def stop(self):
         """End the loops; unregister if we registered (or may have: the core may list us)."""
