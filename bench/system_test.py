@@ -55,11 +55,12 @@ WALL_GOAL_S = 20 * 60.0                                      # issue 10 item 5: 
 STANDOFF = (0.393, 0.0)
 
 # SPEC §8: the handover time of each variant from its parts. In give A holds the object; in take and
-# rendezvous A is the receiver. near_X_retreat is X's linear retreat (the formula's second near_X).
+# rendezvous A is the receiver. near_X is X's linear approach, near_X_retreat its linear retreat (the
+# formula's second near_X): the handover logs each under its own key (rats_youbot.handover).
 FORMULAS = {
-    "give": "move_A + move_B + near_B + close_B + open_A + near_B + max(move_A, move_B)",
-    "take": "move_A + move_B + near_B + close_A + open_B + near_A + max(move_A, move_B)",
-    "rendezvous": "max(move_A + near_A, move_B + near_B) + close_A + open_B + near_A + max(move_A, move_B)",
+    "give": "move_A + move_B + near_B + close_B + open_A + near_B_retreat + max(move_A, move_B)",
+    "take": "move_A + move_B + near_B + close_A + open_B + near_A_retreat + max(move_A, move_B)",
+    "rendezvous": "max(move_A + near_A, move_B + near_B) + close_A + open_B + near_A_retreat + max(move_A, move_B)",
 }
 CSV_COLUMNS = ("run", "class", "variant", "pipeline", "noise", "seed", "lab_seed", "travel_x", "travel_y",
                "object_x", "object_y", "object_yaw", "start_x", "start_y", "result", "error_code", "error_message",
@@ -194,27 +195,15 @@ def travel_class(dx, dy, short=0.5, still=0.05):
 
 # ---- the SPEC §8 formulas (ROS-free) -----------------------------------------------------------------
 def formula_terms(variant, parts):
-    """The named durations the variant's formula uses, from a handover's t_parts (s). The second
-    near_X (the retreat) is ``near_X_retreat`` when logged; a rendezvous logs the receiver's approach
-    and retreat together as near_A (both the same linear stretch at the same speed): half each."""
+    """The named durations the variant's formula uses, from a handover's t_parts (s): every linear
+    stretch has its own key (``near_X`` the approach, ``near_X_retreat`` the retreat, the formula's
+    second near_X); a part the log lacks counts 0."""
     p = {k: float(v) for k, v in (parts or {}).items() if isinstance(v, (int, float))}
-    g = lambda k: p.get(k, 0.0)  # noqa: E731
-    terms = {k: g(k) for k in ("move_A", "move_B", "close_A", "close_B", "open_A", "open_B")}
-    if variant == "give":
-        terms["near_B"] = g("near_B")
-        terms["near_B_retreat"] = p.get("near_B_retreat", g("near_B"))
-    elif variant == "take":
-        terms["near_B"] = g("near_B")
-        terms["near_A_retreat"] = p.get("near_A_retreat", g("near_A"))
-    elif variant == "rendezvous":
-        terms["near_B"] = g("near_B")
-        if "near_A_retreat" in p:
-            terms["near_A"], terms["near_A_retreat"] = g("near_A"), p["near_A_retreat"]
-        else:
-            terms["near_A"] = terms["near_A_retreat"] = g("near_A") / 2.0
-    else:
+    if variant not in FORMULAS:
         raise ValueError("variant must be one of %s, not %r" % (", ".join(VARIANTS), variant))
-    return terms
+    names = ("move_A", "move_B", "close_A", "close_B", "open_A", "open_B", "near_A", "near_B",
+             "near_A_retreat", "near_B_retreat")
+    return {k: p.get(k, 0.0) for k in names}
 
 
 def formula_t(variant, parts):

@@ -65,18 +65,20 @@ def test_geometry_refuses_walls_table_boxes_and_blind_spots():
 
 
 def test_spec8_formulas_on_measured_parts():
+    # every linear stretch under its own key: near_X the approach, near_X_retreat the retreat
     parts = {"move_A": 3.0, "move_B": 4.0, "near_A": 2.0, "near_B": 1.0, "close_A": 0.5, "close_B": 0.6,
-             "open_A": 0.7, "open_B": 0.8, "negotiation": 9.0, "candle": 5.0, "near_B_retreat": 1.5}
+             "open_A": 0.7, "open_B": 0.8, "negotiation": 9.0, "candle": 5.0, "near_B_retreat": 1.5,
+             "near_A_retreat": 0.9}
     # give: move_A + move_B + near_B + close_B + open_A + near_B(retreat) + max(move_A, move_B)
     assert st.formula_t("give", parts) == pytest.approx(3 + 4 + 1 + 0.6 + 0.7 + 1.5 + 4)
     # take: ... + close_A + open_B + near_A (A's retreat)
-    assert st.formula_t("take", parts) == pytest.approx(3 + 4 + 1 + 0.5 + 0.8 + 2 + 4)
-    # rendezvous: A's approach and retreat are logged together as near_A: half each
-    assert st.formula_t("rendezvous", parts) == pytest.approx(max(3 + 1, 4 + 1) + 0.5 + 0.8 + 1 + 4)
-    split = dict(parts, near_A=1.2, near_A_retreat=0.9)
-    assert st.formula_t("rendezvous", split) == pytest.approx(max(3 + 1.2, 4 + 1) + 0.5 + 0.8 + 0.9 + 4)
+    assert st.formula_t("take", parts) == pytest.approx(3 + 4 + 1 + 0.5 + 0.8 + 0.9 + 4)
+    # rendezvous: A's approach (near_A) in the max, its retreat (near_A_retreat) after open_B
+    assert st.formula_t("rendezvous", parts) == pytest.approx(max(3 + 2, 4 + 1) + 0.5 + 0.8 + 0.9 + 4)
+    assert st.formula_t("rendezvous", dict(parts, near_A=3.0)) == pytest.approx(max(3 + 3, 4 + 1) + 0.5 + 0.8 + 0.9 + 4)
+    # a part the log lacks counts 0 (never another part's value)
     assert st.formula_t("give", {k: v for k, v in parts.items() if k != "near_B_retreat"}) == \
-        pytest.approx(3 + 4 + 1 + 0.6 + 0.7 + 1 + 4)
+        pytest.approx(3 + 4 + 1 + 0.6 + 0.7 + 0 + 4)
     with pytest.raises(ValueError):
         st.formula_t("throw", parts)
     assert st.measured_t(parts, 40.0) == pytest.approx(31.0)

@@ -31,7 +31,8 @@ The giver never opens before the receiver's close reports ``holding``; a receive
 grasp opens, retreats, and the task fails with HANDOVER_FAILED (class 3) while the giver keeps
 the object (both arms end in candle). Each handover logs ``{variant, k, j, t, t_parts, iota, ...}``
 in the task result (``handovers``), in memory under ``handover/log/<n>`` and on rosconsole: k
-counted from the messages actually sent, j = negotiation rounds, t and t_parts in seconds (wall),
+counted from the messages actually sent, j = negotiation rounds, t and t_parts in seconds (wall;
+t_parts: SPEC §8's terms, ``near_X`` X's linear approach and ``near_X_retreat`` its retreat),
 iota (m) = the object's displacement by the transfer from the robots' own sensing: the distance
 between the receiver's grasp (its reached tool pose) and where the giver's reached tool pose puts
 the grasp (the opposed frame with T_τ).
@@ -452,7 +453,7 @@ class YoubotHandover:
                 msgs.send(A, B, "ack: holding")
                 self._timed(parts, "open_B", open_giver)
                 msgs.send(B, A, "ack: released")
-                self._timed(parts, "near_A", call, A, "handover_retreat", lin)
+                self._timed(parts, "near_A_retreat", call, A, "handover_retreat", lin)
                 msgs.send(A, B, "release: clear")
                 g_pose, r_pose = rb["pose"], ra["pose"]
             iota = self._iota(receiver_pose(g_pose), r_pose)

@@ -149,6 +149,11 @@ EXPECTED = {
 }
 
 
+T_PARTS = {"give": {"move_A", "move_B", "near_B", "close_B", "open_A", "near_B_retreat"},
+           "take": {"move_A", "move_B", "near_B", "close_A", "open_B", "near_A_retreat"},
+           "rendezvous": {"move_A", "move_B", "near_A", "near_B", "close_A", "open_B", "near_A_retreat"}}
+
+
 @pytest.mark.parametrize("variant", ["give", "take", "rendezvous"])
 def test_variant_message_sequence_and_k(variant):
     lab = FakeLab()
@@ -173,7 +178,8 @@ def test_variant_message_sequence_and_k(variant):
     # the log: result, memory, fields
     assert log["variant"] == variant and log["j"] >= 1 and log["t"] >= 0.0
     assert log["iota"] == pytest.approx(0.0, abs=1e-6)      # fake arms reach exactly
-    assert set(log["t_parts"]) >= {"move_A", "move_B", "negotiation", "candle"}
+    # each term of SPEC §8's formula under its own key (near_X the approach, near_X_retreat the retreat)
+    assert set(log["t_parts"]) == {"negotiation", "candle"} | T_PARTS[variant]
     assert core.memory.get("handover/log/0/k") == log["k"]
     assert core.memory.get("handover/log/0/variant") == variant
 
