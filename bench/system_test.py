@@ -337,15 +337,19 @@ def tree_cpu(root, procs=None):
     return out
 
 
-def end_tree(root, grace=0.5):
+def end_tree(root, grace=0.5, marker=None):
     """End ``root`` and all its descendants at once: SIGTERM to every one, SIGKILL to what is left
     after ``grace`` s. A run's lab is discarded after its report is written (the memory file is
     written atomically), and roslaunch's orderly SIGINT shut-down (every node unregistering each
     topic with a loaded master) took a median 9.8 s a run; rospy takes SIGTERM the same slow way
-    (3.3 s with a 3 s grace). Returns the pids still alive (none expected)."""
+    (3.3 s with a 3 s grace). ``marker``: a text every process of the run has in its command line
+    (the run's log directory) - a node whose roslaunch ended first is re-parented to init and no
+    longer a descendant (one rosout outlived its run that way). Returns the pids still alive (none
+    expected)."""
     import signal
-    pids = descendants(root)
+    pids = set()
     for sig, wait in ((signal.SIGTERM, grace), (signal.SIGKILL, 10.0)):
+        pids |= descendants(root) | (marked(marker) if marker else set())
         for p in pids:
             try:
                 os.kill(p, sig)
@@ -358,6 +362,20 @@ def end_tree(root, grace=0.5):
                 return set()
             time.sleep(0.05)
     return pids
+
+
+def marked(marker):
+    """The live pids whose command line contains ``marker`` (from /proc; this process excluded)."""
+    found = set()
+    for name in os.listdir("/proc"):
+        if name.isdigit() and int(name) != os.getpid():
+            try:
+                with open("/proc/%s/cmdline" % name, "rb") as f:
+                    if marker.encode() in f.read():
+                        found.add(int(name))
+            except OSError:
+                pass
+    return found
 
 
 def _zombie(pid):
@@ -648,7 +666,7 @@ def run_one(spec, args, work, log):
                 res["error"] = "the lab exited early (code %s, %s)" % (lab.returncode, out.name)
         finally:
             t1 = time.monotonic()
-            left = end_tree(lab.pid)
+            left = end_tree(lab.pid, marker=os.path.join(d, "ros_home"))
             try:
                 lab.wait(timeout=10.0)
             except subprocess.TimeoutExpired:

@@ -197,3 +197,28 @@ def test_end_tree_ends_a_process_and_what_it_started_in_other_sessions():
         if parent.poll() is None:
             parent.kill()
             parent.wait()
+
+
+def test_end_tree_ends_an_orphan_of_the_run_by_its_marker(tmp_path):
+    """A node whose roslaunch ended first is re-parented to init: no descendant of the lab any
+    more, still ended because its command line names the run's directory."""
+    import subprocess
+    import time
+    marker = str(tmp_path / "ros_home")
+    code = ("import subprocess, sys\n"
+            "c = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(120)', '__log:=%s/x.log'],\n"
+            "                     stdout=subprocess.DEVNULL, start_new_session=True)\n"
+            "print(c.pid, flush=True)\n" % marker)
+    parent = subprocess.run([sys.executable, "-c", code], stdout=subprocess.PIPE, universal_newlines=True,
+                            timeout=30.0)
+    orphan = int(parent.stdout.strip())
+    try:
+        assert orphan in st.marked(marker) and orphan not in st.descendants(os.getpid())
+        assert st.end_tree(999999999, grace=5.0, marker=marker) == set()
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and os.path.exists("/proc/%d" % orphan) and not st._zombie(orphan):
+            time.sleep(0.05)
+        assert not os.path.exists("/proc/%d" % orphan) or st._zombie(orphan)
+    finally:
+        if os.path.exists("/proc/%d" % orphan):
+            os.kill(orphan, 9)
