@@ -11,9 +11,11 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_LIST_DIR}/cmake")
 include(/usr/share/catkin/cmake/toplevel.cmake)
 
 # The workspace-level suites (tests/unit: installer, runner, manifests; tests/system: the install
-# space, RViz) join catkin's run_tests too, under the toplevel project.
+# space, RViz; tests/robustness: the thesis' robustness protocol) join catkin's run_tests too,
+# under the toplevel project.
 if(CATKIN_ENABLE_TESTING)
   include(rats_testing)
   rats_add_pytest(workspace_unit ${CMAKE_CURRENT_LIST_DIR}/tests/unit)
   rats_add_pytest(workspace_system ${CMAKE_CURRENT_LIST_DIR}/tests/system)
+  rats_add_pytest(workspace_robustness ${CMAKE_CURRENT_LIST_DIR}/tests/robustness)
 endif()

@@ -7,6 +7,8 @@ Suites are discovered, so a package only has to put its tests in the usual place
 * ``src/*/test/unit/**/test_*.py`` and ``tests/unit/`` — pytest, no ROS master;
 * ``tests/system/**/test_*.py`` — pytest suites that start their own lab (each its own master on
   a free port): the install space, RViz;
+* ``tests/robustness/**/test_*.py`` — the thesis' robustness protocol on its own lab (kill a
+  member, kill one during the handover, kill the core; one repetition each);
 * C++ GoogleTest executables registered with CTest (``rats_add_gtest``) — ``ctest -L gtest``;
 * ``src/*/test/rostest/*.test`` and ``tests/rostest/*.test`` — one ``rostest`` each; rostest
   starts its own master on a free port, so suites never share a graph.
@@ -26,7 +28,8 @@ import sys
 import time
 import xml.etree.ElementTree as ET
 
-SUITE_TIMEOUT_S = {"pytest": 900, "ctest": 600, "rostest": 420}
+# robustness: one lab, three kill / restart / re-trigger repetitions, each a full tidy-up (~3 min)
+SUITE_TIMEOUT_S = {"pytest": 900, "ctest": 600, "rostest": 420, "robustness": 1500}
 
 
 def run_bounded(cmd, timeout, env=None, cwd=None):
@@ -160,7 +163,7 @@ class Runner:
 
     # ---- suites ----------------------------------------------------------------------------
     def pytest(self, patterns=("src/*/test/unit/**/test_*.py", "tests/unit/**/test_*.py"),
-               suite="pytest (unit, no master)", name="pytest"):
+               suite="pytest (unit, no master)", name="pytest", timeout=SUITE_TIMEOUT_S["pytest"]):
         files = sorted(f for p in patterns for f in glob.glob(os.path.join(self.root, p), recursive=True))
         files = [f for f in files if self.selected(f)]
         if not files:
@@ -170,7 +173,7 @@ class Runner:
         t0 = time.monotonic()
         cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:dash", "--timeout=300",
                "--junitxml", xml, "-o", "junit_family=xunit2"] + files
-        rc, timed_out = run_bounded(cmd, SUITE_TIMEOUT_S["pytest"], env=self.env, cwd=self.root)
+        rc, timed_out = run_bounded(cmd, timeout, env=self.env, cwd=self.root)
         counts = junit_counts([xml]) if os.path.exists(xml) else (0, 0, 0)
         self.record(suite, counts, time.monotonic() - t0,
                     None if rc == 5 else rc, timed_out)
@@ -233,6 +236,8 @@ class Runner:
         self.ctest()
         self.rostests()
         self.pytest(("tests/system/**/test_*.py",), "pytest (system, own lab)", "pytest_system")
+        self.pytest(("tests/robustness/**/test_*.py",), "pytest (robustness, own lab)", "pytest_robustness",
+                    SUITE_TIMEOUT_S["robustness"])
         passed = sum(r[1] for r in self.rows)
         failed = sum(r[2] for r in self.rows)
         skipped = sum(r[3] for r in self.rows)

@@ -36,7 +36,7 @@ def expected_targets():
                 if f.endswith("CMakeLists.txt") and os.sep + "src" + os.sep in f}
         assert len(pkgs) == 1, (name, files)
         out.add("run_tests_%s_gtest_%s" % (pkgs.pop(), name))
-    for kind in ("unit", "system"):
+    for kind in ("unit", "system", "robustness"):
         if glob.glob(os.path.join(ROOT, "tests", kind, "test_*.py")):
             out.add("run_tests_Project_pytest_workspace_%s" % kind)
     return out

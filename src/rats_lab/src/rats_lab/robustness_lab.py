@@ -303,10 +303,12 @@ class RobustnessLab:
         return box
 
     # -- one repetition --------------------------------------------------------------------------
-    def repetition(self, plan, task_timeout=480.0, retriggers=1):
+    def repetition(self, plan, task_timeout=480.0, retriggers=0):
         """Run one repetition of ``plan`` (rats_lab.robustness.plan); returns its record.
-        ``retriggers``: how often at most the task is triggered again while it fails HANDOVER_FAILED
-        (the tidy-up's own class-3 failure, not the kill's); each one is an intervention."""
+        ``retriggers``: how often at most the task is triggered once more while it fails
+        HANDOVER_FAILED (a class-3 failure of the tidy-up itself, not the kill's); each one is
+        an intervention. 0 (the default since the receiver miss of issue 10 is fixed): one
+        re-trigger, and a failed one fails the repetition."""
         rec = {"scenario": plan["scenario"], "plan": plan, "interventions": []}
         self.prepare_scene()
         t_start = time.monotonic()
@@ -356,8 +358,8 @@ class RobustnessLab:
         hung = self.hung_nodes() if t_up else "/%s did not come back within %.0f s of its restart" % (victim, RESTART_S)
         if hung:
             rec["hung"] = ", ".join(filter(None, [rec.get("hung"), hung]))
-        # the re-trigger (after the operator's scene reset); a tidy-up that fails in its own known
-        # way (class 3: the receiver missed, issue 10) is re-triggered again, each one counted
+        # the re-trigger (after the operator's scene reset); with ``retriggers`` > 0 a tidy-up
+        # that fails in its own class-3 way (HANDOVER_FAILED) is re-triggered again, each counted
         for attempt in range(1 + max(0, retriggers)):
             rec["interventions"].append({"what": "re-trigger"})
             try:

@@ -1,0 +1,60 @@
+"""The thesis' robustness protocol (thesis 7.4, issue 12 item 1) on the tidy-up, one repetition of
+each scenario on one lab (pytest, its own master): SIGKILL a random member mid-task and restart
+it; SIGKILL a member during the handover's coordination and restart it; SIGKILL rats_core and
+restart it (never the master). Each repetition must end the task with MEMBER_LOST or
+ABORTED_BY_CORE, bring both robots to a safe state (ground truth: folded, or candle while holding;
+Rose's base still) within 10 s of when it was due (rats_lab.robustness.safe_due), hang no node,
+and succeed when re-triggered once after the scene reset: 2 interventions (restart, re-trigger),
+counted honestly - a re-trigger that fails is a failed repetition, never a third try.
+
+bench/robustness.py runs the same with --reps N and prints the tally beside the thesis'.
+RATS_ROBUSTNESS_SEED picks the victims and moments (default 1); the task is rats_lab's
+tasks/tidy_up.yaml.
+"""
+import json
+import os
+import random
+
+import pytest
+
+SEED = int(os.environ.get("RATS_ROBUSTNESS_SEED", "1"))
+
+# rospy's sim-time clock in this process calls a deprecated Condition.notifyAll at every /clock
+# tick: ~27 000 warnings a run for pytest to record
+pytestmark = pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning")
+
+
+@pytest.fixture(scope="module")
+def lab():
+    from rats_lab.robustness_lab import RobustnessLab
+    lab = RobustnessLab(seed=SEED)
+    try:
+        lab.start()
+        yield lab
+    finally:
+        lab.close()
+
+
+@pytest.fixture(scope="module")
+def members():
+    from rats_lab import robustness as R
+    from rats_lab import scenario
+    with open(scenario.task_file()) as f:
+        return R.task_members(f.read())
+
+
+@pytest.mark.parametrize("scenario", ["member", "handover", "core"])
+@pytest.mark.timeout(900)
+def test_kill_abort_safe_retrigger(lab, members, scenario):
+    from rats_lab import robustness as R
+    plan = R.plan(scenario, random.Random("%d-%s" % (SEED, scenario)), members)
+    rec = R.judge(lab.repetition(plan))
+    text = json.dumps(rec, indent=1, default=str)
+    print(text)
+    assert "error" not in rec, text
+    assert rec["checks"]["aborted_clearly"], "the task did not abort with MEMBER_LOST/ABORTED_BY_CORE:\n" + text
+    assert rec["checks"]["safe"], "a robot did not reach its safe state within %.0f s:\n%s" % (R.SAFE_S, text)
+    assert rec["checks"]["no_hang"], "a node hangs:\n" + text
+    assert rec["checks"]["retrigger_ok"], "the re-triggered task failed:\n" + text
+    whats = [i["what"] for i in rec["interventions"]]
+    assert whats == ["restart", "re-trigger"], whats
