@@ -25,11 +25,14 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 import xml.etree.ElementTree as ET
 
 # robustness: one lab, three kill / restart / re-trigger repetitions, each a full tidy-up (~3 min)
 SUITE_TIMEOUT_S = {"pytest": 900, "ctest": 600, "rostest": 420, "robustness": 1500}
+# the unit tests (no master) in this many pytest processes side by side, whole packages each
+UNIT_JOBS = max(1, min(2, os.cpu_count() or 1))
 
 
 def run_bounded(cmd, timeout, env=None, cwd=None):
@@ -87,6 +90,48 @@ def junit_counts(paths):
             else:
                 passed += 1
     return passed, failed, skipped
+
+
+def file_seconds(xml, root):
+    """{test file (absolute): seconds} from a previous pytest JUnit XML (xunit2: classname is the
+    file's dotted path below ``root``, plus a class name for class-based tests)."""
+    try:
+        cases = ET.parse(xml).getroot().iter("testcase")
+    except (ET.ParseError, OSError):
+        return {}
+    out = {}
+    for case in cases:
+        parts = (case.get("classname") or "").split(".")
+        for n in range(len(parts), 0, -1):   # the longest prefix that names a file
+            f = os.path.join(root, *parts[:n]) + ".py"
+            if os.path.exists(f):
+                out[f] = out.get(f, 0.0) + float(case.get("time") or 0.0)
+                break
+    return out
+
+
+def partition(files, jobs, weight):
+    """``files`` in ``jobs`` groups of about equal total ``weight(file)`` (longest first, each to the
+    lightest group); a package's files stay in one group (they may share fixtures and data)."""
+    packages = {}
+    for f in files:
+        packages.setdefault(_package_of(f), []).append(f)
+    groups = [[] for _ in range(max(1, jobs))]
+    load = [0.0] * len(groups)
+    for pkg in sorted(packages, key=lambda k: -sum(weight(f) for f in packages[k])):
+        i = load.index(min(load))
+        groups[i] += packages[pkg]
+        load[i] += sum(weight(f) for f in packages[pkg])
+    return [sorted(g) for g in groups if g]
+
+
+def _package_of(path):
+    parts = os.path.normpath(path).split(os.sep)
+    for key in ("src", "tests"):
+        if key in parts:
+            i = len(parts) - 1 - parts[::-1].index(key)
+            return os.sep.join(parts[:i + 2])
+    return os.path.dirname(path)
 
 
 def gtests_with_sources(build, env):
@@ -163,20 +208,39 @@ class Runner:
 
     # ---- suites ----------------------------------------------------------------------------
     def pytest(self, patterns=("src/*/test/unit/**/test_*.py", "tests/unit/**/test_*.py"),
-               suite="pytest (unit, no master)", name="pytest", timeout=SUITE_TIMEOUT_S["pytest"]):
+               suite="pytest (unit, no master)", name="pytest", timeout=SUITE_TIMEOUT_S["pytest"], jobs=1):
+        """One pytest run of the matching files, or ``jobs`` runs side by side (the unit tests: no
+        master, each pytest uses one core), each on whole packages balanced by the previous run's
+        per-file seconds (file size when there is none)."""
         files = sorted(f for p in patterns for f in glob.glob(os.path.join(self.root, p), recursive=True))
         files = [f for f in files if self.selected(f)]
         if not files:
             return
         xml = os.path.join(self.results, name + ".xml")
-        remove_stale(xml)
+        before = {}
+        for old in [xml] + sorted(glob.glob(os.path.join(self.results, name + ".*.xml"))):
+            before.update(file_seconds(old, self.root))
+        groups = partition(files, jobs, lambda f: before.get(f, os.path.getsize(f) / 2000.0))
+        xmls = [xml] if len(groups) == 1 else ["%s.%d.xml" % (xml[:-4], i) for i in range(len(groups))]
+        remove_stale(xml, *glob.glob(os.path.join(self.results, name + ".*.xml")))
         t0 = time.monotonic()
-        cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:dash", "--timeout=300",
-               "--junitxml", xml, "-o", "junit_family=xunit2"] + files
-        rc, timed_out = run_bounded(cmd, timeout, env=self.env, cwd=self.root)
-        counts = junit_counts([xml]) if os.path.exists(xml) else (0, 0, 0)
-        self.record(suite, counts, time.monotonic() - t0,
-                    None if rc == 5 else rc, timed_out)
+        outcome = [None] * len(groups)
+
+        def one(i):
+            cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:dash", "--timeout=300",
+                   "--junitxml", xmls[i], "-o", "junit_family=xunit2"] + groups[i]
+            outcome[i] = run_bounded(cmd, timeout, env=self.env, cwd=self.root)
+        threads = [threading.Thread(target=one, args=(i,), daemon=True) for i in range(len(groups))]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        rcs = [rc for rc, _ in outcome]
+        rc = 0 if all(r in (0, 5) for r in rcs) else next(r for r in rcs if r not in (0, 5))
+        if all(r == 5 for r in rcs):
+            rc = None   # 5: nothing collected
+        counts = junit_counts([x for x in xmls if os.path.exists(x)])
+        self.record(suite, counts, time.monotonic() - t0, rc, any(t for _, t in outcome))
 
     def ctest(self):
         build = os.path.join(self.root, "build")
@@ -232,7 +296,7 @@ class Runner:
 
     def run(self):
         t0 = time.monotonic()
-        self.pytest()
+        self.pytest(jobs=UNIT_JOBS)
         self.ctest()
         self.rostests()
         self.pytest(("tests/system/**/test_*.py",), "pytest (system, own lab)", "pytest_system")

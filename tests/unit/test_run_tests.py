@@ -63,3 +63,42 @@ def test_runner_counts_a_crashed_runner_as_failed(tmp_path):
     r.record("y", (2, 0, 0), 0.1, rc=0, timed_out=False)
     r.record("z", (0, 0, 0), 0.1, rc=0, timed_out=True)
     assert [row[2] for row in r.rows] == [1, 0, 1]
+
+
+def test_unit_tests_split_into_balanced_groups_of_whole_packages(tmp_path):
+    root = tmp_path
+    files = []
+    for pkg, names in (("src/a/test/unit", ["test_1.py", "test_2.py"]), ("src/b/test/unit", ["test_3.py"]),
+                       ("src/c/test/unit", ["test_4.py"]), ("tests/unit", ["test_5.py"])):
+        d = root / pkg
+        d.mkdir(parents=True)
+        for n in names:
+            (d / n).write_text("def test_x():\n    pass\n")
+            files.append(str(d / n))
+    xml = root / "prev.xml"
+    xml.write_text('<testsuites><testsuite name="s">'
+                   '<testcase classname="src.a.test.unit.test_1" name="t" time="50"/>'
+                   '<testcase classname="src.a.test.unit.test_2.TestK" name="t" time="10"/>'
+                   '<testcase classname="src.b.test.unit.test_3" name="t" time="40"/>'
+                   '<testcase classname="src.c.test.unit.test_4" name="t" time="15"/>'
+                   '<testcase classname="tests.unit.test_5" name="t" time="5"/></testsuite></testsuites>')
+    secs = run_tests.file_seconds(str(xml), str(root))
+    assert secs[files[0]] == 50 and secs[files[1]] == 10 and secs[files[4]] == 5
+    groups = run_tests.partition(files, 2, lambda f: secs.get(f, 0.0))
+    assert sorted(f for g in groups for f in g) == sorted(files)        # every file once
+    assert [f for f in files[:2] if f in groups[0]] in ([], files[:2])   # a package stays together
+    loads = sorted(sum(secs[f] for f in g) for g in groups)
+    assert loads == [60, 60]                                             # a: 60 | b + c + tests: 60
+    assert run_tests.partition(files, 1, lambda f: 1.0) == [sorted(files)]
+
+
+def test_split_unit_run_counts_every_group(tmp_path, monkeypatch):
+    monkeypatch.setattr(run_tests, "FAILED_CASES", [])
+    for pkg, name, body in (("src/a/test/unit", "test_ok.py", "def test_ok():\n    pass\n"),
+                            ("src/b/test/unit", "test_bad.py", "def test_bad():\n    assert False\n")):
+        d = tmp_path / pkg
+        d.mkdir(parents=True)
+        (d / name).write_text(body)
+    r = run_tests.Runner(str(tmp_path), "")
+    r.pytest(jobs=2)
+    assert r.rows[-1][1:4] == (1, 1, 0), r.rows
