@@ -26,6 +26,8 @@ def main():
     ap.add_argument("--reps", type=int, default=sized(10, 1), help="repetitions of each scenario")
     ap.add_argument("--seed", type=int, default=1, help="lab seed; victims and moments follow it")
     ap.add_argument("--scenarios", default="member,handover,core")
+    ap.add_argument("--rtf", type=float, default=2.0,
+                    help="lab_sim real_time_factor (motions on sim time; deadlines stay wall time)")
     args = ap.parse_args()
     from rats_lab import robustness as R
     from rats_lab import scenario
@@ -34,7 +36,7 @@ def main():
         members = R.task_members(f.read())
     rng = random.Random(args.seed)
     reps, t0 = [], time.monotonic()
-    lab = RobustnessLab(seed=args.seed)
+    lab = RobustnessLab(seed=args.seed, real_time_factor=args.rtf)
     try:
         lab.start()
         for i in range(args.reps):
@@ -55,7 +57,7 @@ def main():
     print()
     print(R.format_summary(summary))
     print("%d repetitions in %.0f s" % (len(reps), time.monotonic() - t0))
-    out = Emitter("robustness", reps=args.reps, seed=args.seed)
+    out = Emitter("robustness", reps=args.reps, seed=args.seed, real_time_factor=args.rtf)
     for s, v in summary.items():
         out("%s: repetitions safe within %.0f s" % (s, R.SAFE_S), v["safe"], "reps", peer="thesis 7.4",
             peer_value=R.THESIS["safe"][s], goal="%d / %d" % (v["reps"], v["reps"]), met=v["safe"] == v["reps"],

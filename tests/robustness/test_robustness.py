@@ -9,7 +9,9 @@ counted honestly - a re-trigger that fails is a failed repetition, never a third
 
 bench/robustness.py runs the same with --reps N and prints the tally beside the thesis'.
 RATS_ROBUSTNESS_SEED picks the victims and moments (default 1); the task is rats_lab's
-tasks/tidy_up.yaml.
+tasks/tidy_up.yaml; lab_sim runs at up to 2x real time (RTF). Each re-trigger is also checked as
+src/rats_lab/test/manual/tidy_up.test checks its tidy-up (object within 2 cm of its target, k) -
+which is why that suite no longer runs in make test.
 """
 import json
 import os
@@ -18,6 +20,7 @@ import random
 import pytest
 
 SEED = int(os.environ.get("RATS_ROBUSTNESS_SEED", "1"))
+RTF = 2.0   # lab_sim's real_time_factor, as the rats_youbot lab suites: motions on sim time, deadlines on wall
 
 # rospy's sim-time clock in this process calls a deprecated Condition.notifyAll at every /clock
 # tick: ~27 000 warnings a run for pytest to record
@@ -27,7 +30,7 @@ pytestmark = pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning")
 @pytest.fixture(scope="module")
 def lab():
     from rats_lab.robustness_lab import RobustnessLab
-    lab = RobustnessLab(seed=SEED)
+    lab = RobustnessLab(seed=SEED, real_time_factor=RTF)
     try:
         lab.start()
         yield lab
@@ -47,6 +50,7 @@ def members():
 @pytest.mark.timeout(900)
 def test_kill_abort_safe_retrigger(lab, members, scenario):
     from rats_lab import robustness as R
+    from rats_lab import scenario as scenario_mod
     plan = R.plan(scenario, random.Random("%d-%s" % (SEED, scenario)), members)
     rec = R.judge(lab.repetition(plan))
     text = json.dumps(rec, indent=1, default=str)
@@ -56,5 +60,12 @@ def test_kill_abort_safe_retrigger(lab, members, scenario):
     assert rec["checks"]["safe"], "a robot did not reach its safe state within %.0f s:\n%s" % (R.SAFE_S, text)
     assert rec["checks"]["no_hang"], "a node hangs:\n" + text
     assert rec["checks"]["retrigger_ok"], "the re-triggered task failed:\n" + text
+    # what tidy_up.test asserts of a tidy-up, for each re-trigger (noise on): ground truth has the
+    # object on Dummy's table within 2 cm of its target, the handover's k is its variant's
+    mx = rec["retrigger_metrics"] or {}
+    assert mx.get("result") == "ok", text
+    assert mx.get("final_error_m") is not None, "no ground truth of the object:\n" + text
+    assert mx["final_error_m"] <= scenario_mod.PLACE_GOAL_M, text
+    assert mx.get("k") == scenario_mod.K_EXPECTED[mx.get("variant")], text
     whats = [i["what"] for i in rec["interventions"]]
     assert whats == ["restart", "re-trigger"], whats

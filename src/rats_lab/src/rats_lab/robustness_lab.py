@@ -151,6 +151,21 @@ class Watch:
             h = self.truth.get("object")
             return np.array(h[-1][1]) if h else None
 
+    def object_xy(self):
+        p = self.object_xyz()
+        return None if p is None else (float(p[0]), float(p[1]))
+
+    def object_pose(self):
+        """(x, y, z, yaw) of the object's true pose in map (the scenario report's final error)."""
+        from rats.transforms import yaw_of_quat
+        with self.lock:
+            h = self.truth.get("object")
+            last = h[-1] if h else None
+        if last is None:
+            return None
+        _, p, q = last
+        return (p[0], p[1], p[2], yaw_of_quat(q))
+
     def close(self):
         for s in self.subs:
             s.unregister()
@@ -159,9 +174,13 @@ class Watch:
 class RobustnessLab:
     """One lab (roslaunch rats_lab lab.launch) and the harness' rospy node."""
 
-    def __init__(self, seed=1, launch_args=(), log=print, members=("hawk", "eye", "rose", "dummy", "signal_light")):
+    def __init__(self, seed=1, launch_args=(), log=print, members=("hawk", "eye", "rose", "dummy", "signal_light"),
+                 real_time_factor=1.0):
+        """``real_time_factor``: lab_sim's (sim s per wall s; it slows down when the machine cannot keep
+        it, never skips physics). Motions and the blink run on sim time; heartbeats, member loss
+        and the safety deadlines checked here on wall time, so a faster sim makes them no easier."""
         self.seed = int(seed)
-        self.launch_args = list(launch_args)
+        self.launch_args = ["real_time_factor:=%g" % float(real_time_factor)] + list(launch_args)
         self.log = log
         self.members = tuple(members)
         self.work = tempfile.mkdtemp(prefix="rats_robustness_")
@@ -287,9 +306,14 @@ class RobustnessLab:
         def run():
             t0 = time.monotonic()
             try:
+                # ground truth for the report's final error (the object on the table at its target,
+                # as tidy_up.test asserts); no RATS node reads it
                 rep = scenario.run(load_config(), self.client, self.memory, members=self.members, timeout=timeout,
-                                   log=lambda *a: None)
+                                   log=lambda *a: None, ground_truth=self.watch.object_xy,
+                                   object_truth=self.watch.object_pose)
                 m = rep.get("metrics") or {}
+                box["metrics"] = {k: m.get(k) for k in ("result", "variant", "k", "j", "final_error_m", "t_s",
+                                                        "t_sim_s")}
                 box["code"] = int(m.get("error_code") or 0) if rep.get("ok") or m.get("error_code") else -1
                 box["message"] = m.get("error_message") or ("" if rep.get("ok") else "report not ok: %s" % [
                     r for r in rep.get("steps", []) if r.get("ok") is False][:2])
@@ -372,6 +396,7 @@ class RobustnessLab:
             rec["retrigger_code"] = again.get("code")
             rec["retrigger_message"] = again.get("message", "no result")
             rec["retrigger_s"] = again.get("seconds")
+            rec["retrigger_metrics"] = again.get("metrics")
             rec.setdefault("retriggers", []).append({"code": rec["retrigger_code"], "s": rec["retrigger_s"],
                                                      "message": (rec["retrigger_message"] or "")[:200]})
             if rec["retrigger_code"] != int(ErrorCode.HANDOVER_FAILED):
