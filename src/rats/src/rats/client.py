@@ -3,7 +3,7 @@
 Speaks the actionlib wire protocol of ``rats_msgs/RatsAction`` directly (goal/cancel
 publishers, result/feedback/status subscribers with TCP_NODELAY) and wakes the caller on an
 event when the result arrives, instead of SimpleActionClient's polling — see bench/rats_rtt.py.
-Any actionlib ActionServer (the members', rats_msgs.echo_server) answers it.
+Any actionlib ActionServer (the members', rats_msgs.ros_io's echo server) answers it.
 
     client = RatsClient()
     params = client.call("hawk", "find_obj", {"object": {"$ref": "objects/eraser"}}, timeout=30)

@@ -2,7 +2,8 @@
 
 The light publishes its state as a string on ``/signal_light/state`` (green | yellow | red); RViz
 has no display for a string, so :func:`light_marker` turns it into the fields of a
-``visualization_msgs/Marker`` sphere, and ``nodes/lab_markers`` publishes it.
+``visualization_msgs/Marker`` sphere, and ``rats_lab.ros_io.run_light_marker`` (the
+``lab_markers`` node) publishes it.
 """
 
 LIGHT_COLOURS = {  # RGBA, 0..1

@@ -9,7 +9,7 @@ import rostest
 from rats.client import RatsClient
 from rats.member_runtime import CoreMemory
 from rats_lab import scenario
-from rats_lab.node import GroundTruth, lab_config
+from rats_lab.ros_io import GroundTruth, lab_config
 
 
 class LabSmoke(unittest.TestCase):

@@ -9,7 +9,7 @@ import rospy
 import rostest
 
 from rats_lab import scenario
-from rats_lab.node import run_from_params
+from rats_lab.ros_io import run_from_params
 
 
 class TidyUp(unittest.TestCase):

@@ -1,4 +1,7 @@
-"""ROS wiring of the scenario driver (the `tidy_up` node and the smoke test use it)."""
+"""The ROS side of rats_lab (rospy, tf2): the scenario driver's wiring (the `tidy_up` node and the
+smoke test use it) and the RViz light marker (the `lab_markers` node). The logic stays ROS-free in
+``rats_lab.scenario`` and ``rats_lab.markers``.
+"""
 import math
 import os
 import threading
@@ -16,6 +19,7 @@ from rats.ros_io import TfLookup
 from rats.transforms import msg_matrix as pose_matrix  # 4x4 of a geometry_msgs/Pose
 from rats.transforms import yaw_of_quat
 from rats_lab import scenario
+from rats_lab.markers import light_marker
 
 
 class GroundTruth:
@@ -125,3 +129,40 @@ def run_from_params():
                         ground_truth=truth and truth.object_xy, members=members, timeout=timeout,
                         log=rospy.loginfo, variant=variant, object_truth=truth and truth.object_pose,
                         paths=truth and truth.paths, sim_time=rospy.get_time)
+
+
+def run_light_marker():
+    """The `lab_markers` node's body (after init_node): /signal_light/state (std_msgs/String) as a
+    coloured sphere on /signal_light/marker (latched); spins until shutdown.
+
+    ~light_frame (str, dummy/arm_link_0): frame of the light's position; ~light_position
+    ([x, y, z] m, [0, 0, 0.7]): the sphere's centre in ~light_frame; ~light_diameter (m, 0.08)."""
+    from std_msgs.msg import String
+    from visualization_msgs.msg import Marker
+    frame = rospy.get_param("~light_frame", "dummy/arm_link_0")
+    position = rospy.get_param("~light_position", [0.0, 0.0, 0.7])
+    diameter = rospy.get_param("~light_diameter", 0.08)
+    pub = rospy.Publisher("/signal_light/marker", Marker, queue_size=1, latch=True)
+
+    def show(state):
+        try:
+            fields = light_marker(state, frame, position, diameter)
+        except ValueError as e:
+            rospy.logerr_throttle(30, "lab_markers: bad parameter: %s" % e)
+            return
+        if not fields["known"]:
+            rospy.logwarn_throttle(30, "lab_markers: unknown light state %r (shown grey)" % state)
+        m = Marker()
+        m.header.frame_id = fields["frame_id"]
+        m.ns, m.id, m.type, m.action = "signal_light", 0, Marker.SPHERE, Marker.ADD
+        m.pose.position.x, m.pose.position.y, m.pose.position.z = fields["position"]
+        m.pose.orientation.w = 1.0
+        m.scale.x, m.scale.y, m.scale.z = fields["scale"]
+        m.color.r, m.color.g, m.color.b, m.color.a = fields["rgba"]
+        m.text = fields["text"]
+        m.frame_locked = True
+        pub.publish(m)
+
+    show("")  # grey until the light reports
+    rospy.Subscriber("/signal_light/state", String, lambda msg: show(msg.data), queue_size=5)
+    rospy.spin()
