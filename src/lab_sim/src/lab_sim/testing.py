@@ -11,6 +11,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from rats.testing import wait_until  # noqa: F401  (the tests and benches import it from here)
+
 ARM_JOINTS = ["arm_joint_%d" % i for i in range(1, 6)]
 FINGERS = ["gripper_finger_joint_l", "gripper_finger_joint_r"]
 
@@ -28,16 +30,6 @@ def rose_arm_base_from_truth(pose):
     t[:3, 3] = (pose.position.x + math.cos(yaw) * urdf.ARM_MOUNT_X,
                 pose.position.y + math.sin(yaw) * urdf.ARM_MOUNT_X, urdf.PLATE_TOP)
     return t
-
-
-def wait_until(pred, timeout, period=0.01):
-    """Poll pred() until true or `timeout` wall seconds passed; returns the last pred() value."""
-    deadline = time.monotonic() + timeout
-    while True:
-        v = pred()
-        if v or time.monotonic() > deadline or rospy.is_shutdown():
-            return v
-        time.sleep(period)
 
 
 class Latest:

@@ -11,13 +11,16 @@ schema, reference resolution, execute, write-back), like a member does for a goa
 
 For tests that start processes (rostests, tools/, tests/system/): ``start_group(args, log)`` runs
 a command in its own process group with its output in ``log``; ``stop_group(proc)`` ends the
-group, bounded (SIGINT, then SIGTERM, then SIGKILL).
+group, bounded (SIGINT, then SIGTERM, then SIGKILL). ``wait_until(pred, timeout)`` polls a
+condition, bounded in wall time (and ends early once rospy, if imported, shuts down).
 """
 import os
 import signal
 import socket
 import subprocess
+import sys
 import threading
+import time
 
 from rats_msgs.error_codes import ErrorCode
 
@@ -69,6 +72,18 @@ def run_action(action, params=None, memory=None, calls=None):
 
 
 # ---- processes a test starts -------------------------------------------------------------------
+def wait_until(pred, timeout, period=0.01):
+    """Poll pred() until true or ``timeout`` wall seconds passed (or rospy shut down); returns the
+    last pred() value."""
+    deadline = time.monotonic() + timeout
+    while True:
+        v = pred()
+        rospy = sys.modules.get("rospy")
+        if v or time.monotonic() > deadline or (rospy is not None and rospy.is_shutdown()):
+            return v
+        time.sleep(period)
+
+
 def free_port():
     """A free TCP port on loopback (for a private ROS master)."""
     with socket.socket() as s:

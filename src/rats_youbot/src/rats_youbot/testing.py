@@ -158,3 +158,22 @@ def remove_test_memory(prefix):
     d = os.path.dirname(rospy.get_param("/rats_core/memory_file", ""))
     if d.startswith(prefix):
         shutil.rmtree(d, ignore_errors=True)
+
+
+def connect_arm_lab(node_name, lab_client, robots=("dummy", "rose"), timeout=60.0):
+    """A rostest's start against the driver topics with the arm members: ``rospy.init_node(node_name)``,
+    a RatsClient and ``lab_client(robot)`` per robot (``lab_sim.testing.LabClient``: passed in, so
+    that rats_youbot needs no simulator); waits (each wait at most ``timeout`` s, wall) for every
+    robot's joint states (``.js.msg``) and for every robot's member to be registered with the
+    core. Returns ``(client, {robot: lab client})``; AssertionError names what did not come."""
+    import rospy
+    from rats.client import RatsClient
+    from rats.testing import wait_until
+    rospy.init_node(node_name)
+    client = RatsClient(connect_timeout=30.0)
+    lab = {r: lab_client(r) for r in robots}
+    for r, c in lab.items():
+        assert wait_until(lambda: c.js.msg is not None, timeout), "no joint states from lab_sim for " + r
+    assert wait_until(lambda: registered_members(client) >= set(robots), timeout), \
+        "members %s not registered within %.0f s" % (", ".join(robots), timeout)
+    return client, lab

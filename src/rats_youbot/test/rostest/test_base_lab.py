@@ -6,7 +6,6 @@ Ground truth (/lab_sim/ground_truth/rose) is read here only to assert; raw odome
 import json
 import math
 import os
-import shutil
 import signal
 import threading
 import time
@@ -24,6 +23,7 @@ from rats.client import RatsClient
 from rats.protocol import encode, make_envelope
 from rats_msgs.error_codes import ErrorCode
 from rats_youbot.localization import compose, wrap
+from rats_youbot.testing import remove_test_memory
 
 START = (1.6, 1.2, math.pi)      # lab.yaml robots.rose.base
 MOVE_TIMEOUT = 120.0             # s wall per move_base (slack for a loaded machine)
@@ -55,9 +55,7 @@ class BaseLab(unittest.TestCase):
 
     @classmethod
     def tearDownClass(cls):
-        d = os.path.dirname(rospy.get_param("/rats_core/memory_file", ""))
-        if d.startswith("/tmp/rats_youbot_base"):
-            shutil.rmtree(d, ignore_errors=True)
+        remove_test_memory("/tmp/rats_youbot_base")
 
     # -- helpers -------------------------------------------------------------------------------
     def truth(self):

@@ -2,8 +2,6 @@
 """rostest: the handover between Rose and Dummy in lab_sim (noise off), through rats_core."""
 import json
 import math
-import os
-import shutil
 import sys
 import time
 import unittest
@@ -20,9 +18,9 @@ from lab_sim.srv import PlaceObject
 from lab_sim.testing import LabClient, Latest, wait_until
 from lab_sim.world import load_config
 from rats import RatsError
-from rats.client import RatsClient
 from rats_msgs.error_codes import ErrorCode
 from rats_msgs.srv import MemoryDelete, MemoryGet, MemorySet
+from rats_youbot.testing import connect_arm_lab, remove_test_memory
 from test_youbot_lab import YoubotLab
 
 OBJ = (1.21, 1.18, 0.3)     # map x, y, yaw: in front of Rose's start pose (rats_youbot's pick test)
@@ -38,13 +36,8 @@ def task(giver, receiver, variant):
 class HandoverLab(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        rospy.init_node("test_handover_lab")
-        cls.client = RatsClient(connect_timeout=30.0)
-        cls.lab = {r: LabClient(r) for r in ("dummy", "rose")}
+        cls.client, cls.lab = connect_arm_lab("test_handover_lab", LabClient)
         cls.obj = Latest("/lab_sim/ground_truth/object", PoseStamped)
-        for r, c in cls.lab.items():
-            assert wait_until(lambda: c.js.msg is not None, 60.0), "no joint states from lab_sim for " + r
-        assert wait_until(lambda: cls._members() >= {"dummy", "rose"}, 60.0), "members not registered"
         # map -> rose/odom: exact without noise (odometry starts at Rose's start pose); a test
         # fixture standing in for Rose's localization, published only if nobody else does
         buf = tf2_ros.Buffer()
@@ -69,9 +62,7 @@ class HandoverLab(unittest.TestCase):
 
     @classmethod
     def tearDownClass(cls):
-        d = os.path.dirname(rospy.get_param("/rats_core/memory_file", ""))
-        if d.startswith("/tmp/rats_handover_lab"):
-            shutil.rmtree(d, ignore_errors=True)
+        remove_test_memory("/tmp/rats_handover_lab")
 
     # -- helpers -------------------------------------------------------------------------------
     def pick_up_with_rose(self):

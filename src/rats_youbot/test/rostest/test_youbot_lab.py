@@ -15,9 +15,8 @@ from geometry_msgs.msg import PoseStamped
 from lab_sim.srv import PlaceObject
 from lab_sim.testing import rose_arm_base_from_truth, LabClient, Latest, wait_until
 from rats import RatsError
-from rats.client import RatsClient
 from rats_msgs.error_codes import ErrorCode
-from rats_youbot.testing import registered_members, remove_test_memory
+from rats_youbot.testing import connect_arm_lab, registered_members, remove_test_memory
 from rats_youbot.arm import ARM_JOINTS, FINGERS
 
 # reachable for Dummy (front, elbow up): the pose of a joint vector inside the limits, as a 6-vector
@@ -30,14 +29,9 @@ GRASP_Z = 0.003            # tool point 3 mm above the floor (the fingers cover 
 class YoubotLab(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        rospy.init_node("test_youbot_lab")
-        cls.client = RatsClient(connect_timeout=30.0)
-        cls.lab = {r: LabClient(r) for r in ("dummy", "rose")}
+        # joint states from lab_sim and both members registered with the core
+        cls.client, cls.lab = connect_arm_lab("test_youbot_lab", LabClient)
         cls.commands = Latest("/dummy/arm_1/arm_controller/position_command", JointPositions, keep_all=True)
-        for r, c in cls.lab.items():
-            assert wait_until(lambda: c.js.msg is not None, 60.0), "no joint states from lab_sim for " + r
-        # both members registered with the core
-        assert wait_until(lambda: cls._members() >= {"dummy", "rose"}, 60.0), "members not registered"
         # each member's own joint-state subscription connects on its own schedule (seconds under load)
         for r in ("dummy", "rose"):
             assert wait_until(lambda: cls._member_q(r) is not None, 60.0), r + " sees no joint states"
