@@ -1,116 +1,116 @@
-"""The lab_sim node: one process owns the pybullet World and speaks, for /dummy and /rose, the
-topics and services of youbot_driver_ros_interface (SPEC §3), plus /clock, ground truth and the
-reset / place_object / inject_fault services (SPEC §10).
+"""The driver side of lab_sim without ROS: one :class:`Bridge` owns the pybullet World and does
+for /dummy and /rose what youbot_driver_ros_interface does with their commands (SPEC §3, §10).
+``lab_sim.ros_io`` wires it to the topics and services (the ``lab_sim`` node).
 
 Driver semantics as upstream (lab_sim.commands): a joint's out-of-range setpoint is refused with
 a warning while the command's other entries apply; wrong units are dropped, unknown joints and
 later duplicates ignored; switchOffMotors releases the joints and the next command drives them
-again; no cmd_vel timeout. Every entry not applied as sent is reported on
-/<robot>/lab_sim/rejected; the rosout warnings are throttled per robot, topic, joint and reason.
+again; no cmd_vel timeout. Every entry not applied as sent goes to ``report`` (ros_io: on
+/<robot>/lab_sim/rejected); the log lines about them are throttled per robot, topic, joint and
+reason.
 
-Threading: ROS callbacks only validate and queue; the main loop (the only thread that touches
-pybullet) applies queued commands, steps the physics, publishes. Services hand a job to the loop
-and wait (bounded, wall time) for its answer.
-
-Private parameters (all optional):
-  ~config            lab file (default: lab_sim/config/lab.yaml)
-  ~seed              int, seeds noise and random spawns (0)
-  ~noise             bool, overrides lab.yaml noise.enabled
-  ~real_time_factor  1 = real time, 0 = as fast as possible, X = X times real time (1.0)
-  ~gui               bool, pybullet GUI instead of DIRECT (false)
-  ~object_x, ~object_y   m in map, override the object's spawn position (unset / NaN = lab.yaml)
-  ~object_yaw        rad in map, overrides the spawn yaw (unset / NaN = lab.yaml's)
-  ~rose_x, ~rose_y, ~rose_yaw   Rose's start pose in map (m, rad; unset / NaN = lab.yaml's robots.rose.base)
-  ~map_frame, ~odom_frame, ~base_frame   frame names (map, rose/odom, rose/base_footprint)
-  ~joint_state_rate  Hz of joint_states, odom, base/joint_states, ground truth (50)
-  ~clock_rate        Hz of /clock in sim time, at most 250 (100: every node with use_sim_time
-                     receives each tick, so a lab of ten nodes at 3x real time gets 3000/s)
-  ~log_throttle      s (wall) between two rosout lines about the same refusal (lab.yaml
-                     driver.log_throttle, 5)
+Threading: the command methods only validate and queue; :meth:`Bridge.step` (the only caller
+that touches pybullet, the node's main loop) applies queued commands and steps the physics.
+Services hand a job to the loop with :meth:`Bridge.run_job` and wait (bounded, wall time) for its
+answer.
 """
 import collections
 import json
 import math
 import threading
-import time
-
-import numpy as np
 
 from lab_sim import base as base_model
 from lab_sim import commands
-from lab_sim.lamp import Lamp
-from lab_sim.world import FINGERS, ROBOTS, World, load_config, matrix_to_pos_quat
+from lab_sim.world import FINGERS, ROBOTS, load_config
 
 SERVICE_WAIT_S = 10.0  # wall-clock bound for a service waiting on the physics loop
 # youbot_driver_ros_interface publishes the four wheels and four virtual caster joints
 CASTER_NAMES = ("caster_joint_fl", "caster_joint_fr", "caster_joint_bl", "caster_joint_br")
 FAULTS = ("stuck_joint", "dead_driver", "clear")
+NAN = float("nan")
+
+# the lab_sim node's private parameters (lab_sim.ros_io; sim.launch loads config/lab_sim.yaml)
+PARAM_DEFAULTS = {
+    "config": "",                # path of the lab file ("" = lab_sim's config/lab.yaml)
+    "seed": 0,                   # seeds noise and random spawns
+    "noise": None,               # bool; unset = lab.yaml's noise.enabled
+    "real_time_factor": 1.0,     # 1 = real time, 0 = as fast as possible, X = X times real time
+    "gui": False,                # pybullet GUI instead of DIRECT
+    "object_x": NAN,             # m in map: the object's spawn (with object_y; NaN = lab.yaml's)
+    "object_y": NAN,             # m in map
+    "object_yaw": NAN,           # rad in map (NaN = lab.yaml's)
+    "rose_x": NAN,               # m in map: Rose's start (with rose_y; NaN = lab.yaml's robots.rose.base)
+    "rose_y": NAN,               # m in map
+    "rose_yaw": NAN,             # rad in map (NaN = lab.yaml's)
+    "map_frame": "",             # frame names ("" = lab.yaml's frames: map, rose/odom, rose/base_footprint)
+    "odom_frame": "",
+    "base_frame": "",
+    "joint_state_rate": 50.0,    # Hz of joint_states, odom, base/joint_states, ground truth
+    "clock_rate": 100.0,         # Hz of /clock in sim time, at most 250
+    "log_throttle": -1.0,        # s (wall) between two log lines about the same refusal (< 0 = lab.yaml's
+                                 # driver.log_throttle, 5)
+}
+
+
+def _flag(value):
+    if value is None:
+        return None
+    if isinstance(value, str):
+        return None if not value.strip() else value.strip().lower() in ("1", "true", "yes", "on")
+    return bool(value)
+
+
+def world_options(params, warn):
+    """(lab config dict, World keyword arguments, real-time factor) from the node's parameters
+    (PARAM_DEFAULTS' keys); ``warn(text)`` hears about ignored or corrected values."""
+    rtf = float(params["real_time_factor"])
+    if rtf < 0:
+        warn("~real_time_factor %.3g < 0: using 0 (as fast as possible)" % rtf)
+        rtf = 0.0
+    ox, oy = float(params["object_x"]), float(params["object_y"])
+    object_xy = (ox, oy) if math.isfinite(ox) and math.isfinite(oy) else None
+    if object_xy is None and (math.isfinite(ox) or math.isfinite(oy)):
+        warn("lab_sim: ~object_x and ~object_y must both be given; using lab.yaml's spawn")
+    oyaw = float(params["object_yaw"])
+    lab = load_config(params["config"] or None)
+    start = [float(params["rose_" + k]) for k in ("x", "y", "yaw")]
+    if all(math.isfinite(v) for v in start[:2]):
+        old = lab["robots"]["rose"]["base"]
+        lab["robots"]["rose"]["base"] = {"xyz": [start[0], start[1], 0.0],
+                                         "yaw": start[2] if math.isfinite(start[2]) else float(old["yaw"])}
+    elif any(math.isfinite(v) for v in start):
+        warn("lab_sim: ~rose_x and ~rose_y must both be given; using lab.yaml's start pose")
+    kwargs = dict(seed=int(params["seed"]), noise=_flag(params["noise"]), gui=bool(params["gui"]),
+                  object_xy=object_xy, object_yaw=oyaw if math.isfinite(oyaw) else None)
+    return lab, kwargs, rtf
+
+
+class DriverDead(Exception):
+    """A fault-injected dead driver: it answers no service call."""
 
 
 class Bridge:
-    def __init__(self):
-        import rospy
-        import tf2_ros
-        from brics_actuator.msg import JointPositions, JointVelocities
-        from geometry_msgs.msg import PoseStamped, TransformStamped, Twist
-        from nav_msgs.msg import Odometry
-        from rosgraph_msgs.msg import Clock
-        from sensor_msgs.msg import JointState
-        from std_msgs.msg import String
-        from std_srvs.srv import Empty, EmptyResponse
-        from lab_sim.srv import (InjectFault, InjectFaultResponse, PlaceObject, PlaceObjectResponse, Reset,
-                                 ResetResponse)
+    """Commands in, physics steps, states out - for one World.
 
-        self.rospy = rospy
-        self.msg = dict(JointState=JointState, PoseStamped=PoseStamped, Odometry=Odometry, Clock=Clock,
-                        String=String, TransformStamped=TransformStamped)
-        self.EmptyResponse = EmptyResponse
-        p = rospy.get_param
-        cfg_path = p("~config", "")
-        self.seed = int(p("~seed", 0))
-        noise = p("~noise", None)
-        if isinstance(noise, str):
-            noise = noise.strip().lower() in ("1", "true", "yes", "on")
-        self.rtf = float(p("~real_time_factor", 1.0))
-        if self.rtf < 0:
-            rospy.logwarn("~real_time_factor %.3g < 0: using 0 (as fast as possible)", self.rtf)
-            self.rtf = 0.0
-        ox, oy = float(p("~object_x", float("nan"))), float(p("~object_y", float("nan")))
-        object_xy = (ox, oy) if math.isfinite(ox) and math.isfinite(oy) else None
-        if object_xy is None and (math.isfinite(ox) or math.isfinite(oy)):
-            rospy.logwarn("lab_sim: ~object_x and ~object_y must both be given; using lab.yaml's spawn")
-        oyaw = float(p("~object_yaw", float("nan")))
-        lab = load_config(cfg_path or None)
-        start = [float(p("~rose_" + k, float("nan"))) for k in ("x", "y", "yaw")]
-        if all(math.isfinite(v) for v in start[:2]):
-            old = lab["robots"]["rose"]["base"]
-            lab["robots"]["rose"]["base"] = {"xyz": [start[0], start[1], 0.0],
-                                             "yaw": start[2] if math.isfinite(start[2]) else float(old["yaw"])}
-        elif any(math.isfinite(v) for v in start):
-            rospy.logwarn("lab_sim: ~rose_x and ~rose_y must both be given; using lab.yaml's start pose")
-        self.world = World(lab, seed=self.seed, noise=noise, gui=bool(p("~gui", False)),
-                           object_xy=object_xy, object_yaw=oyaw if math.isfinite(oyaw) else None,
-                           on_connect=self._init_renderer)
-        cfg = self.world.config
-        frames = cfg.get("frames", {})
-        self.map_frame = p("~map_frame", frames.get("map", "map"))
-        self.odom_frame = p("~odom_frame", frames.get("rose_odom", "rose/odom"))
-        self.base_frame = p("~base_frame", frames.get("rose_base", "rose/base_footprint"))
-        self.hawk_frame = frames.get("hawk", "hawk_rgb_optical_frame")
-        self.js_period = 1.0 / max(1e-3, float(p("~joint_state_rate", 50.0)))
-        self.clock_period = 1.0 / min(250.0, max(1e-3, float(p("~clock_rate", 100.0))))
+    ``report(robot, topic, doc_json)``: an entry not applied as sent (every time);
+    ``log(level, text)`` with level "debug" | "info" | "warn" | "error": rosconsole's lines."""
+
+    def __init__(self, world, report, log, log_throttle=None, lamp=None):
+        self.world = world
+        self.lamp = lamp
+        self._report_fn = report
+        self.log = log
+        cfg = world.config
         rose_cfg = cfg["robots"]["rose"]
         self.max_speed = float(rose_cfg.get("max_speed", 0.8))
         self.max_yaw_rate = float(rose_cfg.get("max_yaw_rate", 1.5))
-
         self.jobs = collections.deque()
         self.lock = threading.Lock()
         self.base_motors = {r: True for r in ROBOTS}
-        self.limits = {}
         self.wheel_pos = [0.0] * 4
         self.wheel_vel = [0.0] * 4
         self.dead = {r: False for r in ROBOTS}   # fault injection: the robot's driver fell silent
-        geo = self.world.geometry
+        geo = world.geometry
         drv = cfg.get("driver")
         if drv:   # the driver's own figures (youbot-manipulator.cfg), as on the robot
             self.arm_limits = commands.driver_limits(drv, vmax=float(geo["velocity_limit"]))
@@ -121,142 +121,65 @@ class Bridge:
             grip = geo["gripper"]["travel"]
             self.grip_limits = commands.JointLimits({f: (float(grip[0]), float(grip[1])) for f in FINGERS},
                                                     strict=False)
-        self.throttle = commands.Throttle(float(p("~log_throttle", (drv or {}).get("log_throttle", 5.0))))
+        if log_throttle is None or log_throttle < 0:
+            log_throttle = (drv or {}).get("log_throttle", 5.0)
+        self.throttle = commands.Throttle(float(log_throttle))
 
-        # queued (not synchronous) so that a slow /clock subscriber cannot stall the physics
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=5)
-        self.pubs = {}
-        for r in ROBOTS:
-            ns = "/" + r + "/"
-            self.pubs[r] = {
-                "js": [rospy.Publisher(ns + "arm_1/joint_states", JointState, queue_size=10),
-                       rospy.Publisher(ns + "joint_states", JointState, queue_size=10)],
-                "rejected": rospy.Publisher(ns + "lab_sim/rejected", String, queue_size=10),
-                "gt": rospy.Publisher("/lab_sim/ground_truth/" + r, PoseStamped, queue_size=10),
-            }
-            rospy.Subscriber(ns + "arm_1/arm_controller/position_command", JointPositions,
-                             self._on_arm_positions, callback_args=r, queue_size=10)
-            rospy.Subscriber(ns + "arm_1/arm_controller/velocity_command", JointVelocities,
-                             self._on_arm_velocities, callback_args=r, queue_size=10)
-            rospy.Subscriber(ns + "arm_1/gripper_controller/position_command", JointPositions,
-                             self._on_gripper_positions, callback_args=r, queue_size=10)
-            services = [("arm_1/switchOnMotors", lambda rr: self._arm_motors(rr, True)),
-                        ("arm_1/switchOffMotors", lambda rr: self._arm_motors(rr, False)),
-                        ("reconnect", self._reconnect)]
-            if r == "rose":   # Dummy is an arm without a base: its driver offers no base/*
-                services += [("base/switchOnMotors", lambda rr: self._base_motors(rr, True)),
-                             ("base/switchOffMotors", lambda rr: self._base_motors(rr, False))]
-            for name, fn in services:
-                rospy.Service(ns + name, Empty, self._empty_handler(r, name, fn))
-        self.pubs["rose"]["odom"] = rospy.Publisher("/rose/odom", Odometry, queue_size=10)
-        self.pubs["rose"]["base_js"] = rospy.Publisher("/rose/base/joint_states", JointState, queue_size=10)
-        self.pubs["rose"]["contact"] = rospy.Publisher("/rose/lab_sim/contact", String, queue_size=10)
-        self.gt_object = rospy.Publisher("/lab_sim/ground_truth/object", PoseStamped, queue_size=10)
-        rospy.Subscriber("/rose/cmd_vel", Twist, self._on_cmd_vel, queue_size=10)
-        # the signal light's lamp (lab_sim.lamp): the physics loop recolours it
-        self.lamp = Lamp(self.world.client, cfg.get("lamp"))
-        rospy.Subscriber("/signal_light/state", String, lambda m: self.lamp.set_state(m.data), queue_size=5)
-        self.tf = tf2_ros.TransformBroadcaster()
-        self.static_tf = tf2_ros.StaticTransformBroadcaster()
-        self._publish_static_tf()
-        self.sensors = self._make_sensors()
-
-        def reset_cb(req):
-            ok, text = self._run_job(lambda: self._reset(req.seed))
-            return ResetResponse(ok, text)
-
-        def place_cb(req):
-            ok, text = self._run_job(lambda: self.world.place_object(req.x, req.y, req.yaw))
-            return PlaceObjectResponse(ok, text)
-        def fault_cb(req):
-            ok, text = self._run_job(lambda: self._inject_fault(req.robot, req.fault, req.joint))
-            (rospy.loginfo if ok else rospy.logwarn)("lab_sim/inject_fault: %s", text)
-            return InjectFaultResponse(ok, text)
-        rospy.Service("/lab_sim/reset", Reset, reset_cb)
-        rospy.Service("/lab_sim/place_object", PlaceObject, place_cb)
-        rospy.Service("/lab_sim/inject_fault", InjectFault, fault_cb)
-        rospy.loginfo("lab_sim: ready (seed %d, noise %s, real_time_factor %g, %d sensors)", self.seed,
-                      self.world.noise_enabled, self.rtf, len(self.sensors))
-
-    # -- sensors (lab_sim.sensors, the other half of the package) ----------------------------
-    def _init_renderer(self, client):
-        try:
-            from lab_sim.sensors.camera import init_renderer
-        except ImportError:
-            return
-        try:
-            init_renderer(client)
-        except Exception as e:  # noqa: BLE001 - fall back to pybullet's default renderer
-            self.rospy.logwarn("lab_sim: renderer plugin not loaded: %s", e)
-
-    def _make_sensors(self):
-        try:
-            from lab_sim.sensors import make_sensors
-        except ImportError as e:
-            self.rospy.logwarn("lab_sim: no sensors available (%s)", e)
-            return []
-        noise_cfg = dict(self.world.config.get("noise", {}))
-        noise_cfg["enabled"] = self.world.noise_enabled
-        try:
-            return list(make_sensors(self.world, noise_cfg, np.random.default_rng(self.seed + 1)))
-        except Exception as e:  # noqa: BLE001 - a sensor bug must not take the driver down
-            self.rospy.logerr("lab_sim: sensors failed to start: %s", e)
-            return []
-
-    # -- callbacks: check, queue -------------------------------------------------------------
-    def _report(self, robot, topic, refusal):
-        """One entry not applied as sent: on /<robot>/lab_sim/rejected (every time) and on rosout
-        (as the driver: a warning for units, limits, empty commands; debug for the entries it
-        ignores silently), throttled per robot, topic, joint and reason."""
+    # -- commands: check, queue --------------------------------------------------------------
+    def report(self, robot, topic, refusal):
+        """One entry not applied as sent: to ``report`` (every time) and to the log (as the
+        driver: a warning for units, limits, empty commands; debug for the entries it ignores
+        silently), throttled per robot, topic, joint and reason."""
         refused = refusal.reason == commands.LIMIT
         doc = {"robot": robot, "topic": topic, "refused": refused, "reason": refusal.reason,
                "joint": refusal.joint, "message": refusal.message}
-        self.pubs[robot]["rejected"].publish(self.msg["String"](json.dumps(doc)))
+        self._report_fn(robot, topic, json.dumps(doc))
         quiet = self.throttle((robot, topic, refusal.joint, refusal.reason))
         if quiet is None:
             return
         more = " (%d more like it not logged)" % quiet if quiet else ""
-        log = self.rospy.logwarn if refusal.reason in commands.WARNED else self.rospy.logdebug
-        log("/%s/%s: %s%s", robot, topic, refusal.message, more)
+        self.log("warn" if refusal.reason in commands.WARNED else "debug",
+                 "/%s/%s: %s%s" % (robot, topic, refusal.message, more))
 
     def _handle(self, robot, topic, verdict, apply):
         for r in verdict.refusals:
-            self._report(robot, topic, r)
+            self.report(robot, topic, r)
         if verdict.accepted:
             with self.lock:
                 self.jobs.append((apply, verdict.accepted, None))
 
-    def _on_arm_positions(self, msg, robot):
+    def _command(self, robot, topic, check, limits, unit, kind, msg, apply):
+        """Check one brics command as the driver does; queue what it accepts for ``apply``."""
         if self.dead[robot]:
             return
-        v = commands.check_positions(msg, self.arm_limits, commands.ARM_POSITION_UNIT, "arm position")
-        self._handle(robot, "arm_1/arm_controller/position_command", v,
-                     lambda vals: self.world.arms[robot].command_positions(vals))
+        self._handle(robot, topic, check(msg, limits, unit, kind), lambda vals: apply(self.world.arms[robot], vals))
 
-    def _on_arm_velocities(self, msg, robot):
-        if self.dead[robot]:
-            return
-        v = commands.check_velocities(msg, self.arm_limits, commands.ARM_VELOCITY_UNIT, "arm velocity")
-        self._handle(robot, "arm_1/arm_controller/velocity_command", v,
-                     lambda vals: self.world.arms[robot].command_velocities(vals))
+    def arm_positions(self, robot, msg):
+        """brics_actuator/JointPositions (or alike) for the arm of ``robot``."""
+        self._command(robot, "arm_1/arm_controller/position_command", commands.check_positions, self.arm_limits,
+                      commands.ARM_POSITION_UNIT, "arm position", msg, lambda arm, v: arm.command_positions(v))
 
-    def _on_gripper_positions(self, msg, robot):
-        if self.dead[robot]:
-            return
-        v = commands.check_positions(msg, self.grip_limits, commands.GRIPPER_POSITION_UNIT, "gripper position")
-        self._handle(robot, "arm_1/gripper_controller/position_command", v,
-                     lambda vals: self.world.arms[robot].command_positions(vals))
+    def arm_velocities(self, robot, msg):
+        """brics_actuator/JointVelocities (or alike) for the arm of ``robot``."""
+        self._command(robot, "arm_1/arm_controller/velocity_command", commands.check_velocities, self.arm_limits,
+                      commands.ARM_VELOCITY_UNIT, "arm velocity", msg, lambda arm, v: arm.command_velocities(v))
 
-    def _on_cmd_vel(self, msg):
+    def gripper_positions(self, robot, msg):
+        """brics_actuator/JointPositions (or alike) for the fingers of ``robot``."""
+        self._command(robot, "arm_1/gripper_controller/position_command", commands.check_positions,
+                      self.grip_limits, commands.GRIPPER_POSITION_UNIT, "gripper position", msg,
+                      lambda arm, v: arm.command_positions(v))
+
+    def cmd_vel(self, vx, vy, wz):
+        """Rose's base twist (m/s, m/s, rad/s in her base frame)."""
         if self.dead["rose"]:
             return
-        twist, note = commands.check_twist(msg.linear.x, msg.linear.y, msg.angular.z,
-                                           self.max_speed, self.max_yaw_rate)
+        twist, note = commands.check_twist(vx, vy, wz, self.max_speed, self.max_yaw_rate)
         if twist is None:
-            self._report("rose", "cmd_vel", commands.Refusal(None, commands.LIMIT, note))
+            self.report("rose", "cmd_vel", commands.Refusal(None, commands.LIMIT, note))
             return
         if note:
-            self._report("rose", "cmd_vel", commands.Refusal(None, commands.SATURATED, note))
+            self.report("rose", "cmd_vel", commands.Refusal(None, commands.SATURATED, note))
 
         def drive(tw):
             # like setBaseVelocity after switchOffMotors: the next cmd_vel drives the wheels again
@@ -265,14 +188,22 @@ class Bridge:
         with self.lock:
             self.jobs.append((drive, twist, None))
 
-    def _empty_handler(self, robot, name, fn):
-        def handler(_req):
-            if self.dead[robot]:   # a dead driver answers nothing: the caller gets an error
-                raise self.rospy.ServiceException("/%s driver is not responding" % robot)
-            self._run_job(lambda: fn(robot))
-            self.rospy.loginfo("/%s/%s called", robot, name)
-            return self.EmptyResponse()
-        return handler
+    def empty_services(self, robot):
+        """[(name, fn(robot) -> (ok, text))] of the std_srvs/Empty services of ``robot``'s driver."""
+        services = [("arm_1/switchOnMotors", lambda rr: self._arm_motors(rr, True)),
+                    ("arm_1/switchOffMotors", lambda rr: self._arm_motors(rr, False)),
+                    ("reconnect", self._reconnect)]
+        if robot == "rose":   # Dummy is an arm without a base: its driver offers no base/*
+            services += [("base/switchOnMotors", lambda rr: self._base_motors(rr, True)),
+                         ("base/switchOffMotors", lambda rr: self._base_motors(rr, False))]
+        return services
+
+    def call_empty(self, robot, name, fn):
+        """One driver service call, run in the physics loop; DriverDead if the driver is dead."""
+        if self.dead[robot]:   # a dead driver answers nothing: the caller gets an error
+            raise DriverDead("/%s driver is not responding" % robot)
+        self.run_job(lambda: fn(robot))
+        self.log("info", "/%s/%s called" % (robot, name))
 
     def _arm_motors(self, robot, on):
         self.world.arms[robot].set_motors(on)
@@ -284,7 +215,7 @@ class Bridge:
         self.world.set_base_command((0.0, 0.0, 0.0))
         return True, ""
 
-    def _inject_fault(self, robot, fault, joint):
+    def inject_fault(self, robot, fault, joint):
         """lab_sim/inject_fault: stuck_joint (joint), dead_driver or clear for one robot."""
         if robot not in ROBOTS:
             return False, "no robot %r (have %s)" % (robot, ", ".join(ROBOTS))
@@ -314,7 +245,7 @@ class Bridge:
             self.world.set_base_command((0.0, 0.0, 0.0))
         return True, ""
 
-    def _reset(self, seed):
+    def reset(self, seed):
         ok, text = self.world.reset(seed)
         self.wheel_pos = [0.0] * 4
         for r in ROBOTS:
@@ -322,9 +253,9 @@ class Bridge:
             self.dead[r] = False
         return ok, text
 
-    def _run_job(self, fn):
-        """Run fn() in the physics loop; wait (wall time, bounded) for its (ok, text). A job
-        that raises answers (False, the error) — it did not succeed."""
+    def run_job(self, fn, wait_s=SERVICE_WAIT_S):
+        """Run fn() in the physics loop; wait (wall time, at most ``wait_s``) for its (ok, text).
+        A job that raises answers (False, the error) - it did not succeed."""
         done = threading.Event()
         box = {}
 
@@ -333,15 +264,15 @@ class Bridge:
                 box["result"] = fn()
             except Exception as e:
                 box["result"] = (False, "lab_sim: %s" % e)
-                raise  # _drain_jobs logs it
+                raise  # drain_jobs logs it
         with self.lock:
             self.jobs.append((job, None, done))
-        if not done.wait(SERVICE_WAIT_S):
-            return False, "lab_sim: physics loop did not answer within %.0f s" % SERVICE_WAIT_S
+        if not done.wait(wait_s):
+            return False, "lab_sim: physics loop did not answer within %.0f s" % wait_s
         res = box.get("result", (True, ""))
         return res if isinstance(res, tuple) else (True, "")
 
-    def _drain_jobs(self):
+    def drain_jobs(self):
         while True:
             with self.lock:
                 if not self.jobs:
@@ -350,171 +281,43 @@ class Bridge:
             try:
                 fn(arg)
             except Exception as e:  # noqa: BLE001 - a bad job must not kill the loop
-                self.rospy.logerr("lab_sim: command failed: %s", e)
+                self.log("error", "lab_sim: command failed: %s" % e)
             finally:
                 if done is not None:
                     done.set()
 
-    # -- publishing --------------------------------------------------------------------------
-    def _stamp(self):
-        return self.rospy.Time.from_sec(self.world.sim_time)
-
-    def _tf_msg(self, parent, child, t, stamp):
-        pos, q = matrix_to_pos_quat(t)
-        m = self.msg["TransformStamped"]()
-        m.header.stamp, m.header.frame_id, m.child_frame_id = stamp, parent, child
-        m.transform.translation.x, m.transform.translation.y, m.transform.translation.z = pos
-        (m.transform.rotation.x, m.transform.rotation.y, m.transform.rotation.z,
-         m.transform.rotation.w) = q
-        return m
-
-    def _publish_static_tf(self):
-        stamp = self._stamp()
-        self.static_tf.sendTransform([
-            self._tf_msg(self.map_frame, self.hawk_frame, self.world.camera_pose("hawk"), stamp),
-            self._tf_msg(self.map_frame, "dummy/arm_link_0", self.world.dummy_base_pose(), stamp)])
-
-    def _pose_msg(self, pos, q, stamp):
-        m = self.msg["PoseStamped"]()
-        m.header.stamp, m.header.frame_id = stamp, self.map_frame
-        m.pose.position.x, m.pose.position.y, m.pose.position.z = pos
-        m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w = q
-        return m
-
-    def _publish_states(self):
-        stamp = self._stamp()
-        JointState = self.msg["JointState"]
+    # -- the physics loop --------------------------------------------------------------------
+    def step(self):
+        """Queued commands, one physics step, the lamp, the wheels; returns the World's contact
+        events [(robot, text)] of this step (and clears them)."""
         w = self.world
-        for r in ROBOTS:
-            if self.dead[r]:
-                continue
-            arm = w.arms[r]
-            pos, vel, eff = arm.joint_positions()
-            js = JointState()
-            js.header.stamp = stamp
-            js.name = arm.names + list(FINGERS)
-            js.position, js.velocity, js.effort = pos, vel, eff
-            for pub in self.pubs[r]["js"]:
-                pub.publish(js)
-        self._publish_ground_truth(stamp)
-        if self.dead["rose"]:
-            return
-        # Rose's odometry (commanded velocity x time) and its tf
-        x, y, yaw = w.odom.pose
-        vx, vy, wz = w.odom.twist
-        qz, qw = math.sin(yaw / 2), math.cos(yaw / 2)
-        od = self.msg["Odometry"]()
-        od.header.stamp, od.header.frame_id, od.child_frame_id = stamp, self.odom_frame, self.base_frame
-        od.pose.pose.position.x, od.pose.pose.position.y = x, y
-        od.pose.pose.orientation.z, od.pose.pose.orientation.w = qz, qw
-        od.twist.twist.linear.x, od.twist.twist.linear.y, od.twist.twist.angular.z = vx, vy, wz
-        self.pubs["rose"]["odom"].publish(od)
-        t = np.eye(4)
-        t[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
-        t[:2, 3] = (x, y)
-        self.tf.sendTransform(self._tf_msg(self.odom_frame, self.base_frame, t, stamp))
-        bj = JointState()
-        bj.header.stamp = stamp
-        bj.name = list(base_model.WHEEL_NAMES) + list(CASTER_NAMES)
-        bj.position = list(self.wheel_pos) + [0.0] * 4
-        bj.velocity = list(self.wheel_vel) + [0.0] * 4
-        self.pubs["rose"]["base_js"].publish(bj)
-
-    def _publish_ground_truth(self, stamp):
-        """Poses in map for tests and reports only (no RATS node reads them)."""
-        w = self.world
-        rx, ry, ryaw = w.rose_pose()
-        self.pubs["rose"]["gt"].publish(self._pose_msg((rx, ry, 0.0), (0, 0, math.sin(ryaw / 2),
-                                                                        math.cos(ryaw / 2)), stamp))
-        pos, q = matrix_to_pos_quat(w.dummy_base_pose())
-        self.pubs["dummy"]["gt"].publish(self._pose_msg(pos, q, stamp))
-        pos, q = w.object_pose()
-        self.gt_object.publish(self._pose_msg(pos, q, stamp))
-
-    def _publish_events(self):
-        for robot, text in self.world.events:
-            self.rospy.logwarn("/%s: %s", robot, text)
-            pub = self.pubs[robot].get("contact")
-            if pub is not None:
-                pub.publish(self.msg["String"](text))
-        self.world.events = []
-
-    # -- main loop ---------------------------------------------------------------------------
-    def spin(self):
-        rospy = self.rospy
-        w = self.world
-        Clock = self.msg["Clock"]
-        self.own_clock = self._stop_clock_subscription()
-        self.next_clock = self.next_js = w.sim_time
-        self.wall0, self.sim0 = time.monotonic(), w.sim_time
-        try:
-            while not rospy.is_shutdown():
-                try:
-                    self._step_once(Clock)
-                except rospy.ROSException:
-                    if rospy.is_shutdown():  # publishers closed under us while shutting down
-                        break
-                    raise
-        finally:
-            w.close()
-
-    def _stop_clock_subscription(self):
-        """The simulator is the clock source: instead of receiving its own /clock (costly at
-        several hundred messages per second), it sets rospy's time directly."""
-        try:
-            from rospy.impl import simtime
-            if simtime._clock_sub is None:
-                return False
-            simtime._clock_sub.unregister()
-            simtime._clock_sub = None
-            return True
-        except Exception as e:  # noqa: BLE001 - private rospy API: keep the subscription then
-            self.rospy.logdebug("lab_sim: keeping the /clock subscription (%s)", e)
-            return False
-
-    def _step_once(self, Clock):
-        """One physics step: queued commands, physics, the publications that are due, pacing."""
-        rospy, w = self.rospy, self.world
-        self._drain_jobs()
+        self.drain_jobs()
         w.step(1)
-        self.lamp.step(w.sim_time)
+        if self.lamp is not None:
+            self.lamp.step(w.sim_time)
         self.wheel_vel = base_model.wheel_velocities(w.odom.twist)
         self.wheel_pos = [p + v * w.dt for p, v in zip(self.wheel_pos, self.wheel_vel)]
-        if w.events:
-            self._publish_events()
-        t = w.sim_time
-        if t >= self.next_clock - 1e-9:
-            now = rospy.Time.from_sec(t)
-            self.clock_pub.publish(Clock(clock=now))
-            if self.own_clock:
-                rospy.rostime._set_rostime(now)
-            self.next_clock += self.clock_period
-            if self.next_clock < t:
-                self.next_clock = t + self.clock_period
-        if t >= self.next_js - 1e-9:
-            self._publish_states()
-            self.next_js += self.js_period
-            if self.next_js < t:
-                self.next_js = t + self.js_period
-        for s in self.sensors:
-            try:
-                s.maybe_publish(t)
-            except Exception as e:  # noqa: BLE001 - a sensor must not stop the physics
-                rospy.logerr_throttle(5.0, "lab_sim: sensor failed: %s" % e)
-        if self.rtf > 0:
-            ahead = (t - self.sim0) / self.rtf - (time.monotonic() - self.wall0)
-            if ahead > 0:
-                time.sleep(ahead)
-            elif ahead < -0.5:  # fell behind (slow machine): do not try to catch up
-                self.wall0, self.sim0 = time.monotonic(), t
+        events, w.events = list(w.events), []
+        return events
 
+    # -- states (the publications' content) --------------------------------------------------
+    def joint_states(self, robot):
+        """(names, positions, velocities, efforts) of ``robot``'s arm and fingers, driver
+        convention; None while its driver is dead."""
+        if self.dead[robot]:
+            return None
+        arm = self.world.arms[robot]
+        pos, vel, eff = arm.joint_positions()
+        return arm.names + list(FINGERS), pos, vel, eff
 
-def main():
-    import rospy
-    rospy.init_node("lab_sim")
-    try:
-        bridge = Bridge()
-    except Exception as e:  # noqa: BLE001 - say why the simulator cannot start, then exit
-        rospy.logfatal("lab_sim: cannot start: %s", e)
-        raise
-    bridge.spin()
+    def odometry(self):
+        """Rose's odometry ((x, y, yaw), (vx, vy, wz)): commanded velocity x time, in her odom
+        frame; None while her driver is dead."""
+        if self.dead["rose"]:
+            return None
+        return tuple(self.world.odom.pose), tuple(self.world.odom.twist)
+
+    def wheel_states(self):
+        """(names, positions, velocities) of Rose's wheels and the driver's four caster joints."""
+        return (list(base_model.WHEEL_NAMES) + list(CASTER_NAMES), list(self.wheel_pos) + [0.0] * 4,
+                list(self.wheel_vel) + [0.0] * 4)

@@ -1,0 +1,312 @@
+"""The ROS side of lab_sim: the ``lab_sim`` node. One process owns the pybullet World (through
+the ROS-free :class:`lab_sim.bridge.Bridge`) and speaks, for /dummy and /rose, the topics and
+services of youbot_driver_ros_interface (SPEC §3), plus /clock, ground truth, the lamp's state
+and the reset / place_object / inject_fault services (SPEC §10); the sensors (lab_sim.sensors)
+publish the clouds and the scan.
+
+Threading: ROS callbacks only hand commands to the Bridge (which validates and queues them); the
+main loop (the only thread that touches pybullet) steps the Bridge and publishes. Services hand
+a job to the loop and wait (bounded, wall time) for its answer.
+
+Private parameters: :data:`lab_sim.bridge.PARAM_DEFAULTS` (typed by them; sim.launch loads
+config/lab_sim.yaml, units there):
+  ~config            lab file (default: lab_sim/config/lab.yaml)
+  ~seed              int, seeds noise and random spawns (0)
+  ~noise             bool, overrides lab.yaml noise.enabled
+  ~real_time_factor  1 = real time, 0 = as fast as possible, X = X times real time (1.0)
+  ~gui               bool, pybullet GUI instead of DIRECT (false)
+  ~object_x, ~object_y   m in map, override the object's spawn position (unset / NaN = lab.yaml)
+  ~object_yaw        rad in map, overrides the spawn yaw (unset / NaN = lab.yaml's)
+  ~rose_x, ~rose_y, ~rose_yaw   Rose's start pose in map (m, rad; unset / NaN = lab.yaml's robots.rose.base)
+  ~map_frame, ~odom_frame, ~base_frame   frame names ("" = lab.yaml's frames: map, rose/odom,
+                     rose/base_footprint)
+  ~joint_state_rate  Hz of joint_states, odom, base/joint_states, ground truth (50)
+  ~clock_rate        Hz of /clock in sim time, at most 250 (100: every node with use_sim_time
+                     receives each tick, so a lab of ten nodes at 3x real time gets 3000/s)
+  ~log_throttle      s (wall) between two rosout lines about the same refusal (< 0 = lab.yaml's
+                     driver.log_throttle, 5)
+"""
+import math
+import time
+
+import numpy as np
+import rospy
+import tf2_ros
+from brics_actuator.msg import JointPositions, JointVelocities
+from geometry_msgs.msg import PoseStamped, TransformStamped, Twist
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from std_srvs.srv import Empty, EmptyResponse
+
+from rats.params import load_params
+from rats.transforms import matrix_to_quat
+
+from lab_sim.bridge import PARAM_DEFAULTS, Bridge, DriverDead, world_options
+from lab_sim.lamp import Lamp
+from lab_sim.srv import InjectFault, InjectFaultResponse, PlaceObject, PlaceObjectResponse, Reset, ResetResponse
+from lab_sim.world import ROBOTS, World
+
+_LOG = {"debug": rospy.logdebug, "info": rospy.loginfo, "warn": rospy.logwarn, "error": rospy.logerr}
+
+
+def _log(level, text):
+    _LOG[level]("%s", text)
+
+
+def _yaw_quat(yaw):
+    return 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)
+
+
+class RosBridge:
+    def __init__(self):
+        params = load_params(PARAM_DEFAULTS)
+        lab, kwargs, self.rtf = world_options(params, rospy.logwarn)
+        self.seed = kwargs["seed"]
+        self.world = World(lab, on_connect=self._init_renderer, **kwargs)
+        cfg = self.world.config
+        frames = cfg.get("frames", {})
+        self.map_frame = params["map_frame"] or frames.get("map", "map")
+        self.odom_frame = params["odom_frame"] or frames.get("rose_odom", "rose/odom")
+        self.base_frame = params["base_frame"] or frames.get("rose_base", "rose/base_footprint")
+        self.hawk_frame = frames.get("hawk", "hawk_rgb_optical_frame")
+        self.js_period = 1.0 / max(1e-3, params["joint_state_rate"])
+        self.clock_period = 1.0 / min(250.0, max(1e-3, params["clock_rate"]))
+        # the signal light's lamp (lab_sim.lamp): the physics loop recolours it
+        self.bridge = Bridge(self.world, self._publish_rejected, _log, params["log_throttle"],
+                             lamp=Lamp(self.world.client, cfg.get("lamp")))
+        b = self.bridge
+
+        # queued (not synchronous) so that a slow /clock subscriber cannot stall the physics
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=5)
+        self.pubs = {}
+        for r in ROBOTS:
+            ns = "/" + r + "/"
+            self.pubs[r] = {
+                "js": [rospy.Publisher(ns + "arm_1/joint_states", JointState, queue_size=10),
+                       rospy.Publisher(ns + "joint_states", JointState, queue_size=10)],
+                "rejected": rospy.Publisher(ns + "lab_sim/rejected", String, queue_size=10),
+                "gt": rospy.Publisher("/lab_sim/ground_truth/" + r, PoseStamped, queue_size=10),
+            }
+            rospy.Subscriber(ns + "arm_1/arm_controller/position_command", JointPositions,
+                             lambda m, rr: b.arm_positions(rr, m), callback_args=r, queue_size=10)
+            rospy.Subscriber(ns + "arm_1/arm_controller/velocity_command", JointVelocities,
+                             lambda m, rr: b.arm_velocities(rr, m), callback_args=r, queue_size=10)
+            rospy.Subscriber(ns + "arm_1/gripper_controller/position_command", JointPositions,
+                             lambda m, rr: b.gripper_positions(rr, m), callback_args=r, queue_size=10)
+            for name, fn in b.empty_services(r):
+                rospy.Service(ns + name, Empty, self._empty_handler(r, name, fn))
+        self.pubs["rose"]["odom"] = rospy.Publisher("/rose/odom", Odometry, queue_size=10)
+        self.pubs["rose"]["base_js"] = rospy.Publisher("/rose/base/joint_states", JointState, queue_size=10)
+        self.pubs["rose"]["contact"] = rospy.Publisher("/rose/lab_sim/contact", String, queue_size=10)
+        self.gt_object = rospy.Publisher("/lab_sim/ground_truth/object", PoseStamped, queue_size=10)
+        rospy.Subscriber("/rose/cmd_vel", Twist, lambda m: b.cmd_vel(m.linear.x, m.linear.y, m.angular.z),
+                         queue_size=10)
+        rospy.Subscriber("/signal_light/state", String, lambda m: b.lamp.set_state(m.data), queue_size=5)
+        self.tf = tf2_ros.TransformBroadcaster()
+        self.static_tf = tf2_ros.StaticTransformBroadcaster()
+        self._publish_static_tf()
+        self.sensors = self._make_sensors()
+
+        def reset_cb(req):
+            return ResetResponse(*b.run_job(lambda: b.reset(req.seed)))
+
+        def place_cb(req):
+            return PlaceObjectResponse(*b.run_job(lambda: self.world.place_object(req.x, req.y, req.yaw)))
+
+        def fault_cb(req):
+            ok, text = b.run_job(lambda: b.inject_fault(req.robot, req.fault, req.joint))
+            (rospy.loginfo if ok else rospy.logwarn)("lab_sim/inject_fault: %s", text)
+            return InjectFaultResponse(ok, text)
+        rospy.Service("/lab_sim/reset", Reset, reset_cb)
+        rospy.Service("/lab_sim/place_object", PlaceObject, place_cb)
+        rospy.Service("/lab_sim/inject_fault", InjectFault, fault_cb)
+        rospy.loginfo("lab_sim: ready (seed %d, noise %s, real_time_factor %g, %d sensors)", self.seed,
+                      self.world.noise_enabled, self.rtf, len(self.sensors))
+
+    # -- sensors (lab_sim.sensors, the other half of the package) ----------------------------
+    def _init_renderer(self, client):
+        try:
+            from lab_sim.sensors.camera import init_renderer
+        except ImportError:
+            return
+        try:
+            init_renderer(client)
+        except Exception as e:  # noqa: BLE001 - fall back to pybullet's default renderer
+            rospy.logwarn("lab_sim: renderer plugin not loaded: %s", e)
+
+    def _make_sensors(self):
+        try:
+            from lab_sim.sensors import make_sensors
+        except ImportError as e:
+            rospy.logwarn("lab_sim: no sensors available (%s)", e)
+            return []
+        noise_cfg = dict(self.world.config.get("noise", {}))
+        noise_cfg["enabled"] = self.world.noise_enabled
+        try:
+            return list(make_sensors(self.world, noise_cfg, np.random.default_rng(self.seed + 1)))
+        except Exception as e:  # noqa: BLE001 - a sensor bug must not take the driver down
+            rospy.logerr("lab_sim: sensors failed to start: %s", e)
+            return []
+
+    # -- callbacks ---------------------------------------------------------------------------
+    def _publish_rejected(self, robot, topic, doc_json):
+        self.pubs[robot]["rejected"].publish(String(doc_json))
+
+    def _empty_handler(self, robot, name, fn):
+        def handler(_req):
+            try:
+                self.bridge.call_empty(robot, name, fn)
+            except DriverDead as e:
+                raise rospy.ServiceException(str(e))
+            return EmptyResponse()
+        return handler
+
+    # -- publishing --------------------------------------------------------------------------
+    def _stamp(self):
+        return rospy.Time.from_sec(self.world.sim_time)
+
+    @staticmethod
+    def _tf_msg(parent, child, t, stamp):
+        m = TransformStamped()
+        m.header.stamp, m.header.frame_id, m.child_frame_id = stamp, parent, child
+        m.transform.translation.x, m.transform.translation.y, m.transform.translation.z = np.asarray(t)[:3, 3]
+        (m.transform.rotation.x, m.transform.rotation.y, m.transform.rotation.z,
+         m.transform.rotation.w) = matrix_to_quat(t)
+        return m
+
+    def _publish_static_tf(self):
+        stamp = self._stamp()
+        self.static_tf.sendTransform([
+            self._tf_msg(self.map_frame, self.hawk_frame, self.world.camera_pose("hawk"), stamp),
+            self._tf_msg(self.map_frame, "dummy/arm_link_0", self.world.dummy_base_pose(), stamp)])
+
+    def _pose_msg(self, pos, q, stamp):
+        m = PoseStamped()
+        m.header.stamp, m.header.frame_id = stamp, self.map_frame
+        m.pose.position.x, m.pose.position.y, m.pose.position.z = pos
+        m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w = q
+        return m
+
+    def _publish_states(self):
+        stamp = self._stamp()
+        b = self.bridge
+        for r in ROBOTS:
+            state = b.joint_states(r)
+            if state is None:
+                continue
+            js = JointState()
+            js.header.stamp = stamp
+            js.name, js.position, js.velocity, js.effort = state
+            for pub in self.pubs[r]["js"]:
+                pub.publish(js)
+        self._publish_ground_truth(stamp)
+        odom = b.odometry()
+        if odom is None:
+            return
+        # Rose's odometry (commanded velocity x time) and its tf
+        (x, y, yaw), (vx, vy, wz) = odom
+        od = Odometry()
+        od.header.stamp, od.header.frame_id, od.child_frame_id = stamp, self.odom_frame, self.base_frame
+        od.pose.pose.position.x, od.pose.pose.position.y = x, y
+        _, _, od.pose.pose.orientation.z, od.pose.pose.orientation.w = _yaw_quat(yaw)
+        od.twist.twist.linear.x, od.twist.twist.linear.y, od.twist.twist.angular.z = vx, vy, wz
+        self.pubs["rose"]["odom"].publish(od)
+        t = np.eye(4)
+        t[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
+        t[:2, 3] = (x, y)
+        self.tf.sendTransform(self._tf_msg(self.odom_frame, self.base_frame, t, stamp))
+        bj = JointState()
+        bj.header.stamp = stamp
+        bj.name, bj.position, bj.velocity = b.wheel_states()
+        self.pubs["rose"]["base_js"].publish(bj)
+
+    def _publish_ground_truth(self, stamp):
+        """Poses in map for tests and reports only (no RATS node reads them)."""
+        w = self.world
+        rx, ry, ryaw = w.rose_pose()
+        self.pubs["rose"]["gt"].publish(self._pose_msg((rx, ry, 0.0), _yaw_quat(ryaw), stamp))
+        t = w.dummy_base_pose()
+        self.pubs["dummy"]["gt"].publish(self._pose_msg(np.asarray(t)[:3, 3], matrix_to_quat(t), stamp))
+        pos, q = w.object_pose()
+        self.gt_object.publish(self._pose_msg(pos, q, stamp))
+
+    def _publish_events(self, events):
+        for robot, text in events:
+            rospy.logwarn("/%s: %s", robot, text)
+            pub = self.pubs[robot].get("contact")
+            if pub is not None:
+                pub.publish(String(text))
+
+    # -- main loop ---------------------------------------------------------------------------
+    def spin(self):
+        w = self.world
+        self.own_clock = self._stop_clock_subscription()
+        self.next_clock = self.next_js = w.sim_time
+        self.wall0, self.sim0 = time.monotonic(), w.sim_time
+        try:
+            while not rospy.is_shutdown():
+                try:
+                    self._step_once()
+                except rospy.ROSException:
+                    if rospy.is_shutdown():  # publishers closed under us while shutting down
+                        break
+                    raise
+        finally:
+            w.close()
+
+    def _stop_clock_subscription(self):
+        """The simulator is the clock source: instead of receiving its own /clock (costly at
+        several hundred messages per second), it sets rospy's time directly."""
+        try:
+            from rospy.impl import simtime
+            if simtime._clock_sub is None:
+                return False
+            simtime._clock_sub.unregister()
+            simtime._clock_sub = None
+            return True
+        except Exception as e:  # noqa: BLE001 - private rospy API: keep the subscription then
+            rospy.logdebug("lab_sim: keeping the /clock subscription (%s)", e)
+            return False
+
+    def _step_once(self):
+        """One physics step: queued commands, physics, the publications that are due, pacing."""
+        events = self.bridge.step()
+        if events:
+            self._publish_events(events)
+        t = self.world.sim_time
+        if t >= self.next_clock - 1e-9:
+            now = rospy.Time.from_sec(t)
+            self.clock_pub.publish(Clock(clock=now))
+            if self.own_clock:
+                rospy.rostime._set_rostime(now)
+            self.next_clock += self.clock_period
+            if self.next_clock < t:
+                self.next_clock = t + self.clock_period
+        if t >= self.next_js - 1e-9:
+            self._publish_states()
+            self.next_js += self.js_period
+            if self.next_js < t:
+                self.next_js = t + self.js_period
+        for s in self.sensors:
+            try:
+                s.maybe_publish(t)
+            except Exception as e:  # noqa: BLE001 - a sensor must not stop the physics
+                rospy.logerr_throttle(5.0, "lab_sim: sensor failed: %s" % e)
+        if self.rtf > 0:
+            ahead = (t - self.sim0) / self.rtf - (time.monotonic() - self.wall0)
+            if ahead > 0:
+                time.sleep(ahead)
+            elif ahead < -0.5:  # fell behind (slow machine): do not try to catch up
+                self.wall0, self.sim0 = time.monotonic(), t
+
+
+def main():
+    rospy.init_node("lab_sim")
+    try:
+        node = RosBridge()
+    except Exception as e:  # noqa: BLE001 - say why the simulator cannot start, then exit
+        rospy.logfatal("lab_sim: cannot start: %s", e)
+        raise
+    node.spin()

@@ -1,0 +1,124 @@
+"""lab_sim.bridge without ROS and without pybullet: the driver's command rules, faults and the
+node's parameters, on a fake World (the physics is test_world's and the rostests' business)."""
+import copy
+import json
+import math
+
+import pytest
+
+from lab_sim import bridge as B
+from lab_sim import urdf
+from lab_sim.world import default_config_path, load_config
+
+
+class Value:
+    def __init__(self, joint_uri, value, unit):
+        self.joint_uri, self.value, self.unit = joint_uri, value, unit
+
+
+class Msg:
+    def __init__(self, entries):
+        self.positions = self.velocities = entries
+
+
+class FakeArm:
+    names = ["arm_joint_%d" % i for i in range(1, 6)]
+
+    def __init__(self):
+        self.positions, self.motors, self.stuck = [], True, []
+
+    def command_positions(self, vals):
+        self.positions.append(dict(vals))
+
+    def set_motors(self, on):
+        self.motors = on
+
+    def stick(self, joint):
+        if joint not in self.names:
+            raise KeyError("no joint %r" % joint)
+        self.stuck.append(joint)
+
+    def clear_faults(self):
+        self.stuck = []
+
+    def joint_positions(self):
+        return [0.1] * 7, [0.0] * 7, [0.0] * 7
+
+
+class FakeOdom:
+    pose, twist = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+
+
+LAB_PATH = default_config_path()     # looked up once: rospkg's lookup is slow under load
+LAB, GEOMETRY = load_config(LAB_PATH), urdf.load_geometry()
+
+
+class FakeWorld:
+    def __init__(self):
+        self.config = copy.deepcopy(LAB)
+        self.geometry = GEOMETRY
+        self.arms = {"dummy": FakeArm(), "rose": FakeArm()}
+        self.base_commands, self.sim_time, self.dt, self.events, self.odom = [], 0.0, 0.01, [], FakeOdom()
+
+    def set_base_command(self, twist):
+        self.base_commands.append(tuple(twist))
+
+    def step(self, n):
+        self.sim_time += n * self.dt
+
+
+@pytest.fixture
+def bridge():
+    reports, logs = [], []
+    b = B.Bridge(FakeWorld(), lambda robot, topic, doc: reports.append((robot, topic, json.loads(doc))),
+                 lambda level, text: logs.append((level, text)))
+    b.reports, b.logs = reports, logs
+    return b
+
+
+def test_a_refused_joint_is_reported_and_the_others_apply(bridge):
+    msg = Msg([Value("arm_joint_1", 1.0, "rad"), Value("arm_joint_2", 9.0, "rad"), Value("arm_joint_3", -1.0, "deg")])
+    bridge.arm_positions("dummy", msg)
+    reasons = {d["joint"]: (d["reason"], d["refused"]) for _, _, d in bridge.reports}
+    assert reasons == {"arm_joint_2": ("limit", True), "arm_joint_3": ("unit", False)}
+    assert all(level == "warn" for level, _ in bridge.logs)
+    bridge.step()                                   # the physics loop applies what was accepted
+    assert bridge.world.arms["dummy"].positions == [{"arm_joint_1": 1.0}]
+
+
+def test_a_dead_driver_ignores_commands_and_answers_no_service(bridge):
+    assert bridge.run_job(lambda: bridge.inject_fault("rose", "nope", ""), wait_s=0.01)[0] is False  # loop not running
+    bridge.drain_jobs()
+    ok, text = bridge.inject_fault("rose", "dead_driver", "")
+    assert ok and "dead" in text
+    assert bridge.joint_states("rose") is None and bridge.odometry() is None
+    bridge.cmd_vel(0.1, 0.0, 0.0)
+    bridge.step()
+    assert bridge.world.base_commands == [(0.0, 0.0, 0.0)]    # only the fault's stop
+    with pytest.raises(B.DriverDead):
+        bridge.call_empty("rose", "reconnect", lambda r: (True, ""))
+    assert bridge.inject_fault("rose", "clear", "")[0] and bridge.joint_states("rose") is not None
+
+
+def test_faults_name_what_is_wrong(bridge):
+    assert "no robot 'kate'" in bridge.inject_fault("kate", "clear", "")[1]
+    assert "no fault 'melt'" in bridge.inject_fault("dummy", "melt", "")[1]
+    ok, text = bridge.inject_fault("dummy", "stuck_joint", "arm_joint_9")
+    assert not ok and "arm_joint_9" in text
+
+
+def test_cmd_vel_beyond_the_base_speed_saturates_with_a_report(bridge):
+    bridge.cmd_vel(5.0, 0.0, 0.0)
+    bridge.step()
+    assert [d["reason"] for _, _, d in bridge.reports] == ["saturated"]
+    assert math.hypot(*bridge.world.base_commands[-1][:2]) <= bridge.max_speed + 1e-9
+
+
+def test_world_options_from_the_node_params():
+    warnings = []
+    p = dict(B.PARAM_DEFAULTS, config=LAB_PATH, object_x=1.0, rose_x=2.0, rose_y=1.5, real_time_factor=-1.0, noise="false")
+    lab, kw, rtf = B.world_options(p, warnings.append)
+    assert rtf == 0.0 and kw["object_xy"] is None and kw["noise"] is False
+    assert lab["robots"]["rose"]["base"]["xyz"][:2] == [2.0, 1.5]
+    assert len(warnings) == 2 and "object_y" in warnings[1]
+    assert B.world_options(dict(B.PARAM_DEFAULTS, config=LAB_PATH), warnings.append)[1]["noise"] is None  # lab.yaml's
