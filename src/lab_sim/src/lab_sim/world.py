@@ -18,6 +18,12 @@ import pybullet as pb
 import rospkg
 import yaml
 
+# Poses leave the physics as 4x4 matrices and yaws enter it as quaternions through rats.transforms
+# (the workspace's one quaternion/matrix helper); pybullet's own pose algebra on its (position,
+# quaternion) pairs - invertTransform, multiplyTransforms, getMatrixFromQuaternion of a link state
+# in the grasp assist's per-step check - stays pybullet's: the simulator's business, no copy.
+from rats.transforms import rpy_to_matrix, transform_matrix, yaw_quat
+
 from lab_sim import base as base_model
 from lab_sim import urdf as urdf_gen
 
@@ -41,34 +47,6 @@ def load_config(path=None):
         return yaml.safe_load(f)
 
 
-def pose_matrix(pos, quat):
-    t = np.eye(4)
-    t[:3, :3] = np.array(pb.getMatrixFromQuaternion(quat)).reshape(3, 3)
-    t[:3, 3] = pos
-    return t
-
-
-def quat_yaw(yaw):
-    return pb.getQuaternionFromEuler((0.0, 0.0, yaw))
-
-
-def matrix_to_pos_quat(t):
-    """4x4 -> (pos, quat xyzw)."""
-    m = t[:3, :3]
-    tr = m[0, 0] + m[1, 1] + m[2, 2]
-    if tr > 0:
-        s = math.sqrt(tr + 1.0) * 2
-        q = ((m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s)
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
-        q = (0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s, (m[2, 1] - m[1, 2]) / s)
-    elif m[1, 1] > m[2, 2]:
-        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
-        q = ((m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s, (m[0, 2] - m[2, 0]) / s)
-    else:
-        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
-        q = ((m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s, (m[1, 0] - m[0, 1]) / s)
-    return tuple(t[:3, 3]), q
 
 
 class Arm:
@@ -339,7 +317,7 @@ class World:
         c = self.client
         col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=c)
         vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=rgba, physicsClientId=c)
-        b = pb.createMultiBody(mass, col, vis, pos, quat_yaw(yaw), physicsClientId=c)
+        b = pb.createMultiBody(mass, col, vis, pos, yaw_quat(yaw), physicsClientId=c)
         pb.changeDynamics(b, -1, lateralFriction=friction, physicsClientId=c)
         self.bodies[name] = b
         return b
@@ -472,13 +450,13 @@ class World:
         if idx == -1:
             return self._root_pose(b)
         ls = pb.getLinkState(b, idx, computeForwardKinematics=True, physicsClientId=c)
-        return pose_matrix(ls[4], ls[5])
+        return transform_matrix(ls[4], ls[5])
 
     def camera_pose(self, name):
         cam = self.config["cameras"][name]
         r, p, y = cam["rpy"]
         t = np.eye(4)
-        t[:3, :3] = urdf_gen.rot_rpy(r, p, y)
+        t[:3, :3] = rpy_to_matrix((r, p, y))
         t[:3, 3] = cam["xyz"]
         return t
 
@@ -488,7 +466,7 @@ class World:
         dyn = pb.getDynamicsInfo(b, -1, physicsClientId=c)
         inv_p, inv_q = pb.invertTransform(dyn[3], dyn[4])
         p2, q2 = pb.multiplyTransforms(pos, quat, inv_p, inv_q)
-        return pose_matrix(p2, q2)
+        return transform_matrix(p2, q2)
 
     def _set_root_pose(self, b, pos, quat):
         c = self.client
@@ -520,7 +498,7 @@ class World:
             self.rng = np.random.default_rng(self.seed)
         cfg = self.config
         d = cfg["robots"]["dummy"]["arm_base"]
-        self._set_root_pose(self.bodies["dummy"], d["xyz"], quat_yaw(float(d["yaw"])))
+        self._set_root_pose(self.bodies["dummy"], d["xyz"], yaw_quat(float(d["yaw"])))
         r = cfg["robots"]["rose"]["base"]
         self._rose_true = [float(r["xyz"][0]), float(r["xyz"][1]), float(r["yaw"])]
         self._apply_rose_pose()
@@ -549,7 +527,7 @@ class World:
         for dd in cfg.get("distractors", []):
             b = self.bodies[dd["name"]]
             pb.resetBasePositionAndOrientation(b, [dd["xy"][0], dd["xy"][1], dd["size"][2] / 2],
-                                               quat_yaw(float(dd.get("yaw", 0.0))), physicsClientId=self.client)
+                                               yaw_quat(float(dd.get("yaw", 0.0))), physicsClientId=self.client)
             pb.resetBaseVelocity(b, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
         self.events = []
         return True, "lab reset with seed %d" % self.seed
@@ -572,7 +550,7 @@ class World:
         for arm in self.arms.values():
             arm.release()
         b = self.bodies["object"]
-        pb.resetBasePositionAndOrientation(b, [x, y, size[2] / 2 + 0.0005], quat_yaw(yaw),
+        pb.resetBasePositionAndOrientation(b, [x, y, size[2] / 2 + 0.0005], yaw_quat(yaw),
                                            physicsClientId=self.client)
         pb.resetBaseVelocity(b, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
         return True, "object placed at (%.3f, %.3f, yaw %.3f)" % (x, y, yaw)
@@ -583,7 +561,7 @@ class World:
 
     def _apply_rose_pose(self):
         x, y, yaw = self._rose_true
-        self._set_root_pose(self.bodies["rose"], [x, y, 0.0], quat_yaw(yaw))
+        self._set_root_pose(self.bodies["rose"], [x, y, 0.0], yaw_quat(yaw))
 
     def _base_contact(self):
         """Name of what Rose's chassis touches (walls, table, dummy), or None."""
