@@ -13,7 +13,7 @@ catkin_install_python(PROGRAMS nodes/rats_core nodes/toy_member
 catkin_install_python(PROGRAMS scripts/rats
   DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 
-install(DIRECTORY tasks launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config tasks launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 include(rats_testing)
 rats_add_package_tests()  # test/unit (pytest) and test/rostest/*.test -> catkin run_tests

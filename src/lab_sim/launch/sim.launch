@@ -1,7 +1,8 @@
 <launch>
   <!-- The simulated lab alone: the lab_sim bridge (pybullet physics + youbot driver topics for
        /dummy and /rose, /clock, ground truth, reset/place services, sensors) and one
-       robot_state_publisher per robot. Headless by default. -->
+       robot_state_publisher per robot. Headless by default. The node's parameters:
+       config/lab_sim.yaml (units there), then the args below; the lab itself is the lab file. -->
   <arg name="gui" default="false" doc="open the pybullet GUI (needs a display); false = pybullet DIRECT"/>
   <arg name="rviz" default="false" doc="start RViz with lab_sim's config (robots, clouds, scan, tf)"/>
   <arg name="seed" default="0" doc="seed of every noise generator and of the object's random spawn"/>
@@ -19,6 +20,7 @@
   <param name="/use_sim_time" value="true"/>
 
   <node name="lab_sim" pkg="lab_sim" type="lab_sim" output="screen" required="true">
+    <rosparam command="load" file="$(find lab_sim)/config/lab_sim.yaml"/>
     <param name="config" value="$(arg config)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="noise" value="$(arg noise)"/>

@@ -1,7 +1,7 @@
 """The rats_core node (ROS wiring around :class:`rats.core.Core`).
 
-Private parameters:
-  ~memory_file   path of the persisted global memory (default $ROS_HOME/rats/memory.json)
+Private parameters (:data:`CORE_DEFAULTS`, typed by them; core.launch loads config/rats_core.yaml):
+  ~memory_file   path of the persisted global memory ("" = $ROS_HOME/rats/memory.json)
   ~lost_after    s wall time, a member silent this long is lost and a task using it aborts (5)
   ~bid_timeout   s, how long the contract net waits for /<member>/cost bids (2)
   ~connect_timeout  s, how long a step waits for a member's action server to connect (5)
@@ -28,10 +28,20 @@ from rats.action import Action
 from rats.core import Core
 from rats.errors import RatsError
 from rats.member import Member
+from rats.params import load_params
 from rats.goal_threads import GoalThreads
 from rats.registration import node_alive
 from rats.ros_io import RospyLog, pin_rosout_param
 from rats.memory import MemoryStore, decode_value
+
+
+CORE_DEFAULTS = {
+    "memory_file": "",                       # path ("" = $ROS_HOME/rats/memory.json)
+    "lost_after": float(names.LOST_AFTER_S),  # s wall
+    "bid_timeout": 2.0,                      # s wall
+    "connect_timeout": 5.0,                  # s wall
+    "handover_module": "",                   # Python module ("" = rats.handover's stub)
+}
 
 
 class RunTask(Action):
@@ -84,16 +94,16 @@ class CoreNode:
 
         self.R = dict(get=MemoryGetResponse, set=MemorySetResponse, delete=MemoryDeleteResponse,
                       list=MemoryListResponse, register=RegisterResponse, unregister=UnregisterResponse)
-        handover_module = rospy.get_param("~handover_module", "")
+        cfg = load_params(CORE_DEFAULTS)
+        handover_module = cfg["handover_module"]
         if handover_module:
             import importlib
             importlib.import_module(handover_module)   # configured by the user, never by a task file
             rospy.loginfo("rats_core: handover task from %s", handover_module)
         default_file = os.path.join(rospkg.get_ros_home(), "rats", "memory.json")
-        self.memory_file = os.path.expanduser(rospy.get_param("~memory_file", "") or default_file)
-        lost_after = float(rospy.get_param("~lost_after", names.LOST_AFTER_S))
-        bid_timeout = float(rospy.get_param("~bid_timeout", 2.0))
-        self.client = RatsClient(connect_timeout=float(rospy.get_param("~connect_timeout", 5.0)))
+        self.memory_file = os.path.expanduser(cfg["memory_file"] or default_file)
+        lost_after, bid_timeout = cfg["lost_after"], cfg["bid_timeout"]
+        self.client = RatsClient(connect_timeout=cfg["connect_timeout"])
         self.changes_pub = rospy.Publisher(names.MEMORY_CHANGES, MemoryChange, queue_size=100)
         self.progress_pub = rospy.Publisher(names.PROGRESS, String, queue_size=100)
         self._MemoryChange = MemoryChange

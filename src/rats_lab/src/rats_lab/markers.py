@@ -13,6 +13,13 @@ LIGHT_COLOURS = {  # RGBA, 0..1
 }
 UNKNOWN_COLOUR = (0.5, 0.5, 0.5, 0.6)  # no state yet, or a state the light does not define
 
+# the lab_markers node's private parameters (config/lab_markers.yaml)
+MARKER_DEFAULTS = {
+    "light_frame": "dummy/arm_link_0",   # frame of light_position
+    "light_position": [0.0, 0.0, 0.7],   # m, the sphere's centre in light_frame
+    "light_diameter": 0.08,              # m
+}
+
 
 def light_marker(state, frame, position, diameter):
     """dict of Marker fields for the light in ``state`` at ``position`` [m] in ``frame``.

@@ -15,11 +15,11 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from rats import RatsError
 from rats.client import RatsClient
 from rats.member_runtime import CoreMemory
-from rats.ros_io import TfLookup
+from rats.ros_io import TfLookup, load_params
 from rats.transforms import msg_matrix as pose_matrix  # 4x4 of a geometry_msgs/Pose
 from rats.transforms import yaw_of_quat
 from rats_lab import scenario
-from rats_lab.markers import light_marker
+from rats_lab.markers import MARKER_DEFAULTS, light_marker
 
 
 class GroundTruth:
@@ -136,12 +136,16 @@ def run_light_marker():
     coloured sphere on /signal_light/marker (latched); spins until shutdown.
 
     ~light_frame (str, dummy/arm_link_0): frame of the light's position; ~light_position
-    ([x, y, z] m, [0, 0, 0.7]): the sphere's centre in ~light_frame; ~light_diameter (m, 0.08)."""
+    ([x, y, z] m, [0, 0, 0.7]): the sphere's centre in ~light_frame; ~light_diameter (m, 0.08)
+    (rats_lab.markers.MARKER_DEFAULTS)."""
     from std_msgs.msg import String
     from visualization_msgs.msg import Marker
-    frame = rospy.get_param("~light_frame", "dummy/arm_link_0")
-    position = rospy.get_param("~light_position", [0.0, 0.0, 0.7])
-    diameter = rospy.get_param("~light_diameter", 0.08)
+    try:
+        cfg = load_params(MARKER_DEFAULTS)
+    except ValueError as e:
+        rospy.logerr("lab_markers: %s; using the defaults", e)
+        cfg = dict(MARKER_DEFAULTS)
+    frame, position, diameter = cfg["light_frame"], cfg["light_position"], cfg["light_diameter"]
     pub = rospy.Publisher("/signal_light/marker", Marker, queue_size=1, latch=True)
 
     def show(state):
