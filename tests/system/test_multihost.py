@@ -3,7 +3,7 @@
 Hosts are Linux network namespaces joined by veth pairs on 169.254.0.0/16 (a bridge in the lab
 host's namespace is the switch):
 
-    lab   169.254.10.1  master, rats_core, hawk          (rats_lab host_lab.launch sim:=false)
+    lab   169.254.10.1  master, rats_core, hawk          (rats_lab host_lab.launch sim:=false sim_time:=true)
     rose  169.254.10.2  rose, eye (+ base_guard)          (rats_lab host_rose.launch)
     dummy 169.254.10.3  dummy (+ signal_light)            (rats_lab host_dummy.launch)
     sim   169.254.10.4  lab_sim + robot_state_publishers  (rats_lab host_lab.launch core:=false hawk:=false)
@@ -16,44 +16,51 @@ but not from her (simulated) driver.
 
 The test (the outer pytest process) builds the network, starts the hosts with ``ip netns exec``, and runs its checks as a ROS node inside the
 lab namespace (this file with ``--inside``), which prints one JSON line per check:
-  1. every member registers with the core across the hosts, and a task using both arms succeeds;
+  1. every member registers with the core across the hosts, and the tidy-up (rats_lab's
+     tasks/tidy_up.yaml through the scenario driver, as ``make demo``) succeeds: Hawk (lab host)
+     finds the eraser, Rose (rose host) fetches it with Eye, the core negotiates and sequences the
+     handover to Dummy (dummy host) and Dummy puts it away - ground truth: on the table within
+     2 cm of its target, handover k 4. The eraser is placed on the floor 1.15 m in front of
+     Dummy (inside Hawk's calibrated view) so that Rose's drive while holding it is short: the
+     handover and its messages cross the hosts as in the full demo, at a third of its cost;
   2. Rose's link is cut mid-task: the core reports MEMBER_LOST for rose, both arms reach a safe
      state (folded: both grippers are empty) within 10 s of the cut (joint states);
-  3. with the link back Rose re-registers, and the task succeeds when re-run.
+  3. with the link back Rose re-registers, and the task that was cut succeeds when re-run.
+Each check line carries ``t``, the wall seconds since the checks began (where the time goes).
 Where namespaces cannot be created (not root, no CAP_NET_ADMIN) the test is skipped with that
 reason (pytest skip: counted as skipped, never as passed). Everything it starts is ended by
 process group; the namespaces are deleted.
 """
 import json
+import math
 import os
 import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 
 import pytest
 
 from rats.testing import start_group, stop_group
 
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SUBNET = "169.254.10."
 IP = {"lab": SUBNET + "1", "rose": SUBNET + "2", "dummy": SUBNET + "3", "sim": SUBNET + "4"}
 DRV = {"sim": "169.254.20.1", "rose": "169.254.20.2"}   # the direct sim <-> rose link
 MASTER = "http://%s:11311" % IP["lab"]
 SAFE_S = 10.0        # SPEC §10: safe within 10 s of losing the link
 FOLD_TOL = 0.05      # rad per joint: "folded"
-
-BOTH_ARMS_TASK = """
-task: both_arms
-steps:
-  - parallel:
-      - {agent: rose, action: candle}
-      - {agent: dummy, action: candle}
-  - parallel:
-      - {agent: rose, action: fold}
-      - {agent: dummy, action: fold}
-"""
-# a long Rose sequence with Dummy raised: the link is cut while it runs
+# the scene (map x, y, yaw; lab_sim's spawn, Rose's odometry start): the eraser where Rose's
+# pickup spot for it puts her arm base at (2.0, 2.3), 1.15 m in front of Dummy's (2.0, 3.45),
+# inside the wall camera's calibrated spots (y <= 2.35, not one of them) and clear of the
+# distractors; Rose facing the east wall (SPEC §2) 0.2 m behind that, so that her drives (to the
+# eraser, then holding it towards Dummy) are short - the expensive part of the full demo
+OBJECT = (1.75, 2.3, 0.4)
+ROSE = (2.35, 2.3, math.pi)
+TIDY_UP_TIMEOUT = 360.0     # s wall: the task alone takes ~40 s on an idle machine
+# a Rose sequence with Dummy raised: the link is cut in its 3rd step; re-run after the outage
 LONG_TASK = """
 task: rose_long
 steps:
@@ -61,9 +68,6 @@ steps:
   - {agent: rose, action: candle}
   - {agent: rose, action: move_joints, params: {q: [2.0, 1.13, -2.1, 1.79, 2.0]}}
   - {agent: rose, action: candle}
-  - {agent: rose, action: move_joints, params: {q: [3.9, 1.13, -2.1, 1.79, 3.9]}}
-  - {agent: rose, action: candle}
-  - {agent: rose, action: move_joints, params: {q: [2.0, 1.13, -2.1, 1.79, 2.0]}}
   - {agent: rose, action: fold}
 """
 
@@ -75,7 +79,6 @@ def sh(*args, check=True):
 
 # ---- inside the lab namespace: a ROS node doing the checks ---------------------------------------
 def inside(prefix):
-    import threading
 
     import rospy
     from sensor_msgs.msg import JointState
@@ -84,11 +87,20 @@ def inside(prefix):
     from rats.client import RatsClient
     from rats.errors import RatsError
 
+    from lab_sim.world import load_config
+    from rats.memory_client import CoreMemory
+    from rats_lab import scenario
+    from rats_lab.node import GroundTruth
+
+    t_start = time.monotonic()
+
     def out(**kw):
-        print(json.dumps(kw), flush=True)
+        print(json.dumps(dict(kw, t=round(time.monotonic() - t_start, 1))), flush=True)
 
     rospy.init_node("multihost_check", disable_signals=True)
     client = RatsClient(connect_timeout=30.0)
+    cfg = load_config()
+    truth = GroundTruth(cfg["object"]["size"][2])
     joints = {}
 
     def on_js(robot):
@@ -114,34 +126,49 @@ def inside(prefix):
             time.sleep(period)
         return None
 
-    want = {"hawk", "eye", "dummy", "rose"}
+    want = set(scenario.MEMBERS)
     reg = wait(lambda: (lambda r: r if want <= {m for m, v in r.items() if v.get("alive")} else None)(registry()), 90.0)
     out(check="registered", ok=bool(reg), members=sorted(registry()))
     if not reg:
         return
+
+    # ---- the tidy-up across the hosts: find, fetch, hand over, put away ----
+    at_spot = wait(lambda: (lambda p: p and abs(p[0] - OBJECT[0]) < 0.01 and abs(p[1] - OBJECT[1]) < 0.01)(
+        truth.object_pose()), 30.0)
+    report = scenario.run(cfg, client, CoreMemory(timeout=10.0), ground_truth=truth.object_xy,
+                          timeout=TIDY_UP_TIMEOUT, log=lambda m: None, object_truth=truth.object_pose,
+                          sim_time=rospy.get_time)
+    mx = report["metrics"] or {}
+    handover = scenario.last_handover(report.get("task_result") or {}, CoreMemory(timeout=10.0)) or {}
+    out(check="tidy_up_across_hosts", ok=bool(at_spot and report["ok"] and mx.get("result") == "ok"
+                                              and handover.get("giver") == "rose" and handover.get("receiver") == "dummy"
+                                              and mx.get("k") == scenario.K_EXPECTED["give"]),
+        giver=handover.get("giver"), receiver=handover.get("receiver"), k=mx.get("k"), j=mx.get("j"),
+        final_error_cm=None if mx.get("final_error_m") is None else round(100 * mx["final_error_m"], 2),
+        seconds=mx.get("t_s") and round(mx["t_s"], 1), report=scenario.format_report(report))
 
     def run(task, timeout=120.0):
         t0 = time.monotonic()
         env = client.call_envelope("rats_core", "run_task", {"task": task}, timeout=timeout)
         return env["header"]["error_code"], env["header"].get("error_message", ""), time.monotonic() - t0
 
-    code, msg, dt = run(BOTH_ARMS_TASK)
-    out(check="task_across_hosts", ok=code == 0, code=code, message=msg, seconds=round(dt, 1))
-
-    # ---- cut Rose's link mid-task ----
+    # ---- cut Rose's link mid-task: once she has reached candle (her task's 2nd step), as her arm
+    # swings from there towards j1 = 2.0 (3rd step), so that her safe state is a motion of its own
     box = {}
     th = threading.Thread(target=lambda: box.update(r=run(LONG_TASK, 180.0)), daemon=True)
     th.start()
-    moving = wait(lambda: joints.get("rose") and joints["rose"][0][1] > 0.5, 60.0, 0.05)  # rose lifting
-    time.sleep(1.0)
+
+    def near(robot, q, tol):
+        js = joints.get(robot)
+        return js is not None and max(abs(a - b) for a, b in zip(js[0], q)) < tol
+    moving = wait(lambda: near("rose", rats_ik.CANDLE, 0.05), 90.0, 0.02) and \
+        wait(lambda: joints["rose"][0][0] < rats_ik.CANDLE[0] - 0.3, 60.0, 0.02)
     t_cut = time.monotonic()
     sh("ip", "-n", prefix + "rose", "link", "set", prefix + "r0", "down")
     out(check="link_cut", ok=bool(moving))
 
     def folded(robot):
-        q = joints.get(robot)
-        return q is not None and time.monotonic() - q[1] < 1.0 and \
-            max(abs(a - b) for a, b in zip(q[0], rats_ik.FOLD)) < FOLD_TOL
+        return near(robot, rats_ik.FOLD, FOLD_TOL) and time.monotonic() - joints[robot][1] < 1.0
     safe_at = {}
     deadline = t_cut + SAFE_S + 5.0
     while time.monotonic() < deadline and len(safe_at) < 2:
@@ -165,7 +192,7 @@ def inside(prefix):
     idle = wait(lambda: registry().get("rose", {}).get("state") in ("idle", "safe"), 60.0)
     out(check="rose_idle", ok=bool(idle), seconds=round(time.monotonic() - t_up, 1),
         state=registry().get("rose", {}).get("state"))
-    code, msg, dt = run(BOTH_ARMS_TASK)
+    code, msg, dt = run(LONG_TASK, 180.0)
     out(check="task_after_reconnect", ok=code == 0, code=code, message=msg, seconds=round(dt, 1))
     for s in subs:
         s.unregister()
@@ -258,13 +285,15 @@ class Hosts:
         self.net = Network(self.prefix)
 
     def start_hosts(self):
-        self.start("lab", ["roslaunch", "rats_lab", "host_lab.launch", "sim:=false",   # starts the master
+        self.start("lab", ["roslaunch", "rats_lab", "host_lab.launch", "sim:=false", "sim_time:=true",  # + master
                            "memory_file:=" + os.path.join(self.tmp, "memory.json")])
         self.wait_param("/rosdistro")
+        rose = ["rose_x:=%r" % ROSE[0], "rose_y:=%r" % ROSE[1], "rose_yaw:=%r" % ROSE[2]]
         self.start("sim", ["roslaunch", "--wait", "rats_lab", "host_lab.launch", "core:=false", "hawk:=false",
-                           "seed:=3", "real_time_factor:=2.0"])
-        self.wait_param("/use_sim_time")
-        self.start("rose", ["roslaunch", "--wait", "rats_lab", "host_rose.launch"])
+                           "seed:=3", "real_time_factor:=2.0", "object_x:=%r" % OBJECT[0], "object_y:=%r" % OBJECT[1],
+                           "object_yaw:=%r" % OBJECT[2]] + rose)
+        self.wait_param("/lab_sim/seed")     # the simulator's launch is up (/use_sim_time: set by the lab host)
+        self.start("rose", ["roslaunch", "--wait", "rats_lab", "host_rose.launch"] + rose)
         self.start("dummy", ["roslaunch", "--wait", "rats_lab", "host_dummy.launch"])
 
     def env(self, host):
@@ -300,8 +329,23 @@ class Hosts:
                     out[h] = fh.read()[-3000:]
         return out
 
+    def keep_logs(self):
+        """Copy every host's logs (roslaunch output, ROS_HOME/log) to test_results/multihost for the
+        post-mortem of a failed run; -> that directory."""
+        dest = os.path.join(ROOT, "test_results", "multihost")
+        shutil.rmtree(dest, ignore_errors=True)
+        shutil.copytree(self.tmp, dest, ignore=shutil.ignore_patterns("*.json", "rats"), dirs_exist_ok=True)
+        return dest
+
     def close(self):
-        for p in reversed(self.procs):
+        # the three hosts at once (each roslaunch waits for its nodes), the master's last
+        lab, others = self.procs[:1], self.procs[1:]
+        threads = [threading.Thread(target=stop_group, args=(p, 15.0)) for p in others]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(60.0)
+        for p in lab:
             stop_group(p, 15.0)
         self.net.close()
         shutil.rmtree(self.tmp, ignore_errors=True)
@@ -324,8 +368,9 @@ def hosts():
         h.close()
 
 
-def test_multihost_task_link_loss_and_recovery(hosts):
-    r = hosts.in_lab(sys.executable, os.path.abspath(__file__), "--inside", hosts.prefix, timeout=420)
+@pytest.mark.timeout(900)   # the runner's default 300 s covers fixture set-up too; the inside run has its own bound
+def test_multihost_tidy_up_link_loss_and_recovery(hosts):
+    r = hosts.in_lab(sys.executable, os.path.abspath(__file__), "--inside", hosts.prefix, timeout=660)
     checks = {}
     for line in r.stdout.splitlines():
         try:
@@ -335,11 +380,13 @@ def test_multihost_task_link_loss_and_recovery(hosts):
         if isinstance(d, dict) and "check" in d:
             checks[d["check"]] = d
     print("\n".join(json.dumps(c) for c in checks.values()))
-    for name in ("registered", "task_across_hosts", "link_cut", "safe_after_cut", "member_lost", "rose_back",
+    for name in ("registered", "tidy_up_across_hosts", "link_cut", "safe_after_cut", "member_lost", "rose_back",
                  "rose_idle", "task_after_reconnect"):
-        assert name in checks, "check %s did not run; inside output:\n%s\nlogs: %s" % (
-            name, r.stdout[-3000:], json.dumps(hosts.logs())[-6000:])
-        assert checks[name]["ok"], "%s failed: %s" % (name, json.dumps(checks[name]))
+        if name not in checks or not checks[name]["ok"]:
+            kept = hosts.keep_logs()
+        assert name in checks, "check %s did not run (logs in %s); inside output:\n%s\nlogs: %s" % (
+            name, kept, r.stdout[-3000:], json.dumps(hosts.logs())[-6000:])
+        assert checks[name]["ok"], "%s failed (logs in %s): %s" % (name, kept, json.dumps(checks[name]))
 
 
 if __name__ == "__main__":

@@ -26,17 +26,29 @@ class Inactivity:
         self.core_gone = core_gone
         self.clock = clock
         self.safe_since_activity = True   # nothing to make safe before the first goal
-        self.in_safe_state = False        # safe_state() ran and no goal since (heartbeat "safe")
+        self.in_safe_state = False        # safe_state() returned and no goal since (heartbeat "safe")
+        self.making_safe = False          # safe_state() runs (its motion): heartbeat "busy"
+        self._goals = 0                   # goals started so far
 
     def state(self):
-        """The heartbeat's state: busy | safe | idle."""
-        return "busy" if self.member.busy else ("safe" if self.in_safe_state else "idle")
+        """The heartbeat's state: busy | safe | idle. ``busy`` while a goal runs and while the
+        safe state's motion runs (its hardware is taken: a goal sent then gets BUSY), ``safe``
+        once that motion has ended, until the next goal."""
+        if self.member.busy or self.making_safe:
+            return "busy"
+        return "safe" if self.in_safe_state else "idle"
 
     def _safe(self, why):
-        self.safe_since_activity = self.in_safe_state = True
-        self.member.call_safe_state(why)
+        self.safe_since_activity, self.in_safe_state, self.making_safe = True, False, True
+        goals = self._goals
+        try:
+            self.member.call_safe_state(why)
+        finally:
+            self.making_safe = False
+            self.in_safe_state = self._goals == goals   # a goal that came meanwhile ends "safe"
 
     def goal_started(self):
+        self._goals += 1
         self.safe_since_activity = self.in_safe_state = False
 
     def goal_ended(self):

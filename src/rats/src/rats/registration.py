@@ -158,14 +158,23 @@ class CoreLink:
         the member's own ``~heartbeat_period``: rose beats every 0.25 s, so 1.5 of those is less
         than the core's period, every beat pinged the core, and on a loaded machine a ping that
         took longer than 0.5 s sent Rose to her safe state in the middle of a handover (issue 10:
-        the arm went to candle while Dummy approached the object in her gripper)."""
+        the arm went to candle while Dummy approached the object in her gripper).
+
+        Silent for ``~core_timeout`` is not proof either: after a link outage the core's heartbeat
+        connection resumes only at its next TCP retransmission, seconds after the link is back
+        (the multi-host test: Rose re-registered, then went to her safe state at the end of every
+        goal of the re-run task for 6 s, and its next step got BUSY). So a late or silent core is
+        asked (bounded); one that answers counts as a heartbeat, one that does not is lost."""
         if self.last_core_heartbeat <= 0:
             return False
         age = time.monotonic() - self.last_core_heartbeat
-        if age >= self.core_timeout:
-            return True
         late = 1.5 * max(self.heartbeat_period, names.HEARTBEAT_PERIOD_S)
-        return age > late and not node_alive(names.CORE_NODE, self.rospy.get_name(), 0.5)
+        if age <= late:
+            return False
+        if node_alive(names.CORE_NODE, self.rospy.get_name(), 0.5):
+            self.last_core_heartbeat = max(self.last_core_heartbeat, time.monotonic())
+            return False
+        return True
 
     def _on_heartbeat(self, msg):
         if msg.member_id == names.CORE_NODE:

@@ -71,3 +71,38 @@ def test_a_goal_that_ends_without_a_core_goes_safe_unless_another_runs():
     m.busy = False
     rule.goal_ended()
     assert m.safe == ["action finished and the core is gone"] and rule.state() == "safe"
+
+
+def test_busy_while_the_safe_state_motion_runs_then_safe():
+    """A member re-registering after an outage while its fold still runs must not say 'safe'
+    (an operator's re-trigger then got BUSY from the arm); a goal during it ends 'safe'."""
+    m, world, rule = make(timeout=0.0)
+    seen = []
+    m.call_safe_state = lambda why: seen.append(rule.state())
+    rule.goal_started()
+    world["lost"] = True
+    rule.tick()
+    assert seen == ["busy"] and rule.state() == "safe"
+
+    def goal_meanwhile(why):
+        rule.goal_started()
+        seen.append(rule.state())
+    m.call_safe_state = goal_meanwhile
+    world["gone"] = True
+    rule.goal_ended()
+    assert seen[-1] == "busy" and rule.state() == "idle"
+
+
+def test_a_safe_state_that_raises_still_ends_busy():
+    m, world, rule = make(timeout=0.0)
+
+    def broken(why):
+        raise RuntimeError("driver gone")
+    m.call_safe_state = broken
+    rule.goal_started()
+    world["lost"] = True
+    try:
+        rule.tick()
+    except RuntimeError:
+        pass
+    assert rule.state() == "safe" and not rule.making_safe

@@ -124,3 +124,29 @@ def test_a_failing_safe_state_rule_is_logged_and_keeps_running():
     finally:
         link._stop.set()
     assert any("boom" in e for e in rospy.errors), rospy.errors
+
+
+def test_a_late_or_silent_core_is_lost_only_when_it_does_not_answer(monkeypatch):
+    """After a link outage the core's heartbeat connection resumes only at its next TCP
+    retransmission: a core that answers a ping is there (and counts as a heartbeat), one that
+    does not is lost - late (> 1.5 s) or silent (> core_timeout) alike."""
+    import rats.registration as registration
+    answers, pinged = {"core": True}, []
+
+    def node_alive(name, caller, timeout):
+        pinged.append((name, timeout))
+        return answers["core"]
+    monkeypatch.setattr(registration, "node_alive", node_alive)
+    link = CoreLink(FakeRospy(), FakeMember(), heartbeat_period=0.25, core_timeout=5.0)
+    assert not link.core_lost() and pinged == []          # never seen: not lost, nothing asked
+    link.last_core_heartbeat = time.monotonic() - 1.0
+    assert not link.core_lost() and pinged == []          # on time: nothing asked
+    link.last_core_heartbeat = time.monotonic() - 12.0     # silent for 12 s, but it answers
+    assert not link.core_lost() and pinged == [("rats_core", 0.5)]
+    assert time.monotonic() - link.last_core_heartbeat < 1.0   # the answer counts as a beat
+    assert not link.core_lost() and len(pinged) == 1        # so the next check asks nothing
+    answers["core"] = False
+    link.last_core_heartbeat = time.monotonic() - 2.0       # late and no answer
+    assert link.core_lost() and link.core_gone()
+    link.last_core_heartbeat = time.monotonic() - 12.0      # silent and no answer
+    assert link.core_lost()
