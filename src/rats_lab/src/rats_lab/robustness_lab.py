@@ -291,8 +291,21 @@ class RobustnessLab:
         ok = rospy.ServiceProxy("/lab_sim/reset", Reset)(self.seed)
         if not ok.success:
             raise RuntimeError("lab_sim reset failed: %s" % ok.message)
-        for arm in ARMS:
-            self.client.call(arm, "gripper_open", {}, timeout=60.0)
+        # both grippers at once (one blink of the light for the two; each call bounded)
+        errors = []
+
+        def open_gripper(arm):
+            try:
+                self.client.call(arm, "gripper_open", {}, timeout=60.0)
+            except Exception as e:   # noqa: BLE001 - RatsError; reported below
+                errors.append("%s: %s" % (arm, getattr(e, "message", e)))
+        threads = [threading.Thread(target=open_gripper, args=(arm,), daemon=True) for arm in ARMS]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(70.0)
+        if errors or any(t.is_alive() for t in threads):
+            raise RuntimeError("opening the grippers failed: %s" % ("; ".join(errors) or "no answer within 70 s"))
         if not self.wait(lambda: self.idle(self.members), deadline - time.monotonic()):
             raise RuntimeError("members not idle after the scene reset")
 
