@@ -69,6 +69,12 @@ def main():
             ratio_of="ours / thesis", goal="<= thesis", met=v["interventions_mean"] <= R.THESIS["interventions"][s])
         out("%s: slowest robot to its safe state" % s, v["safe_s_max"], "s", goal="<= %.0f s" % R.SAFE_S,
             met=v["safe_s_max"] is not None and v["safe_s_max"] <= R.SAFE_S)
+        # the deadline is wall time; a safe-state motion runs on sim time (--rtf X: 1/X of it)
+        out("%s: slowest robot safe after the kill, sim time (motions as at 1x)" % s, v["kill_to_safe_sim_s_max"],
+            "s", peer="the same in wall time", peer_value=v["kill_to_safe_s_max"],
+            ratio=(v["kill_to_safe_sim_s_max"] / v["kill_to_safe_s_max"]
+                   if v["kill_to_safe_sim_s_max"] is not None and v["kill_to_safe_s_max"] else None),
+            ratio_of="sim s / wall s")
     return 0 if all(v["ok"] == v["reps"] for v in summary.values()) and summary else 1
 
 

@@ -134,9 +134,17 @@ def summarize(reps):
         out[s] = {"reps": len(rs), "ok": sum(r["ok"] for r in rs),
                   **{k: sum(r["checks"][k] for r in rs) for k in ("aborted_clearly", "safe", "no_hang", "retrigger_ok")},
                   "interventions_mean": sum(n_int) / len(rs), "interventions_total": sum(n_int),
+                  "kill_to_safe_s_max": _max_of(rs, "kill_to_safe_s"),
+                  "kill_to_safe_sim_s_max": _max_of(rs, "kill_to_safe_sim_s"),
                   "safe_s_max": max((v.get("after_s") for r in rs for v in (r.get("safe") or {}).values()
                                      if v.get("after_s") is not None), default=None)}
     return out
+
+
+def _max_of(reps, key):
+    """The largest per-robot ``safe[robot][key]`` over ``reps`` (None when none has it)."""
+    return max((v.get(key) for r in reps for v in (r.get("safe") or {}).values() if v.get(key) is not None),
+               default=None)
 
 
 def format_summary(summary):
@@ -149,6 +157,11 @@ def format_summary(summary):
     tot = sum(v["safe"] for v in summary.values())
     n = sum(v["reps"] for v in summary.values())
     lines.append("  all: %d/%d safe (thesis %d/%d)" % (tot, n, sum(THESIS["safe"].values()), 3 * THESIS["reps"]))
+    for s, v in summary.items():
+        if v.get("kill_to_safe_s_max") is not None:
+            sim = v.get("kill_to_safe_sim_s_max")
+            lines.append("  %-9s slowest robot safe %.1f s wall after the kill (%s sim: the motions at 1x)" % (
+                s, v["kill_to_safe_s_max"], "?" if sim is None else "%.1f s" % sim))
     return "\n".join(lines)
 
 

@@ -372,13 +372,15 @@ class RobustnessLab:
                 return rec
             time.sleep(plan["delay"])
         cmd, t_kill, old_pid = self.kill(victim)
+        sim_kill = self.sim_now()
         rec["killed_at_s"] = round(t_kill - t_start, 2)
         busy = {m: self.watch.last_state(m)[1] for m in self.members}
         rec["states_at_kill"] = busy
         self.restart(victim, cmd)
         rec["interventions"].append({"what": "restart", "node": victim})
         safety = {}
-        watcher = threading.Thread(target=lambda: safety.update(self.watch_safety(plan["scenario"], victim, t_kill)),
+        watcher = threading.Thread(target=lambda: safety.update(self.watch_safety(plan["scenario"], victim, t_kill,
+                                                                                              sim_kill)),
                                    daemon=True, name="robustness-safety")
         watcher.start()
         # the task's end
@@ -442,10 +444,21 @@ class RobustnessLab:
         speed = self.watch.base_speed() if robot == "rose" else None
         return R.robot_safe(js[1], rats_ik.FOLD, rats_ik.CANDLE, self.holding(robot, js[1]), speed)
 
-    def watch_safety(self, scenario, victim, t_kill):
-        """Per robot: when it was first safe (and stayed so STABLE_S) against its due time."""
+    @staticmethod
+    def sim_now():
+        """lab_sim's clock (s; this node runs on /use_sim_time), None before the first /clock."""
+        import rospy
+        t = rospy.get_time()
+        return t if t > 0 else None
+
+    def watch_safety(self, scenario, victim, t_kill, sim_kill=None):
+        """Per robot: when it was first safe (and stayed so STABLE_S) against its due time, and
+        how long after the kill that was in wall and in sim seconds: the deadline is wall time,
+        but a safe-state motion runs on sim time, so at a real_time_factor X it takes 1/X of its
+        wall time; ``kill_to_safe_sim_s`` is what it would have taken at 1x, motions included."""
         out = {r: {"ok": False} for r in ARMS}
         since = {r: None for r in ARMS}
+        sim_since = {r: None for r in ARMS}
         cap = t_kill + MONITOR_CAP_S
         while time.monotonic() < cap and not all(v.get("done") for v in out.values()):
             now = time.monotonic()
@@ -458,14 +471,18 @@ class RobustnessLab:
                 due = R.safe_due(scenario, r, victim, t_kill, t_back, t_idle)
                 ok, why = self.robot_state(r)
                 if ok:
-                    since[r] = since[r] or now
+                    if since[r] is None:
+                        since[r], sim_since[r] = now, self.sim_now()
                     if now - since[r] >= STABLE_S:
                         ref = due - R.SAFE_S if due is not None else t_kill
                         v.update(ok=due is None or since[r] <= due, done=True, why=why,
                                  after_s=round(since[r] - ref, 2), ref="kill" if ref == t_kill else (
-                                     "member back" if r == victim else "action finished"))
+                                     "member back" if r == victim else "action finished"),
+                                 kill_to_safe_s=round(max(0.0, since[r] - t_kill), 2),
+                                 kill_to_safe_sim_s=None if sim_kill is None or sim_since[r] is None
+                                 else round(max(0.0, sim_since[r] - sim_kill), 2))
                 else:
-                    since[r] = None
+                    since[r] = sim_since[r] = None
                     v["why"] = why
                     if due is not None and now > due + STABLE_S:
                         v.update(ok=False, done=True, after_s=None)

@@ -57,7 +57,8 @@ def test_safe_deadlines():
 
 def rep(scenario="member", code=int(ErrorCode.MEMBER_LOST), safe=True, hung="", again=0):
     return {"scenario": scenario, "abort_code": code, "hung": hung, "retrigger_code": again,
-            "safe": {"rose": {"ok": safe, "after_s": 3.0}, "dummy": {"ok": True, "after_s": 1.0}},
+            "safe": {"rose": {"ok": safe, "after_s": 3.0, "kill_to_safe_s": 4.0, "kill_to_safe_sim_s": 7.5},
+                     "dummy": {"ok": True, "after_s": 1.0}},
             "interventions": [{"what": "restart"}, {"what": "re-trigger"}]}
 
 
@@ -73,6 +74,8 @@ def test_judge_and_summary():
     assert s["member"]["reps"] == 2 and s["member"]["safe"] == 1 and s["member"]["ok"] == 1
     assert s["member"]["interventions_mean"] == 2.0 and s["member"]["safe_s_max"] == 3.0
     assert s["handover"]["retrigger_ok"] == 0 and s["core"]["ok"] == 1
+    assert s["member"]["kill_to_safe_s_max"] == 4.0 and s["member"]["kill_to_safe_sim_s_max"] == 7.5
     text = R.format_summary(s)
+    assert "4.0 s wall after the kill (7.5 s sim" in text
     assert "thesis" in text and "3/4 safe" in text and "restart the core and every member" in text
     assert R.THESIS["interventions"]["core"] == 6
