@@ -178,7 +178,9 @@ class RobustnessLab:
                  real_time_factor=1.0):
         """``real_time_factor``: lab_sim's (sim s per wall s; it slows down when the machine cannot keep
         it, never skips physics). Motions and the blink run on sim time; heartbeats, member loss
-        and the safety deadlines checked here on wall time, so a faster sim makes them no easier."""
+        and the safety deadlines checked here on wall time. Noticing a loss takes as long at any
+        factor, a safe-state motion 1/X of its wall time at X: each robot's ``kill_to_safe_sim_s``
+        (watch_safety) shows the whole way to safety as it would take at 1x."""
         self.seed = int(seed)
         self.launch_args = ["real_time_factor:=%g" % float(real_time_factor)] + list(launch_args)
         self.log = log
