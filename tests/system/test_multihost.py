@@ -90,7 +90,7 @@ def inside(prefix):
     from lab_sim.world import load_config
     from rats.memory_client import CoreMemory
     from rats_lab import scenario
-    from rats_lab.node import GroundTruth
+    from rats_lab.ros_io import GroundTruth
 
     t_start = time.monotonic()
 

@@ -22,7 +22,7 @@
   <arg name="rose_y" default="nan" doc="Rose's start y in map [m]; nan = lab.yaml's"/>
   <arg name="rose_yaw" default="nan" doc="Rose's start yaw in map [rad]; nan = lab.yaml's"/>
   <arg name="memory_file" default="" doc="global memory file; '' = $ROS_HOME/rats/memory.json"/>
-  <arg name="lost_after" default="5.0" doc="s wall time: a silent member is lost; a task using it aborts"/>
+  <arg name="lost_after" default="" doc="s wall time: a silent member is lost; a task using it aborts ('' = rats config/rats_core.yaml's, 5 s)"/>
   <arg name="negotiation" default="ours" doc="handover-point negotiation: ours (step from the reach shortfall) | thesis (halve, back off 10 %)"/>
   <env name="ROS_IP" value="$(arg ros_ip)"/>
   <env name="ROS_MASTER_URI" value="$(arg master_uri)"/>
