@@ -38,7 +38,8 @@ between the receiver's grasp (its reached tool pose) and where the giver's reach
 the grasp (the opposed frame with T_τ).
 
 Configuration: :data:`HANDOVER_DEFAULTS`, overridden by the core's private params (``~negotiation``:
-ours | thesis, ``~handover_tau``, ``~handover_insertion`` (m), ``~handover_standoff``, ``~handover_min_distance``) and by the
+ours | thesis, ``~handover_tau``, ``~handover_insertion``, ``~handover_standoff``, ``~handover_min_distance``,
+``~handover_reach_margin``, all m) and by the
 memory entry ``handover/config`` (a mapping with the same keys as HANDOVER_DEFAULTS).
 """
 import math
@@ -58,6 +59,11 @@ from rats_youbot.member import POSE_SCHEMA, Approach, ArmAction, _qlist, plan_to
 REQUIRED_ACTIONS = ("arm_base", "handover_prepare", "handover_approach", "handover_retreat", "gripper_open",
                     "gripper_close", "candle")
 K_EXPECTED = {"give": 4, "take": 5, "rendezvous": 5}
+# an arm that stalls short of its handover target is blocked by something it was not told of: in lab_sim
+# (the thesis pipeline) Rose's localization put her 24 cm from where she was - her base had slid into
+# Dummy's table on the y axis - and Dummy's arm ran into hers
+BLOCKED_HINT = (" - blocked on the way: the arms or the object met, most likely because the mobile arm is not "
+                "where its localization puts it")
 
 HANDOVER_DEFAULTS = {
     "negotiation": "ours",     # ours | thesis (rats_youbot.negotiation)
@@ -71,6 +77,8 @@ HANDOVER_DEFAULTS = {
     "standoff": 0.04,          # m, linear approach / retreat along the tool z axes
     "step": 0.005,             # m, waypoint spacing of the linear stretches
     "min_distance": 0.45,      # m, closest xy distance between the arm bases
+    "reach_margin": N.NEGOTIATION_DEFAULTS["reach_margin"],   # m, both wrists this far inside the stretched
+                               # arm at the handover pose and its stand-off stretch (rats_youbot.negotiation)
     "max_rounds": 10,          # negotiation rounds (failure class 2 beyond)
     "call_timeout": 120.0,     # s wall, one member action
 }
@@ -372,6 +380,7 @@ class YoubotHandover:
             return N.negotiate(_as_matrix(info[fix]["pose"]), _as_matrix(info[mob]["pose"]), drive, localize,
                                config={"rule": cfg["negotiation"], "tau": float(shift), "receiver": receiver_side,
                                        "standoff": float(cfg["standoff"]), "min_distance": float(cfg["min_distance"]),
+                                       "reach_margin": float(cfg["reach_margin"]),
                                        "max_rounds": int(cfg["max_rounds"])},
                                log=lambda msg: self.log("info", "handover " + msg))
         except N.NegotiationFailed as e:
@@ -465,8 +474,10 @@ class YoubotHandover:
             self._recover(call, giver, receiver, state, lin)
             if e.code == ErrorCode.HANDOVER_FAILED:
                 raise
-            raise RatsError(ErrorCode.HANDOVER_FAILED, "handover %s %s -> %s failed: %s" % (variant, giver, receiver, e.message),
-                            {"cause_code": int(e.code)})
+            blocked = (e.params or {}).get("reason") == "stalled"     # rats_youbot.arm.STALLED
+            raise RatsError(ErrorCode.HANDOVER_FAILED, "handover %s %s -> %s failed: %s%s" % (
+                variant, giver, receiver, e.message, BLOCKED_HINT if blocked else ""),
+                {"cause_code": int(e.code), "blocked": blocked})
 
     @staticmethod
     def _iota(expected, reached):
@@ -509,7 +520,8 @@ def _ros_config():
             return {}
         out = {}
         for key, name in (("negotiation", "~negotiation"), ("tau", "~handover_tau"), ("insertion", "~handover_insertion"),
-                          ("standoff", "~handover_standoff"), ("min_distance", "~handover_min_distance")):
+                          ("standoff", "~handover_standoff"), ("min_distance", "~handover_min_distance"),
+                          ("reach_margin", "~handover_reach_margin")):
             if rospy.has_param(name):
                 out[key] = rospy.get_param(name)
         return out

@@ -523,7 +523,8 @@ class ArmMember(Member):
     def fail(self, res, what):
         code = _FAIL_CODES.get(res.reason, ErrorCode.HARDWARE)
         detail = "" if res.q is None else " (largest error %.4f, %d re-sends, %.1f s)" % (res.max_error, res.resends, res.elapsed)
-        raise RatsError(code, "%s %s: %s%s" % (self.id, what, _FAIL_TEXT.get(res.reason, res.reason), detail))
+        raise RatsError(code, "%s %s: %s%s" % (self.id, what, _FAIL_TEXT.get(res.reason, res.reason), detail),
+                        {"reason": res.reason})
 
     def safe_state(self):
         """Holding → candle and keep holding; empty → fold (SPEC §10). RatsError if it failed."""

@@ -46,6 +46,12 @@ NEGOTIATION_DEFAULTS = {
     "z_range": [0.05, 0.45],        # m: fixed tool point's height above its own base
     "grid": 0.01,                   # m, grid step of s, z and of the mobile arm's reach scan
     "margin": 0.01,                 # m, a proposal's neighbours this far (s, z; mobile distance) are reachable too
+    "reach_margin": 0.04,           # m, both wrists (j4) at least this far inside the stretched arm (a2 + a3)
+                                    # at the pose and along the stand-off stretch. Measured on the lab's
+                                    # geometry (Dummy's arm is the stretched one): at 0 the proposal's
+                                    # 5 mm approach steps are up to 0.09-0.12 rad of Dummy's joints and
+                                    # need 120-152 via points for 4 cm; at 0.04 0.056-0.060 rad and 56-88;
+                                    # beyond, little gain while Dummy's move from candle grows ~0.1 rad/cm
     "min_distance": 0.45,           # m, closest xy distance between the two arm bases (table, plate)
     "max_distance": 1.50,           # m, farthest the mobile arm may stand
     "thesis_min_distance": 0.45,    # m, thesis rule: below this back off by 10 %
@@ -137,34 +143,48 @@ class ArmGeometry:
     def z(self):
         return float(self.base[2, 3])
 
-    def reachable(self, T_map):
-        """Bool array (N,): any IK configuration reaches the pose (the symmetric gripper may take
-        it turned by π about its approach axis)."""
+    def wrist_reach(self, q):
+        """Distance (m) of the wrist (j4 axis) from the shoulder (j2 axis) for joint vectors q
+        (..., 5; driver convention): the elbow's law of cosines, a2 + a3 when stretched."""
+        p = self.arm.params
+        theta3 = p["sign"][2] * (np.asarray(q, float)[..., 2] - p["candle"][2])
+        a2, a3 = float(p["a2"]), float(p["a3"])
+        return np.sqrt(np.maximum(a2 * a2 + a3 * a3 + 2.0 * a2 * a3 * np.cos(theta3), 0.0))
+
+    def reachable(self, T_map, reach_margin=0.0):
+        """Bool array (N,): an IK configuration reaches the pose (the symmetric gripper may take
+        it turned by π about its approach axis) with the wrist at least ``reach_margin`` m inside
+        the stretched arm (:meth:`wrist_reach` <= a2 + a3 - reach_margin)."""
         T_map = np.asarray(T_map, float).reshape(-1, 4, 4)
         ok = np.zeros(len(T_map), bool)
         if len(T_map) == 0:
             return ok
         local = np.linalg.inv(self.base)[None] @ T_map
+        limit = float(self.arm.params["a2"] + self.arm.params["a3"]) - float(reach_margin)
         for flip in (np.eye(4), np.diag([-1.0, -1.0, 1.0, 1.0])):
             todo = np.flatnonzero(~ok)
             if len(todo) == 0:
                 break
             q, _ = self.arm.ik_all_batch(np.ascontiguousarray(local[todo] @ flip))
-            ok[todo] = np.isfinite(q).all(axis=2).any(axis=1)
+            good = np.isfinite(q).all(axis=2)
+            if reach_margin > 0:
+                with np.errstate(invalid="ignore"):
+                    good &= self.wrist_reach(q) <= limit + 1e-12
+            ok[todo] = good.any(axis=1)
         return ok
 
-    def reachable_with_standoff(self, T_map, standoff):
+    def reachable_with_standoff(self, T_map, standoff, reach_margin=0.0):
         """The pose and the stand-off pose ``standoff`` m back along its approach axis (and the
-        midpoint of the linear stretch between them) are reachable."""
+        midpoint of the linear stretch between them) are reachable with ``reach_margin``."""
         T_map = np.asarray(T_map, float).reshape(-1, 4, 4)
-        ok = self.reachable(T_map)
+        ok = self.reachable(T_map, reach_margin)
         for f in (1.0, 0.5):
             idx = np.flatnonzero(ok)
             if len(idx) == 0 or standoff <= 0:
                 break
             back = T_map[idx].copy()
             back[:, :3, 3] -= f * standoff * T_map[idx, :3, 2]
-            ok[idx] = self.reachable(back)
+            ok[idx] = self.reachable(back, reach_margin)
         return ok
 
 
@@ -218,10 +238,11 @@ class FixedSide:
         P = np.radians(np.arange(lo, hi + 1e-9, st))
         pp, ss, zz = np.meshgrid(P, S, Z, indexing="ij")
         T_f = plane_poses(F.xy, plane.u, ss, zz, pp)
-        ok = F.reachable_with_standoff(T_f, c["standoff"])
+        rm = float(c["reach_margin"])
+        ok = F.reachable_with_standoff(T_f, c["standoff"], rm)
         if c.get("receiver") == "fixed":    # the other side: T_f shifted by 2 tau along its x
             idx = np.flatnonzero(ok)
-            ok[idx] = F.reachable_with_standoff(_shift_x(T_f[idx], 2.0 * float(c["tau"])), c["standoff"])
+            ok[idx] = F.reachable_with_standoff(_shift_x(T_f[idx], 2.0 * float(c["tau"])), c["standoff"], rm)
         ok = ok.reshape(pp.shape)
         k = int(round(float(c["margin"]) / g))
         if k > 0:   # erosion in s and z: the neighbours within margin are reachable too
@@ -311,12 +332,12 @@ class MobileSide:
 
     def _ok(self, M, T_m):
         """Reachable with the stand-off (and, for a mobile receiver, with T_τ on the other side)."""
-        so = float(self.c["standoff"])
-        ok = M.reachable_with_standoff(T_m, so)
+        so, rm = float(self.c["standoff"]), float(self.c["reach_margin"])
+        ok = M.reachable_with_standoff(T_m, so, rm)
         if self.c.get("receiver") == "mobile":
             T_m = np.asarray(T_m, float).reshape(-1, 4, 4)
             idx = np.flatnonzero(ok)
-            ok[idx] = M.reachable_with_standoff(_shift_x(T_m[idx], -2.0 * float(self.c["tau"])), so)
+            ok[idx] = M.reachable_with_standoff(_shift_x(T_m[idx], -2.0 * float(self.c["tau"])), so, rm)
         return ok
 
     def intervals(self, plane, T_m):

@@ -27,7 +27,8 @@ class FakeLab:
     """Dummy (fixed) and Rose (mobile): the handover actions' effects on tool poses, grippers and
     Rose's base; every call recorded as (agent, action)."""
 
-    def __init__(self, rose_arm_xy=(2.0, 2.75), miss=False, holder="rose", drive_error=0.05):
+    def __init__(self, rose_arm_xy=(2.0, 2.75), miss=False, holder="rose", drive_error=0.05, blocked=None):
+        self.blocked = blocked      # (agent, action) whose arm stalls short of its target
         self.calls = []
         self.lock = threading.Lock()
         self.base = {"dummy": DUMMY.copy(), "rose": rats_ik.pose(rose_arm_xy[0], rose_arm_xy[1], 0.15, 0, 0, math.pi)}
@@ -49,6 +50,9 @@ class FakeLab:
             self.calls.append((agent, action))
         if action == "plan":
             return {"pose": params["pose"], "dry_run": True}
+        if (agent, action) == self.blocked:
+            raise RatsError(ErrorCode.HARDWARE, "%s arm: stalled short of the target after re-sending the command" % agent,
+                            {"reason": "stalled"})
         if action == "arm_base":
             return {"pose": self.base[agent].tolist(), "frame": "map", "holding": self.holding[agent],
                     "mobile": agent == "rose"}
@@ -317,3 +321,19 @@ def test_poses_rounded_in_json_become_valid_pose_params_again():
     back = H._as_matrix(rounded.tolist())
     assert np.abs(back - T).max() < 2e-6
     to_pose_matrix(back)        # orthonormal and right-handed: accepted by handover_prepare
+
+
+def test_an_arm_blocked_on_its_way_fails_class_3_naming_the_cause_both_safe():
+    """Dummy's arm stalls on the way to its stand-off (in lab_sim: Rose 24 cm from where her thesis
+    localization put her, the arms met): HANDOVER_FAILED whose message says the arm was blocked,
+    the giver keeps the object, both arms in candle, nothing left running."""
+    lab = FakeLab(blocked=("dummy", "handover_prepare"))
+    core = make_core(lab)
+    with pytest.raises(RatsError) as e:
+        core.run_task_text(task(variant="give"))
+    assert e.value.code == ErrorCode.HANDOVER_FAILED
+    assert "blocked on the way" in e.value.message and "stalled" in e.value.message
+    assert lab.holding["rose"] and not lab.holding["dummy"] and ("rose", "gripper_open") not in lab.calls
+    assert set(motions(lab)[-2:]) == {("rose", "candle"), ("dummy", "candle")}
+    log = core.memory.get("handover/log/0")
+    assert log["error_code"] == int(ErrorCode.HANDOVER_FAILED) and log["k"] == 1

@@ -80,6 +80,50 @@ def test_far_start_converges_with_a_noisy_drive(seed):
     assert all(move > 0 for _, _, move in base.drives)
 
 
+def _stretch_q(base, T_map, standoff=0.04, step=0.005):
+    """The joints (N, 5) of the linear stand-off stretch to T_map as handover_prepare plans it."""
+    T = np.linalg.inv(base) @ T_map
+    pre = T.copy()
+    pre[:3, 3] -= standoff * T[:3, 2]
+    return np.asarray(rats_ik.plan(rats_ik.CANDLE, [pre] + list(rats_ik.linear_path(pre, T, step)),
+                                   symmetric_gripper=True))
+
+
+@pytest.mark.parametrize("d,receiver", [(1.2, "fixed"), (0.7, "mobile"), (0.45, "fixed")])
+def test_reach_margin_keeps_both_wrists_inside_the_stretched_arm(d, receiver):
+    """The proposal lies inside both arms' workspace by reach_margin: along the whole stand-off
+    stretch each wrist stays that far inside a2 + a3, so the 5 mm approach steps are smaller than
+    at the edge of Dummy's reach (issue 10: near full reach the joints swept)."""
+    stretched = rats_ik.default_arm().params["a2"] + rats_ik.default_arm().params["a3"]
+    out = {}
+    for margin in (0.0, N.NEGOTIATION_DEFAULTS["reach_margin"]):
+        base = Base(rose_at(d, math.pi), lateral=0.0)
+        res = N.negotiate(DUMMY, base.T, base.drive, base.localize,
+                          config={"reach_margin": margin, "receiver": receiver})
+        assert_handover_geometry(res, DUMMY, base.T)
+        qs = [_stretch_q(DUMMY, res["T_fixed"]), _stretch_q(base.T, res["T_mobile"])]
+        inside = [float(stretched - N.ArmGeometry(b).wrist_reach(q).max()) for b, q in zip((DUMMY, base.T), qs)]
+        step = float(np.abs(np.diff(qs[0], axis=0)).max())     # Dummy's largest joint step per 5 mm
+        out[margin] = (inside, step, res)
+    m = N.NEGOTIATION_DEFAULTS["reach_margin"]
+    assert m >= 0.03
+    assert min(out[m][0]) >= m - 1e-6                       # both arms, every pose of the stretch
+    assert out[0.0][0][0] < m                               # without it Dummy stands near full reach
+    assert out[m][1] < out[0.0][1]                          # and its approach steps are larger
+    assert out[m][2]["s"] < out[0.0][2]["s"]                # the margin costs Dummy some reach
+
+
+def test_wrist_reach_is_the_elbow_law_of_cosines():
+    g = N.ArmGeometry(DUMMY)
+    p = g.arm.params
+    assert g.wrist_reach(rats_ik.CANDLE) == pytest.approx(p["a2"] + p["a3"])      # candle: stretched
+    q = np.array(rats_ik.CANDLE, float)
+    q[2] += math.pi / 2                                                           # elbow at a right angle
+    assert g.wrist_reach(q) == pytest.approx(math.hypot(p["a2"], p["a3"]))
+    T = rats_ik.fk(rats_ik.CANDLE)
+    assert g.reachable(DUMMY @ T)[0] and not g.reachable(DUMMY @ T, reach_margin=0.01)[0]
+
+
 def _run18(rule):
     """The thesis' run 18: Rose stops too close to Dummy; her corrections run only along her own x
     axis (here: the line) with a tiny error."""
