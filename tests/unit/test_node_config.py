@@ -21,6 +21,7 @@ from rats_youbot.base_guard import GUARD_DEFAULTS
 from rats_youbot.member import MEMBER_DEFAULTS
 from rats_youbot.pickup import PICKUP_DEFAULTS
 from rats_youbot.ros_io import BASE_TOPIC_DEFAULTS, TOPIC_DEFAULTS
+from rats_youbot.rose import DRIVE_PARAMS
 
 SRC = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "src")
 ARM = dict(RUNTIME_DEFAULTS, **MEMBER_DEFAULTS, **A.WATCHER_DEFAULTS, **PICKUP_DEFAULTS, **TOPIC_DEFAULTS,
@@ -32,7 +33,8 @@ NODES = {
                                    odom_frame="", base_frame="", tf_rate=20.0, pose_rate=10.0,
                                    transform_tolerance=0.1,
                                    **{"base/" + k: v for k, v in B.BASE_DEFAULTS.items()},
-                                   **{"localization/" + k: v for k, v in L.LOCALIZATION_DEFAULTS.items()}),
+                                   **{"localization/" + k: v for k, v in L.LOCALIZATION_DEFAULTS.items()},
+                                   **{"drive_" + k: v for k, v in DRIVE_PARAMS.items()}),
                               "youbot.launch"),
     ("rats_youbot", "base_guard"): (dict(GUARD_DEFAULTS, robot="", cmd_vel_topic="", odom_topic=""),
                                     "youbot.launch"),

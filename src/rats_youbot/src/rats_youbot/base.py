@@ -163,10 +163,12 @@ class BaseDriver:
 
     # -- motion --------------------------------------------------------------------------------
     def move(self, target, tolerance=None, max_moves=None, cancel=None, progress=None, before_drive=None,
-             gentle=False):
+             gentle=False, accept=None):
         """Drive to ``target`` (x, y) in the map; MoveResult, BaseError on failure (the base is
         stopped before it raises). ``gentle``: the gripper holds something — slower and with
-        ramped velocity changes (:func:`holding_config`)."""
+        ramped velocity changes (:func:`holding_config`). ``accept`` (m, >= tolerance): after
+        ``max_moves`` an estimate this close to the target is a result (``reached`` False), not
+        UNREACHABLE."""
         cfg = holding_config(self.cfg) if gentle else self.cfg
         tol = cfg["tolerance"] if tolerance is None else float(tolerance)
         n_max = cfg["max_moves"] if max_moves is None else int(max_moves)
@@ -201,7 +203,7 @@ class BaseDriver:
         odo = compose(start, between(o_start, o_end)) if o_start is not None and o_end is not None else p
         res = MoveResult(p[0], p[1], p[2], moves, (odo[0] - p[0], odo[1] - p[1]), reached,
                          math.hypot(tx - p[0], ty - p[1]), clock.now() - t0)
-        if not reached:
+        if not reached and (accept is None or res.distance > float(accept)):
             raise BaseError("UNREACHABLE", "move_base (%.3f, %.3f): still %.3f m away after %d moves (tolerance %.3f m)"
                             % (tx, ty, res.distance, moves, tol))
         return res

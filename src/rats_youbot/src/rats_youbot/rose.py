@@ -2,14 +2,17 @@
 
 | id | params | result |
 |---|---|---|
-| ``move_base`` | ``{x, y}`` (map, m), ``tolerance`` (0.02 m), ``max_moves`` (5) | ``{x, y, yaw, moves, odom_error: [dx, dy], distance, time, source}`` |
+| ``move_base`` | ``{x, y}`` (map, m), ``tolerance`` (0.02 m), ``max_moves`` (5), ``accept`` (m) | ``{x, y, yaw, moves, odom_error: [dx, dy], distance, reached, time, source}`` |
 | ``loc`` | {} | ``{x, y, yaw, frame: "map", source, covariance (3×3: x, y, yaw)}`` |
 | ``drive_to_object`` | ``{object}`` (memory path), ``tolerance`` | ``move_base``'s result of the last leg with ``odom_error``, ``moves``, ``distance``, ``time`` summed over the legs, ``target``, ``legs``, ``spot``, ``object_xy`` |
 
 ``drive_to_object`` reads ``<object>/position`` (e.g. Hawk's) and brings the object to the arm's
 ``~pickup_spot`` (:mod:`rats_youbot.drive_target`: the nearest clear spot, a straight or
 L-shaped drive that never sweeps the footprint over the object); MISSING_PARAM without a
-position, UNREACHABLE when no spot can be driven to (nothing moves).
+position, UNREACHABLE when no spot can be driven to (nothing moves). A leg whose estimate ends
+within ``~drive_accept`` (0.05 m) of its target after ``max_moves`` counts as driven: the object's
+position is known no better (Hawk's goal, 5 cm) and the pickup measures it with Eye and corrects;
+``move_base``'s ``accept`` says so (``reached`` false).
 
 ``move_base`` drives without rotating (:mod:`rats_youbot.base`) on the estimate of
 :mod:`rats_youbot.localization` (``~localization``: ``fused`` | ``thesis``); ``odom_error`` is
@@ -44,6 +47,14 @@ _BASE_CODES = {
 
 POSE_MEMORY_PATH = "robots/%s/pose"
 
+# drive_to_object's ~params (``~drive_<key>``)
+DRIVE_PARAMS = {
+    "accept": 0.05,     # m: a leg whose estimate ends this close to its target after move_base's max_moves is
+                        # driven (the object's position is known no better - Hawk's 5 cm goal - and the pickup
+                        # measures it with Eye and corrects); with the thesis' localization (one laser
+                        # correction per move, its 2 cm per-scan range bias) the 2 cm tolerance failed 2 of 3 runs
+}
+
 
 def _r(v, n=4):
     return round(float(v), n)
@@ -55,7 +66,8 @@ class MoveBase(Action):
     schema = {"type": "object", "required": ["x", "y"], "additionalProperties": False,
               "properties": {"x": {"type": "number"}, "y": {"type": "number"},
                              "tolerance": {"type": "number", "exclusiveMinimum": 0, "maximum": 0.5},
-                             "max_moves": {"type": "integer", "minimum": 1, "maximum": 20}}}
+                             "max_moves": {"type": "integer", "minimum": 1, "maximum": 20},
+                             "accept": {"type": "number", "minimum": 0, "maximum": 0.5}}}
 
     def _target(self, ctx):
         m = self.member
@@ -96,7 +108,8 @@ class MoveBase(Action):
             try:
                 res = driver.move(target, ctx.params.get("tolerance"), ctx.params.get("max_moves"),
                                   cancel=ctx.cancel_requested, progress=progress,
-                                  before_drive=lambda n: m.before_motion(ctx, "base"), gentle=bool(m.holding))
+                                  before_drive=lambda n: m.before_motion(ctx, "base"), gentle=bool(m.holding),
+                                  accept=ctx.params.get("accept"))
             except B.BaseError as e:
                 driver.stop()
                 raise RatsError(_BASE_CODES.get(e.reason, ErrorCode.HARDWARE), "%s: %s" % (m.id, e.message),
@@ -106,7 +119,8 @@ class MoveBase(Action):
                 raise
             out = {"x": _r(res.x), "y": _r(res.y), "yaw": _r(res.yaw), "moves": res.moves,
                    "odom_error": [_r(res.odom_error[0]), _r(res.odom_error[1])],
-                   "distance": _r(res.distance), "time": round(res.elapsed, 3), "source": m.localizer.source}
+                   "distance": _r(res.distance), "reached": bool(res.reached), "time": round(res.elapsed, 3),
+                   "source": m.localizer.source}
             ctx.feedback(1.0, "at (%.3f, %.3f) after %d moves" % (res.x, res.y, res.moves))
             m.store_pose(ctx)
             return out
@@ -173,10 +187,14 @@ class DriveToObject(Action):
         ctx.feedback(0.0, "to (%.3f, %.3f) via %d leg(s), object at spot %s" % (plan.target + (len(plan.legs), plan.spot)))
         out, eta, moves, dist, t = {}, [0.0, 0.0], 0, 0.0, 0.0
         for i, (x, y) in enumerate(plan.legs):
-            goal = {"x": x, "y": y}
+            goal = {"x": x, "y": y, "accept": float(m.drive_config["accept"])}
             if "tolerance" in ctx.params:
                 goal["tolerance"] = ctx.params["tolerance"]
+                goal["accept"] = max(goal["accept"], float(ctx.params["tolerance"]))
             out = m.run_local("move_base", goal, ctx)
+            if not out.get("reached", True):
+                m.log.warn("%s drive_to_object: leg %d ended %.3f m from (%.3f, %.3f) (within %.3f m: driven; "
+                           "the pickup measures the object)" % (m.id, i + 1, out["distance"], x, y, goal["accept"]))
             eta = [eta[0] + out["odom_error"][0], eta[1] + out["odom_error"][1]]
             moves, dist, t = moves + out["moves"], dist + out["distance"], t + out["time"]
         out = dict(out, odom_error=[_r(eta[0]), _r(eta[1])], moves=moves, distance=_r(dist), time=round(t, 3),
@@ -200,7 +218,8 @@ class RoseMember(ArmMember):
         self.base_config = dict(B.BASE_DEFAULTS, **(base_config or {}))
         self.closed_loop = closed_loop
         self._driver = None
-        self.drive_config = dict(D.DRIVE_DEFAULTS)
+        self.drive_config = dict(D.DRIVE_DEFAULTS, **{k: (config or {}).get("drive_" + k, v)
+                                                      for k, v in DRIVE_PARAMS.items()})
         for cls in (MoveBase, Loc, DriveToObject):
             self.add_action(cls(self))
 
@@ -210,6 +229,9 @@ class RoseMember(ArmMember):
             return
         import rospy
         from rats_youbot.ros_io import RosBaseIO, read_base_params
+        from rats.params import load_params
+        self.drive_config.update({k[len("drive_"):]: v for k, v in load_params(
+            {"drive_" + k: self.drive_config[k] for k in DRIVE_PARAMS}, "~", rospy.get_param).items()})
         p = read_base_params(rospy, self.robot)
         self.base_config.update(p["base"])
         self.lab_map, self.localizer = p["lab_map"], p["localizer"]

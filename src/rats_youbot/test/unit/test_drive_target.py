@@ -108,6 +108,28 @@ def test_drive_to_object_brings_it_to_the_pickup_spot(lab_map):
     assert abs(math.remainder(base.true[2] - math.pi, 2 * math.pi)) < math.radians(2)
 
 
+def test_a_leg_that_ends_near_its_target_is_driven_not_unreachable(lab_map):
+    """After move_base's max_moves an estimate within ~drive_accept of the leg's target is a result
+    (reached false): the pickup measures the object and corrects; beyond it UNREACHABLE."""
+    obj = (1.0, 1.45)
+    memory = {"objects/eraser/position": {"frame": "map", "xyz": [obj[0], obj[1], 0.006], "yaw": 0.3},
+              "objects/eraser/size": SIZE}
+    m, base = make_rose(lab_map)
+    assert m.drive_config["accept"] == pytest.approx(0.05)
+    # a tolerance of 0.1 mm is never met (the closed loop stops an axis within 2 mm)
+    ctx = FakeContext({"object": "objects/eraser", "tolerance": 0.0001}, member=m, memory=memory)
+    res = m.actions["drive_to_object"].execute(ctx)
+    assert res["reached"] is False and 0.0001 < res["distance"] <= 0.05
+    true_local = (np.linalg.inv(arm_in_map(*base.true)) @ [obj[0], obj[1], 0.15, 1.0])[:2]
+    assert np.hypot(*(true_local - SPOT)) < 0.02, true_local
+    m, base = make_rose(lab_map)
+    m.drive_config["accept"] = 0.0001
+    ctx = FakeContext({"object": "objects/eraser", "tolerance": 0.0001}, member=m, memory=memory)
+    with pytest.raises(RatsError) as e:
+        m.actions["drive_to_object"].execute(ctx)
+    assert e.value.code == ErrorCode.UNREACHABLE and "still" in e.value.message
+
+
 def test_drive_to_object_without_a_position_or_to_nowhere_moves_nothing(lab_map):
     m, base = make_rose(lab_map)
     for memory, code in (({}, ErrorCode.MISSING_PARAM),
