@@ -314,7 +314,7 @@ class ArmWatcher:
         r = self.joints()
         return None if r is None else np.asarray(r[0], float)
 
-    def move(self, target, cancel=None, progress=None, q_start=None, via=()):
+    def move(self, target, cancel=None, progress=None, q_start=None, via=(), settle=None):
         """Watch one motion to ``target`` (5 rad). Raises LimitError (nothing sent) for a target
         beyond the limits; otherwise returns a MoveResult (reached or why not).
 
@@ -322,8 +322,10 @@ class ArmWatcher:
         ``progress(fraction, q)`` is called on every reading. ``via``: joint vectors commanded
         first, one after the other, each for the time its largest step takes at ``velocity``
         (no wait for them to be reached: the joints move together through them, see
-        :func:`via_points`)."""
+        :func:`via_points`). ``settle``: the settle time (s) of this motion instead of
+        ``settle_time`` (0: reached as soon as inside the tolerance - a waypoint the arm passes)."""
         c = self.cfg
+        settle_time = c["settle_time"] if settle is None else float(settle)
         target = check_arm_limits(target, self.lower, self.upper)
         via = [check_arm_limits(v, self.lower, self.upper) for v in via]
         reading = self.joints()
@@ -370,7 +372,7 @@ class ArmWatcher:
                     t = self.clock.now()
                     if inside_since is None:
                         inside_since = t
-                    if t - inside_since >= c["settle_time"]:
+                    if t - inside_since >= settle_time:
                         return MoveResult(True, REACHED, q, target, resends, wait.elapsed(), m, s)
                 else:
                     inside_since = None

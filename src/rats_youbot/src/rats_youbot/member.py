@@ -268,7 +268,11 @@ class Approach(ArmAction):
             prev, tol = m.intended_q(q_now), float(m.config["linear_tolerance"])
             for i, q in enumerate(qs):
                 via = A.via_points(prev, q, _tool_points, tol)
-                res = m.move_arm(q, ctx, progress_range=(i / n, (i + 1) / n), what="waypoint %d/%d" % (i + 1, n), via=via)
+                # one motion for the light: announced before the first waypoint, again only after
+                # a waypoint that stalled (re-sent: the arm stood still, the light may have gone green);
+                # the waypoints it passes need no settle time, the last one settles
+                res = m.move_arm(q, ctx, progress_range=(i / n, (i + 1) / n), what="waypoint %d/%d" % (i + 1, n), via=via,
+                                 settle=None if i == n - 1 else 0.0, announce=i == 0 or res.resends > 0)
                 prev = q
                 resends += res.resends
                 elapsed += res.elapsed
@@ -496,9 +500,11 @@ class ArmMember(Member):
             raise RatsError(ErrorCode.PRECONDITION, "%s: no %s motion without the signal light %r (%s); "
                             "~require_light false moves without it" % (self.id, what, light, e.message))
 
-    def move_arm(self, q, ctx=None, progress_range=(0.0, 1.0), what="moving", via=()):
+    def move_arm(self, q, ctx=None, progress_range=(0.0, 1.0), what="moving", via=(), settle=None, announce=True):
         """Watch one arm motion (through the joint vectors ``via`` first, see ArmWatcher.move);
-        RatsError on any failure. Returns the MoveResult."""
+        RatsError on any failure. Returns the MoveResult. ``settle``: ArmWatcher.move's (None:
+        the watcher's settle_time); ``announce`` false: the motion continues one the light was
+        told of (the next waypoint of a linear motion) and is not announced again."""
         lo, hi = progress_range
         last = [-1e9]
 
@@ -508,10 +514,11 @@ class ArmMember(Member):
                 last[0] = now
                 ctx.feedback(lo + (hi - lo) * f, what, q=_qlist(q_now))
 
-        self.before_motion(ctx, "arm")
+        if announce:
+            self.before_motion(ctx, "arm")
         try:
             res = self.watcher().move(q, cancel=ctx.cancel_requested if ctx is not None else None,
-                                      progress=progress, via=via)
+                                      progress=progress, via=via, settle=settle)
         except A.LimitError as e:
             raise RatsError(ErrorCode.UNREACHABLE, "%s: %s" % (self.id, e))
         if not res.reached:

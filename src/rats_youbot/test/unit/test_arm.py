@@ -90,6 +90,9 @@ def test_settle_time_ignores_a_swing_through_the_target():
     assert not r.reached
     w = A.ArmWatcher(lambda q: None, joints, clock, rats_ik.LOWER, rats_ik.UPPER, {"settle_time": 0.0})
     assert w.move(Q1).reached
+    # the per-motion override (a waypoint the arm passes): the default watcher, settle=0
+    w = A.ArmWatcher(lambda q: None, joints, clock, rats_ik.LOWER, rats_ik.UPPER, {"max_resends": 0})
+    assert w.move(Q1, settle=0.0).reached and not w.move(Q1).reached
 
 
 def test_stall_gives_up_after_max_resends():

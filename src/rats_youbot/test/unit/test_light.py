@@ -326,7 +326,9 @@ def test_every_motion_is_announced_before_its_command():
     m.actions["gripper_open"].execute(FakeContext({}, member=m, calls=calls))
     m.actions["approach"].execute(FakeContext({"distance": -0.01}, member=m, calls=calls))
     assert seen[0] == ("rose", "arm", 0, 0) and seen[1] == ("rose", "gripper", 1, 0)
-    assert [s[1] for s in seen[2:]] == ["arm"] * 2      # one warn per approach waypoint (2 × 5 mm)
+    # a linear motion is one motion: one warn before its first waypoint's command (2 × 5 mm here)
+    n_before = len(arm.arm_commands)
+    assert [s[1] for s in seen[2:]] == ["arm"] and seen[2][2] < n_before
     assert arm.arm_commands and arm.gripper_commands
 
 
