@@ -286,6 +286,17 @@ def test_prepare_out_of_reach_is_unreachable_and_nothing_moves(dummy):
     assert e.value.code == ErrorCode.UNREACHABLE and len(dummy.io.arm.arm_commands) == n
 
 
+@pytest.mark.parametrize("variant", ["take", "rendezvous"])
+def test_take_and_rendezvous_store_the_receivers_grasp_for_the_place(variant):
+    """The tidy-up's place after a take or rendezvous (tidy_up.test runs give) reads the receiver's
+    grasp offset like after give: its pose there follows the giver's planned pose (dry_run)."""
+    lab = FakeLab()
+    core = make_core(lab)
+    core.run_task_text(task(variant=variant))
+    assert core.memory.get("handover/grasp/dummy") == pytest.approx(-H.HANDOVER_DEFAULTS["tau"], abs=1e-4)
+    assert core.memory.get("handover/grasp/rose") == 0.0 and lab.holding == {"dummy": True, "rose": False}
+
+
 def test_a_second_handover_mirrors_the_off_centre_grasp_through_the_object_centre():
     """Rose grips the object centred; Dummy receives it T_τ off-centre (memory handover/grasp);
     handing it back, Rose's grasp lands T_τ on the other side of the centre, not 2 T_τ away."""
