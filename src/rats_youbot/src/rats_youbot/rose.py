@@ -10,8 +10,8 @@
 ``~pickup_spot`` (:mod:`rats_youbot.drive_target`: the nearest clear spot, a straight or
 L-shaped drive that never sweeps the footprint over the object); MISSING_PARAM without a
 position, UNREACHABLE when no spot can be driven to (nothing moves). A leg whose estimate ends
-within ``~drive_accept`` (0.05 m) of its target after ``max_moves`` counts as driven: the object's
-position is known no better (Hawk's goal, 5 cm) and the pickup measures it with Eye and corrects;
+within ``~drive_accept`` (0.10 m) of its target after ``max_moves`` counts as driven: the object
+stays well inside Eye's 50 × 60 cm field and the pickup measures it and corrects (≤ 10 attempts);
 ``move_base``'s ``accept`` says so (``reached`` false).
 
 ``move_base`` drives without rotating (:mod:`rats_youbot.base`) on the estimate of
@@ -49,10 +49,11 @@ POSE_MEMORY_PATH = "robots/%s/pose"
 
 # drive_to_object's ~params (``~drive_<key>``)
 DRIVE_PARAMS = {
-    "accept": 0.05,     # m: a leg whose estimate ends this close to its target after move_base's max_moves is
-                        # driven (the object's position is known no better - Hawk's 5 cm goal - and the pickup
-                        # measures it with Eye and corrects); with the thesis' localization (one laser
-                        # correction per move, its 2 cm per-scan range bias) the 2 cm tolerance failed 2 of 3 runs
+    "accept": 0.10,     # m: a leg whose estimate ends this close to its target after move_base's max_moves is
+                        # driven: the object stays well inside Eye's 50 x 60 cm field and the pickup measures it
+                        # and corrects, as the thesis did after its single drive; with the thesis' localization
+                        # (one laser correction per move, its 2 cm per-scan range bias, accepted within 5 cm
+                        # of odometry) the moves ended 2.2, 2.5 and 5.7 cm off in 3 of 6 thesis-pipeline runs
 }
 
 

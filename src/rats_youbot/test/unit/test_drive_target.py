@@ -115,11 +115,11 @@ def test_a_leg_that_ends_near_its_target_is_driven_not_unreachable(lab_map):
     memory = {"objects/eraser/position": {"frame": "map", "xyz": [obj[0], obj[1], 0.006], "yaw": 0.3},
               "objects/eraser/size": SIZE}
     m, base = make_rose(lab_map)
-    assert m.drive_config["accept"] == pytest.approx(0.05)
+    assert m.drive_config["accept"] == pytest.approx(0.10)
     # a tolerance of 0.1 mm is never met (the closed loop stops an axis within 2 mm)
     ctx = FakeContext({"object": "objects/eraser", "tolerance": 0.0001}, member=m, memory=memory)
     res = m.actions["drive_to_object"].execute(ctx)
-    assert res["reached"] is False and 0.0001 < res["distance"] <= 0.05
+    assert res["reached"] is False and 0.0001 < res["distance"] <= 0.10
     true_local = (np.linalg.inv(arm_in_map(*base.true)) @ [obj[0], obj[1], 0.15, 1.0])[:2]
     assert np.hypot(*(true_local - SPOT)) < 0.02, true_local
     m, base = make_rose(lab_map)
