@@ -27,6 +27,19 @@ def move(w, robot, q, seconds):
     w.step(int(round(seconds / w.dt)))
 
 
+def move_until_reached(w, robot, q, max_seconds, tol=1e-3, chunk=0.25):
+    """Command ``q`` (the arm joints in order) and step until every joint is within ``tol`` rad of
+    it or ``max_seconds`` of sim time passed; returns the last reading (arm joints, then fingers)."""
+    arm = w.arms[robot]
+    arm.command_positions(dict(zip(arm.names, q)))
+    for _ in range(int(math.ceil(max_seconds / chunk))):
+        w.step(int(round(chunk / w.dt)))
+        reading = arm_q(w, robot)
+        if np.abs(reading[:5] - q).max() < tol:
+            break
+    return reading
+
+
 def grip(w, robot, value, seconds=1.0):
     w.arms[robot].command_positions({f: value for f in FINGERS})
     w.step(int(round(seconds / w.dt)))
@@ -92,14 +105,12 @@ def test_mounted_arm_does_not_collide_with_its_mount(world):
     joints hold with steady errors (j4 up to 14 mrad) and its fingers run away (-0.58 m)."""
     import pybullet as pb
     w = world
-    arm = w.arms["dummy"]
     q = [1.0, 1.0, -1.0, 1.0, 1.0]
-    move(w, "dummy", dict(zip(arm.names, q)), 20.0)
-    reading = arm_q(w, "dummy")
+    reading = move_until_reached(w, "dummy", q, 20.0)   # with the contact it never got there
     assert np.abs(reading[:5] - q).max() < 1e-3, reading
     assert np.all(reading[5:] >= -1e-6) and np.all(reading[5:] <= 0.0115 + 1e-6), reading
     for pose in (q, w.geometry["candle"], w.geometry["fold"]):
-        move(w, "dummy", dict(zip(arm.names, pose)), 4.0)
+        move_until_reached(w, "dummy", pose, 4.0)
         assert not pb.getContactPoints(w.body("dummy"), w.body("table"), physicsClientId=w.client), pose
 
 
