@@ -14,7 +14,8 @@ lines is marked and the tail of its output kept; the others still run.
 ``--update`` re-runs only the selected benches and keeps the other benches' sections of the
 existing RESULTS.md as they are, each with its own date, machine, load and sizes, so the file can
 be filled in pieces (the long benches on a quiet machine). Each section carries its run as JSON in
-an HTML comment (``<!-- run_bench {...} -->``), which is what ``--update`` reads back.
+an HTML comment (``<!-- run_bench {...} -->``), which is what ``--update`` reads back. The file is
+written after every bench, so a run stopped half-way keeps the benches that finished.
 Files in bench/ starting with ``_`` are helpers, not benches.
 """
 import argparse
@@ -266,9 +267,10 @@ def main(argv=None):
     for b in benches:
         print("\n[bench] ===== %s =====" % os.path.basename(b), flush=True)
         runs.append(run_one(b, args.root, args.quick, args.timeout, echo=not args.quiet, machine=machine))
-    with open(out + ".tmp", "w") as f:
-        f.write(render(merge(old, runs), utc_now(), ["tools/run_bench.py"] + list(argv)))
-    os.replace(out + ".tmp", out)
+        # after every bench: a run that is stopped later keeps what has finished
+        with open(out + ".tmp", "w") as f:
+            f.write(render(merge(old, runs), utc_now(), ["tools/run_bench.py"] + list(argv)))
+        os.replace(out + ".tmp", out)
     print("\n[bench] summary (written to %s%s)" % (
         os.path.relpath(out, os.getcwd()), ", kept %d other section(s)" % len(set(old) - {r["name"] for r in runs})
         if args.update else ""))

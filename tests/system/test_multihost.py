@@ -87,10 +87,9 @@ def inside(prefix):
     from rats.client import RatsClient
     from rats.errors import RatsError
 
-    from lab_sim.world import load_config
     from rats.memory_client import CoreMemory
     from rats_lab import scenario
-    from rats_lab.ros_io import GroundTruth
+    from rats_lab.ros_io import GroundTruth, lab_config   # (lab_sim.world would import pybullet: seconds)
 
     t_start = time.monotonic()
 
@@ -99,7 +98,7 @@ def inside(prefix):
 
     rospy.init_node("multihost_check", disable_signals=True)
     client = RatsClient(connect_timeout=30.0)
-    cfg = load_config()
+    cfg = lab_config()
     truth = GroundTruth(cfg["object"]["size"][2])
     joints = {}
 
@@ -292,9 +291,9 @@ class Hosts:
         self.start("sim", ["roslaunch", "--wait", "rats_lab", "host_lab.launch", "core:=false", "hawk:=false",
                            "seed:=3", "real_time_factor:=2.0", "object_x:=%r" % OBJECT[0], "object_y:=%r" % OBJECT[1],
                            "object_yaw:=%r" % OBJECT[2]] + rose)
-        self.wait_param("/lab_sim/seed")     # the simulator's launch is up (/use_sim_time: set by the lab host)
-        self.start("rose", ["roslaunch", "--wait", "rats_lab", "host_rose.launch"] + rose)
-        self.start("dummy", ["roslaunch", "--wait", "rats_lab", "host_dummy.launch"])
+        # at once, as lab.launch starts its nodes: each host sets /use_sim_time before its nodes start
+        self.start("rose", ["roslaunch", "--wait", "rats_lab", "host_rose.launch", "sim_time:=true"] + rose)
+        self.start("dummy", ["roslaunch", "--wait", "rats_lab", "host_dummy.launch", "sim_time:=true"])
 
     def env(self, host):
         e = dict(os.environ, ROS_MASTER_URI=MASTER, ROS_IP=IP[host], ROS_HOSTNAME=IP[host],

@@ -176,3 +176,21 @@ def test_machine_info_reads_the_injected_files():
     assert m["cores"] == os.cpu_count()
 
 
+
+
+def test_results_are_written_after_every_bench(tmp_path):
+    """A run stopped half-way (here: the second bench looks at the file and fails) keeps the
+    benches that finished before it."""
+    looks = '''import os, sys
+text = open(os.environ["RESULTS_OUT"]).read()
+print("saw a_good section" if "## a_good.py" in text else "no a_good section")
+sys.exit(0 if "| solve time | 1.50" in text else 5)
+'''
+    root = make_root(tmp_path, {"a_good.py": GOOD, "b_looks.py": looks})
+    out = tmp_path / "RESULTS.md"
+    os.environ["RESULTS_OUT"] = str(out)
+    try:
+        assert run_bench.main(["--root", root, "--out", str(out), "--quiet"]) == 0
+    finally:
+        del os.environ["RESULTS_OUT"]
+    assert "| b_looks.py | ok, no result lines | 0 |" in out.read_text()

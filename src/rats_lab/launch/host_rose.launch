@@ -10,7 +10,9 @@
   <arg name="rose_y" default="nan" doc="Rose's start y in map [m]; nan = lab_map.yaml's"/>
   <arg name="rose_yaw" default="nan" doc="Rose's start yaw in map [rad]; nan = lab_map.yaml's"/>
   <env name="ROS_IP" value="$(arg ros_ip)"/>
+  <arg name="sim_time" default="" doc="true: the nodes run on a simulator's /clock (/use_sim_time, set here before they start, so this host need not wait for the lab host's); '' = leave /use_sim_time as the lab host set it"/>
   <env name="ROS_MASTER_URI" value="$(arg master_uri)"/>
+  <param if="$(eval sim_time != '')" name="/use_sim_time" value="$(arg sim_time)"/>
 
   <include file="$(find rats_youbot)/launch/youbot.launch">
     <arg name="dummy" value="false"/>
