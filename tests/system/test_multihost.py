@@ -4,9 +4,10 @@ Hosts are Linux network namespaces joined by veth pairs on 169.254.0.0/16 (a bri
 host's namespace is the switch):
 
     lab   169.254.10.1  master, rats_core, hawk          (rats_lab host_lab.launch sim:=false sim_time:=true)
-    rose  169.254.10.2  rose, eye (+ base_guard)          (rats_lab host_rose.launch)
-    dummy 169.254.10.3  dummy (+ signal_light)            (rats_lab host_dummy.launch)
-    sim   169.254.10.4  lab_sim + robot_state_publishers  (rats_lab host_lab.launch core:=false hawk:=false)
+    rose  169.254.10.2  rose, eye (+ base_guard)          (rats_lab host_rose.launch sim_time:=true rose_*:=)
+    dummy 169.254.10.3  dummy (+ signal_light)            (rats_lab host_dummy.launch sim_time:=true)
+    sim   169.254.10.4  lab_sim + robot_state_publishers  (rats_lab host_lab.launch core:=false hawk:=false
+                                                           object_*:= rose_*:=)
 
 The simulator stands for the robots' own hardware: on the real robots each youBot driver runs on
 its robot's PC, so Rose's WLAN going down does not cut Rose from her driver. Here the simulator
@@ -14,18 +15,23 @@ has a namespace of its own with a second, direct link to Rose ("Rose's EtherCAT"
 switch link (``ip link set … down`` in her namespace) cuts her from the master, the core and Dummy
 but not from her (simulated) driver.
 
-The test (the outer pytest process) builds the network, starts the hosts with ``ip netns exec``, and runs its checks as a ROS node inside the
-lab namespace (this file with ``--inside``), which prints one JSON line per check:
+The test (the outer pytest process) builds the network, starts the hosts with ``ip netns exec``
+(the simulator's and the robots' at once, as lab.launch starts its nodes), and runs its checks as
+a ROS node inside the lab namespace (this file with ``--inside``), which prints one JSON line per check:
   1. every member registers with the core across the hosts, and the tidy-up (rats_lab's
      tasks/tidy_up.yaml through the scenario driver, as ``make demo``) succeeds: Hawk (lab host)
      finds the eraser, Rose (rose host) fetches it with Eye, the core negotiates and sequences the
      handover to Dummy (dummy host) and Dummy puts it away - ground truth: on the table within
-     2 cm of its target, handover k 4. The eraser is placed on the floor 1.15 m in front of
-     Dummy (inside Hawk's calibrated view) so that Rose's drive while holding it is short: the
-     handover and its messages cross the hosts as in the full demo, at a third of its cost;
-  2. Rose's link is cut mid-task: the core reports MEMBER_LOST for rose, both arms reach a safe
-     state (folded: both grippers are empty) within 10 s of the cut (joint states);
-  3. with the link back Rose re-registers, and the task that was cut succeeds when re-run.
+     2 cm of its target, handover k 4. The eraser lies on the floor ~1.2 m in front of Dummy
+     (inside Hawk's calibrated view) and Rose starts 0.2 m from her pickup spot for it, so that
+     her drives are short (0.2 m to the eraser, ~0.4 m holding it; the demo's are ~0.4 m and
+     ~1.5 m): the handover (negotiation included) and its messages are the full demo's;
+  2. Rose's link is cut mid-task (as her arm swings away from candle): the core reports
+     MEMBER_LOST for rose, both arms reach a safe state (folded: both grippers are empty) within
+     10 s of the cut (joint states);
+  3. with the link back Rose re-registers, and the task that was cut succeeds when re-run once
+     her heartbeat no longer says busy (the safe state's fold may still run).
+A failed run copies the hosts' logs to test_results/multihost.
 Each check line carries ``t``, the wall seconds since the checks began (where the time goes).
 Where namespaces cannot be created (not root, no CAP_NET_ADMIN) the test is skipped with that
 reason (pytest skip: counted as skipped, never as passed). Everything it starts is ended by
