@@ -149,6 +149,9 @@ class Pickup(_ArmTask):
         dm = R @ d
         loc = self.own(ctx, "loc")
         target = {"x": float(loc["x"] + dm[0]), "y": float(loc["y"] + dm[1])}
+        accept = (getattr(m, "drive_config", None) or {}).get("accept")
+        if accept is not None:      # the next attempt measures again: a correction ending near is driven
+            target["accept"] = float(accept)
         ctx.feedback(0.0, "base correction by (%.3f, %.3f) m in map" % (dm[0], dm[1]))
         self.own(ctx, "move_base", target)
         return True

@@ -49,6 +49,7 @@ class FakeRoseLab:
 
     def move_base(self, params):
         self.calls.append(("move_base", round(params["x"], 3), round(params["y"], 3)))
+        self.move_params = dict(params)
         self.arm_xy = np.array([params["x"] - 0.143, params["y"]])
         return {"x": params["x"], "y": params["y"], "yaw": math.pi, "moves": 1}
 
@@ -100,8 +101,9 @@ def test_pickup_in_reach_grasps_from_above_and_lifts():
 def test_out_of_reach_drives_the_correction_and_measures_again():
     lab = FakeRoseLab(obj=(0.95, 1.3, 0.0))                           # 0.5 m ahead of the arm
     m, arm = rose(lab)
+    m.drive_config = {"accept": 0.1}    # Rose's drive_to_object ~drive_accept: the next attempt measures again
     res, ctx = run(m, "pickup", {"object": "objects/eraser"}, memory(), lab)
-    assert res["attempts"] == 2
+    assert res["attempts"] == 2 and lab.move_params["accept"] == pytest.approx(0.1)
     assert lab.calls[0] == "find_obj_near" and lab.calls[1][0] == "move_base" and lab.calls[2] == "find_obj_near"
     local = np.linalg.inv(lab.T_map_local()) @ yaw_pose(0.95, 1.3, 0, 0)
     assert local[:2, 3] == pytest.approx([0.25, 0.0], abs=1e-6)      # the object came to the pickup spot
