@@ -5,5 +5,5 @@ eye_id: eye                   # (member id) pickup measures the object with this
 surface_frame: map            # (frame) place puts objects on the floor: map, z = surface_z (0 m)
 heartbeat_period: 0.25        # s (wall): base_guard stops the base after 1 s without a heartbeat, so
                               # beat 4 times as often as the framework's 1 s that load jitter never trips it
-drive_accept: 0.10            # m: drive_to_object takes a leg whose estimate ends this close to its target after
-                              # move_base's max_moves as driven (the pickup measures the object with Eye and corrects)
+drive_accept: 0.10            # m: drive_to_object (each leg) and pickup's base correction take a drive whose estimate
+                              # ends this close to its target after move_base's max_moves as driven (Eye measures again)
