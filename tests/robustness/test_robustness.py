@@ -67,5 +67,8 @@ def test_kill_abort_safe_retrigger(lab, members, scenario):
     assert mx.get("final_error_m") is not None, "no ground truth of the object:\n" + text
     assert mx["final_error_m"] <= scenario_mod.PLACE_GOAL_M, text
     assert mx.get("k") == scenario_mod.K_EXPECTED[mx.get("variant")], text
+    # and what handover_lab asserted of its give (which it no longer repeats): the receiver's grasp
+    # within 1 cm of the giver's (iota)
+    assert mx.get("iota_m") is not None and mx["iota_m"] < 0.01, text
     whats = [i["what"] for i in rec["interventions"]]
     assert whats == ["restart", "re-trigger"], whats

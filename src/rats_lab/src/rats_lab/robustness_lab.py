@@ -327,8 +327,8 @@ class RobustnessLab:
                                    log=lambda *a: None, ground_truth=self.watch.object_xy,
                                    object_truth=self.watch.object_pose)
                 m = rep.get("metrics") or {}
-                box["metrics"] = {k: m.get(k) for k in ("result", "variant", "k", "j", "final_error_m", "t_s",
-                                                        "t_sim_s")}
+                box["metrics"] = {k: m.get(k) for k in ("result", "variant", "k", "j", "iota_m", "final_error_m",
+                                                        "t_s", "t_sim_s")}
                 box["code"] = int(m.get("error_code") or 0) if rep.get("ok") or m.get("error_code") else -1
                 box["message"] = m.get("error_message") or ("" if rep.get("ok") else "report not ok: %s" % [
                     r for r in rep.get("steps", []) if r.get("ok") is False][:2])

@@ -161,14 +161,14 @@ class HandoverLab(unittest.TestCase):
         self.client.call("dummy", "gripper_open", {}, timeout=30.0)
 
     # -- tests ---------------------------------------------------------------------------------
-    def test_1_give(self):
-        self.fetch_and_hand_over("give")
-        n = max(self._memory_get("handover/log"), key=int)
-        self.assertEqual(self._memory_get("handover/log/%s" % n)["k"], 4)
-        self.let_dummy_drop_it()
-
+    # give (k 4) is not repeated here: tests/robustness re-triggers the tidy-up's give three times in
+    # make test with noise on (ground truth: the object on Dummy's table within 2 cm, k 4, iota < 1 cm),
+    # test_multihost runs it across hosts, and test/unit/test_handover.py checks its order of actions,
+    # both arms in candle at the end and its log; take and rendezvous below keep the lab's j 1
     def test_2_take(self):
         self.fetch_and_hand_over("take")
+        n = max(self._memory_get("handover/log"), key=int)
+        self.assertEqual(self._memory_get("handover/log/%s" % n)["k"], 5)     # the log the core keeps in memory
         self.let_dummy_drop_it()
 
     def test_3_rendezvous(self):
