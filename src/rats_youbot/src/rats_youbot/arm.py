@@ -65,6 +65,10 @@ GRIPPER_DEFAULTS = {
     "tolerance": 0.0005,        # m per finger: reached
     "stall_motion": 0.0002,     # m: a finger that moved less than this ...
     "stall_time": 0.3,          # s (motion time) ... did not move: stopped (on the object)
+    "start_time": 1.0,          # s (motion time) fingers that never moved since the command may wait before
+                                # they count as stopped (the command re-sent every stall_time meanwhile):
+                                # on a loaded machine the first joint states after a command can lag more
+                                # than stall_time behind it
     "timeout": 5.0,             # s motion time
     "wall_factor": 3.0,
     "wall_margin": 5.0,
@@ -432,26 +436,36 @@ class GripperWatcher:
 
     def move(self, left, right=None, cancel=None):
         """MoveResult: reached (REACHED), stopped short of it (STOPPED, e.g. on the object; counts
-        as reached=False) or a failure (TIMEOUT, NO_STATE, ...). LimitError before sending."""
+        as reached=False) or a failure (TIMEOUT, NO_STATE, ...). LimitError before sending.
+        Stopped = no finger moved more than ``stall_motion`` for ``stall_time`` once they moved;
+        before they first moved, for ``start_time`` (the command re-sent every ``stall_time``)."""
         c = self.cfg
         right = left if right is None else right
         target = check_gripper(left, right)
         wait = _Wait(self.clock, c, c["timeout"])
-        self.send(float(target[0]), float(target[1]))
-        ref_f, ref_t, f = None, wait.t0, None
+        command = (float(target[0]), float(target[1]))
+        self.send(*command)
+        ref_f, ref_t, f, f0, resends = None, wait.t0, None, None, 0
         while True:
             reading = self.fingers()
             if reading is not None:
                 f = np.asarray(reading[0], float)
                 m, s = errors(f, target)
                 if m <= c["tolerance"]:
-                    return MoveResult(True, REACHED, f, target, 0, wait.elapsed(), m, s)
+                    return MoveResult(True, REACHED, f, target, resends, wait.elapsed(), m, s)
                 t = self.clock.now()
+                f0 = f if f0 is None else f0
+                started = np.max(np.abs(f - f0)) > c["stall_motion"]
                 if ref_f is None or np.max(np.abs(f - ref_f)) > c["stall_motion"]:
                     ref_f, ref_t = f, t
-                elif t - ref_t >= c["stall_time"]:
-                    return MoveResult(False, STOPPED, f, target, 0, wait.elapsed(), m, s)
+                elif started and t - ref_t >= c["stall_time"]:
+                    return MoveResult(False, STOPPED, f, target, resends, wait.elapsed(), m, s)
+                elif not started and t - ref_t >= max(c["start_time"], c["stall_time"]):
+                    return MoveResult(False, STOPPED, f, target, resends, wait.elapsed(), m, s)
+                elif not started and t - ref_t >= (resends + 1) * c["stall_time"]:
+                    resends += 1
+                    self.send(*command)
             why = wait.check(reading, cancel)
             if why is not None:
-                return ArmWatcher._result(why, f, target, 0, wait)
+                return ArmWatcher._result(why, f, target, resends, wait)
             self.clock.sleep(c["period"])

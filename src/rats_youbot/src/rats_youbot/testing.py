@@ -5,7 +5,8 @@
     io = arm.io()                                 # what ArmMember / the watchers need
     member = ArmMember("dummy", io=io)
 
-Faults to inject: ``arm.drop_commands = n`` (the next n arm commands are lost), ``arm.block(j,
+Faults to inject: ``arm.drop_commands = n`` (the next n arm commands are lost; ``arm.drop_gripper_commands``
+the same for the gripper), ``arm.block(j,
 until_resends=k)`` (joint j is stuck until the k-th command after now), ``arm.frozen = True``
 (nothing moves), ``arm.object_width`` (m; fingers stop on it when closing), ``arm.silent = True``
 (no more joint states), ``clock.rate`` (motion time per wall time; 0 = a dead simulator).
@@ -53,6 +54,7 @@ class FakeArm:
         self.arm_commands = []
         self.gripper_commands = []
         self.drop_commands = 0
+        self.drop_gripper_commands = 0
         self.frozen = False
         self.silent = False
         self.object_width = None
@@ -73,6 +75,9 @@ class FakeArm:
 
     def send_gripper(self, left, right):
         self.gripper_commands.append((float(left), float(right)))
+        if self.drop_gripper_commands > 0:
+            self.drop_gripper_commands -= 1
+            return
         self.f_target = np.array([left, right], float)
 
     def step(self, dt):

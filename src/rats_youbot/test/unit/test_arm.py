@@ -218,6 +218,30 @@ def test_gripper_open_close_and_stop_on_object():
     assert len(fake.gripper_commands) == n
 
 
+def test_gripper_that_has_not_started_moving_is_sent_again_not_stopped():
+    # the first joint states after a command can lag behind it (a loaded machine) or the command
+    # is lost: fingers that never moved are not "stopped on the object" after stall_time
+    clock = FakeClock()
+    fake = FakeArm(clock)
+    g = A.GripperWatcher(fake.send_gripper, fake.fingers, clock)
+    fake.drop_gripper_commands = 2
+    r = g.move(A.GRIPPER_MAX)
+    assert r.reached and r.resends == 2 and len(fake.gripper_commands) == 3
+    assert set(fake.gripper_commands) == {(0.0115, 0.0115)}
+    # fingers already standing on the object do not move: stopped after start_time, not at once
+    fake.object_width = 0.018
+    g.move(A.GRIPPER_MIN)
+    t0 = clock.now()
+    r = g.move(A.GRIPPER_MIN)
+    assert r.reason == A.STOPPED and g.holding(r.q)
+    assert A.GRIPPER_DEFAULTS["start_time"] <= clock.now() - t0 < A.GRIPPER_DEFAULTS["start_time"] + 0.1
+    # once they moved, stall_time stops them (on the object) as before
+    g.move(A.GRIPPER_MAX)
+    t0 = clock.now()
+    r = g.move(A.GRIPPER_MIN)
+    assert r.reason == A.STOPPED and r.resends == 0
+
+
 def test_finger_travel_and_joint_speed_are_the_geometry_files():
     from rats_ik import geometry
     assert (A.GRIPPER_MIN, A.GRIPPER_MAX) == geometry.gripper_travel() == (0.0, 0.0115)
