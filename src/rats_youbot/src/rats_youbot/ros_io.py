@@ -11,7 +11,7 @@ Private params (defaults; topic names are relative to the robot namespace ``/<~r
   ~wall_margin 5 s, ~clock_stall 5 s (wall), ~state_timeout 2 s (wall), ~period 0.01 s
                           the arm watcher (rats_youbot.arm.WATCHER_DEFAULTS)
   ~gripper/<key>          the gripper watcher (rats_youbot.arm.GRIPPER_DEFAULTS: tolerance 0.0005 m,
-                          stall_time 0.3 s, timeout 5 s, holding_min_width 0.002 m, ...)
+                          stall_time 0.3 s, start_time 1 s, timeout 5 s, holding_min_width 0.002 m, ...)
   ~lock_timeout 1 s, ~safe_lock_timeout 30 s, ~approach_distance 0.04 m, ~approach_step 0.005 m,
   ~feedback_period 0.2 s, ~projection_tolerance 0.001, ~linear_tolerance 0.001 m
                           (rats_youbot.member.MEMBER_DEFAULTS)
