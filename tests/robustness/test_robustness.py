@@ -11,7 +11,8 @@ bench/robustness.py runs the same with --reps N and prints the tally beside the 
 RATS_ROBUSTNESS_SEED picks the victims and moments (default 1); the task is rats_lab's
 tasks/tidy_up.yaml; lab_sim runs at up to 2x real time (RTF). Each re-trigger is also checked as
 src/rats_lab/test/manual/tidy_up.test checks its tidy-up (object within 2 cm of its target, k) -
-which is why that suite no longer runs in make test.
+which is why that suite no longer runs in make test. The killed task hands over by give, the
+re-triggers by take, rendezvous and give: each variant's whole tidy-up runs once in make test.
 """
 import json
 import os
@@ -46,13 +47,18 @@ def members():
         return R.task_members(f.read())
 
 
+# the re-triggers cycle the handover variants, so make test runs each variant's whole tidy-up once
+# (the killed task is always give: the handover kill plans name give's coordination steps)
+RETRIGGER_VARIANT = {"member": "take", "handover": "rendezvous", "core": "give"}
+
+
 @pytest.mark.parametrize("scenario", ["member", "handover", "core"])
 @pytest.mark.timeout(900)
 def test_kill_abort_safe_retrigger(lab, members, scenario):
     from rats_lab import robustness as R
     from rats_lab import scenario as scenario_mod
     plan = R.plan(scenario, random.Random("%d-%s" % (SEED, scenario)), members)
-    rec = R.judge(lab.repetition(plan))
+    rec = R.judge(lab.repetition(plan, variant="give", retrigger_variant=RETRIGGER_VARIANT[scenario]))
     text = json.dumps(rec, indent=1, default=str)
     print(text)
     assert "error" not in rec, text
@@ -66,6 +72,7 @@ def test_kill_abort_safe_retrigger(lab, members, scenario):
     assert mx.get("result") == "ok", text
     assert mx.get("final_error_m") is not None, "no ground truth of the object:\n" + text
     assert mx["final_error_m"] <= scenario_mod.PLACE_GOAL_M, text
+    assert mx.get("variant") == RETRIGGER_VARIANT[scenario], text
     assert mx.get("k") == scenario_mod.K_EXPECTED[mx.get("variant")], text
     # and what handover_lab asserted of its give (which it no longer repeats): the receiver's grasp
     # within 1 cm of the giver's (iota)

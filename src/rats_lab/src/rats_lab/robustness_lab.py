@@ -311,9 +311,11 @@ class RobustnessLab:
         if not self.wait(lambda: self.idle(self.members), deadline - time.monotonic()):
             raise RuntimeError("members not idle after the scene reset")
 
-    def start_task(self, timeout):
+    def start_task(self, timeout, variant=None):
         """The tidy-up as the operator triggers it (rats_lab.scenario.run: the object's data into the
-        memory, then tasks/tidy_up.yaml through rats_core), in a thread; returns its box."""
+        memory, then tasks/tidy_up.yaml through rats_core), in a thread; returns its box. ``variant``:
+        the handover's (written to memory ``scenario/variant``; None: what the memory or the task
+        file says)."""
         from lab_sim.world import load_config
         from rats_lab import scenario
         box = {"done": threading.Event()}
@@ -324,7 +326,7 @@ class RobustnessLab:
                 # ground truth for the report's final error (the object on the table at its target,
                 # as tidy_up.test asserts); no RATS node reads it
                 rep = scenario.run(load_config(), self.client, self.memory, members=self.members, timeout=timeout,
-                                   log=lambda *a: None, ground_truth=self.watch.object_xy,
+                                   log=lambda *a: None, variant=variant, ground_truth=self.watch.object_xy,
                                    object_truth=self.watch.object_pose)
                 m = rep.get("metrics") or {}
                 box["metrics"] = {k: m.get(k) for k in ("result", "variant", "k", "j", "iota_m", "final_error_m",
@@ -342,16 +344,18 @@ class RobustnessLab:
         return box
 
     # -- one repetition --------------------------------------------------------------------------
-    def repetition(self, plan, task_timeout=480.0, retriggers=0):
+    def repetition(self, plan, task_timeout=480.0, retriggers=0, variant=None, retrigger_variant=None):
         """Run one repetition of ``plan`` (rats_lab.robustness.plan); returns its record.
         ``retriggers``: how often at most the task is triggered once more while it fails
         HANDOVER_FAILED (a class-3 failure of the tidy-up itself, not the kill's); each one is
         an intervention. 0 (the default since the receiver miss of issue 10 is fixed): one
-        re-trigger, and a failed one fails the repetition."""
+        re-trigger, and a failed one fails the repetition. ``variant`` / ``retrigger_variant``: the
+        handover variant of the task that is killed / of the re-trigger (None: the memory's or the
+        task file's, give)."""
         rec = {"scenario": plan["scenario"], "plan": plan, "interventions": []}
         self.prepare_scene()
         t_start = time.monotonic()
-        box = self.start_task(task_timeout)
+        box = self.start_task(task_timeout, variant)
         victim = plan["victim"]
         if plan["trigger"] == "delay":
             if box["done"].wait(plan["delay"]):
@@ -408,7 +412,7 @@ class RobustnessLab:
             except RuntimeError as e:
                 rec["retrigger_code"], rec["retrigger_message"] = None, "scene reset failed: %s" % e
                 return rec
-            again = self.start_task(task_timeout)
+            again = self.start_task(task_timeout, retrigger_variant)
             again["done"].wait(task_timeout + 30.0)
             rec["retrigger_code"] = again.get("code")
             rec["retrigger_message"] = again.get("message", "no result")
