@@ -131,16 +131,21 @@ class Watch:
         t0, p0, _ = old[-1]
         return R.planar_speed(p0, p1, t1 - t0)
 
+    def _last(self, name):
+        """The newest (t, position, quaternion) of ``name``'s true pose, or None."""
+        with self.lock:
+            h = self.truth.get(name)
+            return h[-1] if h else None
+
     def rose_arm_base(self):
         import math
         from lab_sim import urdf
-        with self.lock:
-            h = self.truth.get("rose")
-            last = h[-1] if h else None
+        from rats.transforms import yaw_of_quat
+        last = self._last("rose")
         if last is None:
             return None
         _, p, q = last
-        yaw = 2 * math.atan2(q[2], q[3])
+        yaw = yaw_of_quat(q)
         T = np.eye(4)
         T[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
         T[:3, 3] = (p[0] + math.cos(yaw) * urdf.ARM_MOUNT_X, p[1] + math.sin(yaw) * urdf.ARM_MOUNT_X, urdf.PLATE_TOP)
@@ -158,9 +163,7 @@ class Watch:
     def object_pose(self):
         """(x, y, z, yaw) of the object's true pose in map (the scenario report's final error)."""
         from rats.transforms import yaw_of_quat
-        with self.lock:
-            h = self.truth.get("object")
-            last = h[-1] if h else None
+        last = self._last("object")
         if last is None:
             return None
         _, p, q = last
