@@ -129,8 +129,8 @@ def test_warn_from_green_blinks_five_seconds_then_red_then_green_two_seconds_aft
     settle_green(light, clock)
     t0 = clock.t
     th, box = in_thread(light.warn, "rose", "arm")
-    assert wait_for(lambda: light.state == YELLOW)
-    assert pub[-1] == YELLOW
+    # the state is computed at once, the warn thread publishes it a moment later: wait for the publication
+    assert wait_for(lambda: light.state == YELLOW and pub[-1] == YELLOW), pub
     for _ in range(49):                                 # 4.9 s: still blinking, warn still blocks
         clock.t += 0.1
         light.tick()
