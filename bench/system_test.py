@@ -15,7 +15,7 @@ DIR/system_test.png; the md adds the handover times per variant (t_parts) agains
 formulas and where the time goes (start-up, steps, handover parts, CPU seconds per process); the
 wall time and the mean real-time factor are printed.
 
-  bench/system_test.py [--runs 24] [--seed S] [--variant give|take|rendezvous[,...]] [--noise on|off]
+  bench/system_test.py [--runs 24] [--seed S] [--variant give,take,rendezvous (default: the three cycled)] [--noise on|off]
                        [--pipeline ours|thesis] [--out DIR] [--rtf 0] [--timeout 300]
 
 `--variant a,b,c` cycles the variants over the runs; `--variant-runs N` (1) adds N runs per
@@ -727,7 +727,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--runs", type=int, default=sized(24, 6), help="runs, spread over the 6 classes (thesis: 24)")
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--variant", default="give", help="give | take | rendezvous, or a comma list cycled over runs")
+    ap.add_argument("--variant", default="give,take,rendezvous",
+                    help="give | take | rendezvous, or a comma list cycled over runs (default: the three cycled, "
+                         "so the series measures every variant's handover time)")
     ap.add_argument("--variant-runs", type=int, default=1,
                     help="extra runs (class X-short) per variant the series did not use, for the handover times")
     ap.add_argument("--noise", choices=("on", "off"), default="on")
