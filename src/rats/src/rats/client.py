@@ -34,6 +34,48 @@ def _server_node(ns):
     return ns[:-len("/rats")].lstrip("/") if ns.endswith("/rats") else ""
 
 
+class ServerWatch:
+    """Tells, while a goal waits, whether the process it went to is gone (ROS-free; I/O injected).
+
+    ``node``: the serving node's name ('' → never lost); ``served_by``: the XML-RPC URI of the
+    process whose result link carried the goal; ``node_uri(node)``: the URI the master has for
+    the node now (None: none answers). Lost when the result link now comes from another process
+    (restarted — even one so quick that the link was back before we looked), or when the link has
+    been down for ``gone_s`` and the node no longer answers or answers from another URI. A link
+    that is only slow or cut, to the same process, is not lost (the member's heartbeat tells).
+    """
+
+    def __init__(self, node, served_by, node_uri, gone_s=SERVER_GONE_S):
+        self.node = node
+        self.served_by = served_by or ""
+        self._node_uri = node_uri
+        self.gone_s = gone_s
+        self._gone_since = None
+
+    def lost(self, now, connected, current_uri):
+        """None while the goal's process may still answer, else why it cannot ('is gone', ...)."""
+        if not self.node:
+            return None
+        if current_uri and not self.served_by:
+            self.served_by = current_uri
+        if connected and current_uri and current_uri != self.served_by:
+            return "the node /%s was restarted" % self.node
+        if connected:
+            self._gone_since = None
+            return None
+        if self._gone_since is None:
+            self._gone_since = now
+        if now - self._gone_since < self.gone_s:
+            return None
+        self._gone_since = now     # ask the master at most once per gone_s
+        uri = self._node_uri(self.node)
+        if uri is None:
+            return "the node /%s is gone" % self.node
+        if self.served_by and uri != self.served_by:
+            return "the node /%s was restarted" % self.node
+        return None
+
+
 class _Pending:
     __slots__ = ("event", "result", "status", "feedback_cb", "acked")
 
@@ -170,23 +212,14 @@ class RatsClient:
             # server ignores a goal id it already tracks, so re-sending until we hear of the goal
             # (feedback or result) is safe and cures that race
             resend_at = start + 0.5
-            gone_since = None
-            node = _server_node(conn.ns)
-            served_by = conn.server_uri()     # the process our goal went to
+            watch = ServerWatch(_server_node(conn.ns), conn.server_uri(), self.node_uri)
             while True:
                 wait = 0.1
                 now_m = time.monotonic()
-                if node and not conn.connected():
-                    gone_since = gone_since or now_m
-                    if now_m - gone_since >= SERVER_GONE_S:
-                        gone_since = now_m    # ask the master at most once per SERVER_GONE_S
-                        uri = self.node_uri(node)
-                        if uri is None or (served_by and uri != served_by):
-                            raise RatsError(ErrorCode.MEMBER_LOST, "%s: the node /%s %s while the goal ran"
-                                            % (conn.ns, node, "is gone" if uri is None else "was restarted"),
-                                            {"lost_member": node})
-                else:
-                    gone_since = None
+                lost = watch.lost(now_m, conn.connected(), conn.server_uri())
+                if lost:
+                    raise RatsError(ErrorCode.MEMBER_LOST, "%s: %s while the goal ran" % (conn.ns, lost),
+                                    {"lost_member": watch.node})
                 if not pending.acked and now_m >= resend_at and not pending.event.is_set():
                     conn.goal_pub.publish(msg)
                     # back off, but never more than RESEND_MAX_S apart: after a link outage the

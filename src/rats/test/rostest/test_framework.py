@@ -394,6 +394,34 @@ class Framework(unittest.TestCase):
         finally:
             self.start_core()
 
+    def test_19_core_restarted_at_once_run_task_caller_told(self):
+        """Issue 12 (found by CI): rats_core SIGKILLed and restarted at once, while a task runs.
+        The new core is back in < 1 s, before the caller's "link down for 1 s" rule looked, so
+        the caller must tell the restart from the result link's new process: MEMBER_LOST soon,
+        not a wait for a result no process will send."""
+        task = "steps:\n  - {agent: alpha, action: sleep, params: {seconds: 30}}\n"
+        box = {}
+
+        def run():
+            try:
+                box["r"] = self.client.call("rats_core", "run_task", {"task": task}, timeout=60)
+            except RatsError as e:
+                box["e"] = e
+        import threading
+        t = threading.Thread(target=run, daemon=True)
+        t.start()
+        self.assertTrue(wait_for(lambda: self.registry()["members"]["alpha"]["busy"], 10.0), "the task did not start")
+        stop_group(self.core, 10.0, signal.SIGKILL)
+        t_kill = time.monotonic()
+        self.start_core()
+        t.join(20.0)
+        self.assertFalse(t.is_alive(), "run_task's caller got no answer 20 s after the core's restart")
+        self.assertIn("e", box, "run_task returned a result from a killed core: %s" % box.get("r"))
+        self.assertEqual(box["e"].code, ErrorCode.MEMBER_LOST, box["e"].message)
+        self.assertIn("rats_core", box["e"].message)
+        print("run_task's caller told %.1f s after the core's kill and restart: %s"
+              % (time.monotonic() - t_kill, box["e"].message), file=sys.stderr)
+
 
 if __name__ == "__main__":
     rostest.rosrun("rats", "test_framework", Framework, sys.argv)
