@@ -626,6 +626,10 @@ def run_one(spec, args, work, log):
     startup s, teardown s, cpu {process: s}, error text or None)."""
     from procs import free_port, stop_group
     d = os.path.join(work, "run%02d" % spec["run"])
+    n = 1
+    while os.path.exists(d):      # --repeat: each repetition its own logs
+        n += 1
+        d = os.path.join(work, "run%02d_%d" % (spec["run"], n))
     os.makedirs(d, exist_ok=True)
     port = free_port()
     # TMPDIR: what the lab's nodes put in temporary files stays in the run's directory (they are
@@ -739,6 +743,10 @@ def main(argv=None):
     ap.add_argument("--timeout", type=float, default=300.0, help="s (wall) for one tidy-up (the driver's ~timeout)")
     ap.add_argument("--standoff", type=float, nargs=2, default=STANDOFF,
                     help="the object in Rose's base frame at the end of the drive (m)")
+    ap.add_argument("--only-runs", default="",
+                    help="comma list of run numbers: re-run just these runs of the series (same placement and "
+                         "lab seed, e.g. to reproduce a failure); the summary then covers only them")
+    ap.add_argument("--repeat", type=int, default=1, help="run each selected run this many times")
     args = ap.parse_args(argv)
     variants = [v.strip() for v in args.variant.split(",") if v.strip()]
     bad = [v for v in variants if v not in VARIANTS]
@@ -755,6 +763,17 @@ def main(argv=None):
                 extra = place_runs(1, args.seed * 7919 + n, geo, standoff=tuple(args.standoff), variants=(v,))[0]
                 extra.update(run=n, lab_seed=args.seed * 10000 + 9000 + n)
                 specs.append(extra)
+    if args.only_runs:
+        try:
+            wanted = [int(x) for x in args.only_runs.split(",") if x.strip()]
+        except ValueError:
+            ap.error("--only-runs takes run numbers, e.g. 16 or 3,16")
+        unknown = sorted(set(wanted) - {sp["run"] for sp in specs})
+        if unknown:
+            ap.error("--only-runs: no run %s (the series has %d)" % (unknown, len(specs)))
+        specs = [sp for sp in specs if sp["run"] in wanted]
+        args.runs = len(specs) * max(1, args.repeat)
+    specs = [sp for sp in specs for _ in range(max(1, args.repeat))]
     opts = {"seed": args.seed, "noise": args.noise, "pipeline": args.pipeline, "variant": args.variant,
             "command": "bench/system_test.py " + " ".join(sys.argv[1:] if argv is None else argv)}
     work = tempfile.mkdtemp(prefix="system_test_")
