@@ -15,15 +15,14 @@ class Inactivity:
     """The safe-state rule of one member, checked at every heartbeat (:meth:`tick`).
 
     ``member``: has ``busy``, ``last_activity`` (``clock`` time of its last goal) and
-    ``call_safe_state(reason)``; ``in_task()``, ``core_lost()`` (cheap) and ``core_gone()``
-    (may ask the master): the member's link to the core (rats.registration.CoreLink)."""
+    ``call_safe_state(reason)``; ``in_task()`` and ``core_lost()`` (may ask the master, bounded):
+    the member's link to the core (rats.registration.CoreLink)."""
 
-    def __init__(self, member, timeout, in_task, core_lost, core_gone, clock=time.monotonic):
+    def __init__(self, member, timeout, in_task, core_lost, clock=time.monotonic):
         self.member = member
         self.timeout = float(timeout)
         self.in_task = in_task
         self.core_lost = core_lost
-        self.core_gone = core_gone
         self.clock = clock
         self.safe_since_activity = True   # nothing to make safe before the first goal
         self.in_safe_state = False        # safe_state() returned and no goal since (heartbeat "safe")
@@ -52,7 +51,7 @@ class Inactivity:
         self.safe_since_activity = self.in_safe_state = False
 
     def goal_ended(self):
-        if not self.member.busy and self.core_gone():
+        if not self.member.busy and self.core_lost():
             self._safe("action finished and the core is gone")
 
     def tick(self):

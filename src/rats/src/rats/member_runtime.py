@@ -64,7 +64,7 @@ class MemberRuntime:
         self.link = CoreLink(rospy, member, self.heartbeat_period, self.core_timeout,
                              state=lambda: self.inactivity.state(), on_tick=lambda: self.inactivity.tick())
         self.inactivity = Inactivity(member, self.inactivity_timeout, lambda: self.link.in_task,
-                                     self.link.core_lost, self.link.core_gone)
+                                     self.link.core_lost)
         self.cost_srv = rospy.Service(names.cost_service(member.id), Cost, self._on_cost)
         # terminal goals stay in actionlib's status array for this long (actionlib default 5 s);
         # every transition republishes the whole array, so keep it short under many goals

@@ -14,6 +14,7 @@ PROGRESS = "/rats_core/progress"       # std_msgs/String JSON: task progress (ra
 HEARTBEAT = "/rats/heartbeat"
 HEARTBEAT_PERIOD_S = 1.0               # wall time
 LOST_AFTER_S = 5.0                     # silent this long = lost (wall time)
+PING_GRACE_S = 60.0                    # a silent core that answers pings counts as there this long at most
 ID_RE = re.compile(r"^[a-z][a-z0-9_]*$")
 
 

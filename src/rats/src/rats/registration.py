@@ -102,7 +102,7 @@ class CoreLink:
     new epoch), publishes the member's heartbeat every ``heartbeat_period`` s (wall) with the
     state ``state()`` gives ("busy" | "safe" | "idle") and calls ``on_tick()`` as often in a
     thread of its own (it may block: a ping, a safe-state motion; the beat never waits for it),
-    follows the core's heartbeat (``core_alive`` / ``core_gone`` / ``core_lost``) and the core
+    follows the core's heartbeat (``core_alive`` / ``core_lost``) and the core
     tasks that involve the member (``in_task``, from /rats_core/progress). A core that refuses
     the id (BUSY) shuts the node down with ``refused`` set. :meth:`stop` unregisters."""
 
@@ -119,7 +119,8 @@ class CoreLink:
         self.on_tick = on_tick
         self.epoch = ""                 # the epoch we are registered under
         self.core_epoch = ""            # the latest epoch seen on /rats_core/epoch
-        self.last_core_heartbeat = 0.0  # monotonic
+        self.last_core_heartbeat = 0.0  # monotonic: the core's last heartbeat (or ping answered)
+        self.last_core_message = 0.0    # monotonic: the core's last heartbeat or epoch message
         self.refused = ""
         self.register_sent = False
         self._stop = threading.Event()
@@ -145,12 +146,6 @@ class CoreLink:
     def core_alive(self):
         return time.monotonic() - self.last_core_heartbeat < self.core_timeout
 
-    def core_gone(self):
-        """The core was seen and now is not: silent too long, or late and its node no longer
-        answers (:meth:`core_lost`; a ping alone that is slow on a loaded machine is no proof —
-        it sent members to their safe state between two steps of a running task)."""
-        return self.core_lost()
-
     def core_lost(self):
         """Cheap check for the heartbeat loop: the core was seen, and its heartbeat is older than
         ``~core_timeout`` — or late by half of *the core's* period (names.HEARTBEAT_PERIOD_S, 1 s)
@@ -164,13 +159,21 @@ class CoreLink:
         connection resumes only at its next TCP retransmission, seconds after the link is back
         (the multi-host test: Rose re-registered, then went to her safe state at the end of every
         goal of the re-run task for 6 s, and its next step got BUSY). So a late or silent core is
-        asked (bounded); one that answers counts as a heartbeat, one that does not is lost."""
+        asked (bounded); one that answers counts as a heartbeat, one that does not is lost.
+
+        The answers count for ``names.PING_GRACE_S`` (60 s) after the core's last real heartbeat
+        at most: a core whose node answers but whose heartbeat never comes back (its beat thread
+        dead, the topic link broken one way) is lost too. A resumed TCP link retransmits well
+        within that."""
         if self.last_core_heartbeat <= 0:
             return False
-        age = time.monotonic() - self.last_core_heartbeat
+        now = time.monotonic()
+        age = now - self.last_core_heartbeat
         late = 1.5 * max(self.heartbeat_period, names.HEARTBEAT_PERIOD_S)
         if age <= late:
             return False
+        if now - self.last_core_message > names.PING_GRACE_S:
+            return True
         if node_alive(names.CORE_NODE, self.rospy.get_name(), 0.5):
             self.last_core_heartbeat = max(self.last_core_heartbeat, time.monotonic())
             return False
@@ -178,7 +181,7 @@ class CoreLink:
 
     def _on_heartbeat(self, msg):
         if msg.member_id == names.CORE_NODE:
-            self.last_core_heartbeat = time.monotonic()
+            self.last_core_heartbeat = self.last_core_message = time.monotonic()
             if msg.epoch and msg.epoch != self.epoch:
                 self.core_epoch = msg.epoch
                 self.tasks.clear()   # a new core runs none of the old core's tasks
@@ -186,7 +189,7 @@ class CoreLink:
 
     def _on_epoch(self, msg):
         self.core_epoch = msg.data
-        self.last_core_heartbeat = time.monotonic()
+        self.last_core_heartbeat = self.last_core_message = time.monotonic()
         if msg.data != self.epoch:
             self._register_now.set()
 
@@ -204,7 +207,7 @@ class CoreLink:
 
     @property
     def in_task(self):
-        if self.tasks and self.core_gone():
+        if self.tasks and self.core_lost():
             self.tasks.clear()
         return bool(self.tasks)
 
@@ -228,7 +231,7 @@ class CoreLink:
                     if resp.error_code == 0:
                         self.epoch = resp.epoch
                         self.core_epoch = self.core_epoch or resp.epoch
-                        self.last_core_heartbeat = time.monotonic()
+                        self.last_core_heartbeat = self.last_core_message = time.monotonic()
                         rospy.loginfo("%s: registered with %s (epoch %s)", self.member.id, names.CORE_NODE, resp.epoch)
                     elif resp.error_code == ErrorCode.BUSY:
                         self.refused = resp.error_message

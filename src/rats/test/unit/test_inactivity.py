@@ -15,7 +15,7 @@ class FakeMember:
 def make(timeout=60.0):
     m = FakeMember()
     world = {"t": 0.0, "task": False, "lost": False, "gone": False}
-    rule = Inactivity(m, timeout, lambda: world["task"], lambda: world["lost"], lambda: world["gone"],
+    rule = Inactivity(m, timeout, lambda: world["task"], lambda: world["lost"] or world["gone"],
                       clock=lambda: world["t"])
     return m, world, rule
 

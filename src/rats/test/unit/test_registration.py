@@ -139,14 +139,33 @@ def test_a_late_or_silent_core_is_lost_only_when_it_does_not_answer(monkeypatch)
     monkeypatch.setattr(registration, "node_alive", node_alive)
     link = CoreLink(FakeRospy(), FakeMember(), heartbeat_period=0.25, core_timeout=5.0)
     assert not link.core_lost() and pinged == []          # never seen: not lost, nothing asked
-    link.last_core_heartbeat = time.monotonic() - 1.0
+    link.last_core_heartbeat = link.last_core_message = time.monotonic() - 1.0
     assert not link.core_lost() and pinged == []          # on time: nothing asked
-    link.last_core_heartbeat = time.monotonic() - 12.0     # silent for 12 s, but it answers
+    link.last_core_heartbeat = link.last_core_message = time.monotonic() - 12.0  # silent 12 s, answers
     assert not link.core_lost() and pinged == [("rats_core", 0.5)]
     assert time.monotonic() - link.last_core_heartbeat < 1.0   # the answer counts as a beat
     assert not link.core_lost() and len(pinged) == 1        # so the next check asks nothing
     answers["core"] = False
     link.last_core_heartbeat = time.monotonic() - 2.0       # late and no answer
-    assert link.core_lost() and link.core_gone()
+    assert link.core_lost()
     link.last_core_heartbeat = time.monotonic() - 12.0      # silent and no answer
     assert link.core_lost()
+
+
+def test_answered_pings_count_for_a_bounded_time_only(monkeypatch):
+    """A core whose node answers but whose heartbeat never comes back (beat thread dead, link
+    broken one way) is lost after names.PING_GRACE_S since its last real message."""
+    import rats.registration as registration
+    from rats import names
+    pinged = []
+    monkeypatch.setattr(registration, "node_alive", lambda name, caller, timeout: pinged.append(name) or True)
+    link = CoreLink(FakeRospy(), FakeMember(), heartbeat_period=0.25, core_timeout=5.0)
+    now = time.monotonic()
+    link.last_core_message = now - (names.PING_GRACE_S - 5.0)
+    link.last_core_heartbeat = now - 3.0
+    assert not link.core_lost() and len(pinged) == 1       # within the grace: the answer counts
+    link.last_core_message = now - (names.PING_GRACE_S + 1.0)
+    link.last_core_heartbeat = now - 3.0
+    assert link.core_lost() and len(pinged) == 1           # past it: lost, not even asked
+    link._on_heartbeat(type("Hb", (), {"member_id": names.CORE_NODE, "epoch": ""})())
+    assert not link.core_lost()                             # a real beat: there again
