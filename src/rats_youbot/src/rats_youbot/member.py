@@ -305,6 +305,10 @@ class GripperAction(Action):
                                 % (m.id, _qlist(res.q)))
             holding = (not self.opening) and m.gripper_watcher().holding(res.q)
             m.holding = holding
+            # one line per gripper motion: what a dropped object's log has to show afterwards
+            m.log.info("%s: gripper %s: %s, width %.4f m (fingers %s) after %.2f s, %d re-send(s)" % (
+                m.id, "open" if self.opening else "close", "holding" if holding else res.reason,
+                float(np.sum(res.q)), _qlist(res.q), res.elapsed, res.resends))
             ctx.feedback(1.0, "gripper %s" % ("open" if self.opening else ("holding" if holding else "closed")))
             return {"fingers": _qlist(res.q), "width": round(float(np.sum(res.q)), 6), "holding": holding}
 
