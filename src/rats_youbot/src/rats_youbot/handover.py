@@ -79,6 +79,8 @@ HANDOVER_DEFAULTS = {
     "min_distance": 0.45,      # m, closest xy distance between the arm bases
     "reach_margin": N.NEGOTIATION_DEFAULTS["reach_margin"],   # m, both wrists this far inside the stretched
                                # arm at the handover pose and its stand-off stretch (rats_youbot.negotiation)
+    "rendezvous_min_share": 0.25,  # of the stand-off: in rendezvous each arm approaches at least this part
+                               # of it linearly (the shares follow the arms' joint effort, see rendezvous_shares)
     "max_rounds": 10,          # negotiation rounds (failure class 2 beyond)
     "call_timeout": 120.0,     # s wall, one member action
 }
@@ -101,6 +103,32 @@ def _lookup(member, frame):
         return np.asarray(member.io.lookup(frame, local, 2.0), float)
     except Exception as e:
         raise RatsError(ErrorCode.PRECONDITION, "%s: cannot transform %s into %s: %s" % (member.id, local, frame, e))
+
+
+def _stretch_effort(plan):
+    """The largest joint change (rad) of a dry-run plan's linear stretch (stand-off → pose), None
+    when the plan does not tell."""
+    try:
+        return float(np.max(np.abs(np.asarray(plan["q"], float) - np.asarray(plan["q_standoff"], float))))
+    except (KeyError, TypeError, ValueError):
+        return None
+
+
+def rendezvous_shares(standoff, effort_a, effort_b, min_share=0.25):
+    """How much of the stand-off each arm approaches linearly in a rendezvous, (s_A, s_B) m with
+    s_A + s_B = ``standoff``: the two close the gap together, so their last stretches start the
+    same ``standoff`` apart as give's and take's one arm does, and each share is inversely
+    proportional to the arm's joint effort per metre of it (``effort_*``: the largest joint change
+    over the whole stand-off, rad) - a linear stretch is velocity-bound in joint space, so both
+    arrive together instead of the arm near full stretch crawling the whole way. Each share is at
+    least ``min_share`` of the stand-off; unknown efforts split it evenly."""
+    so = float(standoff)
+    lo = max(0.0, min(0.5, float(min_share))) * so
+    if not effort_a or not effort_b or effort_a <= 0 or effort_b <= 0:
+        return so / 2.0, so / 2.0
+    s_a = so * effort_b / (effort_a + effort_b)
+    s_a = min(max(s_a, lo), so - lo)
+    return s_a, so - s_a
 
 
 class ArmBase(Action):
@@ -149,7 +177,7 @@ class HandoverPrepare(ArmAction):
         frame = ctx.params.get("frame", "map")
         if ctx.params.get("dry_run"):    # the plan only: the pose the arm would take at the handover pose
             q, pre, q_end = self.plan(ctx, m.require_q())
-            return {"q": _qlist(q_end), "pose": _map_pose(m, rats_ik.fk(q_end), frame),
+            return {"q": _qlist(q_end), "q_standoff": _qlist(q), "pose": _map_pose(m, rats_ik.fk(q_end), frame),
                     "target": _map_pose(m, pre, frame), "dry_run": True}
         if ctx.params.get("open"):
             m.run_local("gripper_open", {}, ctx)
@@ -317,7 +345,7 @@ class YoubotHandover:
         msgs = Messages(ctx, self.clock, self.log)
         parts = {"negotiation": t_neg}
         try:
-            iota, delta_r = self._run(variant, call, giver, receiver, T, cfg, msgs, parts, delta, shift)
+            iota, delta_r = self._run(variant, call, giver, receiver, T, cfg, msgs, parts, delta, shift, log)
         except RatsError as e:
             log.update({"k": len(msgs.sent), "messages": msgs.sent, "t": round(self.clock() - t0, 3), "t_parts": parts,
                         "error_code": int(e.code), "error_message": e.message})
@@ -387,7 +415,7 @@ class YoubotHandover:
             raise RatsError(ErrorCode.NEGOTIATION_FAILED, "handover negotiation between %s and %s: %s" % (fix, mob, e.message),
                             {"j": e.rounds, "rounds": e.log})
 
-    def _run(self, variant, call, giver, receiver, T, cfg, msgs, parts, delta, shift):
+    def _run(self, variant, call, giver, receiver, T, cfg, msgs, parts, delta, shift, notes=None):
         """The variant's sequence; returns (iota m, the receiver's grasp offset m). On a failure:
         both arms to a safe state (the giver keeps the object unless the receiver holds it), then
         the RatsError. The giver goes to its negotiated pose; the receiver's follows from the
@@ -444,7 +472,8 @@ class YoubotHandover:
                 g_pose, r_pose = ra["pose"], rb["pose"]
             else:
                 A, B = receiver, giver
-                T[A] = receiver_pose(prep(B, so, dry_run=True)["pose"])
+                plan_b = prep(B, so, dry_run=True)
+                T[A] = receiver_pose(plan_b["pose"])
                 if variant == "take":
                     ra = self._timed(parts, "move_A", prep, A, 0.0, True)
                     msgs.send(A, B, "request: ready for the object")
@@ -452,10 +481,15 @@ class YoubotHandover:
                     rb = self._timed(parts, "near_B", call, B, "handover_approach", lin)
                     msgs.send(B, A, "ack: in position")
                 else:   # rendezvous: both at once, the last stretch linear
-                    def side(agent, open_, key):
-                        self._timed(parts, "move_" + key, prep, agent, so, open_)
-                        return self._timed(parts, "near_" + key, call, agent, "handover_approach", lin)
-                    ra, rb = self._parallel(lambda: side(A, True, "A"), lambda: side(B, False, "B"))
+                    share = rendezvous_shares(so, _stretch_effort(prep(A, so, dry_run=True)), _stretch_effort(plan_b),
+                                              float(cfg["rendezvous_min_share"]))
+                    if notes is not None:
+                        notes["approach_shares"] = {A: round(share[0], 4), B: round(share[1], 4)}
+
+                    def side(agent, open_, key, s):
+                        self._timed(parts, "move_" + key, prep, agent, s, open_)
+                        return self._timed(parts, "near_" + key, call, agent, "handover_approach", dict(lin, distance=s))
+                    ra, rb = self._parallel(lambda: side(A, True, "A", share[0]), lambda: side(B, False, "B", share[1]))
                     msgs.send(A, B, "ack: in position")
                     msgs.send(B, A, "ack: in position")
                 self._timed(parts, "close_A", close_receiver)

@@ -23,6 +23,7 @@ The member talks to the arm through an ``io`` object (``joints()``, ``fingers()`
 """
 
 import threading
+import time
 
 import numpy as np
 
@@ -372,13 +373,20 @@ class ArmMember(Member):
         return np.asarray(r[0], float) if r is not None else (None if default is None else np.asarray(default, float))
 
     def require_q(self):
-        """The current joints, or HARDWARE when the driver is silent (nothing is sent then)."""
+        """The current joints, or HARDWARE when the driver is silent (nothing is sent then). A
+        member that has not heard its driver yet (just started beside it) waits for the first
+        joint state up to the watcher's ``state_timeout`` (wall)."""
         r = self.io.joints() if self.io is not None else None
+        limit = dict(A.WATCHER_DEFAULTS, **self.watcher_config)["state_timeout"]
+        if r is None and self.io is not None:
+            deadline = time.monotonic() + limit
+            while r is None and time.monotonic() < deadline:
+                time.sleep(0.01)
+                r = self.io.joints()
         if r is None:
             raise RatsError(ErrorCode.HARDWARE, "%s: no joint states from the driver yet (is /%s's driver running?)"
                             % (self.id, self.robot))
         age = self.io.clock.wall() - r[1]
-        limit = dict(A.WATCHER_DEFAULTS, **self.watcher_config)["state_timeout"]
         if age > limit:
             raise RatsError(ErrorCode.HARDWARE, "%s: the newest joint state is %.1f s old (driver of /%s unreachable?); "
                             "not commanding" % (self.id, age, self.robot))

@@ -348,3 +348,48 @@ def test_an_arm_blocked_on_its_way_fails_class_3_naming_the_cause_both_safe():
     assert set(motions(lab)[-2:]) == {("rose", "candle"), ("dummy", "candle")}
     log = core.memory.get("handover/log/0")
     assert log["error_code"] == int(ErrorCode.HANDOVER_FAILED) and log["k"] == 1
+
+
+def test_rendezvous_shares_follow_the_joint_effort_within_bounds():
+    so = 0.04
+    assert H.rendezvous_shares(so, 0.2, 0.2) == pytest.approx((0.02, 0.02))
+    a, b = H.rendezvous_shares(so, 0.4, 0.2)            # A twice the effort per metre: a third of the way
+    assert a + b == pytest.approx(so) and a == pytest.approx(so / 3)
+    assert 0.4 * a == pytest.approx(0.2 * b)            # both stretches take the same joint travel
+    a, b = H.rendezvous_shares(so, 10.0, 0.01, 0.25)    # never less than a quarter each
+    assert (a, b) == pytest.approx((0.01, 0.03))
+    assert H.rendezvous_shares(so, None, 0.3) == pytest.approx((0.02, 0.02))   # unknown: even
+    assert H.rendezvous_shares(so, 0.0, 0.3) == pytest.approx((0.02, 0.02))
+
+
+class EffortLab(FakeLab):
+    """FakeLab whose dry runs tell the stretch's joint effort (dummy near full stretch: 3x rose's)
+    and which records the linear stretches' distances."""
+    EFFORT = {"dummy": 0.6, "rose": 0.2}
+
+    def __init__(self, **kw):
+        super().__init__(**kw)
+        self.stretch = {}
+
+    def send(self, agent, action, params, timeout, cancel):
+        if action == "handover_prepare" and params.get("dry_run"):
+            with self.lock:
+                self.calls.append((agent, "plan"))
+            return {"pose": params["pose"], "dry_run": True, "q": [self.EFFORT[agent], 0, 0, 0, 0],
+                    "q_standoff": [0.0] * 5}
+        if action in ("handover_prepare", "handover_approach"):
+            with self.lock:
+                self.stretch.setdefault(agent, {})[action] = params.get("standoff", params.get("distance"))
+        return super().send(agent, action, params, timeout, cancel)
+
+
+def test_rendezvous_splits_the_standoff_so_both_arrive_together():
+    lab = EffortLab()
+    log = make_core(lab).run_task_text(task(variant="rendezvous"))["handovers"][0]
+    so = H.HANDOVER_DEFAULTS["standoff"]
+    d, r = lab.stretch["dummy"], lab.stretch["rose"]
+    assert d["handover_prepare"] == d["handover_approach"] == pytest.approx(so / 4)   # 3x effort, capped share
+    assert r["handover_prepare"] == r["handover_approach"] == pytest.approx(3 * so / 4)
+    assert log["approach_shares"] == {"dummy": pytest.approx(so / 4), "rose": pytest.approx(3 * so / 4)}
+    assert log["iota"] == pytest.approx(0.0, abs=1e-6)   # the two stretches still meet at the handover pose
+    assert lab.holding == {"dummy": True, "rose": False}
