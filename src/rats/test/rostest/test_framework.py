@@ -11,6 +11,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import unittest
 
@@ -77,6 +78,19 @@ class Framework(unittest.TestCase):
         ok = {"alpha", "beta"} <= set(reg["members"]) and all(reg["members"][m]["alive"] for m in ("alpha", "beta"))
         return reg if ok and (epoch is None or reg["epoch"] != epoch) else None
 
+    def run_task_in_thread(self, task, timeout=60):
+        """run_task in a thread of its own: (the thread, a box that gets "r" the result or "e" the RatsError)."""
+        box = {}
+
+        def run():
+            try:
+                box["r"] = self.client.call("rats_core", "run_task", {"task": task}, timeout=timeout)
+            except RatsError as e:
+                box["e"] = e
+        t = threading.Thread(target=run, daemon=True)
+        t.start()
+        return t, box
+
     def setUp(self):
         self.assertTrue(wait_for(self.both_registered, 20.0), "alpha and beta not registered within 20 s")
 
@@ -127,7 +141,6 @@ class Framework(unittest.TestCase):
         self.assertEqual((state, res["params"]), (GoalStatus.SUCCEEDED, {"ok": 1}))   # still alive
 
     def test_04_parallel_goals_and_feedback(self):
-        import threading
         out = {}
         fb = []
 
@@ -193,17 +206,7 @@ class Framework(unittest.TestCase):
         before = self.client.call("alpha", "count", {}, timeout=5)["safe_calls"]
         task = ("steps:\n  - {agent: alpha, action: echo}\n  - {agent: gamma, action: sleep, params: {seconds: 60}}\n"
                 "  - {agent: alpha, action: echo}\n")
-        import threading
-        box = {}
-
-        def run():
-            try:
-                box["r"] = self.client.call("rats_core", "run_task", {"task": task}, timeout=60)
-            except RatsError as e:
-                box["e"] = e
-
-        t = threading.Thread(target=run)
-        t.start()
+        t, box = self.run_task_in_thread(task)
         self.assertTrue(wait_for(lambda: self.client.call("rats_core", "members", {}, timeout=2)["members"]["gamma"]["busy"], 10.0))
         t_kill = time.monotonic()
         stop_group(gamma, 10.0, signal.SIGKILL)
@@ -226,7 +229,6 @@ class Framework(unittest.TestCase):
 
     def test_10_safe_state_after_action_when_core_gone(self):
         before = self.client.call("beta", "count", {}, timeout=5)["safe_calls"]
-        import threading
         box = {}
         t = threading.Thread(target=lambda: box.update(r=self.client.call("beta", "sleep", {"seconds": 2.0}, timeout=20)))
         t.start()
@@ -400,16 +402,7 @@ class Framework(unittest.TestCase):
         the caller must tell the restart from the result link's new process: MEMBER_LOST soon,
         not a wait for a result no process will send."""
         task = "steps:\n  - {agent: alpha, action: sleep, params: {seconds: 30}}\n"
-        box = {}
-
-        def run():
-            try:
-                box["r"] = self.client.call("rats_core", "run_task", {"task": task}, timeout=60)
-            except RatsError as e:
-                box["e"] = e
-        import threading
-        t = threading.Thread(target=run, daemon=True)
-        t.start()
+        t, box = self.run_task_in_thread(task)
         self.assertTrue(wait_for(lambda: self.registry()["members"]["alpha"]["busy"], 10.0), "the task did not start")
         stop_group(self.core, 10.0, signal.SIGKILL)
         t_kill = time.monotonic()
