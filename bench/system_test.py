@@ -748,6 +748,7 @@ def main(argv=None):
                          "lab seed, e.g. to reproduce a failure); the summary then covers only them")
     ap.add_argument("--repeat", type=int, default=1, help="run each selected run this many times")
     args = ap.parse_args(argv)
+    args.repeat = max(1, args.repeat)
     variants = [v.strip() for v in args.variant.split(",") if v.strip()]
     bad = [v for v in variants if v not in VARIANTS]
     if bad or not variants or args.runs < 1:
@@ -772,8 +773,8 @@ def main(argv=None):
         if unknown:
             ap.error("--only-runs: no run %s (the series has %d)" % (unknown, len(specs)))
         specs = [sp for sp in specs if sp["run"] in wanted]
-        args.runs = len(specs) * max(1, args.repeat)
-    specs = [sp for sp in specs for _ in range(max(1, args.repeat))]
+        args.runs = len(specs) * args.repeat
+    specs = [sp for sp in specs for _ in range(args.repeat)]
     opts = {"seed": args.seed, "noise": args.noise, "pipeline": args.pipeline, "variant": args.variant,
             "command": "bench/system_test.py " + " ".join(sys.argv[1:] if argv is None else argv)}
     work = tempfile.mkdtemp(prefix="system_test_")

@@ -146,6 +146,10 @@ class CoreLink:
     def core_alive(self):
         return time.monotonic() - self.last_core_heartbeat < self.core_timeout
 
+    def _heard_core(self):
+        """A real message of the core (heartbeat, epoch, registration answer) arrived now."""
+        self.last_core_heartbeat = self.last_core_message = time.monotonic()
+
     def core_lost(self):
         """Cheap check for the heartbeat loop: the core was seen, and its heartbeat is older than
         ``~core_timeout`` — or late by half of *the core's* period (names.HEARTBEAT_PERIOD_S, 1 s)
@@ -181,7 +185,7 @@ class CoreLink:
 
     def _on_heartbeat(self, msg):
         if msg.member_id == names.CORE_NODE:
-            self.last_core_heartbeat = self.last_core_message = time.monotonic()
+            self._heard_core()
             if msg.epoch and msg.epoch != self.epoch:
                 self.core_epoch = msg.epoch
                 self.tasks.clear()   # a new core runs none of the old core's tasks
@@ -189,7 +193,7 @@ class CoreLink:
 
     def _on_epoch(self, msg):
         self.core_epoch = msg.data
-        self.last_core_heartbeat = self.last_core_message = time.monotonic()
+        self._heard_core()
         if msg.data != self.epoch:
             self._register_now.set()
 
@@ -231,7 +235,7 @@ class CoreLink:
                     if resp.error_code == 0:
                         self.epoch = resp.epoch
                         self.core_epoch = self.core_epoch or resp.epoch
-                        self.last_core_heartbeat = self.last_core_message = time.monotonic()
+                        self._heard_core()
                         rospy.loginfo("%s: registered with %s (epoch %s)", self.member.id, names.CORE_NODE, resp.epoch)
                     elif resp.error_code == ErrorCode.BUSY:
                         self.refused = resp.error_message

@@ -458,9 +458,7 @@ class GripperWatcher:
                 started = np.max(np.abs(f - f0)) > c["stall_motion"]
                 if ref_f is None or np.max(np.abs(f - ref_f)) > c["stall_motion"]:
                     ref_f, ref_t = f, t
-                elif started and t - ref_t >= c["stall_time"]:
-                    return MoveResult(False, STOPPED, f, target, resends, wait.elapsed(), m, s)
-                elif not started and t - ref_t >= max(c["start_time"], c["stall_time"]):
+                elif t - ref_t >= (c["stall_time"] if started else max(c["start_time"], c["stall_time"])):
                     return MoveResult(False, STOPPED, f, target, resends, wait.elapsed(), m, s)
                 elif not started and t - ref_t >= (resends + 1) * c["stall_time"]:
                     resends += 1
