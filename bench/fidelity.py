@@ -33,7 +33,7 @@ import numpy as np
 import yaml
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tools"))
-from procs import free_port, stop_group as stop  # noqa: E402
+from ros_helpers.processes import free_port, stop_group as stop  # noqa: E402
 from _results import Emitter, sized  # noqa: E402
 
 SHORT, LONG = (0.2, 0.45), (0.6, 1.0)     # m: the thesis' short (< 0.5 m) and long moves
@@ -107,7 +107,8 @@ class Lab:
         import rospy
         import tf2_ros
         from lab_sim.srv import PlaceObject, Reset
-        from lab_sim.testing import LabClient, Latest, SimClock, wait_until
+        from lab_sim.testing import LabClient, Latest, SimClock
+        from ros_helpers.processes import wait_until
         from geometry_msgs.msg import PoseStamped
         from sensor_msgs.msg import LaserScan
         self.rospy, self.wait_until = rospy, wait_until

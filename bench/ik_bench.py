@@ -20,6 +20,7 @@ import numpy as np
 import PyKDL
 
 import rats_ik
+from youbot_lab_description import geometry
 from rats_ik import _bench
 from _results import Emitter, sized
 
@@ -58,7 +59,7 @@ def row(name, success, ns, note=""):
 
 def pykdl_chain(arm):
     """The same chain through PyKDL (URDF semantics, from THE geometry file)."""
-    geo = rats_ik.geometry.load()
+    geo = geometry.load()
     chain = PyKDL.Chain()
     for j in geo["joints"]:
         origin = PyKDL.Frame(PyKDL.Rotation.RPY(*j["rpy"]), PyKDL.Vector(*j["xyz"]))

@@ -9,6 +9,7 @@ import sys
 import time
 
 import numpy as np
+from ros_helpers import clouds
 
 from _results import Emitter, sized
 
@@ -26,7 +27,7 @@ def main(n=10):
     import rospy
     from lab_sim.world import World
     from lab_sim.sensors import camera, noise
-    from lab_sim.sensors import make_sensors
+    from lab_sim.sensors.publishers import make_sensors
 
     rows = {}
     for kind in (camera.EGL, camera.TINY):
@@ -64,10 +65,10 @@ def main(n=10):
                 lambda: noise.apply_hawk_bias_planes(planes.copy(), T, bn), n)
             stamp = rospy.Time(1, 0)
             rows["to_cloud_msg (pack 32 B/point)"] = median_ms(
-                lambda: camera.to_cloud_msg(None, rgb, "hawk_rgb_optical_frame", stamp,
+                lambda: clouds.to_cloud_msg(None, rgb, "hawk_rgb_optical_frame", stamp,
                                             planes=planes), n)
             import io
-            msg = camera.to_cloud_msg(None, rgb, "hawk_rgb_optical_frame", stamp, planes=planes)
+            msg = clouds.to_cloud_msg(None, rgb, "hawk_rgb_optical_frame", stamp, planes=planes)
 
             def ser():
                 b = io.BytesIO()

@@ -29,7 +29,7 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "tools"))
 from _results import Emitter, sized  # noqa: E402
-from procs import free_port, stop_group as stop  # noqa: E402
+from ros_helpers.processes import free_port, stop_group as stop  # noqa: E402
 
 GOAL_M = 0.02
 CLASSES = [("X-short", "s", None), ("X-long", "l", None), ("X-short+Y-short", "s", "s"),
@@ -74,7 +74,8 @@ def run_method(method, moves, seed, rtf):
         os.environ.update(env)
         import rospy
         from lab_sim.srv import Reset
-        from lab_sim.testing import LabClient, wait_until
+        from lab_sim.testing import LabClient
+        from ros_helpers.processes import wait_until
         from rats import RatsError
         from rats.client import RatsClient
         from rats_youbot.localization import between, compose

@@ -20,7 +20,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tools"))
-from procs import free_port, stop_group as stop  # noqa: E402
+from ros_helpers.processes import free_port, stop_group as stop  # noqa: E402
 from _results import Emitter, sized  # noqa: E402
 
 GOAL_P95_MS = 10.0

@@ -51,7 +51,7 @@ THESIS_OK = 14                                               # of 24 (SPEC §9)
 IOTA_GOAL_M = 0.01                                           # issue 10: ι < 1 cm in every run
 WALL_GOAL_S = 20 * 60.0                                      # issue 10 item 5: 24 runs <= 20 min
 # the object in Rose's base frame where the tidy-up's drive brings her: the arm mount ahead of the
-# base centre (lab_sim.urdf.ARM_MOUNT_X 0.143 m) + rats_youbot pickup's pickup_spot (0.25, 0) m
+# base centre (youbot_lab_description.urdf.ARM_MOUNT_X 0.143 m) + rats_youbot pickup's pickup_spot (0.25, 0) m
 STANDOFF = (0.393, 0.0)
 
 # SPEC §8: the handover time of each variant from its parts. In give A holds the object; in take and
@@ -624,7 +624,7 @@ def _wait_master(uri, proc, timeout):
 def run_one(spec, args, work, log):
     """One run in a fresh lab: -> dict(report or None, wall s (launch start to the driver's end),
     startup s, teardown s, cpu {process: s}, error text or None)."""
-    from procs import free_port, stop_group
+    from ros_helpers.processes import free_port, stop_group
     d = os.path.join(work, "run%02d" % spec["run"])
     n = 1
     while os.path.exists(d):      # --repeat: each repetition its own logs

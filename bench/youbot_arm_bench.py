@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tools"))
-from procs import free_port, stop_group as stop  # noqa: E402
+from ros_helpers.processes import free_port, stop_group as stop  # noqa: E402
 from _results import Emitter, sized  # noqa: E402
 
 GOAL_MM, GOAL_DEG = 5.0, 1.0
@@ -57,7 +57,8 @@ def main():
         os.environ.update(env)
         import rospy
         import rats_ik
-        from lab_sim.testing import LabClient, wait_until
+        from lab_sim.testing import LabClient
+        from ros_helpers.processes import wait_until
         from rats.client import RatsClient
         from rats.protocol import encode, make_envelope
         from rats_msgs.srv import Cost

@@ -17,7 +17,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from procs import free_port, stop_group as stop
+from ros_helpers.processes import free_port, stop_group as stop
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

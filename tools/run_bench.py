@@ -33,7 +33,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "bench"))
 sys.path.insert(0, os.path.join(ROOT, "tools"))
 import _results  # noqa: E402
-from procs import stop_group  # noqa: E402
+from ros_helpers.processes import stop_group  # noqa: E402
 
 TAIL_LINES = 25
 

@@ -18,9 +18,6 @@ catkin_package(CATKIN_DEPENDS message_runtime std_msgs)
 catkin_install_python(PROGRAMS nodes/lab_sim
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-catkin_install_python(PROGRAMS scripts/lab_sim_urdf
-  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-
 install(DIRECTORY config launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 include(rats_testing)

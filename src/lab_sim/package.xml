@@ -4,8 +4,7 @@
   <version>0.1.0</version>
   <description>
     The pybullet youBot lab: a world built from config/lab.yaml (room, walls with window recesses,
-    Dummy's table, the wall camera, the object and distractors), a URDF generator for the youBot
-    (from rats_ik's arm geometry file), and one bridge node that owns the physics and speaks the
+    Dummy's table, the wall camera, the object and distractors), the youBots from youbot_lab_description's URDF, and one bridge node that owns the physics and speaks the
     youbot_driver_ros_interface topics for /dummy and /rose, plus /clock, ground truth and
     reset/place services.
   </description>
@@ -25,8 +24,8 @@
   <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>brics_actuator</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
-  <exec_depend>rats</exec_depend>
-  <exec_depend>rats_ik</exec_depend>
+  <exec_depend>ros_helpers</exec_depend>
+  <exec_depend>youbot_lab_description</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

@@ -13,6 +13,7 @@
   <depend>actionlib</depend>
   <depend>actionlib_msgs</depend>
   <depend>rats_msgs</depend>
+  <exec_depend>ros_helpers</exec_depend>
   <exec_depend>rosgraph</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

@@ -20,6 +20,8 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>rats_ik</exec_depend>
+  <exec_depend>ros_helpers</exec_depend>
+  <exec_depend>youbot_lab_description</exec_depend>
   <exec_depend>rosgraph</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -33,7 +33,7 @@ if(TARGET rats_perception_gtest)
   target_link_libraries(rats_perception_gtest PRIVATE ${PCL_LIBRARIES})
 endif()
 
-catkin_install_python(PROGRAMS nodes/hawk nodes/eye scripts/calibrate_hawk
+catkin_install_python(PROGRAMS nodes/hawk nodes/eye
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(TARGETS rats_perception

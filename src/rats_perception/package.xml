@@ -23,8 +23,9 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-rospkg</exec_depend>
-  <exec_depend>lab_sim</exec_depend>
+  <exec_depend>ros_helpers</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>lab_sim</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
 </package>

@@ -22,6 +22,8 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>rats_perception</exec_depend>
+  <exec_depend>ros_helpers</exec_depend>
+  <exec_depend>youbot_lab_description</exec_depend>
   <exec_depend>python3-rospkg</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

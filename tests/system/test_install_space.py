@@ -21,7 +21,7 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "tools"))
-from procs import free_port, stop_group  # noqa: E402
+from ros_helpers.processes import free_port, stop_group  # noqa: E402
 
 BUILD = os.path.join(ROOT, "build")
 INSTALL_TIMEOUT_S = 240
@@ -73,10 +73,10 @@ def run_fresh(prefix, port, home, argv, timeout=60):
 @pytest.mark.timeout(INSTALL_TIMEOUT_S + 120)
 def test_installed_paths_point_into_the_install_space(install_space, tmp_path):
     out = run_fresh(install_space, free_port(), str(tmp_path),
-                    [sys.executable, "-c", "import rospkg, lab_sim.sensors, lab_sim.world, rats_ik.geometry, "
+                    [sys.executable, "-c", "import rospkg, lab_sim.sensors, lab_sim.world, youbot_lab_description.geometry, "
                      "rats_lab.scenario, rats_perception.hawk as h; r = rospkg.RosPack(); "
                      "print(r.get_path('lab_sim')); print(lab_sim.world.default_config_path()); "
-                     "print(rats_ik.geometry.default_path()); print(rats_lab.scenario.task_file()); "
+                     "print(youbot_lab_description.geometry.default_path()); print(rats_lab.scenario.task_file()); "
                      "print(h.default_calibration_file()); print(lab_sim.sensors.__file__)"])
     assert out.returncode == 0, out.stderr
     paths = out.stdout.split()

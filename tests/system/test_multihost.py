@@ -49,7 +49,7 @@ import time
 
 import pytest
 
-from rats.testing import start_group, stop_group
+from ros_helpers.processes import start_group, stop_group
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SUBNET = "169.254.10."

@@ -18,7 +18,7 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "tools"))
-from procs import free_port, stop_group  # noqa: E402
+from ros_helpers.processes import free_port, stop_group  # noqa: E402
 
 START_TIMEOUT_S = 150   # lab + RViz up (loaded 2-core machine)
 SHOW_S = 10.0           # the "for 10 s"

@@ -10,7 +10,7 @@ import yaml
 from lab_sim.bridge import PARAM_DEFAULTS as LAB_SIM_DEFAULTS
 from rats.core_node import CORE_DEFAULTS
 from rats.member_runtime import RUNTIME_DEFAULTS
-from rats.params import typed
+from ros_helpers.params import typed
 from rats_lab.markers import MARKER_DEFAULTS
 from rats_perception.eye import DEFAULTS as EYE_DEFAULTS
 from rats_perception.hawk import DEFAULTS as HAWK_DEFAULTS

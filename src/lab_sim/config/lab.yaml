@@ -115,7 +115,7 @@ distractors:
 # the youBot driver's own configuration (youbot_driver config/youbot-manipulator.cfg): the driver
 # derives each joint's strict position limits from these encoder figures,
 #   limit = ticks / encoder_ticks_per_round * gear_ratio * 2 pi   (negated and swapped when inverse)
-# so j1 must be > 0.010069207 rad (the rounded 0.0100692 is refused). rats_ik's youbot_arm.yaml
+# so j1 must be > 0.010069207 rad (the rounded 0.0100692 is refused). youbot_lab_description's youbot_arm.yaml
 # carries the same limits (a lab_sim unit test keeps them equal).
 driver:
   joints:

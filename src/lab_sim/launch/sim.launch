@@ -34,17 +34,17 @@
     <param name="rose_yaw" value="$(arg rose_yaw)"/>
   </node>
 
-  <!-- robot_description straight from lab_sim.urdf (same as `rosrun lab_sim lab_sim_urdf <robot>`):
+  <!-- robot_description straight from youbot_lab_description.urdf (same as `rosrun youbot_lab_description youbot_lab_urdf <robot>`):
        rosrun's package lookup cost 1.6 s of the launch's 4.7 s parse per description on a loaded
        machine, paid at every fresh lab of bench/system_test.py -->
   <group ns="dummy">
-    <param name="robot_description" command="python3 -m lab_sim.urdf dummy"/>
+    <param name="robot_description" command="python3 -m youbot_lab_description.urdf dummy"/>
     <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
       <param name="publish_frequency" value="50.0"/>
     </node>
   </group>
   <group ns="rose">
-    <param name="robot_description" command="python3 -m lab_sim.urdf rose"/>
+    <param name="robot_description" command="python3 -m youbot_lab_description.urdf rose"/>
     <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
       <param name="publish_frequency" value="50.0"/>
     </node>

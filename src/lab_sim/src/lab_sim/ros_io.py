@@ -40,8 +40,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
-from rats.params import load_params
-from rats.transforms import matrix_to_quat
+from ros_helpers.ros_io import load_params
+from ros_helpers.transforms import matrix_to_quat
 
 from lab_sim.bridge import PARAM_DEFAULTS, Bridge, DriverDead, world_options
 from lab_sim.lamp import Lamp
@@ -138,7 +138,7 @@ class RosBridge:
 
     def _make_sensors(self):
         try:
-            from lab_sim.sensors import make_sensors
+            from lab_sim.sensors.publishers import make_sensors
         except ImportError as e:
             rospy.logwarn("lab_sim: no sensors available (%s)", e)
             return []

@@ -11,7 +11,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from rats.testing import wait_until  # noqa: F401  (the tests and benches import it from here)
+from ros_helpers.processes import wait_until
+
 
 ARM_JOINTS = ["arm_joint_%d" % i for i in range(1, 6)]
 FINGERS = ["gripper_finger_joint_l", "gripper_finger_joint_r"]
@@ -23,7 +24,7 @@ def rose_arm_base_from_truth(pose):
 
     import numpy as np
 
-    from lab_sim import urdf
+    from youbot_lab_description import urdf
     yaw = 2 * math.atan2(pose.orientation.z, pose.orientation.w)
     t = np.eye(4)
     t[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]

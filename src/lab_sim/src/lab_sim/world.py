@@ -18,14 +18,14 @@ import pybullet as pb
 import rospkg
 import yaml
 
-# Poses leave the physics as 4x4 matrices and yaws enter it as quaternions through rats.transforms
+# Poses leave the physics as 4x4 matrices and yaws enter it as quaternions through ros_helpers.transforms
 # (the workspace's one quaternion/matrix helper); pybullet's own pose algebra on its (position,
 # quaternion) pairs - invertTransform, multiplyTransforms, getMatrixFromQuaternion of a link state
 # in the grasp assist's per-step check - stays pybullet's: the simulator's business, no copy.
-from rats.transforms import rpy_to_matrix, transform_matrix, yaw_quat
+from ros_helpers.transforms import rpy_to_matrix, transform_matrix, yaw_quat
 
 from lab_sim import base as base_model
-from lab_sim import urdf as urdf_gen
+from youbot_lab_description import urdf as urdf_gen
 
 ROBOTS = ("dummy", "rose")
 FINGERS = ("gripper_finger_joint_l", "gripper_finger_joint_r")

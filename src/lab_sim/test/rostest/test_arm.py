@@ -14,8 +14,9 @@ from rosgraph_msgs.msg import Log
 from std_srvs.srv import Empty
 
 from lab_sim.srv import InjectFault
-from lab_sim.testing import ARM_JOINTS, FINGERS, LabClient, Latest, SimClock, wait_until
-from lab_sim.urdf import load_geometry
+from lab_sim.testing import ARM_JOINTS, FINGERS, LabClient, Latest, SimClock
+from ros_helpers.processes import wait_until
+from youbot_lab_description.urdf import load_geometry
 
 GEO = load_geometry()
 CANDLE = dict(zip(ARM_JOINTS, GEO["candle"]))

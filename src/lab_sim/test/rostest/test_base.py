@@ -13,7 +13,8 @@ from std_srvs.srv import Empty
 
 from lab_sim.base import expected_band
 from lab_sim.srv import Reset
-from lab_sim.testing import LabClient, SimClock, wait_until
+from lab_sim.testing import LabClient, SimClock
+from ros_helpers.processes import wait_until
 from lab_sim.world import load_config
 
 CFG = load_config()

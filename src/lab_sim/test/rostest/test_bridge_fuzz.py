@@ -36,11 +36,11 @@ from std_msgs.msg import String
 
 from lab_sim import commands
 from lab_sim.srv import Reset
-from lab_sim.urdf import load_geometry
-from lab_sim.testing import ARM_JOINTS, FINGERS, LabClient, SimClock, wait_until
+from youbot_lab_description.urdf import load_geometry
+from lab_sim.testing import ARM_JOINTS, FINGERS, LabClient, SimClock
+from ros_helpers.processes import wait_until
 from lab_sim.world import load_config
 
-import rats_ik
 
 N = int(os.environ.get("RATS_BRIDGE_FUZZ_EXAMPLES", "260"))
 FUZZ = settings(max_examples=N, deadline=None, suppress_health_check=list(HealthCheck), database=None,
@@ -256,7 +256,7 @@ class BridgeFuzz(unittest.TestCase):
         rospy.wait_for_service("/lab_sim/reset", timeout=30.0)
         self.assertTrue(rospy.ServiceProxy("/lab_sim/reset", Reset)(0).success)
         # a valid command still drives the arm (candle, as the driver would do it)
-        candle = dict(zip(ARM_JOINTS, rats_ik.CANDLE))
+        candle = dict(zip(ARM_JOINTS, load_geometry()["candle"]))
         for r, c in self.lab.items():
             self.assertTrue(c.move_arm(candle, timeout=60.0, tol=0.02), "%s did not reach candle: %s" % (r, c.joints()))
 

@@ -10,9 +10,11 @@ import rospy
 import rosservice
 import rostest
 
-from lab_sim import scripted, urdf
+from lab_sim import scripted
+from youbot_lab_description import urdf
 from lab_sim.srv import PlaceObject, Reset
-from lab_sim.testing import rose_arm_base_from_truth, ARM_JOINTS, FINGERS, LabClient, Latest, SimClock, wait_until
+from lab_sim.testing import rose_arm_base_from_truth, ARM_JOINTS, FINGERS, LabClient, Latest, SimClock
+from ros_helpers.processes import wait_until
 from geometry_msgs.msg import PoseStamped
 
 GEO = urdf.load_geometry()

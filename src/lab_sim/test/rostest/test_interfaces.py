@@ -10,7 +10,8 @@ import rostest
 import tf2_ros
 
 from lab_sim.srv import PlaceObject, Reset
-from lab_sim.testing import ARM_JOINTS, FINGERS, LabClient, SimClock, wait_until
+from lab_sim.testing import ARM_JOINTS, FINGERS, LabClient, SimClock
+from ros_helpers.processes import wait_until
 
 BOTH = {
     "arm_1/arm_controller/position_command": "brics_actuator/JointPositions",

@@ -27,10 +27,11 @@ from lab_sim.srv import PlaceObject
 from sensor_msgs.msg import JointState, LaserScan, PointCloud2
 
 from lab_sim import testing
-from lab_sim.sensors.camera import camera_config, from_cloud_msg
+from lab_sim.sensors.camera import camera_config
+from ros_helpers.clouds import from_cloud_msg
 from lab_sim.sensors.testing import rgb_to_hsv
-from rats.ros_io import TfLookup
-from rats.transforms import msg_matrix as matrix  # geometry_msgs Transform or Pose -> 4x4
+from ros_helpers.ros_io import TfLookup
+from ros_helpers.transforms import msg_matrix as matrix  # geometry_msgs Transform or Pose -> 4x4
 
 LAB = yaml.safe_load(open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
                                        "config", "lab.yaml")))
@@ -245,7 +246,7 @@ class Sensors(unittest.TestCase):
 
     def test_4_eye_cloud_in_candle(self):
         """With Rose's arm in candle the eye looks at the floor in front of the base."""
-        from lab_sim.urdf import load_geometry
+        from youbot_lab_description.urdf import load_geometry
         candle = load_geometry()["candle"]
         names = ["arm_joint_%d" % i for i in range(1, 6)]
         pub = rospy.Publisher("/rose/arm_1/arm_controller/position_command", JointPositions,

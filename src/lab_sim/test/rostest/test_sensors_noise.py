@@ -17,8 +17,9 @@ import rostest
 from sensor_msgs.msg import LaserScan, PointCloud2
 
 from lab_sim.sensors import noise
-from lab_sim.sensors.camera import camera_config, from_cloud_msg
-from rats.ros_io import TfLookup
+from lab_sim.sensors.camera import camera_config
+from ros_helpers.clouds import from_cloud_msg
+from ros_helpers.ros_io import TfLookup
 
 import test_sensors as ts  # the helpers of the exact suite (same directory)
 

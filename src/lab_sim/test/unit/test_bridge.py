@@ -7,7 +7,7 @@ import math
 import pytest
 
 from lab_sim import bridge as B
-from lab_sim import urdf
+from youbot_lab_description import urdf
 from lab_sim.world import default_config_path, load_config
 
 

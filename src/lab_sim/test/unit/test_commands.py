@@ -7,7 +7,8 @@ import math
 import pytest
 from brics_actuator.msg import JointPositions, JointValue, JointVelocities
 
-from lab_sim import commands, urdf
+from lab_sim import commands
+from youbot_lab_description import urdf
 from lab_sim.world import load_config
 
 GEO = urdf.load_geometry()

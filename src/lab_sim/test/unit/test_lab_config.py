@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from lab_sim.urdf import rot_rpy
+from youbot_lab_description.urdf import rot_rpy
 from lab_sim.world import load_config
 
 CFG = load_config()

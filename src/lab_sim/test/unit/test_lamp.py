@@ -9,7 +9,7 @@ import pybullet as pb
 import pytest
 
 from lab_sim.lamp import LAMP_DEFAULTS, Lamp
-from lab_sim.urdf import rot_rpy
+from youbot_lab_description.urdf import rot_rpy
 from lab_sim.world import load_config
 
 CFG = load_config()

@@ -7,6 +7,7 @@ import pytest
 
 from lab_sim.sensors import camera, noise
 from lab_sim.sensors import testing as st
+from ros_helpers import clouds
 
 PINK = (1.0, 0.2, 0.6, 1.0)          # h = 330 deg, s = 0.8
 GREEN = (0.1, 0.8, 0.2, 1.0)         # h = 129 deg
@@ -210,7 +211,7 @@ def test_depth_noise_statistics_match_the_model(scene):
 def test_cloud_msg_layout_and_round_trip(oblique):
     xyz, rgb = oblique
     import rospy
-    msg = camera.to_cloud_msg(xyz, rgb, "hawk_rgb_optical_frame", rospy.Time(12, 5))
+    msg = clouds.to_cloud_msg(xyz, rgb, "hawk_rgb_optical_frame", rospy.Time(12, 5))
     assert (msg.height, msg.width, msg.point_step, msg.row_step) == (480, 640, 32, 640 * 32)
     assert not msg.is_dense and not msg.is_bigendian
     assert [(f.name, f.offset, f.datatype, f.count) for f in msg.fields] == [
@@ -220,7 +221,7 @@ def test_cloud_msg_layout_and_round_trip(oblique):
     msg.serialize(buf)                       # genpy accepts the bytes payload
     from sensor_msgs.msg import PointCloud2
     back = PointCloud2().deserialize(buf.getvalue())
-    xyz2, rgb2 = camera.from_cloud_msg(back)
+    xyz2, rgb2 = clouds.from_cloud_msg(back)
     assert np.array_equal(np.isnan(xyz2), np.isnan(xyz))
     assert np.array_equal(xyz2[np.isfinite(xyz2)], xyz[np.isfinite(xyz)])
     assert np.array_equal(rgb2, rgb)
@@ -233,4 +234,4 @@ def test_cloud_msg_layout_and_round_trip(oblique):
 
 def test_pack_points_rejects_mismatched_shapes():
     with pytest.raises(ValueError, match="same shape"):
-        camera.pack_points(np.zeros((4, 4, 3), np.float32), np.zeros((4, 5, 3), np.uint8))
+        clouds.pack_points(np.zeros((4, 4, 3), np.float32), np.zeros((4, 5, 3), np.uint8))

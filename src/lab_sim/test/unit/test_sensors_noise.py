@@ -6,7 +6,7 @@ import pytest
 import yaml
 
 from lab_sim.sensors import noise
-from lab_sim.sensors.publishers import rpy_to_matrix
+from ros_helpers.transforms import rpy_to_matrix
 
 LAB_YAML = os.path.join(os.path.dirname(__file__), "..", "..", "config", "lab.yaml")
 

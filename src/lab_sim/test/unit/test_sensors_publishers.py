@@ -5,8 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from lab_sim.sensors import camera, make_sensors
+from lab_sim.sensors import camera
+from lab_sim.sensors.publishers import make_sensors
 from lab_sim.sensors import testing as st
+from ros_helpers import clouds
 
 PINK = (1.0, 0.35, 0.65, 1.0)
 
@@ -134,7 +136,7 @@ def test_hawk_cloud_shows_the_object_in_its_colour(sensors, world):
     sens, pubs = sensors
     pubs["/hawk/depth_registered/points"].connections = 1
     sens["hawk"].maybe_publish(100.0)
-    xyz, rgb = camera.from_cloud_msg(pubs["/hawk/depth_registered/points"].msgs[-1])
+    xyz, rgb = clouds.from_cloud_msg(pubs["/hawk/depth_registered/points"].msgs[-1])
     T = world.hawk_T
     pm = xyz.reshape(-1, 3).astype(np.float64) @ T[:3, :3].T + T[:3, 3]
     hsv = st.rgb_to_hsv(rgb).reshape(-1, 3)
@@ -149,7 +151,7 @@ def test_eye_and_scan_contents(sensors, world):
         p.connections = 1
     sens["eye"].maybe_publish(50.0)
     sens["laser"].maybe_publish(50.0)
-    xyz, _ = camera.from_cloud_msg(pubs["/rose/eye/depth_registered/points"].msgs[-1])
+    xyz, _ = clouds.from_cloud_msg(pubs["/rose/eye/depth_registered/points"].msgs[-1])
     assert np.isfinite(xyz[..., 2]).mean() > 0.9          # the floor ~0.9 m below
     scan = pubs["/rose/scan"].msgs[-1]
     r = np.array(scan.ranges)

@@ -298,7 +298,7 @@ def test_handover_between_grippers_is_physically_possible():
     along the object's long axis, approaches linearly, closes; Rose opens and retreats: Dummy
     holds the object."""
     import copy
-    from lab_sim import urdf
+    from youbot_lab_description import urdf
     from lab_sim.world import load_config
     cfg = copy.deepcopy(load_config())
     cfg["robots"]["rose"]["base"] = {"xyz": [2.0, 2.56, 0.0], "yaw": math.pi / 2}

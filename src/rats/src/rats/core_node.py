@@ -28,7 +28,7 @@ from rats.action import Action
 from rats.core import Core
 from rats.errors import RatsError
 from rats.member import Member
-from rats.params import load_params
+from ros_helpers.ros_io import load_params
 from rats.goal_threads import GoalThreads
 from rats.registration import node_alive
 from rats.ros_io import RospyLog, pin_rosout_param

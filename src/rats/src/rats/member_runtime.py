@@ -23,7 +23,7 @@ from rats.errors import RatsError
 from rats.goal_threads import GoalThreads  # noqa: F401
 from rats.inactivity import Inactivity
 from rats.memory_client import CoreMemory  # noqa: F401
-from rats.params import load_params
+from ros_helpers.params import load_params
 from rats.registration import CoreLink, id_in_use, node_alive, node_uri  # noqa: F401
 from rats.ros_io import ROSOUT_TOPICS_PARAM, RospyLog, pin_rosout_param  # noqa: F401
 

@@ -24,7 +24,7 @@ from rats_msgs.srv import MemoryGet, MemorySet
 
 from rats import RatsError
 from rats.client import RatsClient
-from rats.testing import start_group, stop_group
+from ros_helpers.processes import start_group, stop_group
 from rats_msgs.error_codes import ErrorCode
 
 PROCS = []

@@ -33,7 +33,7 @@ from rats_msgs.srv import MemoryGet, MemorySet
 from rats.client import RatsClient
 from rats.errors import RatsError
 from rats.protocol import encode, make_envelope
-from rats.testing import start_group, stop_group
+from ros_helpers.processes import start_group, stop_group
 
 N = int(os.environ.get("RATS_FUZZ_EXAMPLES", "350"))
 FUZZ = settings(max_examples=N, deadline=None, suppress_health_check=list(HealthCheck), database=None,

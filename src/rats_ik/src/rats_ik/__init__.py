@@ -21,9 +21,10 @@ import math
 
 import numpy as np
 
+from youbot_lab_description import geometry as _geometry
+from youbot_lab_description.geometry import JOINT_NAMES  # arm_joint_1 .. arm_joint_5, the order of every q
+
 from rats_ik import _core
-from rats_ik import geometry  # noqa: F401  (rats_ik.geometry.load())
-from rats_ik.geometry import JOINT_NAMES  # arm_joint_1 .. arm_joint_5, the order of every q
 
 FRONT_ELBOW_UP = "front_elbow_up"
 FRONT_ELBOW_DOWN = "front_elbow_down"
@@ -42,10 +43,30 @@ STATUSES = tuple(_core.STATUS_NAMES)
 _PARAM_NAMES = ("base_z", "j2_x", "j2_z", "a2", "a3", "d5", "tool_z", "candle", "sign", "lower", "upper",
                 "limit_tolerance")
 
-VELOCITY_LIMIT = geometry.velocity_limit()  # rad/s, every joint (SPEC §2: π/2; youbot_arm.yaml velocity_limit)
+VELOCITY_LIMIT = _geometry.velocity_limit()  # rad/s, every joint (SPEC §2: π/2; youbot_arm.yaml velocity_limit)
 # rad: the driver's limits are strict (a setpoint ON a limit is refused, SPEC §10); RATS' own
 # targets (FOLD, CANDLE, holds) keep at least this far inside them
 LIMIT_MARGIN = 1e-4
+
+def arm_params(geo=None):
+    """Keyword arguments for :class:`YoubotArm` from a loaded (or the default) geometry
+    (youbot_lab_description's ``config/youbot_arm.yaml``)."""
+    geo = geo or _geometry.load()
+    j = geo["joints"]
+    return {
+        "base_z": float(j[0]["xyz"][2]),
+        "j2_x": float(j[1]["xyz"][0]),
+        "j2_z": float(j[1]["xyz"][2]),
+        "a2": float(j[2]["xyz"][2]),
+        "a3": float(j[3]["xyz"][2]),
+        "d5": float(j[4]["xyz"][2]),
+        "tool_z": float(geo["tool"]["xyz"][2]),
+        "candle": [float(x["candle"]) for x in j],
+        "sign": [float(x["axis"][2 if i in (0, 4) else 1]) for i, x in enumerate(j)],
+        "lower": [float(x["lower"]) for x in j],
+        "upper": [float(x["upper"]) for x in j],
+    }
+
 
 Plan = collections.namedtuple("Plan", "q configs flipped cost")
 Plan.__doc__ = """A plan: q (N, 5) joint vectors, configs (N names), flipped (N bools: solved for the pose
@@ -55,7 +76,7 @@ __all__ = [
     "YoubotArm", "UnreachableError", "fk", "ik", "ik_status", "ik_all", "ik_nearest", "project", "config_of",
     "fk_batch", "ik_batch", "linear_path", "plan", "to_candle_zero", "from_candle_zero", "within_limits",
     "pose", "pose_to_xyzrpy", "pose_error", "flip_gripper", "Plan", "VELOCITY_LIMIT", "CONFIGS", "FRONT_ELBOW_UP", "FRONT_ELBOW_DOWN", "BACK_ELBOW_UP",
-    "BACK_ELBOW_DOWN", "CANDLE", "FOLD", "LOWER", "UPPER", "LIMIT_MARGIN", "geometry", "JOINT_NAMES", "STATUSES", "ik_all_batch",
+    "BACK_ELBOW_DOWN", "CANDLE", "FOLD", "LOWER", "UPPER", "LIMIT_MARGIN", "arm_params", "JOINT_NAMES", "STATUSES", "ik_all_batch",
     "default_arm",
 ]
 
@@ -110,7 +131,7 @@ class YoubotArm:
     @classmethod
     def from_yaml(cls, path=None, **overrides):
         """An arm built from a geometry file (default: THE config/youbot_arm.yaml)."""
-        kw = geometry.arm_params(geometry.load(path))
+        kw = arm_params(_geometry.load(path))
         kw.update(overrides)
         return cls(**kw)
 

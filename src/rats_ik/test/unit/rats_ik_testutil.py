@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 import rats_ik
+from youbot_lab_description import geometry
 
 
 def rot_error(R_a, R_b):
@@ -27,8 +28,8 @@ def arm():
 
 @pytest.fixture(scope="session")
 def geo_raw():
-    """THE geometry file read with plain yaml (independent of rats_ik.geometry)."""
-    with open(rats_ik.geometry.default_path()) as f:
+    """THE geometry file read with plain yaml (independent of youbot_lab_description.geometry)."""
+    with open(geometry.default_path()) as f:
         return yaml.safe_load(f)
 
 

@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 import rats_ik
-from rats_ik import geometry
+from youbot_lab_description import geometry
 from rats_ik_testutil import arm, geo_raw, random_q  # noqa: F401 (fixtures)
 
 
@@ -50,8 +50,8 @@ def test_defaults_equal_the_yaml(arm, geo_raw):
     assert (p["a2"], p["a3"], p["d5"], p["tool_z"]) == (j[2]["xyz"][2], j[3]["xyz"][2], j[4]["xyz"][2],
                                                        geo_raw["tool"]["xyz"][2])
     assert p["base_z"] == j[0]["xyz"][2]
-    # and geometry.arm_params() builds the very same arm
-    built = geometry.arm_params()
+    # and rats_ik.arm_params() builds the very same arm
+    built = rats_ik.arm_params()
     for key, value in built.items():
         assert np.array_equal(np.asarray(p[key]), np.asarray(value)), key
 
@@ -122,9 +122,10 @@ def test_overridden_limits_are_used():
     assert all(abs(s[1][0] - 4.0) > 1e-3 for s in narrow.ik_all(rats_ik.fk(q)))
 
 
-def test_fk_equals_lab_sims_urdf_chain(arm):
-    """The simulator's arm (lab_sim generates its URDF from the same file) and rats_ik agree."""
-    lab_urdf = pytest.importorskip("lab_sim.urdf")
+def test_fk_equals_the_urdf_chain(arm):
+    """The URDF (youbot_lab_description generates it from the same file; lab_sim and
+    robot_state_publisher load it) and rats_ik agree."""
+    from youbot_lab_description import urdf as lab_urdf
     geo = lab_urdf.load_geometry()
     rng = np.random.default_rng(12)
     for q in random_q(rng, 200, arm):

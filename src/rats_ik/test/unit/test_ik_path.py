@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import rats_ik
+from youbot_lab_description import geometry
 from rats_ik_testutil import arm, rot_error  # noqa: F401 (fixture)
 
 DOWN = math.pi  # pitch of a straight-down approach
@@ -139,6 +140,6 @@ def test_empty_plan_and_batch_candle_zero(arm):
     assert arm.plan(arm.candle, []).shape == (0, 5)
     Q = np.vstack([arm.candle, arm.fold])
     assert np.allclose(arm.from_candle_zero(arm.to_candle_zero(Q)), Q)
-    assert rats_ik.VELOCITY_LIMIT == rats_ik.geometry.load()["velocity_limit"]
+    assert rats_ik.VELOCITY_LIMIT == geometry.load()["velocity_limit"]
     with pytest.raises(ValueError, match="5 joint angles"):
         arm.to_candle_zero([1, 2, 3])

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import rats_ik
+from youbot_lab_description import geometry
 from rats_ik_testutil import arm, rot_error  # noqa: F401 (fixture)
 
 
@@ -23,7 +24,7 @@ def test_candle_is_exact(arm):
 
 def test_fold_is_exact(arm):
     fold = arm.fold
-    assert np.array_equal(fold, rats_ik.geometry.load()["fold"])
+    assert np.array_equal(fold, geometry.load()["fold"])
     T = arm.fk(fold)
     sols = arm.ik_all(T)
     best = min(np.abs(q - fold).max() for _, q in sols)

@@ -30,7 +30,7 @@ import xmlrpc.client
 
 import numpy as np
 from rats_msgs.error_codes import ErrorCode
-from rats.testing import free_port, stop_group
+from ros_helpers.processes import free_port, stop_group
 
 from rats_lab import robustness as R
 
@@ -139,8 +139,8 @@ class Watch:
 
     def rose_arm_base(self):
         import math
-        from lab_sim import urdf
-        from rats.transforms import yaw_of_quat
+        from youbot_lab_description import urdf
+        from ros_helpers.transforms import yaw_of_quat
         last = self._last("rose")
         if last is None:
             return None
@@ -162,7 +162,7 @@ class Watch:
 
     def object_pose(self):
         """(x, y, z, yaw) of the object's true pose in map (the scenario report's final error)."""
-        from rats.transforms import yaw_of_quat
+        from ros_helpers.transforms import yaw_of_quat
         last = self._last("object")
         if last is None:
             return None

@@ -5,6 +5,7 @@ smoke test use it) and the RViz light marker (the `lab_markers` node). The logic
 import math
 import os
 import threading
+import time
 
 import numpy as np
 import rospkg
@@ -15,9 +16,13 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from rats import RatsError
 from rats.client import RatsClient
 from rats.member_runtime import CoreMemory
-from rats.ros_io import TfLookup, load_params
-from rats.transforms import msg_matrix as pose_matrix  # 4x4 of a geometry_msgs/Pose
-from rats.transforms import yaw_of_quat
+from ros_helpers.ros_io import load_params
+
+from rats.ros_io import TfLookup
+from ros_helpers.transforms import msg_matrix as pose_matrix  # 4x4 of a geometry_msgs/Pose
+from ros_helpers.transforms import yaw_of_quat
+from rats_perception import calibration, hawk, hawk_correction
+
 from rats_lab import scenario
 from rats_lab.markers import MARKER_DEFAULTS, light_marker
 
@@ -170,3 +175,41 @@ def run_light_marker():
     show("")  # grey until the light reports
     rospy.Subscriber("/signal_light/state", String, lambda msg: show(msg.data), queue_size=5)
     rospy.spin()
+
+
+def calibrate_hawk(spots=None, n_clouds=3, settle=0.5, output=None, log=print, **checks):
+    """Hawk's calibration in the lab (needs an initialised rospy node and a running lab): each
+    spot is marked by the lab's placement service ``/lab_sim/place_object`` (as a person puts the
+    object on a mark), measured by Hawk's own uncorrected pipeline and fitted by
+    :func:`rats_perception.calibration.calibrate`. ~lab_config (lab.yaml) gives the object's
+    colour and size; default ~color / ~size = the eraser."""
+    from lab_sim.srv import PlaceObject
+
+    cfg = load_params(hawk.DEFAULTS)
+    cfg["correction"] = "none"
+    member = hawk.Hawk(config=cfg, correction=hawk_correction.NoCorrection())
+    lab_cfg = rospy.get_param("~lab_config", "")
+    if lab_cfg:
+        with open(lab_cfg) as f:
+            obj = yaml.safe_load(f)["object"]
+        color = {"hsv_min": obj["hsv_min"], "hsv_max": obj["hsv_max"]}
+        size = obj["size"]
+    else:
+        color = rospy.get_param("~color", {"hsv_min": [310.0, 0.45, 0.55], "hsv_max": [350.0, 1.0, 1.0]})
+        size = rospy.get_param("~size", [0.060, 0.018, 0.012])
+    rospy.wait_for_service("/lab_sim/place_object", timeout=30.0)
+    service = rospy.ServiceProxy("/lab_sim/place_object", PlaceObject)
+
+    def place(x, y, yaw):
+        r = service(x, y, yaw)
+        return r.success, r.message
+
+    def wait():
+        """``settle`` s of sim time (at most 10 s + 5 settle of wall time) after the placement."""
+        t_place = rospy.Time.now().to_sec()
+        deadline = time.monotonic() + 10.0 + settle * 5
+        while rospy.Time.now().to_sec() < t_place + settle and time.monotonic() < deadline:
+            time.sleep(0.01)
+        return rospy.Time.now().to_sec()
+
+    return calibration.calibrate(place, wait, member, color, size, spots, n_clouds, output, log, **checks)

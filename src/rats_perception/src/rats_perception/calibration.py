@@ -13,12 +13,17 @@ camera's depth does not reach or that something stands in front of (:func:`spot_
 Rose's start pose covers one spot of the grid), and one whose measurements are not one steady
 object near the spot (:func:`check_measurement`: seen in most of its clouds, a small spread, an
 offset a bias field can explain). The loop takes its I/O as arguments (``place``, ``wait``, Hawk's ``io``),
-so it runs without ROS in the unit tests; :func:`run` wires it to lab_sim.
+so it runs without ROS in the unit tests; :func:`calibrate` fits and stores the result.
+``rosrun rats_lab calibrate_hawk`` (``rats_lab.ros_io.calibrate_hawk``) wires it to the lab's
+placement service.
 """
 import math
 import time
 
 import numpy as np
+
+from rats_perception import hawk_correction as hc
+from rats_perception.hawk import default_calibration_file, locate
 
 # (x, y) in map: a 5 x 5 grid, 0.55 m x 0.4 m apart, inside the wall camera's floor view and
 # lab.yaml's object region (spots under Rose or on a distractor are refused or unseen, skipped)
@@ -125,7 +130,6 @@ def measure(hawk, color, size, after, n_clouds=3, timeout=10.0, max_clouds=None)
     most ``max_clouds`` clouds (default Hawk's ``max_clouds``; depth noise can hide the object in
     one). dict(hits = [(x, y) map per cloud it was found in], clouds (received), T (the last
     camera pose T_map_cam), cloud (the last cloud))."""
-    from rats_perception.hawk import locate
     io = hawk.get_io()
     out = {"hits": [], "clouds": 0, "T": None, "cloud": None}
     n_max = max(n_clouds, int(hawk.config["max_clouds"] if max_clouds is None else max_clouds))
@@ -194,7 +198,6 @@ def collect(spots, place, wait, hawk, color, size, n_clouds=3, log=print, **chec
 
 def summary(calib):
     """Leave-one-out errors (m) of every model on the calibration's own spots: {model: (median, max)}."""
-    from rats_perception import hawk_correction as hc
     out = {}
     n = len(calib.commanded)
     for kind in hc.MODELS:
@@ -211,44 +214,11 @@ def summary(calib):
     return out
 
 
-def run(spots=None, n_clouds=3, settle=0.5, output=None, log=print, **checks):
-    """Needs an initialised rospy node and a running lab_sim. Places the object on each spot,
-    pairs the commanded spot with Hawk's uncorrected measurement (no ground truth is read),
-    skips and reports the spots it cannot see (:func:`collect`), saves and returns the
+def calibrate(place, wait, hawk, color, size, spots=None, n_clouds=3, output=None, log=print, **checks):
+    """Places the object on each spot (``place(x, y, yaw) -> (ok, message)``, ``wait() -> stamp``),
+    pairs the commanded spot with Hawk's uncorrected measurement (no ground truth is read), skips
+    and reports the spots it cannot see (:func:`collect`), saves and returns the
     :class:`~rats_perception.hawk_correction.Calibration` (``info["skipped"]`` lists them)."""
-    import rospy
-    import yaml
-    from lab_sim.srv import PlaceObject
-    from rats_perception import hawk_correction as hc
-    from rats_perception.hawk import Hawk, default_calibration_file, load_params
-
-    cfg = load_params()
-    cfg["correction"] = "none"
-    hawk = Hawk(config=cfg, correction=hc.NoCorrection())
-    lab_cfg = rospy.get_param("~lab_config", "")
-    if lab_cfg:
-        with open(lab_cfg) as f:
-            obj = yaml.safe_load(f)["object"]
-        color = {"hsv_min": obj["hsv_min"], "hsv_max": obj["hsv_max"]}
-        size = obj["size"]
-    else:
-        color = rospy.get_param("~color", {"hsv_min": [310.0, 0.45, 0.55], "hsv_max": [350.0, 1.0, 1.0]})
-        size = rospy.get_param("~size", [0.060, 0.018, 0.012])
-    rospy.wait_for_service("/lab_sim/place_object", timeout=30.0)
-    service = rospy.ServiceProxy("/lab_sim/place_object", PlaceObject)
-
-    def place(x, y, yaw):
-        r = service(x, y, yaw)
-        return r.success, r.message
-
-    def wait():
-        """``settle`` s of sim time (at most 10 s + 5 settle of wall time) after the placement."""
-        t_place = rospy.Time.now().to_sec()
-        deadline = time.monotonic() + 10.0 + settle * 5
-        while rospy.Time.now().to_sec() < t_place + settle and time.monotonic() < deadline:
-            time.sleep(0.01)
-        return rospy.Time.now().to_sec()
-
     commanded, measured, T_cam, skipped = collect(spots or CALIBRATION_SPOTS, place, wait, hawk, color, size,
                                                   n_clouds, log, **checks)
     if len(measured) < 4:
@@ -257,10 +227,10 @@ def run(spots=None, n_clouds=3, settle=0.5, output=None, log=print, **checks):
                                                        for s in skipped) or "none"))
     calib = hc.Calibration(commanded, measured, hc.floor_axes(T_cam))
     loo = summary(calib)
-    calib.info = {"tool": "calibrate_hawk", "spots": len(commanded), "stamp": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-                  "skipped": skipped,
+    calib.info = {"tool": "calibrate_hawk", "spots": len(commanded),
+                  "stamp": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "skipped": skipped,
                   "leave_one_out_m": {k: [round(v[0], 4), round(v[1], 4)] for k, v in loo.items()}}
-    path = output or cfg.get("calibration_file") or default_calibration_file()
+    path = output or hawk.config.get("calibration_file") or default_calibration_file()
     calib.save(path)
     log("calibrate_hawk: %d spots saved to %s (%d skipped); leave-one-out error (median / max): %s"
         % (len(commanded), path, len(skipped),

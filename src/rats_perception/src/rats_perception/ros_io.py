@@ -5,7 +5,7 @@
 * :class:`TfLookup` — ``rats.ros_io.TfLookup``: ``lookup(target, source, stamp_s, timeout)`` → 4x4
   or RatsError(PRECONDITION).
 * :class:`RosCameraIO` — both, as the ``io`` object the Hawk and Eye members take.
-* :func:`load_params` — ``rats.params.load_params``: a member's DEFAULTS overridden by its node's
+* :func:`load_params` — ``ros_helpers.params.load_params``: a member's DEFAULTS overridden by its node's
   private params, typed as the defaults.
 
 Every wait is bounded by wall-clock time, so a dead simulator cannot hang an action.

@@ -111,8 +111,8 @@ def render(cam_xyz, cam_rot, boxes=(), width=640, height=480, hfov_deg=58.0, nea
 
 def make_pointcloud2(cloud, frame_id="camera", stamp=None):
     """A sensor_msgs/PointCloud2 of an (H, W, 6) cloud, packed as lab_sim's cameras pack theirs
-    (lab_sim.sensors.cloud.to_cloud_msg: openni2 layout, point_step 32, x y z at 0/4/8, rgb at 16)."""
-    from lab_sim.sensors.cloud import to_cloud_msg
+    (ros_helpers.clouds.to_cloud_msg: openni2 layout, point_step 32, x y z at 0/4/8, rgb at 16)."""
+    from ros_helpers.clouds import to_cloud_msg
     cloud = np.asarray(cloud, dtype=np.float32)
     rgb = np.clip(np.round(np.nan_to_num(cloud[..., 3:6])), 0, 255).astype(np.uint8)
     return to_cloud_msg(cloud[..., :3], rgb, frame_id, stamp)

@@ -12,7 +12,8 @@ import rostest
 from geometry_msgs.msg import PoseStamped
 
 from lab_sim.srv import PlaceObject
-from lab_sim.testing import LabClient, wait_until
+from lab_sim.testing import LabClient
+from ros_helpers.processes import wait_until
 from rats import RatsError
 from rats.client import RatsClient
 from rats_msgs.error_codes import ErrorCode

@@ -36,7 +36,7 @@ import time
 
 import numpy as np
 
-from rats_ik import geometry as _geometry
+from youbot_lab_description import geometry as _geometry
 
 ARM_JOINTS = tuple("arm_joint_%d" % i for i in range(1, 6))
 FINGERS = ("gripper_finger_joint_l", "gripper_finger_joint_r")

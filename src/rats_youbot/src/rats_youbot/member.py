@@ -357,7 +357,7 @@ class ArmMember(Member):
         if not self.ros:
             return
         import rospy
-        from rats.params import load_params
+        from ros_helpers.params import load_params
         from rats_youbot.ros_io import RosArmIO, read_params
         self.robot, cfg, wcfg, gcfg, topics = read_params(rospy, self.id, MEMBER_DEFAULTS)
         self.config.update(cfg)

@@ -21,9 +21,9 @@ import threading
 import time
 
 from rats import RatsError
-from rats.params import load_params
+from ros_helpers.params import load_params
 from rats.ros_io import TfLookup
-from rats.transforms import yaw_of_quat as yaw_of_quaternion  # noqa: F401  (callers import it here)
+from ros_helpers.transforms import yaw_of_quat as yaw_of_quaternion  # noqa: F401  (callers import it here)
 
 from rats_youbot import arm as A
 

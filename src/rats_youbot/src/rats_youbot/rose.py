@@ -230,7 +230,7 @@ class RoseMember(ArmMember):
             return
         import rospy
         from rats_youbot.ros_io import RosBaseIO, read_base_params
-        from rats.params import load_params
+        from ros_helpers.params import load_params
         self.drive_config.update({k[len("drive_"):]: v for k, v in load_params(
             {"drive_" + k: self.drive_config[k] for k in DRIVE_PARAMS}, "~", rospy.get_param).items()})
         p = read_base_params(rospy, self.robot)

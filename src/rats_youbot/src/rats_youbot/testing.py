@@ -173,7 +173,7 @@ def connect_arm_lab(node_name, lab_client, robots=("dummy", "rose"), timeout=60.
     core. Returns ``(client, {robot: lab client})``; AssertionError names what did not come."""
     import rospy
     from rats.client import RatsClient
-    from rats.testing import wait_until
+    from ros_helpers.processes import wait_until
     rospy.init_node(node_name)
     client = RatsClient(connect_timeout=30.0)
     lab = {r: lab_client(r) for r in robots}

@@ -17,7 +17,8 @@ import rospy
 import rostest
 from geometry_msgs.msg import Twist
 
-from lab_sim.testing import LabClient, Latest, wait_until
+from lab_sim.testing import LabClient, Latest
+from ros_helpers.processes import wait_until
 from rats import RatsError
 from rats.client import RatsClient
 from rats.protocol import encode, make_envelope

@@ -15,7 +15,8 @@ from geometry_msgs.msg import PoseStamped, TransformStamped
 
 import rats_ik
 from lab_sim.srv import PlaceObject
-from lab_sim.testing import LabClient, Latest, wait_until
+from lab_sim.testing import LabClient, Latest
+from ros_helpers.processes import wait_until
 from lab_sim.world import load_config
 from rats import RatsError
 from rats_msgs.error_codes import ErrorCode

@@ -9,7 +9,8 @@ import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped
 from lab_sim.srv import PlaceObject
-from lab_sim.testing import Latest, wait_until
+from lab_sim.testing import Latest
+from ros_helpers.processes import wait_until
 from lab_sim.world import load_config
 from rats import RatsError
 from rats.client import RatsClient

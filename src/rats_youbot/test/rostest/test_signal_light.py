@@ -15,7 +15,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from lab_sim.testing import wait_until
+from ros_helpers.processes import wait_until
 from rats import RatsError
 from rats.client import RatsClient
 from rats_msgs.error_codes import ErrorCode

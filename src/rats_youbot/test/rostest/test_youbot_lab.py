@@ -13,7 +13,8 @@ import rats_ik
 from brics_actuator.msg import JointPositions
 from geometry_msgs.msg import PoseStamped
 from lab_sim.srv import PlaceObject
-from lab_sim.testing import rose_arm_base_from_truth, LabClient, Latest, wait_until
+from lab_sim.testing import rose_arm_base_from_truth, LabClient, Latest
+from ros_helpers.processes import wait_until
 from rats import RatsError
 from rats_msgs.error_codes import ErrorCode
 from rats_youbot.testing import connect_arm_lab, registered_members, remove_test_memory

@@ -243,6 +243,6 @@ def test_gripper_that_has_not_started_moving_is_sent_again_not_stopped():
 
 
 def test_finger_travel_and_joint_speed_are_the_geometry_files():
-    from rats_ik import geometry
+    from youbot_lab_description import geometry
     assert (A.GRIPPER_MIN, A.GRIPPER_MAX) == geometry.gripper_travel() == (0.0, 0.0115)
     assert A.VELOCITY_LIMIT == geometry.velocity_limit() == pytest.approx(math.pi / 2)

@@ -6,6 +6,8 @@ For the bridge::
     sensors = make_sensors(world, noise_cfg, rng)   # after rospy.init_node
     for s in sensors: s.maybe_publish(sim_time)     # every loop iteration (s, float)
 
+(``make_sensors``, ``CloudSensor`` and ``ScanSensor`` are in ``lab_sim.sensors.publishers``.)
+
 Topics (each at its own sim-time rate from lab.yaml, rendered only while subscribed):
 ``/hawk/depth_registered/points`` (frame ``hawk_rgb_optical_frame``) and
 ``/rose/eye/depth_registered/points`` (``rose/eye_rgb_optical_frame``): sensor_msgs/PointCloud2,
@@ -18,18 +20,10 @@ ROS-free building blocks (no master needed):
 
 - ``camera``: ``render(client, T_map_optical, cfg) -> (xyz (H, W, 3) float32, rgb uint8)``,
   ``camera_config``, ``init_renderer``
-- ``cloud``: ``to_cloud_msg``, ``from_cloud_msg``, ``pack_points`` (numpy only, no pybullet)
+- the PointCloud2 packing is ``ros_helpers.clouds`` (``to_cloud_msg``, ``from_cloud_msg``, ``pack_points``)
 - ``laser``: ``scan(client, T_map_laser, cfg, rng=None, noise_cfg=None, ignore_bodies=())``,
   ``laser_config``, ``scan_angles``, ``to_scan_msg``
 - ``noise``: ``noise_configs``, ``depth_sigma``, ``add_depth_noise``, ``add_laser_noise``,
   ``hawk_bias_offset``, ``apply_hawk_bias``
 - ``testing``: small pybullet scenes and ``look_at`` poses for tests and benchmarks
 """
-_PUBLISHERS = ("CloudSensor", "ScanSensor", "make_sensors")
-
-
-def __getattr__(name):  # lazy: ``lab_sim.sensors.cloud`` imports without pybullet
-    if name in _PUBLISHERS:
-        from lab_sim.sensors import publishers
-        return getattr(publishers, name)
-    raise AttributeError(name)

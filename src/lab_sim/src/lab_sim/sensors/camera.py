@@ -12,7 +12,7 @@ Pinhole model (square pixels, principal point in the image centre):
     x = (u - cx) / fx * z,  y = (v - cy) / fy * z   for pixel column u, row v (row 0 = top).
 640x480 at 58 deg horizontal gives 45.1 deg vertical, the XTion's figures.
 
-``to_cloud_msg`` (:mod:`lab_sim.sensors.cloud`) packs the arrays like openni2 / depth_image_proc's
+``to_cloud_msg`` (:mod:`ros_helpers.clouds`) packs the arrays like openni2 / depth_image_proc's
 registered cloud (point_step 32, x y z rgb).
 """
 import logging
@@ -22,9 +22,6 @@ import pkgutil
 import numpy as np
 import pybullet as p
 
-# the cloud layout and its PointCloud2 packing (lab_sim.sensors.cloud; re-exported for callers)
-from lab_sim.sensors.cloud import (OFFSET_RGB, OFFSET_X, OFFSET_Y, OFFSET_Z, POINT_STEP,  # noqa: F401
-                                   from_cloud_msg, pack_points, to_cloud_msg)
 
 _LOG = logging.getLogger(__name__)
 

@@ -7,8 +7,10 @@ import time
 
 import numpy as np
 
+from ros_helpers import clouds
+from ros_helpers.transforms import quat_to_matrix, rpy_to_matrix
+
 from lab_sim.sensors import camera, laser, noise
-from rats.transforms import quat_to_matrix, rpy_to_matrix  # noqa: F401  (tests import them here)
 
 HAWK_TOPIC = "/hawk/depth_registered/points"
 HAWK_FRAME = "hawk_rgb_optical_frame"
@@ -172,7 +174,7 @@ class CloudSensor(_Sensor):
 
     def compute(self, t, stamp):
         planes, rgb = self.frame_planes()
-        return camera.to_cloud_msg(None, rgb, self.frame_id, stamp, planes=planes)
+        return clouds.to_cloud_msg(None, rgb, self.frame_id, stamp, planes=planes)
 
 
 class ScanSensor(_Sensor):

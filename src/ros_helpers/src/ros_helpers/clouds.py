@@ -1,6 +1,6 @@
-"""The organized XYZRGB cloud of lab_sim's cameras as sensor_msgs/PointCloud2 (numpy; rospy's
-message classes are imported only by ``to_cloud_msg``), the one builder of such clouds (rats_perception's
-synthetic clouds use it too).
+"""The organized XYZRGB cloud of an XTion-like depth camera as sensor_msgs/PointCloud2 (numpy;
+the message classes are imported only by ``to_cloud_msg``), the one builder of such clouds (the
+simulator's cameras and rats_perception's synthetic clouds both use it).
 
 ``to_cloud_msg`` packs the arrays like openni2 / depth_image_proc's registered cloud:
 fields x, y, z (float32, offsets 0, 4, 8) and rgb (float32 bit pattern of the uint32

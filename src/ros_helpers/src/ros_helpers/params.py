@@ -1,6 +1,6 @@
 """One typed ``~param`` loader for every node (ROS-free: the parameter getter is injected).
 
-    from rats.params import load_params
+    from ros_helpers.params import load_params
     cfg = load_params(DEFAULTS)                       # ~<key> for every key, typed as its default
     gcfg = load_params(GRIPPER_DEFAULTS, "~gripper/")
 
@@ -48,11 +48,7 @@ def typed(name, value, default):
                          % (name, value, type(default).__name__, default, e))
 
 
-def load_params(defaults, prefix="~", get_param=None):
-    """``defaults`` with each key overridden by the parameter ``<prefix><key>``, typed as its default.
-
-    ``get_param(name, default)`` defaults to ``rospy.get_param``."""
-    if get_param is None:
-        import rospy
-        get_param = rospy.get_param
+def load_params(defaults, prefix, get_param):
+    """``defaults`` with each key overridden by ``get_param(<prefix><key>, default)``, typed as its
+    default (:func:`ros_helpers.ros_io.load_params` passes ``rospy.get_param``)."""
     return {k: typed(prefix + k, get_param(prefix + k, v), v) for k, v in defaults.items()}

@@ -4,7 +4,7 @@ Quaternions are ``(x, y, z, w)`` (the ROS / tf order), rpy is ROS's ``[roll, pit
 with R = Rz(yaw) Ry(pitch) Rx(roll) (URDF, REP-103), poses are 4x4 numpy arrays, positions in m.
 A quaternion is normalised before use; a zero or non-finite one raises ValueError.
 
-    from rats.transforms import quat_to_matrix, transform_matrix, msg_matrix, yaw_of_quat
+    from ros_helpers.transforms import quat_to_matrix, transform_matrix, msg_matrix, yaw_of_quat
     R = quat_to_matrix((0, 0, s, c))                 # 3x3
     T = transform_matrix((x, y, z), (qx, qy, qz, qw))   # 4x4
     T = msg_matrix(tf_msg.transform)                 # geometry_msgs Transform or Pose -> 4x4

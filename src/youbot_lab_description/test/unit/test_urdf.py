@@ -1,4 +1,4 @@
-"""The generated URDF: arm chain equals rats_ik's geometry file (FK of the URDF loaded in
+"""The generated URDF: arm chain equals the geometry file (FK of the URDF loaded in
 pybullet vs an independent PyKDL chain built from the yaml), names, limits, sensor frames."""
 import math
 import os
@@ -9,7 +9,7 @@ import numpy as np
 import pybullet as pb
 import pytest
 
-from lab_sim import urdf
+from youbot_lab_description import urdf
 
 PyKDL = pytest.importorskip("PyKDL")
 GEO = urdf.load_geometry()

@@ -1,4 +1,4 @@
-"""rats.transforms (the one quaternion / rpy / matrix helper) and rats.params (the one typed
+"""ros_helpers.transforms (the one quaternion / rpy / matrix helper) and ros_helpers.params (the one typed
 ~param loader), without a master."""
 import math
 from types import SimpleNamespace as NS
@@ -6,8 +6,8 @@ from types import SimpleNamespace as NS
 import numpy as np
 import pytest
 
-from rats import transforms as tr
-from rats.params import load_params, typed
+from ros_helpers import transforms as tr
+from ros_helpers.params import load_params, typed
 
 
 def rot_z(a):

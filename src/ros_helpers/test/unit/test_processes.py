@@ -5,7 +5,7 @@ import signal
 import sys
 import time
 
-from rats.testing import start_group, stop_group
+from ros_helpers.processes import start_group, stop_group
 
 # a parent and a child in its group, both ignoring SIGINT; the child writes its pid once it does
 IGNORE_INT = """

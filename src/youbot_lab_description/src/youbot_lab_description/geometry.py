@@ -2,10 +2,10 @@
 
 ``load()`` returns the parsed file after checking that it describes the youBot structure the
 closed-form solver assumes (j1, j5 about +-z; j2..j4 about +-y; links along z; rpy offsets that
-make q = candle the straight-up pose). ``arm_params()`` turns it into the keyword arguments of
-``rats_ik.YoubotArm``; ``velocity_limit()`` and ``gripper_travel()`` are the joint speed limit and the
-finger travel every package takes from it (lab_sim's URDF and driver limits, rats_youbot's
-watchers); ``default()`` is the default file, read and checked once.
+make q = candle the straight-up pose). ``velocity_limit()`` and ``gripper_travel()`` are the joint
+speed limit and the finger travel every package takes from it (the URDF, lab_sim's driver limits,
+rats_ik's solver via ``rats_ik.arm_params``, rats_youbot's watchers); ``default()`` is the default
+file, read and checked once.
 """
 import copy
 import math
@@ -17,10 +17,11 @@ JOINT_NAMES = ["arm_joint_%d" % i for i in range(1, 6)]
 
 
 def default_path():
-    """config/youbot_arm.yaml in rats_ik's share directory (the source package in the devel
-    space, share/rats_ik in the install space), found through rospkg (ROS_PACKAGE_PATH)."""
+    """config/youbot_arm.yaml in this package's share directory (the source package in the devel
+    space, share/youbot_lab_description in the install space), found through rospkg
+    (ROS_PACKAGE_PATH)."""
     import rospkg
-    return os.path.join(rospkg.RosPack().get_path("rats_ik"), "config", "youbot_arm.yaml")
+    return os.path.join(rospkg.RosPack().get_path("youbot_lab_description"), "config", "youbot_arm.yaml")
 
 
 def _vec(value, n, what):
@@ -124,22 +125,3 @@ def gripper_travel(geo=None):
     """(closed, open) m per finger (``gripper.travel``)."""
     lo, hi = (geo or default())["gripper"]["travel"]
     return float(lo), float(hi)
-
-
-def arm_params(geo=None):
-    """Keyword arguments for ``rats_ik.YoubotArm`` from a loaded (or the default) geometry."""
-    geo = geo or load()
-    j = geo["joints"]
-    return {
-        "base_z": float(j[0]["xyz"][2]),
-        "j2_x": float(j[1]["xyz"][0]),
-        "j2_z": float(j[1]["xyz"][2]),
-        "a2": float(j[2]["xyz"][2]),
-        "a3": float(j[3]["xyz"][2]),
-        "d5": float(j[4]["xyz"][2]),
-        "tool_z": float(geo["tool"]["xyz"][2]),
-        "candle": [float(x["candle"]) for x in j],
-        "sign": [float(x["axis"][2 if i in (0, 4) else 1]) for i, x in enumerate(j)],
-        "lower": [float(x["lower"]) for x in j],
-        "upper": [float(x["upper"]) for x in j],
-    }
