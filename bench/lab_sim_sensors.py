@@ -27,7 +27,7 @@ def main(n=10):
     import rospy
     from lab_sim.world import World
     from lab_sim.sensors import camera, noise
-    from lab_sim.sensors.publishers import make_sensors
+    from lab_sim.sensors.ros_io import make_sensors
 
     rows = {}
     for kind in (camera.EGL, camera.TINY):

@@ -6,7 +6,7 @@ tidy-up mid-task and restart it; kill the giver or the receiver during the hando
 coordination and restart it; kill rats_core and restart it (never the master) — each time the
 task must abort with MEMBER_LOST / ABORTED_BY_CORE, both robots be safe within 10 s of when it
 was due (ground truth), no node hang, and the re-triggered task succeed (rats_lab.robustness,
-rats_lab.robustness_lab). Prints every repetition's record and the tally beside the thesis'
+rats_lab.ros_io.robustness). Prints every repetition's record and the tally beside the thesis'
 (30/30 safe; 2 interventions per member scenario, the core: restart everything = 6).
 tests/robustness/ runs one repetition of each in CI.
 
@@ -31,7 +31,7 @@ def main():
     args = ap.parse_args()
     from rats_lab import robustness as R
     from rats_lab import scenario
-    from rats_lab.robustness_lab import RobustnessLab
+    from rats_lab.ros_io.robustness import RobustnessLab
     with open(scenario.task_file()) as f:
         members = R.task_members(f.read())
     rng = random.Random(args.seed)

@@ -105,7 +105,7 @@ class LabGeometry:
     VIEW_DEPTH = (0.9, 3.2)    # m: inside the XTion's usable 0.8-3.5 m
 
     def __init__(self, cfg):
-        from lab_sim.sensors.publishers import pose_from_config   # numpy only, no ROS
+        from lab_sim.sensors.ros_io import pose_from_config   # numpy only, no ROS
         self.room = [float(v) for v in cfg["room"]["size"]]
         t = cfg["table"]
         self.table = ([float(v) for v in t["center"]], [float(v) for v in t["size"]])

@@ -30,7 +30,7 @@ pytestmark = pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning")
 
 @pytest.fixture(scope="module")
 def lab():
-    from rats_lab.robustness_lab import RobustnessLab
+    from rats_lab.ros_io.robustness import RobustnessLab
     lab = RobustnessLab(seed=SEED, real_time_factor=RTF)
     try:
         lab.start()

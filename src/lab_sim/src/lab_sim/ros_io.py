@@ -26,6 +26,7 @@ config/lab_sim.yaml, units there):
   ~log_throttle      s (wall) between two rosout lines about the same refusal (< 0 = lab.yaml's
                      driver.log_throttle, 5)
 """
+import logging
 import math
 import time
 
@@ -45,6 +46,8 @@ from ros_helpers.transforms import matrix_to_quat
 
 from lab_sim.bridge import PARAM_DEFAULTS, Bridge, DriverDead, world_options
 from lab_sim.lamp import Lamp
+from lab_sim.sensors.camera import init_renderer
+from lab_sim.sensors.ros_io import make_sensors
 from lab_sim.srv import InjectFault, InjectFaultResponse, PlaceObject, PlaceObjectResponse, Reset, ResetResponse
 from lab_sim.world import ROBOTS, World
 
@@ -58,6 +61,22 @@ def _log(level, text):
 def _yaw_quat(yaw):
     return 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)
 
+
+
+class RosconsoleHandler(logging.Handler):
+    """Forwards the ROS-free modules' ``logging`` records (the "lab_sim" logger) to rosconsole."""
+
+    def emit(self, record):
+        log = rospy.logerr if record.levelno >= logging.ERROR else (
+            rospy.logwarn if record.levelno >= logging.WARNING else rospy.loginfo)
+        log("%s", self.format(record))
+
+
+def forward_logging_to_rosconsole(name="lab_sim"):
+    logger = logging.getLogger(name)
+    if not any(isinstance(h, RosconsoleHandler) for h in logger.handlers):
+        logger.addHandler(RosconsoleHandler())
+    logger.setLevel(logging.INFO)
 
 class RosBridge:
     def __init__(self):
@@ -128,20 +147,11 @@ class RosBridge:
     # -- sensors (lab_sim.sensors, the other half of the package) ----------------------------
     def _init_renderer(self, client):
         try:
-            from lab_sim.sensors.camera import init_renderer
-        except ImportError:
-            return
-        try:
             init_renderer(client)
         except Exception as e:  # noqa: BLE001 - fall back to pybullet's default renderer
             rospy.logwarn("lab_sim: renderer plugin not loaded: %s", e)
 
     def _make_sensors(self):
-        try:
-            from lab_sim.sensors.publishers import make_sensors
-        except ImportError as e:
-            rospy.logwarn("lab_sim: no sensors available (%s)", e)
-            return []
         noise_cfg = dict(self.world.config.get("noise", {}))
         noise_cfg["enabled"] = self.world.noise_enabled
         try:
@@ -304,6 +314,7 @@ class RosBridge:
 
 def main():
     rospy.init_node("lab_sim")
+    forward_logging_to_rosconsole()
     try:
         node = RosBridge()
     except Exception as e:  # noqa: BLE001 - say why the simulator cannot start, then exit

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from lab_sim.sensors import camera
-from lab_sim.sensors.publishers import make_sensors
+from lab_sim.sensors.ros_io import make_sensors
 from lab_sim.sensors import testing as st
 from ros_helpers import clouds
 

@@ -1,7 +1,7 @@
 """The thesis' robustness protocol (thesis 7.4, SPEC §9, issue 12 item 1), without ROS: the three
 scenarios, what counts as a safe robot, and the tally beside the thesis' figures.
 
-The ROS side (the lab, the kills, the restarts, ground truth) is :mod:`rats_lab.robustness_lab`;
+The ROS side (the lab, the kills, the restarts, ground truth) is :mod:`rats_lab.ros_io.robustness`;
 ``tests/robustness/`` runs one repetition of each scenario, ``bench/robustness.py --reps N`` N.
 
 Scenarios (one repetition each):

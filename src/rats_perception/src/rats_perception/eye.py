@@ -113,22 +113,12 @@ class FindObjNear(Action):
 
 
 class Eye(Member):
-    def __init__(self, io=None, config=None, member_id="eye", ros=False):
+    def __init__(self, io=None, config=None, member_id="eye"):
         self.config = dict(DEFAULTS, **(config or {}))
         self._io = io
-        self._ros = ros
         super().__init__(member_id, actions=[FindObjNear(self)])
-
-    def on_start(self):
-        """Node start (after init_node): ~params and the camera io, so tf is listening before
-        the first goal (and, with keep_subscribed, the receiver is running)."""
-        if self._ros:
-            from rats_perception.ros_io import load_params
-            self.config.update(load_params(DEFAULTS))
-            self.get_io()
 
     def get_io(self):
         if self._io is None:
-            from rats_perception.ros_io import RosCameraIO
-            self._io = RosCameraIO(self.config["cloud_topic"], bool(self.config["keep_subscribed"]))
+            raise RatsError(ErrorCode.HARDWARE, "eye: no camera connected (io not set)")
         return self._io

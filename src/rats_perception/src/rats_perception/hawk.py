@@ -120,13 +120,12 @@ class Hawk(Member):
     ``correction``: a :mod:`~rats_perception.hawk_correction` model (default: the calibration
     file's data fitted with ``config["correction"]``)."""
 
-    def __init__(self, io=None, config=None, correction=None, member_id="hawk", ros=False):
+    def __init__(self, io=None, config=None, correction=None, member_id="hawk", load_calibration=True):
         self.config = dict(DEFAULTS, **(config or {}))
         self._io = io
-        self._ros = ros  # node: read ~params and the calibration in on_start (after init_node)
         self.correction = correction if correction is not None else hc.NoCorrection()
         super().__init__(member_id, actions=[FindObj(self)])
-        if correction is None and not ros:
+        if correction is None and load_calibration:
             self.load_calibration()
 
     def load_calibration(self, log=None, warn=None):
@@ -144,22 +143,7 @@ class Hawk(Member):
         except (OSError, ValueError) as e:
             (warn or log or (lambda m: None))("hawk: no usable calibration (%s): positions are uncorrected" % e)
 
-    def on_start(self):
-        """Node start (after init_node): ~params, the calibration, and the camera io, so tf is
-        listening before the first goal."""
-        if self._ros:
-            self.config.update(load_params())
-            self.load_calibration(self.log.info, self.log.warn)
-            self.get_io()
-
     def get_io(self):
         if self._io is None:
-            from rats_perception.ros_io import RosCameraIO
-            self._io = RosCameraIO(self.config["cloud_topic"])
+            raise RatsError(ErrorCode.HARDWARE, "hawk: no camera connected (io not set)")
         return self._io
-
-
-def load_params(prefix="~"):
-    """DEFAULTS overridden by the node's private params."""
-    from rats_perception.ros_io import load_params as load
-    return load(DEFAULTS, prefix)

@@ -5,17 +5,22 @@
 * :class:`TfLookup` — ``rats.ros_io.TfLookup``: ``lookup(target, source, stamp_s, timeout)`` → 4x4
   or RatsError(PRECONDITION).
 * :class:`RosCameraIO` — both, as the ``io`` object the Hawk and Eye members take.
-* :func:`load_params` — ``ros_helpers.params.load_params``: a member's DEFAULTS overridden by its node's
-  private params, typed as the defaults.
+* :class:`RosHawk`, :class:`RosEye` — the members as their nodes run them: on start (after
+  ``init_node``) their DEFAULTS overridden by the node's private params, the camera io, and
+  Hawk's calibration.
 
 Every wait is bounded by wall-clock time, so a dead simulator cannot hang an action.
 """
 import threading
 
-from rats.ros_io import TfLookup, load_params  # noqa: F401  (the shared tf lookup and ~param loader)
+from ros_helpers.ros_io import load_params
+
+from rats.ros_io import TfLookup
 
 import rats_perception as rp
 from rats_perception.common import CloudSlot
+from rats_perception.eye import Eye
+from rats_perception.hawk import Hawk
 
 
 class CloudSource:
@@ -98,3 +103,27 @@ class RosCameraIO:
 
     def lookup(self, target, source, stamp, timeout):
         return self.tf.lookup(target, source, stamp, timeout)
+
+
+class RosHawk(Hawk):
+    """Hawk as ``nodes/hawk`` runs it (``run_member(RosHawk)``)."""
+
+    def __init__(self):
+        super().__init__(load_calibration=False)
+
+    def on_start(self):
+        """After init_node: ~params, the calibration and the camera io, so tf is listening before
+        the first goal."""
+        self.config.update(load_params(self.config))
+        self.load_calibration(self.log.info, self.log.warn)
+        self._io = RosCameraIO(self.config["cloud_topic"])
+
+
+class RosEye(Eye):
+    """Eye as ``nodes/eye`` runs it (``run_member(RosEye)``)."""
+
+    def on_start(self):
+        """After init_node: ~params and the camera io, so tf is listening before the first goal
+        (and, with keep_subscribed, the receiver is running)."""
+        self.config.update(load_params(self.config))
+        self._io = RosCameraIO(self.config["cloud_topic"], bool(self.config["keep_subscribed"]))

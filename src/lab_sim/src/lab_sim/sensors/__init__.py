@@ -6,7 +6,7 @@ For the bridge::
     sensors = make_sensors(world, noise_cfg, rng)   # after rospy.init_node
     for s in sensors: s.maybe_publish(sim_time)     # every loop iteration (s, float)
 
-(``make_sensors``, ``CloudSensor`` and ``ScanSensor`` are in ``lab_sim.sensors.publishers``.)
+(``make_sensors``, ``CloudSensor`` and ``ScanSensor`` are in ``lab_sim.sensors.ros_io``.)
 
 Topics (each at its own sim-time rate from lab.yaml, rendered only while subscribed):
 ``/hawk/depth_registered/points`` (frame ``hawk_rgb_optical_frame``) and

@@ -56,24 +56,10 @@ _renderers = {}
 
 
 def _warn(msg):
-    try:
-        import rospy
-        if rospy.core.is_initialized():
-            rospy.logwarn(msg)
-            return
-    except ImportError:  # pragma: no cover - rospy is always there in this workspace
-        pass
-    _LOG.warning(msg)
+    _LOG.warning(msg)   # lab_sim's ROS side forwards the "lab_sim" logger to rosconsole
 
 
 def _info(msg):
-    try:
-        import rospy
-        if rospy.core.is_initialized():
-            rospy.loginfo(msg)
-            return
-    except ImportError:  # pragma: no cover
-        pass
     _LOG.info(msg)
 
 

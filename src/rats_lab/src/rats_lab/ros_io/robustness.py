@@ -32,7 +32,10 @@ import numpy as np
 from rats_msgs.error_codes import ErrorCode
 from ros_helpers.processes import free_port, stop_group
 
+from lab_sim.world import load_config
+
 from rats_lab import robustness as R
+from rats_lab import scenario
 
 ARMS = ("rose", "dummy")
 ARM_JOINTS = ["arm_joint_%d" % i for i in range(1, 6)]
@@ -319,8 +322,6 @@ class RobustnessLab:
         memory, then tasks/tidy_up.yaml through rats_core), in a thread; returns its box. ``variant``:
         the handover's (written to memory ``scenario/variant``; None: what the memory or the task
         file says)."""
-        from lab_sim.world import load_config
-        from rats_lab import scenario
         box = {"done": threading.Event()}
 
         def run():
@@ -430,7 +431,6 @@ class RobustnessLab:
     def holding(self, robot, q):
         """Ground truth: the object within HOLD_DIST of ``robot``'s tool point and off the floor."""
         import rats_ik
-        from lab_sim.world import load_config
         obj = self.watch.object_xyz()
         if obj is None or obj[2] < 0.05:
             return False

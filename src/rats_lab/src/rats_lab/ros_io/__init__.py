@@ -22,6 +22,7 @@ from rats.ros_io import TfLookup
 from ros_helpers.transforms import msg_matrix as pose_matrix  # 4x4 of a geometry_msgs/Pose
 from ros_helpers.transforms import yaw_of_quat
 from rats_perception import calibration, hawk, hawk_correction
+from rats_perception import ros_io as perception_ros_io
 
 from rats_lab import scenario
 from rats_lab.markers import MARKER_DEFAULTS, light_marker
@@ -187,7 +188,8 @@ def calibrate_hawk(spots=None, n_clouds=3, settle=0.5, output=None, log=print, *
 
     cfg = load_params(hawk.DEFAULTS)
     cfg["correction"] = "none"
-    member = hawk.Hawk(config=cfg, correction=hawk_correction.NoCorrection())
+    member = hawk.Hawk(io=perception_ros_io.RosCameraIO(cfg["cloud_topic"]), config=cfg,
+                       correction=hawk_correction.NoCorrection())
     lab_cfg = rospy.get_param("~lab_config", "")
     if lab_cfg:
         with open(lab_cfg) as f:

@@ -1,4 +1,4 @@
-"""The bridge-side sensor objects: each publishes at its own sim-time rate, only when subscribed.
+"""The ROS side of lab_sim's sensors: each sensor object publishes at its own sim-time rate, only when subscribed.
 
 ``make_sensors(world, noise_cfg, rng)`` builds them from ``world.config`` (lab.yaml); the bridge
 calls ``maybe_publish(sim_time)`` on each one every loop iteration.
