@@ -49,8 +49,8 @@ MAY_USE = {
     "rats_perception": ["rats", "rats_msgs", "ros_helpers"],
     "rats_youbot": ["rats", "rats_msgs", "brics_actuator", "ros_helpers", "youbot_lab_description", "rats_ik",
                     "rats_perception"],
-    "rats_lab": ["rats", "rats_msgs", "ros_helpers", "youbot_lab_description", "rats_ik", "lab_sim",
-                 "rats_perception", "rats_youbot"],
+    "rats_lab": ["rats_msgs", "brics_actuator", "control_msgs", "ros_helpers", "youbot_lab_description", "rats_ik",
+                 "lab_sim", "rats", "rats_perception", "rats_youbot"],   # every package below
 }
 
 # the simulator stands in for the hardware: the members' lab rostests run against it

@@ -15,8 +15,13 @@ spec = importlib.util.spec_from_file_location("run_tests", os.path.join(ROOT, "t
 run_tests = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(run_tests)
 
-pytestmark = pytest.mark.skipif(not os.path.exists(os.path.join(BUILD, "Makefile")),
-                                reason="build/ is not configured (make build first)")
+
+
+@pytest.fixture(autouse=True, scope="module")
+def configured_build():
+    """``make test`` builds first; run alone on a tree that was never built, the tests fail with
+    this message instead of passing unseen."""
+    assert os.path.exists(os.path.join(BUILD, "Makefile")), "build/ is not configured: run `make build` first"
 
 
 def registered_targets():

@@ -173,7 +173,7 @@ class StepClock:
 
 # ---- the run -------------------------------------------------------------------------------------
 def run(lab_config, client, memory, ground_truth=None, members=MEMBERS, timeout=600.0, log=print,
-        eye_truth=None, variant=None, object_truth=None, paths=None, sim_time=None, clock=time.monotonic):
+        variant=None, object_truth=None, paths=None, sim_time=None, clock=time.monotonic):
     """Run the tidy-up; returns the report dict: ``ok``, ``steps`` (rows), ``metrics``, ``plot``.
 
     ``client``: a rats.client.RatsClient; ``memory``: rats.member_runtime.CoreMemory;
@@ -181,8 +181,7 @@ def run(lab_config, client, memory, ground_truth=None, members=MEMBERS, timeout=
     ``object_truth``: optional callable → its true (x, y, z, yaw) (report only; the final error);
     ``variant``: give | take | rendezvous written to ``scenario/variant`` (None: the task file's);
     ``paths``: optional callable → {"rose_true": [[t, x, y]...], "rose_estimate": [...]} for the
-    picture; ``sim_time``: optional callable → sim seconds; ``eye_truth`` is accepted for
-    compatibility (the Eye now measures inside Rose's pickup) and ignored."""
+    picture; ``sim_time``: optional callable → sim seconds."""
     if variant is not None and variant not in VARIANTS:
         raise ValueError("variant must be one of %s, not %r" % (", ".join(VARIANTS), variant))
     report = {"ok": False, "steps": [], "metrics": None, "plot": {}}

@@ -7,7 +7,9 @@ def test_each_light_state_has_its_colour():
     for state, rgba in LIGHT_COLOURS.items():
         m = light_marker(" %s\n" % state.upper(), "dummy/arm_link_0", [0, 0, 0.7], 0.08)
         assert m["rgba"] == rgba and m["known"] and m["text"] == state
-    assert LIGHT_COLOURS["red"] != LIGHT_COLOURS["green"] != LIGHT_COLOURS["yellow"]
+    colours = [tuple(LIGHT_COLOURS[c]) for c in ("red", "yellow", "green")]
+    assert len(set(colours)) == 3, colours   # three lights, three distinct colours
+    assert UNKNOWN_COLOUR not in colours
 
 
 def test_unknown_or_missing_state_is_grey():
