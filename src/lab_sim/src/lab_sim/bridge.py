@@ -21,7 +21,8 @@ import threading
 
 from lab_sim import base as base_model
 from lab_sim import commands
-from lab_sim.world import FINGERS, ROBOTS, load_config
+from lab_sim.arm import FINGERS
+from lab_sim.world import ROBOTS, load_config
 
 SERVICE_WAIT_S = 10.0  # wall-clock bound for a service waiting on the physics loop
 # youbot_driver_ros_interface publishes the four wheels and four virtual caster joints

@@ -1,8 +1,7 @@
 """The pybullet lab (no ROS): room, walls with window recesses, Dummy's table, both youBots, the
-object and distractors, built from config/lab.yaml; arm/gripper joint control with hard joint
-stops, the contact-gated grasp assist (both fingers stalled on opposite side faces), faults for
-tests (a stuck joint), and Rose's kinematic base with its noise model. A mounted arm never
-collides with its mount. The bridge (lab_sim.bridge) owns one World and steps it; sensors
+object and distractors, built from config/lab.yaml; each robot's arm and gripper is a
+:class:`lab_sim.arm.Arm`, Rose's kinematic base steps with lab_sim.base's noise model. A mounted
+arm never collides with its mount. The bridge (lab_sim.bridge) owns one World and steps it; sensors
 (lab_sim.sensors) read poses from it.
 
 Contract used by the sensors: attributes ``client``, ``config``, ``sim_time``; ``body(name)``,
@@ -21,20 +20,19 @@ import yaml
 # Poses leave the physics as 4x4 matrices and yaws enter it as quaternions through rats.transforms
 # (the workspace's one quaternion/matrix helper); pybullet's own pose algebra on its (position,
 # quaternion) pairs - invertTransform, multiplyTransforms, getMatrixFromQuaternion of a link state
-# in the grasp assist's per-step check - stays pybullet's: the simulator's business, no copy.
+# in lab_sim.arm's grasp assist - stays pybullet's: the simulator's business, no copy.
 from rats.transforms import rpy_to_matrix, transform_matrix, yaw_quat
 
 from lab_sim import base as base_model
 from lab_sim import urdf as urdf_gen
+from lab_sim.arm import Arm
 
 ROBOTS = ("dummy", "rose")
-FINGERS = ("gripper_finger_joint_l", "gripper_finger_joint_r")
 # A mounted arm never collides with its mount (SPEC §10): arm_link_0 stands on the mounting surface
 # and arm_link_1 turns on it (its tilted collision cylinder reaches ~12 mm below the surface), so
 # their pairs with the mount are disabled; the links above them still hit the mount like any body.
 MOUNT_LINKS = ("arm_link_0", "arm_link_1")
 MOUNTS = {"dummy": "table"}   # Rose's arm is part of Rose's own body (no self-collision in pybullet)
-LIMIT_SLACK = 1e-6            # rad or m a joint may sit beyond a limit before the sim puts it back
 
 
 def default_config_path():
@@ -45,239 +43,6 @@ def default_config_path():
 def load_config(path=None):
     with open(path or default_config_path()) as f:
         return yaml.safe_load(f)
-
-
-
-
-class Arm:
-    """Joint control of one youBot arm + gripper in pybullet. Setpoints move towards the target at
-    <= the joint velocity limit (the driver's joint controllers), position motors follow them."""
-
-    def __init__(self, world, robot, body, geometry, cfg):
-        self.world, self.robot, self.body = world, robot, body
-        self.client = world.client
-        self.names = [j["name"] for j in geometry["joints"]]
-        self.limits = {j["name"]: (float(j["lower"]), float(j["upper"])) for j in geometry["joints"]}
-        travel = geometry["gripper"]["travel"]
-        for f in FINGERS:
-            self.limits[f] = (float(travel[0]), float(travel[1]))
-        self.vmax = float(geometry["velocity_limit"])
-        self.index = {}
-        for i in range(pb.getNumJoints(body, physicsClientId=self.client)):
-            info = pb.getJointInfo(body, i, physicsClientId=self.client)
-            self.index[info[1].decode()] = i
-        self.jidx = [self.index[n] for n in self.names]
-        self.fidx = [self.index[f] for f in FINGERS]
-        self.palm = self.index[self.names[-1]]  # arm_link_5 (child link of arm_joint_5)
-        acfg, gcfg = cfg.get("arm", {}), cfg.get("gripper", {})
-        self.force = float(acfg.get("holding_force", 30.0))
-        self.kp = float(acfg.get("position_gain", 0.3))
-        self.off_friction = float(acfg.get("off_friction", 0.05))
-        self.finger_force = float(gcfg.get("finger_force", 10.0))
-        self.finger_speed = float(gcfg.get("finger_speed", 0.02))
-        self.assist = bool(gcfg.get("assist", True))
-        self.assist_force = float(gcfg.get("assist_max_force", 20.0))
-        self.side_cos = math.cos(math.radians(float(gcfg.get("assist_side_deg", 25.0))))
-        self.assist_min_force = float(gcfg.get("assist_min_force", 0.5))
-        self.assist_stall_s = float(gcfg.get("assist_stall_s", 0.05))
-        self._grip_steps = 0
-        self.finger_friction = float(gcfg.get("friction", 1.0))
-        for i in self.fidx:
-            pb.changeDynamics(body, i, lateralFriction=self.finger_friction, physicsClientId=self.client)
-        self.motors_on = True
-        self.setpoint = np.zeros(5)
-        self.target = np.zeros(5)
-        self.velocity = np.zeros(5)
-        self.mode = ["position"] * 5
-        self.finger_target = np.zeros(2)
-        self.constraint = None
-        self._no_contact_steps = 0
-        self.stuck = {}     # name -> position: joints that follow no command (fault injection)
-
-    # -- state -------------------------------------------------------------------------------
-    def reset(self, q, fingers=(0.0, 0.0)):
-        self.release()
-        q = np.asarray(q, float)
-        for k, i in enumerate(self.jidx):
-            pb.resetJointState(self.body, i, q[k], 0.0, physicsClientId=self.client)
-        for k, i in enumerate(self.fidx):
-            pb.resetJointState(self.body, i, fingers[k], 0.0, physicsClientId=self.client)
-        self.setpoint, self.target = q.copy(), q.copy()
-        self.velocity = np.zeros(5)
-        self.mode = ["position"] * 5
-        self.finger_target = np.asarray(fingers, float)
-        self.motors_on = True
-        self.stuck = {}
-
-    def enforce_limits(self):
-        """Hard stops: a joint pushed beyond its limits (by contacts, external forces) is put back
-        onto the limit with zero velocity - pybullet's soft joint limits alone let a finger run
-        away under large contact forces."""
-        c = self.client
-        idx = self.jidx + self.fidx
-        names = self.names + list(FINGERS)
-        for k, s in enumerate(pb.getJointStates(self.body, idx, physicsClientId=c)):
-            lo, hi = self.limits[names[k]]
-            if s[0] < lo - LIMIT_SLACK or s[0] > hi + LIMIT_SLACK:
-                pb.resetJointState(self.body, idx[k], min(hi, max(lo, s[0])), 0.0, physicsClientId=c)
-
-    def joint_positions(self):
-        states = pb.getJointStates(self.body, self.jidx + self.fidx, physicsClientId=self.client)
-        return [s[0] for s in states], [s[1] for s in states], [s[3] for s in states]
-
-    # -- commands (already checked by lab_sim.commands) ------------------------------------
-    def command_positions(self, values):
-        """Joint/finger setpoints {name: value}. Like the real driver, an arm position command
-        drives the joints again after switchOffMotors (setData switches the controller mode)."""
-        if any(name not in FINGERS for name in values):
-            self.set_motors(True)
-        for name, v in values.items():
-            if name in FINGERS:
-                self.finger_target[FINGERS.index(name)] = v
-            else:
-                k = self.names.index(name)
-                self.mode[k] = "position"
-                self.target[k] = v
-
-    def command_velocities(self, values):
-        if values:
-            self.set_motors(True)
-        for name, v in values.items():
-            k = self.names.index(name)
-            self.mode[k] = "velocity"
-            self.velocity[k] = v
-
-    def set_motors(self, on):
-        """Off: the joints are released (current 0: the arm sags). On: hold where the arm is."""
-        if on and not self.motors_on:
-            q, _, _ = self.joint_positions()
-            self.setpoint = np.asarray(q[:5], float)
-            self.target = self.setpoint.copy()
-            self.mode = ["position"] * 5
-        self.motors_on = bool(on)
-
-    # -- faults (lab_sim/inject_fault, for tests) --------------------------------------------
-    def stick(self, name):
-        """Joint or finger `name` stops where it is and follows no command until clear_faults()."""
-        if name not in self.limits:
-            raise KeyError("no joint %r (have %s)" % (name, ", ".join(self.names + list(FINGERS))))
-        q, _, _ = self.joint_positions()
-        self.stuck[name] = float(q[(self.names + list(FINGERS)).index(name)])
-
-    def clear_faults(self):
-        self.stuck = {}
-
-    # -- per physics step --------------------------------------------------------------------
-    def step(self, dt):
-        c = self.client
-        if self.motors_on:
-            vel = [0.0] * 5
-            step = self.vmax * dt
-            sp = self.setpoint
-            for k in range(5):
-                lo, hi = self.limits[self.names[k]]
-                s = float(sp[k])
-                if self.names[k] in self.stuck:
-                    d = self.stuck[self.names[k]] - s
-                elif self.mode[k] == "position":
-                    d = min(step, max(-step, float(self.target[k]) - s))
-                else:
-                    d = float(self.velocity[k]) * dt
-                new = min(hi, max(lo, s + d))
-                vel[k] = (new - s) / dt
-                sp[k] = new
-            pb.setJointMotorControlArray(self.body, self.jidx, pb.POSITION_CONTROL,
-                                         targetPositions=sp.tolist(), targetVelocities=vel,
-                                         forces=[self.force] * 5, positionGains=[self.kp] * 5,
-                                         velocityGains=[1.0] * 5, physicsClientId=c)
-        else:
-            pb.setJointMotorControlArray(self.body, self.jidx, pb.VELOCITY_CONTROL,
-                                         targetVelocities=[0.0] * 5, forces=[self.off_friction] * 5,
-                                         physicsClientId=c)
-        for k, i in enumerate(self.fidx):
-            pb.setJointMotorControl2(self.body, i, pb.POSITION_CONTROL,
-                                     targetPosition=float(self.stuck.get(FINGERS[k], self.finger_target[k])),
-                                     maxVelocity=self.finger_speed, force=self.finger_force,
-                                     positionGain=0.5, physicsClientId=c)
-
-    # -- grasp assist ------------------------------------------------------------------------
-    def finger_contacts(self, obj):
-        c = self.client
-        return [len(pb.getContactPoints(self.body, obj, i, -1, physicsClientId=c)) > 0 for i in self.fidx]
-
-    def opening(self):
-        pos = [s[0] for s in pb.getJointStates(self.body, self.fidx, physicsClientId=self.client)]
-        return any(self.finger_target[k] > pos[k] + 0.0005 for k in range(2))
-
-    def side_grip(self, obj):
-        """True when both fingers press on opposite side faces of the object: each finger's
-        (force-weighted) contact normal lies within ``assist_side_deg`` of the finger's own
-        travel axis and of one of the object's side-face normals (±x, ±y of the object, never
-        its top or bottom), so a fingertip on the top face or on an edge does not count."""
-        c = self.client
-        _, oq = pb.getBasePositionAndOrientation(obj, physicsClientId=c)
-        rot_obj = np.array(pb.getMatrixFromQuaternion(oq)).reshape(3, 3)
-        ls = pb.getLinkState(self.body, self.palm, computeForwardKinematics=True, physicsClientId=c)
-        travel = np.array(pb.getMatrixFromQuaternion(ls[1])).reshape(3, 3)[:, 1]   # tool y: l opens along +y
-        for k, i in enumerate(self.fidx):
-            pts = pb.getContactPoints(self.body, obj, i, -1, physicsClientId=c)
-            force = sum(p[9] for p in pts)
-            if force < self.assist_min_force:
-                return False
-            n = sum(p[9] * np.asarray(p[7]) for p in pts)       # on the object, towards the finger
-            n = n / max(np.linalg.norm(n), 1e-12)
-            if float(n @ travel) * (1.0 if k == 0 else -1.0) < self.side_cos:
-                return False
-            local = rot_obj.T @ n
-            if abs(local[2]) > math.sqrt(1.0 - self.side_cos ** 2) or max(abs(local[0]), abs(local[1])) < self.side_cos:
-                return False
-        return True
-
-    def stalled_closing(self):
-        """Both fingers held short of a closing target and (nearly) still: stalled on something."""
-        states = pb.getJointStates(self.body, self.fidx, physicsClientId=self.client)
-        return all(self.finger_target[k] < s[0] - 0.0003 and abs(s[1]) < 0.1 * self.finger_speed
-                   for k, s in enumerate(states))
-
-    def update_assist(self, obj):
-        """The contact-gated grasp assist: a fixed constraint palm→object engages only once both
-        fingers are stalled on opposite side faces of the object (``side_grip``,
-        ``stalled_closing``) for ``assist_stall_s``; without it friction alone holds (a fingertip
-        on top or an edge lifts nothing, a jerk can shake the object loose). It is released as
-        soon as a finger opens or a finger has lost contact for 0.1 s."""
-        if not self.assist:
-            return
-        if self.constraint is None and not pb.getContactPoints(self.body, obj, physicsClientId=self.client):
-            self._grip_steps = 0
-            return  # cheap early out: the robot does not touch the object at all
-        both = all(self.finger_contacts(obj))
-        if self.constraint is None:
-            gripping = both and not self.opening() and self.stalled_closing() and self.side_grip(obj)
-            self._grip_steps = self._grip_steps + 1 if gripping else 0
-            if self._grip_steps * self.world.dt >= self.assist_stall_s:
-                c = self.client
-                ls = pb.getLinkState(self.body, self.palm, computeForwardKinematics=True, physicsClientId=c)
-                op, oq = pb.getBasePositionAndOrientation(obj, physicsClientId=c)
-                inv_p, inv_q = pb.invertTransform(ls[0], ls[1])
-                rel_p, rel_q = pb.multiplyTransforms(inv_p, inv_q, op, oq)
-                self.constraint = pb.createConstraint(self.body, self.palm, obj, -1, pb.JOINT_FIXED,
-                                                      [0, 0, 0], rel_p, [0, 0, 0], rel_q, [0, 0, 0, 1],
-                                                      physicsClientId=c)
-                pb.changeConstraint(self.constraint, maxForce=self.assist_force, physicsClientId=c)
-                self._no_contact_steps = 0
-            return
-        if self.opening():
-            self.release()
-            return
-        self._no_contact_steps = 0 if both else self._no_contact_steps + 1
-        if self._no_contact_steps > 25:
-            self.release()
-
-    def release(self):
-        self._grip_steps = 0
-        if self.constraint is not None:
-            pb.removeConstraint(self.constraint, physicsClientId=self.client)
-            self.constraint = None
 
 
 class World:

@@ -1,5 +1,5 @@
 """lab_sim.bridge without ROS and without pybullet: the driver's command rules, faults and the
-node's parameters, on a fake World (the physics is test_world's and the rostests' business)."""
+node's parameters, on a fake World (the physics is test_world's, test_arm_sim's and the rostests' business)."""
 import copy
 import json
 import math
