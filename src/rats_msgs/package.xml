@@ -19,5 +19,6 @@
   <exec_depend>python3-jsonschema</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>brics_actuator</test_depend>
+  <test_depend>control_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>
