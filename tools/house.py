@@ -55,7 +55,7 @@ MAY_USE = {
 
 # the simulator stands in for the hardware: the members' lab rostests run against it
 TESTS_MAY_ALSO_USE = {
-    "rats_msgs": ["brics_actuator"],
+    "rats_msgs": ["brics_actuator", "control_msgs"],   # the wire-identity (md5) tests of the message-only copies
     "rats_perception": ["lab_sim"],
     "rats_youbot": ["lab_sim"],
 }
