@@ -61,13 +61,13 @@ inline KDL::Frame toFrame(const double* d, const char* what, py::ssize_t index =
         s += d[4 * k + i] * d[4 * k + j];
       worst = std::max(worst, std::fabs(s - (i == j ? 1.0 : 0.0)));
     }
-  const double det = d[0] * (d[5] * d[10] - d[6] * d[9]) - d[1] * (d[4] * d[10] - d[6] * d[8]) +
-                     d[2] * (d[4] * d[9] - d[5] * d[8]);
+  const double det =
+      d[0] * (d[5] * d[10] - d[6] * d[9]) - d[1] * (d[4] * d[10] - d[6] * d[8]) + d[2] * (d[4] * d[9] - d[5] * d[8]);
   if (worst > kOrthoTol || det < 0.0)
   {
     std::ostringstream s;
-    s << argName(what, index) << ": the rotation part is not orthonormal (max |R^T R - I| = " << worst << ", det = " << det
-      << "; tolerance " << kOrthoTol << ")";
+    s << argName(what, index) << ": the rotation part is not orthonormal (max |R^T R - I| = " << worst
+      << ", det = " << det << "; tolerance " << kOrthoTol << ")";
     throw py::value_error(s.str());
   }
   return KDL::Frame(KDL::Rotation(d[0], d[1], d[2], d[4], d[5], d[6], d[8], d[9], d[10]),

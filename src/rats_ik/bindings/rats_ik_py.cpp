@@ -40,7 +40,14 @@ PYBIND11_MODULE(_core, m)
       .def_readwrite("upper", &rats_ik::ArmParams::upper)
       .def_readwrite("limit_tolerance", &rats_ik::ArmParams::limit_tolerance)
       .def("validate", [](const rats_ik::ArmParams& p) {
-        try { p.validate(); } catch (const std::invalid_argument& e) { throw py::value_error(e.what()); }
+        try
+        {
+          p.validate();
+        }
+        catch (const std::invalid_argument& e)
+        {
+          throw py::value_error(e.what());
+        }
       });
 
   // the names come from the core, so Python and C++ cannot disagree on the order
@@ -57,148 +64,179 @@ PYBIND11_MODULE(_core, m)
 
   py::class_<YoubotKinematics>(m, "Kinematics")
       .def(py::init([](const rats_ik::ArmParams& p) {
-             try { return YoubotKinematics(p); }
-             catch (const std::invalid_argument& e) { throw py::value_error(e.what()); }
+             try
+             {
+               return YoubotKinematics(p);
+             }
+             catch (const std::invalid_argument& e)
+             {
+               throw py::value_error(e.what());
+             }
            }),
            py::arg("params") = rats_ik::ArmParams())
       .def_property_readonly("params", &YoubotKinematics::params)
-      .def("fk", [](const YoubotKinematics& k, const py::object& q) { return frameOut(k.fk(jointsArg(q, "q"))); },
-           py::arg("q"))
-      .def("fk_batch",
-           [](const YoubotKinematics& k, const py::object& obj) {
-             Array a = Array::ensure(obj);
-             if (!a || a.ndim() != 2 || a.shape(1) != kNumJoints)
-               throw py::value_error("q must have shape (N, 5), got " + (a ? shapeOf(a) : std::string("no array")));
-             const py::ssize_t n = a.shape(0);
-             Array out({ n, py::ssize_t(4), py::ssize_t(4) });
-             JointVector q;
-             for (py::ssize_t i = 0; i < n; ++i)
-             {
-               jointsFrom(a.data() + kNumJoints * i, &q, "q", i);
-               frameOut(k.fk(q), out.mutable_data() + 16 * i);
-             }
-             return out;
-           },
-           py::arg("q"))
-      .def("ik",
-           [](const YoubotKinematics& k, const py::object& T, int config, const py::object& q_current) {
-             const KDL::Frame f = frameArg(T, "pose");
-             auto cur = optionalJoints(q_current, "q_current");
-             JointVector q;
-             const Status s = k.ik(f, configArg(config), &q, cur.get());
-             return py::make_tuple(static_cast<int>(s), s == Status::Ok ? py::object(jointsOut(q)) : py::object(py::none()));
-           },
-           py::arg("pose"), py::arg("config"), py::arg("q_current") = py::none())
-      .def("ik_all",
-           [](const YoubotKinematics& k, const py::object& T, const py::object& q_current) {
-             const KDL::Frame f = frameArg(T, "pose");
-             auto cur = optionalJoints(q_current, "q_current");
-             std::array<rats_ik::IkSolution, kNumConfigs> sols;
-             k.ikAll(f, &sols, cur.get());
-             py::list out;
-             for (const auto& s : sols)
-               out.append(py::make_tuple(static_cast<int>(s.status),
-                                         s.status == Status::Ok ? py::object(jointsOut(s.q)) : py::object(py::none())));
-             return out;
-           },
-           py::arg("pose"), py::arg("q_current") = py::none())
-      .def("ik_batch",
-           [](const YoubotKinematics& k, const py::object& Ts, int config) {
-             const auto frames = framesArg(Ts, "poses");
-             const Config c = configArg(config);
-             const py::ssize_t n = frames.size();
-             Array q({ n, py::ssize_t(kNumJoints) });
-             py::array_t<int> status(n);
-             double* qd = q.mutable_data();
-             int* sd = status.mutable_data();
-             {
-               py::gil_scoped_release release;
-               JointVector sol;
-               for (py::ssize_t i = 0; i < n; ++i)
-               {
-                 const Status s = k.ik(frames[i], c, &sol);
-                 sd[i] = static_cast<int>(s);
-                 for (int j = 0; j < kNumJoints; ++j)
-                   qd[kNumJoints * i + j] = s == Status::Ok ? sol[j] : std::nan("");
-               }
-             }
-             return py::make_tuple(q, status);
-           },
-           py::arg("poses"), py::arg("config"))
-      .def("ik_all_batch",
-           [](const YoubotKinematics& k, const py::object& Ts) {
-             const auto frames = framesArg(Ts, "poses");
-             const py::ssize_t n = frames.size();
-             Array q({ n, py::ssize_t(kNumConfigs), py::ssize_t(kNumJoints) });
-             py::array_t<int> status({ n, py::ssize_t(kNumConfigs) });
-             double* qd = q.mutable_data();
-             int* sd = status.mutable_data();
-             {
-               py::gil_scoped_release release;
-               std::array<rats_ik::IkSolution, kNumConfigs> sols;
-               for (py::ssize_t i = 0; i < n; ++i)
-               {
-                 k.ikAll(frames[i], &sols);
-                 for (int c = 0; c < kNumConfigs; ++c)
-                 {
-                   sd[kNumConfigs * i + c] = static_cast<int>(sols[c].status);
-                   for (int j = 0; j < kNumJoints; ++j)
-                     qd[(kNumConfigs * i + c) * kNumJoints + j] = sols[c].status == Status::Ok ? sols[c].q[j] : std::nan("");
-                 }
-               }
-             }
-             return py::make_tuple(q, status);
-           },
-           py::arg("poses"))
-      .def("project",
-           [](const YoubotKinematics& k, const py::object& T, const py::object& q_current) {
-             const KDL::Frame f = frameArg(T, "pose");
-             auto cur = optionalJoints(q_current, "q_current");
-             KDL::Frame p;
-             const Status s = k.project(f, &p, cur.get());
-             return py::make_tuple(static_cast<int>(s), s == Status::Ok ? py::object(frameOut(p)) : py::object(py::none()));
-           },
-           py::arg("pose"), py::arg("q_current") = py::none())
-      .def("config_of", [](const YoubotKinematics& k, const py::object& q) { return static_cast<int>(k.configOf(jointsArg(q, "q"))); },
-           py::arg("q"))
-      .def("within_limits",
-           [](const YoubotKinematics& k, const py::object& q, double tol) { return k.withinLimits(jointsArg(q, "q"), tol); },
-           py::arg("q"), py::arg("tolerance") = 0.0)
-      .def("linear_path",
-           [](const YoubotKinematics&, const py::object& a, const py::object& b, double step, double angle_step) {
-             const KDL::Frame f0 = frameArg(a, "T_from"), f1 = frameArg(b, "T_to");
-             std::vector<KDL::Frame> path;
-             try { path = rats_ik::linearPath(f0, f1, step, angle_step); }
-             catch (const std::invalid_argument& e) { throw py::value_error(e.what()); }
-             Array out({ py::ssize_t(path.size()), py::ssize_t(4), py::ssize_t(4) });
-             for (size_t i = 0; i < path.size(); ++i)
-               frameOut(path[i], out.mutable_data() + 16 * i);
-             return out;
-           },
-           py::arg("T_from"), py::arg("T_to"), py::arg("step") = 0.005, py::arg("angle_step") = 0.05)
-      .def("plan",
-           [](const YoubotKinematics& k, const py::object& q_start, const py::object& Ts, bool symmetric_gripper) {
-             const JointVector q0 = jointsArg(q_start, "q_start");
-             const auto frames = framesArg(Ts, "poses");
-             const rats_ik::PlanResult r = rats_ik::plan(k, q0, frames, symmetric_gripper);
-             py::dict d;
-             d["ok"] = r.ok;
-             d["failed_index"] = r.failed_index;
-             d["failed_status"] = static_cast<int>(r.failed_status);
-             d["cost"] = r.cost;
-             Array q({ py::ssize_t(r.q.size()), py::ssize_t(kNumJoints) });
-             for (size_t i = 0; i < r.q.size(); ++i)
-               std::copy(r.q[i].begin(), r.q[i].end(), q.mutable_data() + kNumJoints * i);
-             d["q"] = q;
-             py::list configs;
-             for (Config c : r.configs)
-               configs.append(static_cast<int>(c));
-             d["configs"] = configs;
-             py::list flipped;
-             for (bool f : r.flipped)
-               flipped.append(f);
-             d["flipped"] = flipped;
-             return d;
-           },
-           py::arg("q_start"), py::arg("poses"), py::arg("symmetric_gripper") = false);
+      .def(
+          "fk", [](const YoubotKinematics& k, const py::object& q) { return frameOut(k.fk(jointsArg(q, "q"))); },
+          py::arg("q"))
+      .def(
+          "fk_batch",
+          [](const YoubotKinematics& k, const py::object& obj) {
+            Array a = Array::ensure(obj);
+            if (!a || a.ndim() != 2 || a.shape(1) != kNumJoints)
+              throw py::value_error("q must have shape (N, 5), got " + (a ? shapeOf(a) : std::string("no array")));
+            const py::ssize_t n = a.shape(0);
+            Array out({ n, py::ssize_t(4), py::ssize_t(4) });
+            JointVector q;
+            for (py::ssize_t i = 0; i < n; ++i)
+            {
+              jointsFrom(a.data() + kNumJoints * i, &q, "q", i);
+              frameOut(k.fk(q), out.mutable_data() + 16 * i);
+            }
+            return out;
+          },
+          py::arg("q"))
+      .def(
+          "ik",
+          [](const YoubotKinematics& k, const py::object& T, int config, const py::object& q_current) {
+            const KDL::Frame f = frameArg(T, "pose");
+            auto cur = optionalJoints(q_current, "q_current");
+            JointVector q;
+            const Status s = k.ik(f, configArg(config), &q, cur.get());
+            return py::make_tuple(static_cast<int>(s),
+                                  s == Status::Ok ? py::object(jointsOut(q)) : py::object(py::none()));
+          },
+          py::arg("pose"), py::arg("config"), py::arg("q_current") = py::none())
+      .def(
+          "ik_all",
+          [](const YoubotKinematics& k, const py::object& T, const py::object& q_current) {
+            const KDL::Frame f = frameArg(T, "pose");
+            auto cur = optionalJoints(q_current, "q_current");
+            std::array<rats_ik::IkSolution, kNumConfigs> sols;
+            k.ikAll(f, &sols, cur.get());
+            py::list out;
+            for (const auto& s : sols)
+              out.append(py::make_tuple(static_cast<int>(s.status),
+                                        s.status == Status::Ok ? py::object(jointsOut(s.q)) : py::object(py::none())));
+            return out;
+          },
+          py::arg("pose"), py::arg("q_current") = py::none())
+      .def(
+          "ik_batch",
+          [](const YoubotKinematics& k, const py::object& Ts, int config) {
+            const auto frames = framesArg(Ts, "poses");
+            const Config c = configArg(config);
+            const py::ssize_t n = frames.size();
+            Array q({ n, py::ssize_t(kNumJoints) });
+            py::array_t<int> status(n);
+            double* qd = q.mutable_data();
+            int* sd = status.mutable_data();
+            {
+              py::gil_scoped_release release;
+              JointVector sol;
+              for (py::ssize_t i = 0; i < n; ++i)
+              {
+                const Status s = k.ik(frames[i], c, &sol);
+                sd[i] = static_cast<int>(s);
+                for (int j = 0; j < kNumJoints; ++j)
+                  qd[kNumJoints * i + j] = s == Status::Ok ? sol[j] : std::nan("");
+              }
+            }
+            return py::make_tuple(q, status);
+          },
+          py::arg("poses"), py::arg("config"))
+      .def(
+          "ik_all_batch",
+          [](const YoubotKinematics& k, const py::object& Ts) {
+            const auto frames = framesArg(Ts, "poses");
+            const py::ssize_t n = frames.size();
+            Array q({ n, py::ssize_t(kNumConfigs), py::ssize_t(kNumJoints) });
+            py::array_t<int> status({ n, py::ssize_t(kNumConfigs) });
+            double* qd = q.mutable_data();
+            int* sd = status.mutable_data();
+            {
+              py::gil_scoped_release release;
+              std::array<rats_ik::IkSolution, kNumConfigs> sols;
+              for (py::ssize_t i = 0; i < n; ++i)
+              {
+                k.ikAll(frames[i], &sols);
+                for (int c = 0; c < kNumConfigs; ++c)
+                {
+                  sd[kNumConfigs * i + c] = static_cast<int>(sols[c].status);
+                  for (int j = 0; j < kNumJoints; ++j)
+                    qd[(kNumConfigs * i + c) * kNumJoints + j] =
+                        sols[c].status == Status::Ok ? sols[c].q[j] : std::nan("");
+                }
+              }
+            }
+            return py::make_tuple(q, status);
+          },
+          py::arg("poses"))
+      .def(
+          "project",
+          [](const YoubotKinematics& k, const py::object& T, const py::object& q_current) {
+            const KDL::Frame f = frameArg(T, "pose");
+            auto cur = optionalJoints(q_current, "q_current");
+            KDL::Frame p;
+            const Status s = k.project(f, &p, cur.get());
+            return py::make_tuple(static_cast<int>(s),
+                                  s == Status::Ok ? py::object(frameOut(p)) : py::object(py::none()));
+          },
+          py::arg("pose"), py::arg("q_current") = py::none())
+      .def(
+          "config_of",
+          [](const YoubotKinematics& k, const py::object& q) {
+            return static_cast<int>(k.configOf(jointsArg(q, "q")));
+          },
+          py::arg("q"))
+      .def(
+          "within_limits",
+          [](const YoubotKinematics& k, const py::object& q, double tol) {
+            return k.withinLimits(jointsArg(q, "q"), tol);
+          },
+          py::arg("q"), py::arg("tolerance") = 0.0)
+      .def(
+          "linear_path",
+          [](const YoubotKinematics&, const py::object& a, const py::object& b, double step, double angle_step) {
+            const KDL::Frame f0 = frameArg(a, "T_from"), f1 = frameArg(b, "T_to");
+            std::vector<KDL::Frame> path;
+            try
+            {
+              path = rats_ik::linearPath(f0, f1, step, angle_step);
+            }
+            catch (const std::invalid_argument& e)
+            {
+              throw py::value_error(e.what());
+            }
+            Array out({ py::ssize_t(path.size()), py::ssize_t(4), py::ssize_t(4) });
+            for (size_t i = 0; i < path.size(); ++i)
+              frameOut(path[i], out.mutable_data() + 16 * i);
+            return out;
+          },
+          py::arg("T_from"), py::arg("T_to"), py::arg("step") = 0.005, py::arg("angle_step") = 0.05)
+      .def(
+          "plan",
+          [](const YoubotKinematics& k, const py::object& q_start, const py::object& Ts, bool symmetric_gripper) {
+            const JointVector q0 = jointsArg(q_start, "q_start");
+            const auto frames = framesArg(Ts, "poses");
+            const rats_ik::PlanResult r = rats_ik::plan(k, q0, frames, symmetric_gripper);
+            py::dict d;
+            d["ok"] = r.ok;
+            d["failed_index"] = r.failed_index;
+            d["failed_status"] = static_cast<int>(r.failed_status);
+            d["cost"] = r.cost;
+            Array q({ py::ssize_t(r.q.size()), py::ssize_t(kNumJoints) });
+            for (size_t i = 0; i < r.q.size(); ++i)
+              std::copy(r.q[i].begin(), r.q[i].end(), q.mutable_data() + kNumJoints * i);
+            d["q"] = q;
+            py::list configs;
+            for (Config c : r.configs)
+              configs.append(static_cast<int>(c));
+            d["configs"] = configs;
+            py::list flipped;
+            for (bool f : r.flipped)
+              flipped.append(f);
+            d["flipped"] = flipped;
+            return d;
+          },
+          py::arg("q_start"), py::arg("poses"), py::arg("symmetric_gripper") = false);
 }

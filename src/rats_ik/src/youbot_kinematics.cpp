@@ -57,10 +57,14 @@ const char* configName(Config c)
 {
   switch (c)
   {
-    case Config::FrontElbowUp: return "front_elbow_up";
-    case Config::FrontElbowDown: return "front_elbow_down";
-    case Config::BackElbowUp: return "back_elbow_up";
-    case Config::BackElbowDown: return "back_elbow_down";
+    case Config::FrontElbowUp:
+      return "front_elbow_up";
+    case Config::FrontElbowDown:
+      return "front_elbow_down";
+    case Config::BackElbowUp:
+      return "back_elbow_up";
+    case Config::BackElbowDown:
+      return "back_elbow_down";
   }
   return "unknown";
 }
@@ -69,10 +73,14 @@ const char* statusName(Status s)
 {
   switch (s)
   {
-    case Status::Ok: return "ok";
-    case Status::OutOfReach: return "out_of_reach";
-    case Status::JointLimits: return "joint_limits";
-    case Status::UnreachableOrientation: return "unreachable_orientation";
+    case Status::Ok:
+      return "ok";
+    case Status::OutOfReach:
+      return "out_of_reach";
+    case Status::JointLimits:
+      return "joint_limits";
+    case Status::UnreachableOrientation:
+      return "unreachable_orientation";
   }
   return "unknown";
 }
@@ -81,10 +89,12 @@ const char* statusMessage(Status s)
 {
   switch (s)
   {
-    case Status::Ok: return "ok";
+    case Status::Ok:
+      return "ok";
     case Status::OutOfReach:
       return "out of reach: the wrist point is farther from j2 than a2 + a3 (or nearer than |a2 - a3|)";
-    case Status::JointLimits: return "outside the joint limits";
+    case Status::JointLimits:
+      return "outside the joint limits";
     case Status::UnreachableOrientation:
       return "unreachable orientation: the approach axis is normal to the arm plane";
   }
@@ -127,8 +137,8 @@ KDL::Frame YoubotKinematics::fk(const JointVector& q) const
   const double t23 = t[1] + t[2];
   const double alpha = t23 + t[3];
   const double r = params_.j2_x + params_.a2 * std::sin(t[1]) + params_.a3 * std::sin(t23) + l45_ * std::sin(alpha);
-  const double z = params_.base_z + params_.j2_z + params_.a2 * std::cos(t[1]) + params_.a3 * std::cos(t23) +
-                   l45_ * std::cos(alpha);
+  const double z =
+      params_.base_z + params_.j2_z + params_.a2 * std::cos(t[1]) + params_.a3 * std::cos(t23) + l45_ * std::cos(alpha);
   const double c1 = std::cos(t[0]), s1 = std::sin(t[0]);
   return KDL::Frame(KDL::Rotation::RotZ(t[0]) * KDL::Rotation::RotY(alpha) * KDL::Rotation::RotZ(t[4]),
                     KDL::Vector(c1 * r, s1 * r, z));
@@ -201,7 +211,7 @@ Status YoubotKinematics::solveBranch(const KDL::Frame& target, double theta1, bo
   const double pz = target.p.z() - params_.base_z;
   const KDL::Rotation r1 = KDL::Rotation::RotZ(-theta1) * target.M;
   const KDL::Vector a1 = r1.UnitZ();
-  const double alpha = std::atan2(a1.x(), a1.z());  // pitch theta2 + theta3 + theta4
+  const double alpha = std::atan2(a1.x(), a1.z());           // pitch theta2 + theta3 + theta4
   const KDL::Rotation m = KDL::Rotation::RotY(-alpha) * r1;  // = RotZ(theta5)
   const double theta5 = std::atan2(m(1, 0), m(0, 0));
 
@@ -251,8 +261,7 @@ void YoubotKinematics::ikAll(const KDL::Frame& target, std::array<IkSolution, kN
   solveBranch(projected, psi + M_PI, true, &(*out)[2], &(*out)[3]);
 }
 
-Status YoubotKinematics::ik(const KDL::Frame& target, Config config, JointVector* q,
-                            const JointVector* q_current) const
+Status YoubotKinematics::ik(const KDL::Frame& target, Config config, JointVector* q, const JointVector* q_current) const
 {
   KDL::Frame projected;
   const double psi = planeAngle(target, q_current);

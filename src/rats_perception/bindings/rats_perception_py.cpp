@@ -15,24 +15,30 @@
 namespace py = pybind11;
 using namespace rats_perception;
 
-namespace {
+namespace
+{
 
-py::array_t<double> vec(const Vec3& v) {
+py::array_t<double> vec(const Vec3& v)
+{
   py::array_t<double> a(3);
   auto m = a.mutable_unchecked<1>();
-  for (py::ssize_t i = 0; i < 3; ++i) m(i) = v[static_cast<std::size_t>(i)];
+  for (py::ssize_t i = 0; i < 3; ++i)
+    m(i) = v[static_cast<std::size_t>(i)];
   return a;
 }
 
-py::array_t<double> mat(const Mat3& r) {
-  py::array_t<double> a({3, 3});
+py::array_t<double> mat(const Mat3& r)
+{
+  py::array_t<double> a({ 3, 3 });
   auto m = a.mutable_unchecked<2>();
   for (py::ssize_t i = 0; i < 3; ++i)
-    for (py::ssize_t j = 0; j < 3; ++j) m(i, j) = r[static_cast<std::size_t>(3 * i + j)];
+    for (py::ssize_t j = 0; j < 3; ++j)
+      m(i, j) = r[static_cast<std::size_t>(3 * i + j)];
   return a;
 }
 
-HsvRange hsvRange(const std::array<float, 3>& lo, const std::array<float, 3>& hi) {
+HsvRange hsvRange(const std::array<float, 3>& lo, const std::array<float, 3>& hi)
+{
   HsvRange h;
   h.h_min = lo[0];
   h.s_min = lo[1];
@@ -48,19 +54,21 @@ HsvRange hsvRange(const std::array<float, 3>& lo, const std::array<float, 3>& hi
 py::dict detect(py::array arr, const std::string& layout, std::vector<std::size_t> offsets,
                 std::array<float, 3> hsv_min, std::array<float, 3> hsv_max, double plane_threshold,
                 double cluster_tolerance, int min_points, int max_points, double top_tolerance,
-                int plane_max_iterations, int plane_sample_points, double max_footprint) {
+                int plane_max_iterations, int plane_sample_points, double max_footprint)
+{
   CloudView view;
   view.data = static_cast<const std::uint8_t*>(arr.data());
-  if (layout == "float6") {
-    if (arr.ndim() != 2 || arr.shape(1) != 6 || !py::isinstance<py::array_t<float>>(arr) ||
-        arr.itemsize() != 4)
+  if (layout == "float6")
+  {
+    if (arr.ndim() != 2 || arr.shape(1) != 6 || !py::isinstance<py::array_t<float>>(arr) || arr.itemsize() != 4)
       throw std::invalid_argument("float6 layout needs a float32 array of shape (N, 6)");
     view.rows = static_cast<std::size_t>(arr.shape(0));
     view.cols = 1;
     view.row_stride = arr.strides(0);
     view.col_stride = 0;
     const auto c = static_cast<std::size_t>(arr.strides(1));
-    if (arr.strides(1) <= 0) throw std::invalid_argument("float6 layout needs a positive column stride");
+    if (arr.strides(1) <= 0)
+      throw std::invalid_argument("float6 layout needs a positive column stride");
     view.off_x = 0;
     view.off_y = c;
     view.off_z = 2 * c;
@@ -68,23 +76,31 @@ py::dict detect(py::array arr, const std::string& layout, std::vector<std::size_
     view.off_r = 3 * c;
     view.off_g = 4 * c;
     view.off_b = 5 * c;
-  } else if (layout == "packed") {
-    if (offsets.size() != 4) throw std::invalid_argument("packed layout needs 4 offsets (x, y, z, rgb)");
+  }
+  else if (layout == "packed")
+  {
+    if (offsets.size() != 4)
+      throw std::invalid_argument("packed layout needs 4 offsets (x, y, z, rgb)");
     for (std::size_t o : offsets)
       if (o + 4 > static_cast<std::size_t>(arr.itemsize()))
         throw std::invalid_argument("field offset " + std::to_string(o) + " outside the point (" +
                                     std::to_string(arr.itemsize()) + " bytes)");
-    if (arr.ndim() == 1) {
+    if (arr.ndim() == 1)
+    {
       view.rows = 1;
       view.cols = static_cast<std::size_t>(arr.shape(0));
       view.row_stride = 0;
       view.col_stride = arr.strides(0);
-    } else if (arr.ndim() == 2) {
+    }
+    else if (arr.ndim() == 2)
+    {
       view.rows = static_cast<std::size_t>(arr.shape(0));
       view.cols = static_cast<std::size_t>(arr.shape(1));
       view.row_stride = arr.strides(0);
       view.col_stride = arr.strides(1);
-    } else {
+    }
+    else
+    {
       throw std::invalid_argument("packed layout needs a 1-D or 2-D array of points");
     }
     view.off_x = offsets[0];
@@ -92,7 +108,9 @@ py::dict detect(py::array arr, const std::string& layout, std::vector<std::size_
     view.off_z = offsets[2];
     view.packed_rgb = true;
     view.off_rgb = offsets[3];
-  } else {
+  }
+  else
+  {
     throw std::invalid_argument("layout must be 'float6' or 'packed', got '" + layout + "'");
   }
 
@@ -114,7 +132,8 @@ py::dict detect(py::array arr, const std::string& layout, std::vector<std::size_
   }
 
   py::list dets;
-  for (const Detection& d : res.detections) {
+  for (const Detection& d : res.detections)
+  {
     py::dict o;
     o["center"] = vec(d.center);
     o["rotation"] = mat(d.rotation);
@@ -129,13 +148,16 @@ py::dict detect(py::array arr, const std::string& layout, std::vector<std::size_
   }
   py::dict out;
   out["detections"] = dets;
-  if (res.plane.valid) {
+  if (res.plane.valid)
+  {
     py::dict pl;
     pl["normal"] = vec(res.plane.normal);
     pl["d"] = res.plane.d;
     pl["num_inliers"] = res.plane.num_inliers;
     out["plane"] = pl;
-  } else {
+  }
+  else
+  {
     out["plane"] = py::none();
   }
   out["num_valid"] = res.num_valid;
@@ -145,8 +167,9 @@ py::dict detect(py::array arr, const std::string& layout, std::vector<std::size_
   return out;
 }
 
-py::list fitLines(py::array_t<double, py::array::c_style | py::array::forcecast> pts, double threshold,
-                  int max_lines, int min_inliers, int max_iterations) {
+py::list fitLines(py::array_t<double, py::array::c_style | py::array::forcecast> pts, double threshold, int max_lines,
+                  int min_inliers, int max_iterations)
+{
   if (pts.ndim() != 2 || pts.shape(1) != 2)
     throw std::invalid_argument("points must have shape (N, 2), got ndim " + std::to_string(pts.ndim()));
   LineFitParams p;
@@ -160,7 +183,8 @@ py::list fitLines(py::array_t<double, py::array::c_style | py::array::forcecast>
     lines = fitLines2D(pts.data(), static_cast<std::size_t>(pts.shape(0)), p);
   }
   py::list out;
-  for (const Line2D& l : lines) {
+  for (const Line2D& l : lines)
+  {
     py::dict o;
     o["angle"] = l.angle;
     o["distance"] = l.distance;
@@ -175,20 +199,23 @@ py::list fitLines(py::array_t<double, py::array::c_style | py::array::forcecast>
 
 }  // namespace
 
-PYBIND11_MODULE(_core, m) {
+PYBIND11_MODULE(_core, m)
+{
   m.doc() = "RATS perception core (PCL): object detection and 2-D line fitting";
-  m.def("detect_objects", &detect, py::arg("cloud"), py::arg("layout"), py::arg("offsets"),
-        py::arg("hsv_min"), py::arg("hsv_max"), py::arg("plane_threshold") = 0.005,
-        py::arg("cluster_tolerance") = 0.01, py::arg("min_points") = 30, py::arg("max_points") = 1000000,
-        py::arg("top_tolerance") = 0.004, py::arg("plane_max_iterations") = 200,
-        py::arg("plane_sample_points") = 5000, py::arg("max_footprint") = 0.0,
+  m.def("detect_objects", &detect, py::arg("cloud"), py::arg("layout"), py::arg("offsets"), py::arg("hsv_min"),
+        py::arg("hsv_max"), py::arg("plane_threshold") = 0.005, py::arg("cluster_tolerance") = 0.01,
+        py::arg("min_points") = 30, py::arg("max_points") = 1000000, py::arg("top_tolerance") = 0.004,
+        py::arg("plane_max_iterations") = 200, py::arg("plane_sample_points") = 5000, py::arg("max_footprint") = 0.0,
         "Low-level detection; use rats_perception.detect_objects.");
   m.def("fit_lines_2d", &fitLines, py::arg("points"), py::arg("threshold") = 0.02, py::arg("max_lines") = 4,
         py::arg("min_inliers") = 10, py::arg("max_iterations") = 500,
         "Low-level line fitting; use rats_perception.fit_lines_2d.");
-  m.def("rgb_to_hsv", [](float r, float g, float b) {
-    float h, s, v;
-    rgbToHsv(r, g, b, h, s, v);
-    return py::make_tuple(h, s, v);
-  }, py::arg("r"), py::arg("g"), py::arg("b"), "PCL's RGB (0-255) to HSV (deg, 0-1, 0-1).");
+  m.def(
+      "rgb_to_hsv",
+      [](float r, float g, float b) {
+        float h, s, v;
+        rgbToHsv(r, g, b, h, s, v);
+        return py::make_tuple(h, s, v);
+      },
+      py::arg("r"), py::arg("g"), py::arg("b"), "PCL's RGB (0-255) to HSV (deg, 0-1, 0-1).");
 }

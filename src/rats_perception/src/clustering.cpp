@@ -10,43 +10,55 @@
 #include <string>
 #include <utility>
 
-namespace rats_perception {
-namespace {
+namespace rats_perception
+{
+namespace
+{
 
-struct UnionFind {
+struct UnionFind
+{
   std::vector<int> parent;
   explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int a) {
-    while (parent[a] != a) {
+  int find(int a)
+  {
+    while (parent[a] != a)
+    {
       parent[a] = parent[parent[a]];  // path halving
       a = parent[a];
     }
     return a;
   }
-  void unite(int a, int b) {
+  void unite(int a, int b)
+  {
     a = find(a);
     b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    if (a != b)
+      parent[std::max(a, b)] = std::min(a, b);
   }
 };
 
 // 21 bits per axis: +-1e6 cells (at a 1 mm tolerance, +-0.6 km). Every biased component lies in
 // (3, 2^21 - 3), so a neighbour's key is the cell's key plus a constant per offset (no carries).
 constexpr std::int64_t kBias = 1 << 20;
-std::int64_t cellKey(std::int64_t i, std::int64_t j, std::int64_t k) {
+std::int64_t cellKey(std::int64_t i, std::int64_t j, std::int64_t k)
+{
   return ((i + kBias) << 42) | ((j + kBias) << 21) | (k + kBias);
 }
-std::int64_t keyOffset(int di, int dj, int dk) {
-  return static_cast<std::int64_t>(di) * (std::int64_t{1} << 42) + static_cast<std::int64_t>(dj) * (std::int64_t{1} << 21) + dk;
+std::int64_t keyOffset(int di, int dj, int dk)
+{
+  return static_cast<std::int64_t>(di) * (std::int64_t{ 1 } << 42) +
+         static_cast<std::int64_t>(dj) * (std::int64_t{ 1 } << 21) + dk;
 }
 
 }  // namespace
 
-std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<float, 3>>& points,
-                                                double tolerance, int min_points, int max_points) {
+std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<float, 3>>& points, double tolerance,
+                                                int min_points, int max_points)
+{
   if (!(tolerance > 0) || !std::isfinite(tolerance))
     throw std::invalid_argument("cluster tolerance must be > 0 m, got " + std::to_string(tolerance));
-  if (min_points > max_points) throw std::invalid_argument("min_points must not exceed max_points");
+  if (min_points > max_points)
+    throw std::invalid_argument("min_points must not exceed max_points");
   const double cell = tolerance / std::sqrt(3.0);
   const double tol2 = tolerance * tolerance;
 
@@ -55,24 +67,30 @@ std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<flo
   // sorted keys (no hash lookups: they were most of the cost, one cache miss each)
   std::vector<std::pair<std::int64_t, int>> keyed;
   keyed.reserve(points.size());
-  for (std::size_t p = 0; p < points.size(); ++p) {
+  for (std::size_t p = 0; p < points.size(); ++p)
+  {
     const auto& q = points[p];
-    if (!std::isfinite(q[0]) || !std::isfinite(q[1]) || !std::isfinite(q[2])) continue;
+    if (!std::isfinite(q[0]) || !std::isfinite(q[1]) || !std::isfinite(q[2]))
+      continue;
     std::int64_t ijk[3];
     bool in_range = true;
-    for (int a = 0; a < 3; ++a) {
+    for (int a = 0; a < 3; ++a)
+    {
       const double c = std::floor(q[a] / cell);
       in_range = in_range && std::fabs(c) < static_cast<double>(kBias - 3);
       ijk[a] = static_cast<std::int64_t>(c);
     }
-    if (in_range) keyed.emplace_back(cellKey(ijk[0], ijk[1], ijk[2]), static_cast<int>(p));
+    if (in_range)
+      keyed.emplace_back(cellKey(ijk[0], ijk[1], ijk[2]), static_cast<int>(p));
   }
   std::sort(keyed.begin(), keyed.end());
   std::vector<std::int64_t> cell_key;  // sorted
   std::vector<int> cell_begin;         // cell c's points: keyed[cell_begin[c] .. cell_begin[c + 1])
   std::vector<int> cell_of(points.size(), -1);
-  for (std::size_t i = 0; i < keyed.size(); ++i) {
-    if (cell_key.empty() || keyed[i].first != cell_key.back()) {
+  for (std::size_t i = 0; i < keyed.size(); ++i)
+  {
+    if (cell_key.empty() || keyed[i].first != cell_key.back())
+    {
       cell_key.push_back(keyed[i].first);
       cell_begin.push_back(static_cast<int>(i));
     }
@@ -85,34 +103,43 @@ std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<flo
   // half of them (each unordered cell pair is visited once; every kept offset's key is > 0),
   // grouped by (di, dj): the kept dk of one group are a contiguous range, whose cells' keys are
   // one contiguous key range (k is the key's lowest field)
-  struct Column {
+  struct Column
+  {
     int di, dj, dk_min, dk_max;
   };
   std::vector<Column> columns;
   for (int di = 0; di <= 2; ++di)
-    for (int dj = -2; dj <= 2; ++dj) {
-      Column col{di, dj, 3, -3};
-      for (int dk = -2; dk <= 2; ++dk) {
-        const std::array<int, 3> d{{di, dj, dk}};
-        if (d <= std::array<int, 3>{{0, 0, 0}}) continue;
+    for (int dj = -2; dj <= 2; ++dj)
+    {
+      Column col{ di, dj, 3, -3 };
+      for (int dk = -2; dk <= 2; ++dk)
+      {
+        const std::array<int, 3> d{ { di, dj, dk } };
+        if (d <= std::array<int, 3>{ { 0, 0, 0 } })
+          continue;
         double gap2 = 0;
-        for (int a : d) gap2 += std::pow(std::max(std::abs(a) - 1, 0) * cell, 2);
-        if (gap2 >= tol2) continue;
+        for (int a : d)
+          gap2 += std::pow(std::max(std::abs(a) - 1, 0) * cell, 2);
+        if (gap2 >= tol2)
+          continue;
         col.dk_min = std::min(col.dk_min, dk);
         col.dk_max = std::max(col.dk_max, dk);
       }
-      if (col.dk_min <= col.dk_max) columns.push_back(col);
+      if (col.dk_min <= col.dk_max)
+        columns.push_back(col);
     }
 
   // the bounding box of each cell's points: a cell pair whose boxes lie farther apart than the
   // tolerance cannot link, one whose boxes lie within it always links (no point checks)
   std::vector<std::array<float, 6>> box(static_cast<std::size_t>(num_cells));
-  for (int c = 0; c < num_cells; ++c) {
-    std::array<float, 6> b{{std::numeric_limits<float>::max(), std::numeric_limits<float>::max(),
-                            std::numeric_limits<float>::max(), std::numeric_limits<float>::lowest(),
-                            std::numeric_limits<float>::lowest(), std::numeric_limits<float>::lowest()}};
+  for (int c = 0; c < num_cells; ++c)
+  {
+    std::array<float, 6> b{ { std::numeric_limits<float>::max(), std::numeric_limits<float>::max(),
+                              std::numeric_limits<float>::max(), std::numeric_limits<float>::lowest(),
+                              std::numeric_limits<float>::lowest(), std::numeric_limits<float>::lowest() } };
     for (int i = cell_begin[c]; i < cell_begin[c + 1]; ++i)
-      for (int a = 0; a < 3; ++a) {
+      for (int a = 0; a < 3; ++a)
+      {
         b[a] = std::min(b[a], points[keyed[i].second][a]);
         b[3 + a] = std::max(b[3 + a], points[keyed[i].second][a]);
       }
@@ -120,7 +147,8 @@ std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<flo
   }
   auto box_gaps = [&](int c, int n, double& near2, double& far2) {
     near2 = far2 = 0;
-    for (int a = 0; a < 3; ++a) {
+    for (int a = 0; a < 3; ++a)
+    {
       const double lo = std::max(box[c][a], box[n][a]), hi = std::min(box[c][3 + a], box[n][3 + a]);
       const double gap = std::max(0.0, lo - hi);  // between the boxes along a
       const double span = std::max(box[c][3 + a], box[n][3 + a]) - std::min(box[c][a], box[n][a]);
@@ -131,61 +159,79 @@ std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<flo
 
   UnionFind uf(static_cast<std::size_t>(num_cells));
   auto link = [&](int c, int n) {
-    if (uf.find(c) == uf.find(n)) return;
+    if (uf.find(c) == uf.find(n))
+      return;
     double near2, far2;
     box_gaps(c, n, near2, far2);
-    if (near2 > tol2) return;
+    if (near2 > tol2)
+      return;
     bool linked = far2 <= tol2;
-    for (int i = cell_begin[c]; !linked && i < cell_begin[c + 1]; ++i) {
+    for (int i = cell_begin[c]; !linked && i < cell_begin[c + 1]; ++i)
+    {
       const auto& a = points[keyed[i].second];
-      for (int j = cell_begin[n]; j < cell_begin[n + 1]; ++j) {
+      for (int j = cell_begin[n]; j < cell_begin[n + 1]; ++j)
+      {
         const auto& b = points[keyed[j].second];
         const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-        if (dx * dx + dy * dy + dz * dz <= tol2) {
+        if (dx * dx + dy * dy + dz * dz <= tol2)
+        {
           linked = true;
           break;
         }
       }
     }
-    if (linked) uf.unite(c, n);
+    if (linked)
+      uf.unite(c, n);
   };
   // two passes: touching cells first (they link a dense surface into one cluster), then all
   // (the cells two apart, most of which by then share a cluster and cost one comparison). Per
   // column one merge along the sorted keys: lo is the first cell at or above the column's key
   // range for cell c, and it only moves forward as c does.
   for (int pass = 0; pass < 2; ++pass)
-    for (const Column& col : columns) {
+    for (const Column& col : columns)
+    {
       int k0 = col.dk_min, k1 = col.dk_max;
-      if (pass == 0) {
-        if (std::abs(col.dj) > 1 || col.di > 1) continue;
+      if (pass == 0)
+      {
+        if (std::abs(col.dj) > 1 || col.di > 1)
+          continue;
         k0 = std::max(k0, -1);
         k1 = std::min(k1, 1);
-        if (k0 > k1) continue;
+        if (k0 > k1)
+          continue;
       }
       const std::int64_t first = keyOffset(col.di, col.dj, k0), last = keyOffset(col.di, col.dj, k1);
-      for (int c = 0, lo = 0; c < num_cells && lo < num_cells; ++c) {
+      for (int c = 0, lo = 0; c < num_cells && lo < num_cells; ++c)
+      {
         const std::int64_t from = cell_key[c] + first, to = cell_key[c] + last;  // increase with c
-        while (lo < num_cells && cell_key[lo] < from) ++lo;
-        for (int n = lo; n < num_cells && cell_key[n] <= to; ++n) link(c, n);
+        while (lo < num_cells && cell_key[lo] < from)
+          ++lo;
+        for (int n = lo; n < num_cells && cell_key[n] <= to; ++n)
+          link(c, n);
       }
     }
 
   // clusters in point order (each one's indices come out sorted)
   std::vector<int> cluster_of_root(static_cast<std::size_t>(num_cells), -1);
   std::vector<std::vector<int>> by_root;
-  for (std::size_t p = 0; p < points.size(); ++p) {
-    if (cell_of[p] < 0) continue;
+  for (std::size_t p = 0; p < points.size(); ++p)
+  {
+    if (cell_of[p] < 0)
+      continue;
     int& k = cluster_of_root[uf.find(cell_of[p])];
-    if (k < 0) {
+    if (k < 0)
+    {
       k = static_cast<int>(by_root.size());
       by_root.emplace_back();
     }
     by_root[k].push_back(static_cast<int>(p));
   }
   std::vector<std::vector<int>> clusters;
-  for (auto& members : by_root) {
+  for (auto& members : by_root)
+  {
     const auto n = static_cast<long long>(members.size());
-    if (n < min_points || n > max_points) continue;
+    if (n < min_points || n > max_points)
+      continue;
     clusters.push_back(std::move(members));
   }
   std::sort(clusters.begin(), clusters.end(), [](const std::vector<int>& a, const std::vector<int>& b) {

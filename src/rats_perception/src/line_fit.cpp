@@ -12,32 +12,41 @@
 #include <pcl/sample_consensus/ransac.h>
 #include <pcl/sample_consensus/sac_model_line.h>
 
-namespace rats_perception {
-namespace {
+namespace rats_perception
+{
+namespace
+{
 
-struct Pt {
+struct Pt
+{
   double x, y;
 };
 
 // Total least squares line of pts, weighted by w (nullptr: every weight 1; points of weight <= 0
 // do not count): the weighted centroid (cx, cy) and the unit direction (dx, dy). False (and the
 // line unchanged) when no point has a positive weight.
-bool tls(const std::vector<Pt>& pts, const double* w, double& cx, double& cy, double& dx, double& dy) {
+bool tls(const std::vector<Pt>& pts, const double* w, double& cx, double& cy, double& dx, double& dy)
+{
   double sw = 0, mx = 0, my = 0;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
+  for (std::size_t i = 0; i < pts.size(); ++i)
+  {
     const double wi = w ? w[i] : 1.0;
-    if (wi <= 0) continue;
+    if (wi <= 0)
+      continue;
     sw += wi;
     mx += wi * pts[i].x;
     my += wi * pts[i].y;
   }
-  if (sw <= 0) return false;
+  if (sw <= 0)
+    return false;
   mx /= sw;
   my /= sw;
   double sxx = 0, syy = 0, sxy = 0;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
+  for (std::size_t i = 0; i < pts.size(); ++i)
+  {
     const double wi = w ? w[i] : 1.0;
-    if (wi <= 0) continue;
+    if (wi <= 0)
+      continue;
     const double ex = pts[i].x - mx, ey = pts[i].y - my;
     sxx += wi * ex * ex;
     syy += wi * ey * ey;
@@ -51,14 +60,17 @@ bool tls(const std::vector<Pt>& pts, const double* w, double& cx, double& cy, do
   return true;
 }
 
-void tlsFit(const std::vector<Pt>& pts, double& cx, double& cy, double& dx, double& dy) {
+void tlsFit(const std::vector<Pt>& pts, double& cx, double& cy, double& dx, double& dy)
+{
   tls(pts, nullptr, cx, cy, dx, dy);
 }
 
 // Squared distance sum of pts to the line through (cx, cy) with unit direction (dx, dy).
-double sse(const std::vector<Pt>& pts, double cx, double cy, double dx, double dy) {
+double sse(const std::vector<Pt>& pts, double cx, double cy, double dx, double dy)
+{
   double s = 0;
-  for (const Pt& p : pts) {
+  for (const Pt& p : pts)
+  {
     const double e = -(p.x - cx) * dy + (p.y - cy) * dx;
     s += e * e;
   }
@@ -69,15 +81,19 @@ double sse(const std::vector<Pt>& pts, double cx, double cy, double dx, double d
 // parallel pieces (a wall and the window recess behind it) and out-scores both. Split the inliers
 // into halves along the line and fit each: a straight segment gives two half-lines that agree;
 // a bridge gives two lines offset by the pieces' distance. Then keep the straighter half's line.
-bool bridged(const std::vector<Pt>& in, double cx, double cy, double dx, double dy, double threshold,
-             double& ncx, double& ncy, double& ndx, double& ndy) {
-  if (in.size() < 8) return false;
+bool bridged(const std::vector<Pt>& in, double cx, double cy, double dx, double dy, double threshold, double& ncx,
+             double& ncy, double& ndx, double& ndy)
+{
+  if (in.size() < 8)
+    return false;
   std::vector<std::pair<double, std::size_t>> order;
   order.reserve(in.size());
-  for (std::size_t i = 0; i < in.size(); ++i) order.emplace_back((in[i].x - cx) * dx + (in[i].y - cy) * dy, i);
+  for (std::size_t i = 0; i < in.size(); ++i)
+    order.emplace_back((in[i].x - cx) * dx + (in[i].y - cy) * dy, i);
   std::sort(order.begin(), order.end());
   std::vector<Pt> a, b;
-  for (std::size_t k = 0; k < order.size(); ++k) (k < order.size() / 2 ? a : b).push_back(in[order[k].second]);
+  for (std::size_t k = 0; k < order.size(); ++k)
+    (k < order.size() / 2 ? a : b).push_back(in[order[k].second]);
   double ax, ay, adx, ady, bx, by, bdx, bdy;
   tlsFit(a, ax, ay, adx, ady);
   tlsFit(b, bx, by, bdx, bdy);
@@ -88,7 +104,8 @@ bool bridged(const std::vector<Pt>& in, double cx, double cy, double dx, double 
   // the two normals may point opposite ways; compare the points, not the signs
   const double pax = mx - da * -ady, pay = my - da * adx;
   const double pbx = mx - db * -bdy, pby = my - db * bdx;
-  if (std::hypot(pax - pbx, pay - pby) <= threshold) return false;
+  if (std::hypot(pax - pbx, pay - pby) <= threshold)
+    return false;
   const bool take_a = sse(a, ax, ay, adx, ady) / a.size() <= sse(b, bx, by, bdx, bdy) / b.size();
   ncx = take_a ? ax : bx;
   ncy = take_a ? ay : by;
@@ -99,57 +116,74 @@ bool bridged(const std::vector<Pt>& in, double cx, double cy, double dx, double 
 
 // Tukey-weighted total least squares around the current line (scale c): points near the line
 // count fully, the edge of the band (e.g. the short side walls of a recess) fades out.
-void robustRefit(const std::vector<Pt>& pts, double c, double& cx, double& cy, double& dx, double& dy) {
+void robustRefit(const std::vector<Pt>& pts, double c, double& cx, double& cy, double& dx, double& dy)
+{
   std::vector<double> w(pts.size());
-  for (int it = 0; it < 5; ++it) {
-    for (std::size_t i = 0; i < pts.size(); ++i) {
+  for (int it = 0; it < 5; ++it)
+  {
+    for (std::size_t i = 0; i < pts.size(); ++i)
+    {
       const double r = (-(pts[i].x - cx) * dy + (pts[i].y - cy) * dx) / c;
       w[i] = std::fabs(r) < 1.0 ? (1 - r * r) * (1 - r * r) : 0.0;
     }
-    if (!tls(pts, w.data(), cx, cy, dx, dy)) return;
+    if (!tls(pts, w.data(), cx, cy, dx, dy))
+      return;
   }
 }
 
 }  // namespace
 
-std::vector<Line2D> fitLines2D(const double* xy, std::size_t n, const LineFitParams& params) {
+std::vector<Line2D> fitLines2D(const double* xy, std::size_t n, const LineFitParams& params)
+{
   // PCL prints an error per rejected RANSAC sample on degenerate input (thousands of lines):
   // "nothing found" is reported through the result instead.
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // (process-wide)
-  if (!(params.threshold > 0)) throw std::invalid_argument("threshold must be > 0 m, got " + std::to_string(params.threshold));
-  if (params.max_lines < 1) throw std::invalid_argument("max_lines must be >= 1, got " + std::to_string(params.max_lines));
-  if (params.min_inliers < 2) throw std::invalid_argument("min_inliers must be >= 2, got " + std::to_string(params.min_inliers));
-  if (params.max_iterations < 1) throw std::invalid_argument("max_iterations must be >= 1");
-  if (n > 0 && xy == nullptr) throw std::invalid_argument("points have no data");
+  if (!(params.threshold > 0))
+    throw std::invalid_argument("threshold must be > 0 m, got " + std::to_string(params.threshold));
+  if (params.max_lines < 1)
+    throw std::invalid_argument("max_lines must be >= 1, got " + std::to_string(params.max_lines));
+  if (params.min_inliers < 2)
+    throw std::invalid_argument("min_inliers must be >= 2, got " + std::to_string(params.min_inliers));
+  if (params.max_iterations < 1)
+    throw std::invalid_argument("max_iterations must be >= 1");
+  if (n > 0 && xy == nullptr)
+    throw std::invalid_argument("points have no data");
 
   std::vector<Pt> remaining;
   remaining.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < n; ++i)
+  {
     const double x = xy[2 * i], y = xy[2 * i + 1];
-    if (std::isfinite(x) && std::isfinite(y)) remaining.push_back({x, y});
+    if (std::isfinite(x) && std::isfinite(y))
+      remaining.push_back({ x, y });
   }
 
   std::vector<Line2D> lines;
   while (static_cast<int>(lines.size()) < params.max_lines &&
-         remaining.size() >= static_cast<std::size_t>(std::max(params.min_inliers, 2))) {
+         remaining.size() >= static_cast<std::size_t>(std::max(params.min_inliers, 2)))
+  {
     pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
     cloud->reserve(remaining.size());
-    for (const Pt& p : remaining) cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x), static_cast<float>(p.y), 0.0f));
+    for (const Pt& p : remaining)
+      cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x), static_cast<float>(p.y), 0.0f));
     cloud->width = static_cast<std::uint32_t>(cloud->size());
     cloud->height = 1;
 
     pcl::SampleConsensusModelLine<pcl::PointXYZ>::Ptr model(new pcl::SampleConsensusModelLine<pcl::PointXYZ>(cloud));
     pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, params.threshold);
     ransac.setMaxIterations(params.max_iterations);
-    if (!ransac.computeModel()) break;
+    if (!ransac.computeModel())
+      break;
     Eigen::VectorXf coeff;
     ransac.getModelCoefficients(coeff);
-    if (coeff.size() != 6) break;
+    if (coeff.size() != 6)
+      break;
 
     // Refit on the inliers (twice: the refined line can gather a few more).
     double cx = coeff[0], cy = coeff[1], dx = coeff[3], dy = coeff[4];
     const double dn = std::hypot(dx, dy);
-    if (dn < 1e-12) break;
+    if (dn < 1e-12)
+      break;
     dx /= dn;
     dy /= dn;
     std::vector<Pt> in;
@@ -157,37 +191,46 @@ std::vector<Line2D> fitLines2D(const double* xy, std::size_t n, const LineFitPar
     auto select = [&]() {
       in.clear();
       std::fill(is_in.begin(), is_in.end(), 0);
-      for (std::size_t i = 0; i < remaining.size(); ++i) {
+      for (std::size_t i = 0; i < remaining.size(); ++i)
+      {
         const double dist = std::fabs(-(remaining[i].x - cx) * dy + (remaining[i].y - cy) * dx);
-        if (dist <= params.threshold) {
+        if (dist <= params.threshold)
+        {
           in.push_back(remaining[i]);
           is_in[i] = 1;
         }
       }
     };
-    for (int round = 0; round < 4; ++round) {
-      for (int pass = 0; pass < 3; ++pass) {
+    for (int round = 0; round < 4; ++round)
+    {
+      for (int pass = 0; pass < 3; ++pass)
+      {
         select();
-        if (in.size() < 2 || pass == 2) break;
+        if (in.size() < 2 || pass == 2)
+          break;
         tlsFit(in, cx, cy, dx, dy);
       }
       double ncx, ncy, ndx, ndy;
-      if (!bridged(in, cx, cy, dx, dy, params.threshold, ncx, ncy, ndx, ndy)) break;
+      if (!bridged(in, cx, cy, dx, dy, params.threshold, ncx, ncy, ndx, ndy))
+        break;
       cx = ncx;
       cy = ncy;
       dx = ndx;
       dy = ndy;
     }
-    if (in.size() >= 2) {
+    if (in.size() >= 2)
+    {
       robustRefit(remaining, params.threshold, cx, cy, dx, dy);
       select();
     }
-    if (in.size() < static_cast<std::size_t>(params.min_inliers)) break;
+    if (in.size() < static_cast<std::size_t>(params.min_inliers))
+      break;
 
     Line2D line;
     double nx = -dy, ny = dx;
     double r = nx * cx + ny * cy;
-    if (r < 0) {
+    if (r < 0)
+    {
       nx = -nx;
       ny = -ny;
       r = -r;
@@ -196,7 +239,8 @@ std::vector<Line2D> fitLines2D(const double* xy, std::size_t n, const LineFitPar
     line.distance = r;
     line.num_inliers = static_cast<int>(in.size());
     double tmin = 1e300, tmax = -1e300, ss = 0;
-    for (const Pt& p : in) {
+    for (const Pt& p : in)
+    {
       const double t = (p.x - cx) * dx + (p.y - cy) * dy;
       tmin = std::min(tmin, t);
       tmax = std::max(tmax, t);
@@ -213,10 +257,12 @@ std::vector<Line2D> fitLines2D(const double* xy, std::size_t n, const LineFitPar
     std::vector<Pt> rest;
     rest.reserve(remaining.size() - in.size());
     for (std::size_t i = 0; i < remaining.size(); ++i)
-      if (!is_in[i]) rest.push_back(remaining[i]);
+      if (!is_in[i])
+        rest.push_back(remaining[i]);
     remaining.swap(rest);
   }
-  std::stable_sort(lines.begin(), lines.end(), [](const Line2D& a, const Line2D& b) { return a.num_inliers > b.num_inliers; });
+  std::stable_sort(lines.begin(), lines.end(),
+                   [](const Line2D& a, const Line2D& b) { return a.num_inliers > b.num_inliers; });
   return lines;
 }
 

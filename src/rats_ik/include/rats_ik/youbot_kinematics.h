@@ -35,13 +35,13 @@ struct ArmParams
   double d5 = 0.113;      ///< j4 -> j5 frame (m)
   double tool_z = 0.105;  ///< j5 frame -> tool point (m)
   JointVector candle{ { 2.94961, 1.13446, -2.54818, 1.78896, 2.92343 } };  ///< q of the candle pose
-  JointVector sign{ { -1.0, 1.0, 1.0, 1.0, -1.0 } };  ///< theta = sign * (q - candle)
+  JointVector sign{ { -1.0, 1.0, 1.0, 1.0, -1.0 } };                       ///< theta = sign * (q - candle)
   /// rad; the driver's strict limits from the encoder ticks (it refuses a setpoint on a limit)
   JointVector lower{ { 0.010069207223044208, 0.010069207223044208, -5.026548245743669, 0.022123891926688684,
                        0.11061945963344343 } };
   JointVector upper{ { 5.84014018936564, 2.617993877991494, -0.015707963267948967, 3.4292032486367465,
                        5.641592441305614 } };  ///< rad
-  double limit_tolerance = 1e-9;  ///< rad; a solution this close outside a limit is clamped onto it
+  double limit_tolerance = 1e-9;               ///< rad; a solution this close outside a limit is clamped onto it
 
   /// Throws std::invalid_argument with a message when a value makes no sense.
   void validate() const;
@@ -133,12 +133,12 @@ std::vector<KDL::Frame> linearPath(const KDL::Frame& from, const KDL::Frame& to,
 struct PlanResult
 {
   bool ok = false;
-  int failed_index = -1;                 ///< first pose without any solution (when !ok)
-  Status failed_status = Status::Ok;     ///< why (best status over the configurations)
-  std::vector<JointVector> q;            ///< one joint vector per pose (when ok)
-  std::vector<Config> configs;           ///< the configuration of each
-  std::vector<bool> flipped;             ///< solved for pose * RotZ(pi) (symmetric_gripper only)
-  double cost = 0.0;                     ///< total K from q_start
+  int failed_index = -1;              ///< first pose without any solution (when !ok)
+  Status failed_status = Status::Ok;  ///< why (best status over the configurations)
+  std::vector<JointVector> q;         ///< one joint vector per pose (when ok)
+  std::vector<Config> configs;        ///< the configuration of each
+  std::vector<bool> flipped;          ///< solved for pose * RotZ(pi) (symmetric_gripper only)
+  double cost = 0.0;                  ///< total K from q_start
 };
 
 /// Cheapest chain through the (pose x configuration) graph, edges weighted by K, starting at

@@ -13,12 +13,13 @@
 #include <cstddef>
 #include <vector>
 
-namespace rats_perception {
+namespace rats_perception
+{
 
 // Clusters of ``points`` (indices into it), each with min_points..max_points members, largest
 // first (ties: the one whose first point comes first). Throws std::invalid_argument on a
 // tolerance that is not > 0 or on min_points > max_points. Non-finite points are ignored.
-std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<float, 3>>& points,
-                                                double tolerance, int min_points, int max_points);
+std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<float, 3>>& points, double tolerance,
+                                                int min_points, int max_points);
 
 }  // namespace rats_perception

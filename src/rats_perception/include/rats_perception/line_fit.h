@@ -5,18 +5,21 @@
 #include <cstddef>
 #include <vector>
 
-namespace rats_perception {
+namespace rats_perception
+{
 
-struct Line2D {
+struct Line2D
+{
   double angle = 0;     // rad, direction of the normal from the origin to the line, (-pi, pi]
   double distance = 0;  // m, >= 0
   int num_inliers = 0;
-  double start[2] = {0, 0};  // extreme inliers along the line (m)
-  double end[2] = {0, 0};
-  double rms = 0;       // m, inlier distance RMS after the least-squares refit
+  double start[2] = { 0, 0 };  // extreme inliers along the line (m)
+  double end[2] = { 0, 0 };
+  double rms = 0;  // m, inlier distance RMS after the least-squares refit
 };
 
-struct LineFitParams {
+struct LineFitParams
+{
   double threshold = 0.02;  // m, inlier distance
   int max_lines = 4;
   int min_inliers = 10;

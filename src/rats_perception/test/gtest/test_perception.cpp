@@ -12,12 +12,15 @@
 
 using namespace rats_perception;
 
-namespace {
+namespace
+{
 
-struct Float6 {
+struct Float6
+{
   std::vector<float> data;
-  void add(float x, float y, float z, float r, float g, float b) { data.insert(data.end(), {x, y, z, r, g, b}); }
-  CloudView view() const {
+  void add(float x, float y, float z, float r, float g, float b) { data.insert(data.end(), { x, y, z, r, g, b }); }
+  CloudView view() const
+  {
     CloudView v;
     v.data = reinterpret_cast<const std::uint8_t*>(data.data());
     v.rows = data.size() / 6;
@@ -30,14 +33,17 @@ struct Float6 {
 };
 
 // A grey floor at z = -1 (the sensor, at the origin, is 1 m above it) with a pink box on it.
-Float6 scene(double cx, double cy, double yaw) {
+Float6 scene(double cx, double cy, double yaw)
+{
   Float6 c;
   const float floor_z = -1.0f;
   for (int i = 0; i < 200; ++i)
-    for (int j = 0; j < 200; ++j) c.add(-0.5f + 0.005f * i, -0.5f + 0.005f * j, floor_z, 120, 120, 120);
+    for (int j = 0; j < 200; ++j)
+      c.add(-0.5f + 0.005f * i, -0.5f + 0.005f * j, floor_z, 120, 120, 120);
   const double l = 0.06, w = 0.018, h = 0.012, ca = std::cos(yaw), sa = std::sin(yaw);
   for (int i = 0; i <= 60; ++i)
-    for (int j = 0; j <= 18; ++j) {
+    for (int j = 0; j <= 18; ++j)
+    {
       const double u = -l / 2 + l * i / 60.0, v = -w / 2 + w * j / 18.0;
       c.add(static_cast<float>(cx + ca * u - sa * v), static_cast<float>(cy + sa * u + ca * v),
             static_cast<float>(floor_z + h), 255, 20, 147);  // deep pink
@@ -45,7 +51,8 @@ Float6 scene(double cx, double cy, double yaw) {
   return c;
 }
 
-DetectParams pink() {
+DetectParams pink()
+{
   DetectParams p;
   p.hsv.h_min = 300;
   p.hsv.h_max = 350;
@@ -56,7 +63,8 @@ DetectParams pink() {
 
 }  // namespace
 
-TEST(Hsv, MatchesPclConvention) {
+TEST(Hsv, MatchesPclConvention)
+{
   float h, s, v;
   rgbToHsv(255, 0, 0, h, s, v);
   EXPECT_NEAR(h, 0, 1e-4);
@@ -73,7 +81,8 @@ TEST(Hsv, MatchesPclConvention) {
   EXPECT_FALSE(wrap.contains(180, 0.5f, 0.5f));
 }
 
-TEST(Detection, FindsBoxOnFloor) {
+TEST(Detection, FindsBoxOnFloor)
+{
   const Float6 c = scene(0.1, -0.05, 0.4);
   const DetectResult r = detectObjects(c.view(), pink());
   ASSERT_TRUE(r.plane.valid);
@@ -90,16 +99,19 @@ TEST(Detection, FindsBoxOnFloor) {
   EXPECT_LT(std::fabs(e), 0.02);
 }
 
-TEST(Detection, AllNanGivesNothing) {
+TEST(Detection, AllNanGivesNothing)
+{
   Float6 c;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (int i = 0; i < 1000; ++i) c.add(nan, nan, nan, 255, 20, 147);
+  for (int i = 0; i < 1000; ++i)
+    c.add(nan, nan, nan, 255, 20, 147);
   const DetectResult r = detectObjects(c.view(), pink());
   EXPECT_TRUE(r.detections.empty());
   EXPECT_EQ(r.num_valid, 0u);
 }
 
-TEST(Detection, BadParametersThrow) {
+TEST(Detection, BadParametersThrow)
+{
   const Float6 c = scene(0, 0, 0);
   DetectParams p = pink();
   p.cluster_tolerance = -1;
@@ -109,10 +121,13 @@ TEST(Detection, BadParametersThrow) {
   EXPECT_THROW(detectObjects(c.view(), p), std::invalid_argument);
 }
 
-TEST(Lines, TwoWalls) {
+TEST(Lines, TwoWalls)
+{
   std::vector<double> xy;
-  for (int i = 0; i < 300; ++i) xy.insert(xy.end(), {0.01 * i + 0.2, 0.0});  // y = 0
-  for (int i = 0; i < 200; ++i) xy.insert(xy.end(), {0.0, 0.01 * i + 0.2});  // x = 0
+  for (int i = 0; i < 300; ++i)
+    xy.insert(xy.end(), { 0.01 * i + 0.2, 0.0 });  // y = 0
+  for (int i = 0; i < 200; ++i)
+    xy.insert(xy.end(), { 0.0, 0.01 * i + 0.2 });  // x = 0
   LineFitParams p;
   p.threshold = 0.01;
   p.max_lines = 2;
@@ -121,10 +136,11 @@ TEST(Lines, TwoWalls) {
   EXPECT_EQ(lines[0].num_inliers, 300);
   EXPECT_NEAR(std::fabs(lines[0].angle), M_PI / 2, 1e-6);
   EXPECT_NEAR(lines[0].distance, 0.0, 1e-6);
-  EXPECT_THROW(fitLines2D(xy.data(), 2, LineFitParams{-1.0, 2, 10, 100}), std::invalid_argument);
+  EXPECT_THROW(fitLines2D(xy.data(), 2, LineFitParams{ -1.0, 2, 10, 100 }), std::invalid_argument);
 }
 
-TEST(Hsv, FilterAgreesWithContainsOnEveryColour) {
+TEST(Hsv, FilterAgreesWithContainsOnEveryColour)
+{
   // HsvFilter's shortcut (no division for colours clearly below s_min or v_min) must not change a
   // single answer: every 8-bit colour against a range whose limits fall exactly on 8-bit colours
   // (s = 0.5 at (200, 100, 100), v = 100 / 255); every third one against a wrapping range, a
@@ -143,13 +159,15 @@ TEST(Hsv, FilterAgreesWithContainsOnEveryColour) {
   ranges[2].s_min = 1.0f;  // only fully saturated colours
   ranges[2].v_min = 1.0f;
   // ranges[3]: everything
-  for (const HsvRange& range : ranges) {
+  for (const HsvRange& range : ranges)
+  {
     const HsvFilter filter(range);
     const int step = &range == &ranges[0] ? 1 : 3;
     long mismatches = 0, inside = 0;
     for (int r = 0; r < 256; r += step)
       for (int g = 0; g < 256; g += step)
-        for (int b = 0; b < 256; b += step) {
+        for (int b = 0; b < 256; b += step)
+        {
           float h, s, v;
           rgbToHsv(r, g, b, h, s, v);
           const bool want = range.contains(h, s, v);
@@ -161,10 +179,12 @@ TEST(Hsv, FilterAgreesWithContainsOnEveryColour) {
   }
   // non-finite channels (a float6 cloud may hold anything) take the exact path
   const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
-  for (const HsvRange& range : ranges) {
+  for (const HsvRange& range : ranges)
+  {
     const HsvFilter filter(range);
-    for (float x : {nan, inf, -inf, 0.0f, 255.0f})
-      for (float y : {nan, 0.0f, 128.0f, 255.0f}) {
+    for (float x : { nan, inf, -inf, 0.0f, 255.0f })
+      for (float y : { nan, 0.0f, 128.0f, 255.0f })
+      {
         float h, s, v;
         rgbToHsv(x, y, 20.0f, h, s, v);
         EXPECT_EQ(filter(x, y, 20.0f), range.contains(h, s, v)) << x << " " << y;
@@ -174,25 +194,30 @@ TEST(Hsv, FilterAgreesWithContainsOnEveryColour) {
   }
 }
 
-namespace {
+namespace
+{
 
-bool sameDetection(const Detection& a, const Detection& b) {
+bool sameDetection(const Detection& a, const Detection& b)
+{
   return a.center == b.center && a.rotation == b.rotation && a.extent == b.extent && a.top_center == b.top_center &&
          a.num_points == b.num_points && a.num_top_points == b.num_top_points && a.obb_center == b.obb_center &&
          a.obb_rotation == b.obb_rotation && a.obb_extent == b.obb_extent;
 }
 
 // the scene of scene() plus a pink slab (0.3 x 0.2 m, 4 cm high) of the object's colour
-Float6 sceneWithSlab(double cx, double cy, double yaw) {
+Float6 sceneWithSlab(double cx, double cy, double yaw)
+{
   Float6 c = scene(cx, cy, yaw);
   for (int i = 0; i <= 100; ++i)
-    for (int j = 0; j <= 66; ++j) c.add(-0.45f + 0.003f * i, 0.1f + 0.003f * j, -0.96f, 250, 30, 150);
+    for (int j = 0; j <= 66; ++j)
+      c.add(-0.45f + 0.003f * i, 0.1f + 0.003f * j, -0.96f, 250, 30, 150);
   return c;
 }
 
 }  // namespace
 
-TEST(Detection, LargeClusterRejectedBeforeDescribing) {
+TEST(Detection, LargeClusterRejectedBeforeDescribing)
+{
   const Float6 c = sceneWithSlab(0.1, -0.05, 0.4);
   const DetectResult all = detectObjects(c.view(), pink());
   ASSERT_EQ(all.detections.size(), 2u);  // the slab (6767 points) first, then the box
@@ -215,23 +240,28 @@ TEST(Detection, LargeClusterRejectedBeforeDescribing) {
   EXPECT_THROW(detectObjects(c.view(), p), std::invalid_argument);
 }
 
-TEST(Detection, RejectionNeverDropsAClusterThatFits) {
+TEST(Detection, RejectionNeverDropsAClusterThatFits)
+{
   // soundness over random clusters with outliers: a cluster is rejected only if its described
   // footprint diagonal exceeds the limit (the bound in detection.cpp footprintExceeds)
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int rejected = 0, kept = 0;
-  for (int trial = 0; trial < 60; ++trial) {
+  for (int trial = 0; trial < 60; ++trial)
+  {
     Float6 c;
     for (int i = 0; i < 100; ++i)
-      for (int j = 0; j < 100; ++j) c.add(-0.5f + 0.01f * i, -0.5f + 0.01f * j, -1.0f, 120, 120, 120);
+      for (int j = 0; j < 100; ++j)
+        c.add(-0.5f + 0.01f * i, -0.5f + 0.01f * j, -1.0f, 120, 120, 120);
     // a pink strip of random size and yaw, some points of it flung out along a chain
     const double l = 0.03 + 0.3 * u(rng), w = 0.01 + 0.1 * u(rng), yaw = 3.0 * u(rng);
     const double ca = std::cos(yaw), sa = std::sin(yaw);
     const int n = 400 + static_cast<int>(1600 * u(rng));
-    for (int i = 0; i < n; ++i) {
+    for (int i = 0; i < n; ++i)
+    {
       double a = (u(rng) - 0.5) * l, b = (u(rng) - 0.5) * w;
-      if (i % 17 == 0) a = l / 2 + 0.005 * (i % 5);  // a short tail beyond the end
+      if (i % 17 == 0)
+        a = l / 2 + 0.005 * (i % 5);  // a short tail beyond the end
       c.add(static_cast<float>(ca * a - sa * b), static_cast<float>(sa * a + ca * b), -0.98f, 255, 20, 147);
     }
     DetectParams p = pink();
@@ -242,10 +272,13 @@ TEST(Detection, RejectionNeverDropsAClusterThatFits) {
     const double diag = std::hypot(d.extent[0], d.extent[1]);
     p.max_footprint = diag * (0.3 + 1.0 * u(rng));  // the bound is loose by ~0.8: both ways occur
     const DetectResult r = detectObjects(c.view(), p);
-    if (r.num_rejected > 0) {
+    if (r.num_rejected > 0)
+    {
       ++rejected;
       EXPECT_GT(diag, p.max_footprint) << "trial " << trial;
-    } else {
+    }
+    else
+    {
       ++kept;
       ASSERT_EQ(r.detections.size(), all.detections.size());
       EXPECT_TRUE(sameDetection(r.detections[0], d));
