@@ -72,6 +72,47 @@ py::tuple timeSolves(py::ssize_t n, int repeats, Solve solve)
   return py::make_tuple(best_total / std::max<py::ssize_t>(1, n), each);
 }
 
+// KDL's numeric solver ("nr_jl" or "lma") over the poses Ts, each solve seeded with seed:
+// (q (N, 5), return codes (N,), per-solve ns (N,)).
+py::tuple kdlIkBatch(const YoubotKinematics& k, const py::object& Ts, const std::string& solver, const py::object& seed,
+                     int max_iter, double eps)
+{
+  const auto frames = framesArg(Ts, "poses");
+  const JointVector q0 = jointsArg(seed, "seed");
+  if (solver != "nr_jl" && solver != "lma")
+    throw py::value_error("solver must be 'nr_jl' or 'lma'");
+  const py::ssize_t n = frames.size();
+  Array q({ n, py::ssize_t(kNumJoints) });
+  py::array_t<int> rc(n);
+  py::array_t<double> each(n);
+  {
+    py::gil_scoped_release release;
+    const KDL::Chain chain = k.chain();
+    KDL::JntArray lo(kNumJoints), hi(kNumJoints);
+    for (int j = 0; j < kNumJoints; ++j)
+    {
+      lo(j) = k.params().lower[j];
+      hi(j) = k.params().upper[j];
+    }
+    KDL::ChainFkSolverPos_recursive fk(chain);
+    KDL::ChainIkSolverVel_pinv vel(chain);
+    KDL::ChainIkSolverPos_NR_JL nr(chain, lo, hi, fk, vel, max_iter, eps);
+    KDL::ChainIkSolverPos_LMA lma(chain, eps, max_iter);
+    KDL::ChainIkSolverPos* ik = solver == "lma" ? static_cast<KDL::ChainIkSolverPos*>(&lma) : &nr;
+    const KDL::JntArray init = toJnt(q0);
+    KDL::JntArray out(kNumJoints);
+    for (py::ssize_t i = 0; i < n; ++i)
+    {
+      const double t0 = nowNs();
+      rc.mutable_data()[i] = ik->CartToJnt(init, frames[i], out);
+      each.mutable_data()[i] = nowNs() - t0;
+      for (int j = 0; j < kNumJoints; ++j)
+        q.mutable_data()[kNumJoints * i + j] = out(j);
+    }
+  }
+  return py::make_tuple(q, rc, each);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_bench, m)
@@ -103,45 +144,7 @@ PYBIND11_MODULE(_bench, m)
       },
       py::arg("kinematics"), py::arg("poses"), py::arg("repeats") = 5,
       "all four configurations per pose: (mean ns per pose of the best batch loop, per-pose ns array)");
-  m.def(
-      "kdl_ik_batch",
-      [](const YoubotKinematics& k, const py::object& Ts, const std::string& solver, const py::object& seed,
-         int max_iter, double eps) {
-        const auto frames = framesArg(Ts, "poses");
-        const JointVector q0 = jointsArg(seed, "seed");
-        if (solver != "nr_jl" && solver != "lma")
-          throw py::value_error("solver must be 'nr_jl' or 'lma'");
-        const py::ssize_t n = frames.size();
-        Array q({ n, py::ssize_t(kNumJoints) });
-        py::array_t<int> rc(n);
-        py::array_t<double> each(n);
-        {
-          py::gil_scoped_release release;
-          const KDL::Chain chain = k.chain();
-          KDL::JntArray lo(kNumJoints), hi(kNumJoints);
-          for (int j = 0; j < kNumJoints; ++j)
-          {
-            lo(j) = k.params().lower[j];
-            hi(j) = k.params().upper[j];
-          }
-          KDL::ChainFkSolverPos_recursive fk(chain);
-          KDL::ChainIkSolverVel_pinv vel(chain);
-          KDL::ChainIkSolverPos_NR_JL nr(chain, lo, hi, fk, vel, max_iter, eps);
-          KDL::ChainIkSolverPos_LMA lma(chain, eps, max_iter);
-          KDL::ChainIkSolverPos* ik = solver == "lma" ? static_cast<KDL::ChainIkSolverPos*>(&lma) : &nr;
-          const KDL::JntArray init = toJnt(q0);
-          KDL::JntArray out(kNumJoints);
-          for (py::ssize_t i = 0; i < n; ++i)
-          {
-            const double t0 = nowNs();
-            rc.mutable_data()[i] = ik->CartToJnt(init, frames[i], out);
-            each.mutable_data()[i] = nowNs() - t0;
-            for (int j = 0; j < kNumJoints; ++j)
-              q.mutable_data()[kNumJoints * i + j] = out(j);
-          }
-        }
-        return py::make_tuple(q, rc, each);
-      },
-      py::arg("kinematics"), py::arg("poses"), py::arg("solver"), py::arg("seed"), py::arg("max_iter") = 100,
-      py::arg("eps") = 1e-6, "KDL's numeric solvers over a batch: (q (N,5), return codes (N,), per-solve ns (N,))");
+  m.def("kdl_ik_batch", &kdlIkBatch, py::arg("kinematics"), py::arg("poses"), py::arg("solver"), py::arg("seed"),
+        py::arg("max_iter") = 100, py::arg("eps") = 1e-6,
+        "KDL's numeric solvers over a batch: (q (N,5), return codes (N,), per-solve ns (N,))");
 }

@@ -342,87 +342,135 @@ std::vector<KDL::Frame> linearPath(const KDL::Frame& from, const KDL::Frame& to,
   return out;
 }
 
+namespace
+{
+// The graph plan() searches: one layer per pose, m nodes per layer ((gripper variant,
+// configuration): node a * kNumConfigs + c), cost[i][v] the cheapest K from q_start to node v of
+// layer i (infinity: no solution there), prev[i][v] its node in layer i - 1.
+struct PlanGraph
+{
+  PlanGraph(std::size_t n, int m)
+    : sols(n, std::vector<IkSolution>(m))
+    , cost(n, std::vector<double>(m, std::numeric_limits<double>::infinity()))
+    , prev(n, std::vector<int>(m, -1))
+  {
+  }
+  std::vector<std::vector<IkSolution>> sols;
+  std::vector<std::vector<double>> cost;
+  std::vector<std::vector<int>> prev;
+};
+
+// Every configuration of pose (and, with alts = 2, of pose * RotZ(pi): the same grasp with the
+// fingers swapped), seeded with seed.
+void solveLayer(const YoubotKinematics& kin, const KDL::Frame& pose, int alts, const JointVector& seed,
+                std::vector<IkSolution>& out)
+{
+  const KDL::Rotation flip = KDL::Rotation::RotZ(M_PI);
+  std::array<IkSolution, kNumConfigs> layer;
+  for (int a = 0; a < alts; ++a)
+  {
+    KDL::Frame target = pose;
+    if (a == 1)
+      target.M = target.M * flip;
+    kin.ikAll(target, &layer, &seed);
+    for (int c = 0; c < kNumConfigs; ++c)
+      out[a * kNumConfigs + c] = layer[c];
+  }
+}
+
+// The cheapest way to each solved node of layer i (from q_start for i = 0); the cheapest node of
+// the layer, or -1 when none has a solution.
+int relaxLayer(PlanGraph& g, std::size_t i, const JointVector& q_start)
+{
+  const double inf = std::numeric_limits<double>::infinity();
+  const int m = static_cast<int>(g.sols[i].size());
+  int best = -1;
+  for (int v = 0; v < m; ++v)
+  {
+    if (g.sols[i][v].status != Status::Ok)
+      continue;
+    if (i == 0)
+      g.cost[i][v] = jointCost(q_start, g.sols[i][v].q);
+    else
+      for (int pv = 0; pv < m; ++pv)
+      {
+        if (g.cost[i - 1][pv] == inf)
+          continue;
+        const double k = g.cost[i - 1][pv] + jointCost(g.sols[i - 1][pv].q, g.sols[i][v].q);
+        if (k < g.cost[i][v])
+        {
+          g.cost[i][v] = k;
+          g.prev[i][v] = pv;
+        }
+      }
+    if (best < 0 || g.cost[i][v] < g.cost[i][best])
+      best = v;
+  }
+  return best;
+}
+
+// Why a layer has no solution: UnreachableOrientation when that is every node's status, else
+// JointLimits when that is any node's, else OutOfReach.
+Status failureOf(const std::vector<IkSolution>& layer)
+{
+  Status why = Status::OutOfReach;
+  bool all_orientation = true;
+  for (const auto& s : layer)
+  {
+    if (s.status == Status::JointLimits)
+      why = Status::JointLimits;
+    all_orientation = all_orientation && s.status == Status::UnreachableOrientation;
+  }
+  return all_orientation ? Status::UnreachableOrientation : why;
+}
+
+// The cheapest chain through a fully solved graph, back from its cheapest last node, into res.
+void backtrack(const PlanGraph& g, PlanResult& res)
+{
+  const std::size_t n = g.sols.size();
+  const int m = static_cast<int>(g.sols[n - 1].size());
+  int v = 0;
+  for (int k = 1; k < m; ++k)
+    if (g.cost[n - 1][k] < g.cost[n - 1][v])
+      v = k;
+  res.cost = g.cost[n - 1][v];
+  res.q.resize(n);
+  res.configs.resize(n);
+  res.flipped.resize(n);
+  for (size_t i = n; i-- > 0;)
+  {
+    res.q[i] = g.sols[i][v].q;
+    res.configs[i] = static_cast<Config>(v % kNumConfigs);
+    res.flipped[i] = v >= kNumConfigs;
+    v = g.prev[i][v];
+  }
+}
+
+}  // namespace
+
 PlanResult plan(const YoubotKinematics& kin, const JointVector& q_start, const std::vector<KDL::Frame>& poses,
                 bool symmetric_gripper)
 {
   PlanResult res;
   const size_t n = poses.size();
   const int alts = symmetric_gripper ? 2 : 1;
-  const int m = kNumConfigs * alts;  // nodes per layer: (gripper variant, configuration)
-  const double inf = std::numeric_limits<double>::infinity();
-  const KDL::Rotation flip = KDL::Rotation::RotZ(M_PI);
-  std::vector<std::vector<IkSolution>> sols(n, std::vector<IkSolution>(m));
-  std::vector<std::vector<double>> cost(n, std::vector<double>(m, inf));
-  std::vector<std::vector<int>> prev(n, std::vector<int>(m, -1));
+  PlanGraph g(n, kNumConfigs * alts);
   JointVector seed = q_start;
-  std::array<IkSolution, kNumConfigs> layer;
   for (size_t i = 0; i < n; ++i)
   {
-    for (int a = 0; a < alts; ++a)
-    {
-      KDL::Frame target = poses[i];
-      if (a == 1)
-        target.M = target.M * flip;  // the same grasp with the fingers swapped
-      kin.ikAll(target, &layer, &seed);
-      for (int c = 0; c < kNumConfigs; ++c)
-        sols[i][a * kNumConfigs + c] = layer[c];
-    }
-    int best = -1;
-    for (int v = 0; v < m; ++v)
-    {
-      if (sols[i][v].status != Status::Ok)
-        continue;
-      if (i == 0)
-        cost[i][v] = jointCost(q_start, sols[i][v].q);
-      else
-        for (int pv = 0; pv < m; ++pv)
-        {
-          if (cost[i - 1][pv] == inf)
-            continue;
-          const double k = cost[i - 1][pv] + jointCost(sols[i - 1][pv].q, sols[i][v].q);
-          if (k < cost[i][v])
-          {
-            cost[i][v] = k;
-            prev[i][v] = pv;
-          }
-        }
-      if (best < 0 || cost[i][v] < cost[i][best])
-        best = v;
-    }
+    solveLayer(kin, poses[i], alts, seed, g.sols[i]);
+    const int best = relaxLayer(g, i, q_start);
     if (best < 0)
     {
       res.failed_index = static_cast<int>(i);
-      Status why = Status::OutOfReach;
-      bool all_orientation = true;
-      for (const auto& s : sols[i])
-      {
-        if (s.status == Status::JointLimits)
-          why = Status::JointLimits;
-        all_orientation = all_orientation && s.status == Status::UnreachableOrientation;
-      }
-      res.failed_status = all_orientation ? Status::UnreachableOrientation : why;
+      res.failed_status = failureOf(g.sols[i]);
       return res;
     }
-    seed = sols[i][best].q;
+    seed = g.sols[i][best].q;
   }
   res.ok = true;
-  if (n == 0)
-    return res;
-  int v = 0;
-  for (int k = 1; k < m; ++k)
-    if (cost[n - 1][k] < cost[n - 1][v])
-      v = k;
-  res.cost = cost[n - 1][v];
-  res.q.resize(n);
-  res.configs.resize(n);
-  res.flipped.resize(n);
-  for (size_t i = n; i-- > 0;)
-  {
-    res.q[i] = sols[i][v].q;
-    res.configs[i] = static_cast<Config>(v % kNumConfigs);
-    res.flipped[i] = v >= kNumConfigs;
-    v = prev[i][v];
-  }
+  if (n > 0)
+    backtrack(g, res);
   return res;
 }
 

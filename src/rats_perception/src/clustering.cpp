@@ -50,23 +50,22 @@ std::int64_t keyOffset(int di, int dj, int dk)
          static_cast<std::int64_t>(dj) * (std::int64_t{ 1 } << 21) + dk;
 }
 
-}  // namespace
-
-std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<float, 3>>& points, double tolerance,
-                                                int min_points, int max_points)
+// The points binned into cells of the grid, sorted by cell key: each cell's points are one run
+// (in point order), and the cells are in key order, so the neighbours at one offset are found by
+// one merge along the sorted keys (no hash lookups: they were most of the cost, one cache miss each).
+struct Grid
 {
-  if (!(tolerance > 0) || !std::isfinite(tolerance))
-    throw std::invalid_argument("cluster tolerance must be > 0 m, got " + std::to_string(tolerance));
-  if (min_points > max_points)
-    throw std::invalid_argument("min_points must not exceed max_points");
-  const double cell = tolerance / std::sqrt(3.0);
-  const double tol2 = tolerance * tolerance;
+  std::vector<std::pair<std::int64_t, int>> keyed;  // (cell key, point index), sorted
+  std::vector<std::int64_t> cell_key;               // sorted
+  std::vector<int> cell_begin;                      // cell c's points: keyed[cell_begin[c] .. cell_begin[c + 1])
+  std::vector<int> cell_of;                         // the cell of each point; -1: not finite or out of range
+  int num_cells = 0;
+};
 
-  // points -> cells, sorted by cell key: each cell's points are one run (in point order), and the
-  // cells are in key order, so the neighbours at one offset are found by one merge along the
-  // sorted keys (no hash lookups: they were most of the cost, one cache miss each)
-  std::vector<std::pair<std::int64_t, int>> keyed;
-  keyed.reserve(points.size());
+Grid binPoints(const std::vector<std::array<float, 3>>& points, double cell)
+{
+  Grid g;
+  g.keyed.reserve(points.size());
   for (std::size_t p = 0; p < points.size(); ++p)
   {
     const auto& q = points[p];
@@ -81,32 +80,36 @@ std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<flo
       ijk[a] = static_cast<std::int64_t>(c);
     }
     if (in_range)
-      keyed.emplace_back(cellKey(ijk[0], ijk[1], ijk[2]), static_cast<int>(p));
+      g.keyed.emplace_back(cellKey(ijk[0], ijk[1], ijk[2]), static_cast<int>(p));
   }
-  std::sort(keyed.begin(), keyed.end());
-  std::vector<std::int64_t> cell_key;  // sorted
-  std::vector<int> cell_begin;         // cell c's points: keyed[cell_begin[c] .. cell_begin[c + 1])
-  std::vector<int> cell_of(points.size(), -1);
-  for (std::size_t i = 0; i < keyed.size(); ++i)
+  std::sort(g.keyed.begin(), g.keyed.end());
+  g.cell_of.assign(points.size(), -1);
+  for (std::size_t i = 0; i < g.keyed.size(); ++i)
   {
-    if (cell_key.empty() || keyed[i].first != cell_key.back())
+    if (g.cell_key.empty() || g.keyed[i].first != g.cell_key.back())
     {
-      cell_key.push_back(keyed[i].first);
-      cell_begin.push_back(static_cast<int>(i));
+      g.cell_key.push_back(g.keyed[i].first);
+      g.cell_begin.push_back(static_cast<int>(i));
     }
-    cell_of[keyed[i].second] = static_cast<int>(cell_key.size()) - 1;
+    g.cell_of[g.keyed[i].second] = static_cast<int>(g.cell_key.size()) - 1;
   }
-  const int num_cells = static_cast<int>(cell_key.size());
-  cell_begin.push_back(static_cast<int>(keyed.size()));
+  g.num_cells = static_cast<int>(g.cell_key.size());
+  g.cell_begin.push_back(static_cast<int>(g.keyed.size()));
+  return g;
+}
 
-  // neighbour offsets within two cells whose nearest corners can be closer than the tolerance,
-  // half of them (each unordered cell pair is visited once; every kept offset's key is > 0),
-  // grouped by (di, dj): the kept dk of one group are a contiguous range, whose cells' keys are
-  // one contiguous key range (k is the key's lowest field)
-  struct Column
-  {
-    int di, dj, dk_min, dk_max;
-  };
+// Neighbour offsets (di, dj, dk_min..dk_max) of one column of cells.
+struct Column
+{
+  int di, dj, dk_min, dk_max;
+};
+
+// The neighbour offsets within two cells whose nearest corners can be closer than the tolerance,
+// half of them (each unordered cell pair is visited once; every kept offset's key is > 0),
+// grouped by (di, dj): the kept dk of one group are a contiguous range, whose cells' keys are one
+// contiguous key range (k is the key's lowest field).
+std::vector<Column> neighbourColumns(double cell, double tol2)
+{
   std::vector<Column> columns;
   for (int di = 0; di <= 2; ++di)
     for (int dj = -2; dj <= 2; ++dj)
@@ -128,97 +131,145 @@ std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<flo
       if (col.dk_min <= col.dk_max)
         columns.push_back(col);
     }
+  return columns;
+}
 
-  // the bounding box of each cell's points: a cell pair whose boxes lie farther apart than the
-  // tolerance cannot link, one whose boxes lie within it always links (no point checks)
-  std::vector<std::array<float, 6>> box(static_cast<std::size_t>(num_cells));
-  for (int c = 0; c < num_cells; ++c)
+// Joins the cells of one grid whose points come within the tolerance into sets (a union-find on
+// the cells). The bounding box of each cell's points decides most pairs: a cell pair whose boxes
+// lie farther apart than the tolerance cannot link, one whose boxes lie within it always links
+// (no point checks).
+class CellLinker
+{
+public:
+  CellLinker(const std::vector<std::array<float, 3>>& points, const Grid& grid, double tol2)
+    : points_(points), grid_(grid), tol2_(tol2), sets_(static_cast<std::size_t>(grid.num_cells))
   {
-    std::array<float, 6> b{ { std::numeric_limits<float>::max(), std::numeric_limits<float>::max(),
-                              std::numeric_limits<float>::max(), std::numeric_limits<float>::lowest(),
-                              std::numeric_limits<float>::lowest(), std::numeric_limits<float>::lowest() } };
-    for (int i = cell_begin[c]; i < cell_begin[c + 1]; ++i)
+    boxes_.resize(static_cast<std::size_t>(grid.num_cells));
+    for (int c = 0; c < grid.num_cells; ++c)
+      boxes_[c] = boxOf(c);
+  }
+
+  // Two passes: touching cells first (they link a dense surface into one cluster), then all (the
+  // cells two apart, most of which by then share a cluster and cost one comparison).
+  void linkAll(const std::vector<Column>& columns)
+  {
+    for (int pass = 0; pass < 2; ++pass)
+      for (const Column& col : columns)
+      {
+        int k0 = col.dk_min, k1 = col.dk_max;
+        if (pass == 0)
+        {
+          if (std::abs(col.dj) > 1 || col.di > 1)
+            continue;
+          k0 = std::max(k0, -1);
+          k1 = std::min(k1, 1);
+          if (k0 > k1)
+            continue;
+        }
+        linkColumn(col, k0, k1);
+      }
+  }
+
+  // The set (its root cell) of cell c.
+  int setOf(int c) { return sets_.find(c); }
+
+private:
+  using Box = std::array<float, 6>;  // min x, y, z, max x, y, z
+
+  Box boxOf(int c) const
+  {
+    Box b{ { std::numeric_limits<float>::max(), std::numeric_limits<float>::max(), std::numeric_limits<float>::max(),
+             std::numeric_limits<float>::lowest(), std::numeric_limits<float>::lowest(),
+             std::numeric_limits<float>::lowest() } };
+    for (int i = grid_.cell_begin[c]; i < grid_.cell_begin[c + 1]; ++i)
       for (int a = 0; a < 3; ++a)
       {
-        b[a] = std::min(b[a], points[keyed[i].second][a]);
-        b[3 + a] = std::max(b[3 + a], points[keyed[i].second][a]);
+        b[a] = std::min(b[a], points_[grid_.keyed[i].second][a]);
+        b[3 + a] = std::max(b[3 + a], points_[grid_.keyed[i].second][a]);
       }
-    box[c] = b;
+    return b;
   }
-  auto box_gaps = [&](int c, int n, double& near2, double& far2) {
+
+  // Per column one merge along the sorted keys: lo is the first cell at or above the column's key
+  // range for cell c, and it only moves forward as c does.
+  void linkColumn(const Column& col, int k0, int k1)
+  {
+    const int num_cells = grid_.num_cells;
+    const std::vector<std::int64_t>& cell_key = grid_.cell_key;
+    const std::int64_t first = keyOffset(col.di, col.dj, k0), last = keyOffset(col.di, col.dj, k1);
+    for (int c = 0, lo = 0; c < num_cells && lo < num_cells; ++c)
+    {
+      const std::int64_t from = cell_key[c] + first, to = cell_key[c] + last;  // increase with c
+      while (lo < num_cells && cell_key[lo] < from)
+        ++lo;
+      for (int n = lo; n < num_cells && cell_key[n] <= to; ++n)
+        link(c, n);
+    }
+  }
+
+  // The squared gap between the boxes of cells c and n (near2) and the squared diagonal of the
+  // box around both (far2).
+  void boxGaps(int c, int n, double& near2, double& far2) const
+  {
+    const Box &bc = boxes_[c], &bn = boxes_[n];
     near2 = far2 = 0;
     for (int a = 0; a < 3; ++a)
     {
-      const double lo = std::max(box[c][a], box[n][a]), hi = std::min(box[c][3 + a], box[n][3 + a]);
+      const double lo = std::max(bc[a], bn[a]), hi = std::min(bc[3 + a], bn[3 + a]);
       const double gap = std::max(0.0, lo - hi);  // between the boxes along a
-      const double span = std::max(box[c][3 + a], box[n][3 + a]) - std::min(box[c][a], box[n][a]);
+      const double span = std::max(bc[3 + a], bn[3 + a]) - std::min(bc[a], bn[a]);
       near2 += gap * gap;
       far2 += span * span;
     }
-  };
+  }
 
-  UnionFind uf(static_cast<std::size_t>(num_cells));
-  auto link = [&](int c, int n) {
-    if (uf.find(c) == uf.find(n))
+  void link(int c, int n)
+  {
+    if (sets_.find(c) == sets_.find(n))
       return;
     double near2, far2;
-    box_gaps(c, n, near2, far2);
-    if (near2 > tol2)
+    boxGaps(c, n, near2, far2);
+    if (near2 > tol2_)
       return;
-    bool linked = far2 <= tol2;
-    for (int i = cell_begin[c]; !linked && i < cell_begin[c + 1]; ++i)
-    {
-      const auto& a = points[keyed[i].second];
-      for (int j = cell_begin[n]; j < cell_begin[n + 1]; ++j)
-      {
-        const auto& b = points[keyed[j].second];
-        const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-        if (dx * dx + dy * dy + dz * dz <= tol2)
-        {
-          linked = true;
-          break;
-        }
-      }
-    }
-    if (linked)
-      uf.unite(c, n);
-  };
-  // two passes: touching cells first (they link a dense surface into one cluster), then all
-  // (the cells two apart, most of which by then share a cluster and cost one comparison). Per
-  // column one merge along the sorted keys: lo is the first cell at or above the column's key
-  // range for cell c, and it only moves forward as c does.
-  for (int pass = 0; pass < 2; ++pass)
-    for (const Column& col : columns)
-    {
-      int k0 = col.dk_min, k1 = col.dk_max;
-      if (pass == 0)
-      {
-        if (std::abs(col.dj) > 1 || col.di > 1)
-          continue;
-        k0 = std::max(k0, -1);
-        k1 = std::min(k1, 1);
-        if (k0 > k1)
-          continue;
-      }
-      const std::int64_t first = keyOffset(col.di, col.dj, k0), last = keyOffset(col.di, col.dj, k1);
-      for (int c = 0, lo = 0; c < num_cells && lo < num_cells; ++c)
-      {
-        const std::int64_t from = cell_key[c] + first, to = cell_key[c] + last;  // increase with c
-        while (lo < num_cells && cell_key[lo] < from)
-          ++lo;
-        for (int n = lo; n < num_cells && cell_key[n] <= to; ++n)
-          link(c, n);
-      }
-    }
+    if (far2 <= tol2_ || anyPairWithin(c, n))
+      sets_.unite(c, n);
+  }
 
-  // clusters in point order (each one's indices come out sorted)
-  std::vector<int> cluster_of_root(static_cast<std::size_t>(num_cells), -1);
-  std::vector<std::vector<int>> by_root;
-  for (std::size_t p = 0; p < points.size(); ++p)
+  // Whether some point of cell c lies within the tolerance of some point of cell n.
+  bool anyPairWithin(int c, int n) const
   {
-    if (cell_of[p] < 0)
+    for (int i = grid_.cell_begin[c]; i < grid_.cell_begin[c + 1]; ++i)
+    {
+      const auto& a = points_[grid_.keyed[i].second];
+      for (int j = grid_.cell_begin[n]; j < grid_.cell_begin[n + 1]; ++j)
+      {
+        const auto& b = points_[grid_.keyed[j].second];
+        const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+        if (dx * dx + dy * dy + dz * dz <= tol2_)
+          return true;
+      }
+    }
+    return false;
+  }
+
+  const std::vector<std::array<float, 3>>& points_;
+  const Grid& grid_;
+  const double tol2_;
+  std::vector<Box> boxes_;
+  UnionFind sets_;
+};
+
+// The clusters in point order (each one's indices come out sorted), those with min_points ..
+// max_points members, largest first (ties: the one whose first point comes first).
+std::vector<std::vector<int>> collectClusters(const Grid& grid, CellLinker& linker, int min_points, int max_points)
+{
+  std::vector<int> cluster_of_root(static_cast<std::size_t>(grid.num_cells), -1);
+  std::vector<std::vector<int>> by_root;
+  for (std::size_t p = 0; p < grid.cell_of.size(); ++p)
+  {
+    if (grid.cell_of[p] < 0)
       continue;
-    int& k = cluster_of_root[uf.find(cell_of[p])];
+    int& k = cluster_of_root[linker.setOf(grid.cell_of[p])];
     if (k < 0)
     {
       k = static_cast<int>(by_root.size());
@@ -238,6 +289,23 @@ std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<flo
     return a.size() != b.size() ? a.size() > b.size() : a.front() < b.front();
   });
   return clusters;
+}
+
+}  // namespace
+
+std::vector<std::vector<int>> euclideanClusters(const std::vector<std::array<float, 3>>& points, double tolerance,
+                                                int min_points, int max_points)
+{
+  if (!(tolerance > 0) || !std::isfinite(tolerance))
+    throw std::invalid_argument("cluster tolerance must be > 0 m, got " + std::to_string(tolerance));
+  if (min_points > max_points)
+    throw std::invalid_argument("min_points must not exceed max_points");
+  const double cell = tolerance / std::sqrt(3.0);
+  const double tol2 = tolerance * tolerance;
+  const Grid grid = binPoints(points, cell);
+  CellLinker linker(points, grid, tol2);
+  linker.linkAll(neighbourColumns(cell, tol2));
+  return collectClusters(grid, linker, min_points, max_points);
 }
 
 }  // namespace rats_perception

@@ -225,6 +225,108 @@ bool footprintExceeds(const Cloud& cand, const std::vector<int>& idx, const Plan
   return false;
 }
 
+// Heights of the points idx of cand above the plane.
+std::vector<double> heightsAbove(const Cloud& cand, const std::vector<int>& idx, const Plane& plane)
+{
+  const Vec3& n = plane.normal;
+  std::vector<double> heights(idx.size());
+  for (std::size_t i = 0; i < idx.size(); ++i)
+  {
+    const pcl::PointXYZ& p = cand[static_cast<std::size_t>(idx[i])];
+    heights[i] = n[0] * p.x + n[1] * p.y + n[2] * p.z + plane.d;
+  }
+  return heights;
+}
+
+// The subsample (positions in idx, heights[i] that of idx[i]) flattened onto the floor.
+Cloud::Ptr flattened(const Cloud& cand, const std::vector<int>& idx, const std::vector<std::size_t>& sample,
+                     const std::vector<double>& heights, const Vec3& n)
+{
+  Cloud::Ptr flat(new Cloud);
+  flat->reserve(sample.size());
+  for (std::size_t i : sample)
+  {
+    const pcl::PointXYZ& p = cand[static_cast<std::size_t>(idx[i])];
+    const double h = heights[i];
+    flat->push_back(pcl::PointXYZ(static_cast<float>(p.x - h * n[0]), static_cast<float>(p.y - h * n[1]),
+                                  static_cast<float>(p.z - h * n[2])));
+  }
+  flat->width = static_cast<std::uint32_t>(flat->size());
+  flat->height = 1;
+  return flat;
+}
+
+// Top height: the median of the upper points (within top_tolerance of the 90th percentile); the
+// percentile alone sits ~1.3 sigma of depth noise above the face. Reorders heights.
+double topHeight(std::vector<double>& heights, double top_tolerance)
+{
+  const double h90 = quantile(heights, 0.9);
+  std::vector<double> upper;
+  for (double h : heights)
+    if (h >= h90 - top_tolerance)
+      upper.push_back(h);
+  return std::max(0.0, quantile(upper, 0.5));
+}
+
+// The unit long axis in the floor plane (normal n): the major axis of PCL's moment analysis of the
+// flattened points (the footprint's), else that of the whole cluster (major) laid into the plane,
+// else any direction in the plane.
+Vec3 floorAxis(const Cloud::Ptr& flat, const Vec3& major, const Vec3& n)
+{
+  Vec3 a = major;
+  {
+    Vec3 c, e;
+    Mat3 r;
+    if (flat->size() >= 3)
+      momentBox(flat, nullptr, c, r, e, a);
+  }
+  const double an = dot(a, n);
+  for (int k = 0; k < 3; ++k)
+    a[k] -= an * n[k];
+  if (!normalize(a))
+  {  // degenerate: any direction in the plane
+    Vec3 unused;
+    planeAxes(n, a, unused);
+  }
+  return a;
+}
+
+// The floor-aligned box of det's points idx with long axis a and top height h_top: the footprint
+// from robust extremes (1 %..99 %) of all points along the floor axes (side faces project onto
+// the footprint's edges, so a partial, oblique view still spans it); depth noise spreads the
+// points symmetrically, so the midrange stays unbiased.
+void floorBox(const Cloud& cand, const std::vector<int>& idx, const Plane& plane, double h_top, Vec3 a, Detection& det)
+{
+  const Vec3& n = plane.normal;
+  Vec3 b = cross(n, a);
+  std::vector<double> u(idx.size()), v(idx.size());
+  for (std::size_t i = 0; i < idx.size(); ++i)
+  {
+    const pcl::PointXYZ& p = cand[static_cast<std::size_t>(idx[i])];
+    const Vec3 q{ { p.x, p.y, p.z } };
+    u[i] = dot(q, a);
+    v[i] = dot(q, b);
+  }
+  const double u_lo = quantile(u, 0.01), u_hi = quantile(u, 0.99);
+  const double v_lo = quantile(v, 0.01), v_hi = quantile(v, 0.99);
+  const double uc = 0.5 * (u_lo + u_hi), vc = 0.5 * (v_lo + v_hi);
+  for (int k = 0; k < 3; ++k)
+  {
+    const double in_plane = uc * a[k] + vc * b[k] - plane.d * n[k];  // on the floor
+    det.center[k] = in_plane + 0.5 * h_top * n[k];
+    det.top_center[k] = in_plane + h_top * n[k];
+  }
+  double l = u_hi - u_lo, w = v_hi - v_lo;
+  if (w > l)
+  {  // keep the long axis first
+    std::swap(l, w);
+    a = b;
+    b = cross(n, a);
+  }
+  det.extent = { { l, w, h_top } };
+  setColumns(det.rotation, a, b, n);
+}
+
 // The box of the cluster idx (indices into cand), read in place: only the moment analysis'
 // subsamples are copied (the flattened one has to be).
 Detection describe(const Cloud::ConstPtr& cand, const std::vector<int>& idx, const Plane& plane,
@@ -248,79 +350,12 @@ Detection describe(const Cloud::ConstPtr& cand, const std::vector<int>& idx, con
   if (!plane.valid)
     return det;
 
-  // Floor-aligned box. Heights above the floor; the long axis from PCL's moment-of-inertia
-  // analysis of the cluster flattened onto the floor (its major axis is the footprint's); the
-  // footprint from robust extremes of all points along the axes (side faces project onto the
-  // footprint's edges, so a partial, oblique view still spans it); depth noise spreads the
-  // points symmetrically, so the midrange stays unbiased.
-  const Vec3& n = plane.normal;
-  auto height = [&](const pcl::PointXYZ& p) { return n[0] * p.x + n[1] * p.y + n[2] * p.z + plane.d; };
-  std::vector<double> heights(idx.size());
-  for (std::size_t i = 0; i < idx.size(); ++i)
-    heights[i] = height((*cand)[static_cast<std::size_t>(idx[i])]);
-  Cloud::Ptr flat(new Cloud);  // the subsample, flattened onto the floor
-  flat->reserve(sample.size());
-  for (std::size_t i : sample)
-  {
-    const pcl::PointXYZ& p = (*cand)[static_cast<std::size_t>(idx[i])];
-    const double h = heights[i];
-    flat->push_back(pcl::PointXYZ(static_cast<float>(p.x - h * n[0]), static_cast<float>(p.y - h * n[1]),
-                                  static_cast<float>(p.z - h * n[2])));
-  }
-  flat->width = static_cast<std::uint32_t>(flat->size());
-  flat->height = 1;
-  // Top height: the median of the upper points (within top_tolerance of the 90th percentile);
-  // the percentile alone sits ~1.3 sigma of depth noise above the face.
-  const double h90 = quantile(heights, 0.9);
-  std::vector<double> upper;
-  for (double h : heights)
-    if (h >= h90 - params.top_tolerance)
-      upper.push_back(h);
-  const double h_top = std::max(0.0, quantile(upper, 0.5));
-
-  Vec3 a = major;
-  {
-    Vec3 c, e;
-    Mat3 r;
-    if (flat->size() >= 3)
-      momentBox(flat, nullptr, c, r, e, a);
-  }
-  const double an = dot(a, n);
-  for (int k = 0; k < 3; ++k)
-    a[k] -= an * n[k];
-  if (!normalize(a))
-  {  // degenerate: any direction in the plane
-    Vec3 unused;
-    planeAxes(n, a, unused);
-  }
-  Vec3 b = cross(n, a);
-
-  std::vector<double> u(idx.size()), v(idx.size());
-  for (std::size_t i = 0; i < idx.size(); ++i)
-  {
-    const pcl::PointXYZ& p = (*cand)[static_cast<std::size_t>(idx[i])];
-    const Vec3 q{ { p.x, p.y, p.z } };
-    u[i] = dot(q, a);
-    v[i] = dot(q, b);
-  }
-  const double u_lo = quantile(u, 0.01), u_hi = quantile(u, 0.99);
-  const double v_lo = quantile(v, 0.01), v_hi = quantile(v, 0.99);
-  const double uc = 0.5 * (u_lo + u_hi), vc = 0.5 * (v_lo + v_hi);
-  for (int k = 0; k < 3; ++k)
-  {
-    const double in_plane = uc * a[k] + vc * b[k] - plane.d * n[k];  // on the floor
-    det.center[k] = in_plane + 0.5 * h_top * n[k];
-    det.top_center[k] = in_plane + h_top * n[k];
-  }
-  double l = u_hi - u_lo, w = v_hi - v_lo;
-  if (w > l)
-  {  // keep the long axis first
-    std::swap(l, w);
-    a = b;
-    b = cross(n, a);
-  }
-  det.extent = { { l, w, h_top } };
-  setColumns(det.rotation, a, b, n);
+  // Floor-aligned box: heights above the floor, the long axis from the cluster flattened onto
+  // the floor, the footprint along it.
+  std::vector<double> heights = heightsAbove(*cand, idx, plane);
+  const Cloud::Ptr flat = flattened(*cand, idx, sample, heights, plane.normal);
+  const double h_top = topHeight(heights, params.top_tolerance);
+  floorBox(*cand, idx, plane, h_top, floorAxis(flat, major, plane.normal), det);
   det.num_top_points = 0;
   for (double h : heights)
     if (h >= h_top - params.top_tolerance)
@@ -328,27 +363,27 @@ Detection describe(const Cloud::ConstPtr& cand, const std::vector<int>& idx, con
   return det;
 }
 
-}  // namespace
-
-DetectResult detectObjects(const CloudView& cloud, const DetectParams& params)
+// One pass over the buffer: counts the finite points (num_valid), keeps an even subsample for the
+// floor fit (a floor fits as well from a few thousand points as from 300000, and RANSAC's cost is
+// per point and iteration; every step-th point, if finite) and the points of the object's colour
+// (the floor has other colours, so only those need the floor test later).
+struct Scan
 {
-  // PCL prints an error per rejected RANSAC sample on degenerate input (thousands of lines):
-  // "nothing found" is reported through the result instead.
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // (process-wide)
-  validate(params);
-  DetectResult result;
-  const std::size_t n = cloud.size();
-  if (n > 0 && cloud.data == nullptr)
-    throw std::invalid_argument("cloud has points but no data");
+  std::size_t step = 1;
+  Cloud::Ptr sample{ new Cloud };
+  Cloud::Ptr colour{ new Cloud };
+  std::size_t num_valid = 0;
+};
 
-  // One pass over the buffer: count finite points, keep an even subsample for the floor fit
-  // (a floor fits as well from a few thousand points as from 300000, and RANSAC's cost is per
-  // point and iteration) and the points of the object's colour (the floor has other colours,
-  // so only those need the floor test later).
-  const std::size_t step = std::max<std::size_t>(1, n / static_cast<std::size_t>(params.plane_sample_points));
-  Cloud::Ptr sample(new Cloud);
-  sample->reserve(n / step + 1);
-  Cloud::Ptr colour(new Cloud);
+Scan scan(const CloudView& cloud, const DetectParams& params)
+{
+  const std::size_t n = cloud.size();
+  Scan s;
+  s.step = std::max<std::size_t>(1, n / static_cast<std::size_t>(params.plane_sample_points));
+  const std::size_t step = s.step;
+  Cloud& sample = *s.sample;
+  Cloud& colour = *s.colour;
+  sample.reserve(n / step + 1);
   std::size_t next_sample = 0;  // every step-th point (if finite) joins the floor sample
   const HsvFilter in_colour(params.hsv);
   const CloudView view = cloud;  // a local copy: its offsets stay in registers during the loop
@@ -360,51 +395,77 @@ DetectResult detectObjects(const CloudView& cloud, const DetectParams& params)
     view.xyzAt(p, x, y, z);
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
       return;
-    ++result.num_valid;
+    ++s.num_valid;
     if (sampled)
-      sample->push_back(pcl::PointXYZ(x, y, z));
+      sample.push_back(pcl::PointXYZ(x, y, z));
     float r, g, b;
     view.rgbAt(p, r, g, b);
     if (in_colour(r, g, b))
-      colour->push_back(pcl::PointXYZ(x, y, z));
+      colour.push_back(pcl::PointXYZ(x, y, z));
   });
-  sample->width = static_cast<std::uint32_t>(sample->size());
-  sample->height = 1;
-  result.num_colour = colour->size();
-  if (colour->empty())
-    return result;
+  sample.width = static_cast<std::uint32_t>(sample.size());
+  sample.height = 1;
+  return s;
+}
 
-  // Floor removal (the floor has other colours, so only the coloured points need the test).
-  result.plane = fitFloor(sample, step, params);
+// The points of colour more than plane_threshold above the floor (all of them without a floor).
+Cloud::Ptr offTheFloor(const Cloud& colour, const Plane& plane, double plane_threshold)
+{
   Cloud::Ptr cand(new Cloud);
-  cand->reserve(colour->size());
-  for (const pcl::PointXYZ& p : *colour)
+  cand->reserve(colour.size());
+  for (const pcl::PointXYZ& p : colour)
   {
-    if (result.plane.valid)
+    if (plane.valid)
     {
-      const Vec3& nn = result.plane.normal;
-      const double h = nn[0] * p.x + nn[1] * p.y + nn[2] * p.z + result.plane.d;
-      if (h <= params.plane_threshold)
+      const Vec3& nn = plane.normal;
+      const double h = nn[0] * p.x + nn[1] * p.y + nn[2] * p.z + plane.d;
+      if (h <= plane_threshold)
         continue;
     }
     cand->push_back(p);
   }
   cand->width = static_cast<std::uint32_t>(cand->size());
   cand->height = 1;
+  return cand;
+}
+
+// Euclidean clusters on a voxel grid (the same partition as PCL's k-d tree extraction, without
+// its cost on a large distractor of the object's colour: clustering.h).
+std::vector<std::vector<int>> clustersOf(const Cloud& cand, const DetectParams& params)
+{
+  std::vector<std::array<float, 3>> pts(cand.size());
+  for (std::size_t i = 0; i < cand.size(); ++i)
+    pts[i] = { { cand[i].x, cand[i].y, cand[i].z } };
+  return euclideanClusters(pts, params.cluster_tolerance, params.min_points, params.max_points);
+}
+
+}  // namespace
+
+DetectResult detectObjects(const CloudView& cloud, const DetectParams& params)
+{
+  // PCL prints an error per rejected RANSAC sample on degenerate input (thousands of lines):
+  // "nothing found" is reported through the result instead.
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // (process-wide)
+  validate(params);
+  DetectResult result;
+  if (cloud.size() > 0 && cloud.data == nullptr)
+    throw std::invalid_argument("cloud has points but no data");
+
+  const Scan points = scan(cloud, params);
+  result.num_valid = points.num_valid;
+  result.num_colour = points.colour->size();
+  if (points.colour->empty())
+    return result;
+
+  // Floor removal (the floor has other colours, so only the coloured points need the test).
+  result.plane = fitFloor(points.sample, points.step, params);
+  const Cloud::Ptr cand = offTheFloor(*points.colour, result.plane, params.plane_threshold);
   result.num_candidates = cand->size();
   if (cand->size() < static_cast<std::size_t>(params.min_points))
     return result;
 
-  // Euclidean clusters on a voxel grid (the same partition as PCL's k-d tree extraction,
-  // without its cost on a large distractor of the object's colour: clustering.h).
-  std::vector<std::array<float, 3>> pts(cand->size());
-  for (std::size_t i = 0; i < cand->size(); ++i)
-    pts[i] = { { (*cand)[i].x, (*cand)[i].y, (*cand)[i].z } };
-  const std::vector<std::vector<int>> clusters =
-      euclideanClusters(pts, params.cluster_tolerance, params.min_points, params.max_points);
-
   std::vector<double> work;
-  for (const std::vector<int>& idx : clusters)
+  for (const std::vector<int>& idx : clustersOf(*cand, params))
   {
     if (footprintExceeds(*cand, idx, result.plane, params.max_footprint, work))
     {

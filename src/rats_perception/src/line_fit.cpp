@@ -131,13 +131,8 @@ void robustRefit(const std::vector<Pt>& pts, double c, double& cx, double& cy, d
   }
 }
 
-}  // namespace
-
-std::vector<Line2D> fitLines2D(const double* xy, std::size_t n, const LineFitParams& params)
+void checkParams(const double* xy, std::size_t n, const LineFitParams& params)
 {
-  // PCL prints an error per rejected RANSAC sample on degenerate input (thousands of lines):
-  // "nothing found" is reported through the result instead.
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // (process-wide)
   if (!(params.threshold > 0))
     throw std::invalid_argument("threshold must be > 0 m, got " + std::to_string(params.threshold));
   if (params.max_lines < 1)
@@ -148,118 +143,168 @@ std::vector<Line2D> fitLines2D(const double* xy, std::size_t n, const LineFitPar
     throw std::invalid_argument("max_iterations must be >= 1");
   if (n > 0 && xy == nullptr)
     throw std::invalid_argument("points have no data");
+}
 
-  std::vector<Pt> remaining;
-  remaining.reserve(n);
+// The finite ones of the n interleaved points.
+std::vector<Pt> finitePoints(const double* xy, std::size_t n)
+{
+  std::vector<Pt> pts;
+  pts.reserve(n);
   for (std::size_t i = 0; i < n; ++i)
   {
     const double x = xy[2 * i], y = xy[2 * i + 1];
     if (std::isfinite(x) && std::isfinite(y))
-      remaining.push_back({ x, y });
+      pts.push_back({ x, y });
   }
+  return pts;
+}
 
+// PCL's RANSAC line in pts: a point on it (cx, cy) and its unit direction (dx, dy). False when
+// RANSAC finds no model.
+bool ransacLine(const std::vector<Pt>& pts, const LineFitParams& params, double& cx, double& cy, double& dx, double& dy)
+{
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->reserve(pts.size());
+  for (const Pt& p : pts)
+    cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x), static_cast<float>(p.y), 0.0f));
+  cloud->width = static_cast<std::uint32_t>(cloud->size());
+  cloud->height = 1;
+
+  pcl::SampleConsensusModelLine<pcl::PointXYZ>::Ptr model(new pcl::SampleConsensusModelLine<pcl::PointXYZ>(cloud));
+  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, params.threshold);
+  ransac.setMaxIterations(params.max_iterations);
+  if (!ransac.computeModel())
+    return false;
+  Eigen::VectorXf coeff;
+  ransac.getModelCoefficients(coeff);
+  if (coeff.size() != 6)
+    return false;
+  cx = coeff[0];
+  cy = coeff[1];
+  dx = coeff[3];
+  dy = coeff[4];
+  const double dn = std::hypot(dx, dy);
+  if (dn < 1e-12)
+    return false;
+  dx /= dn;
+  dy /= dn;
+  return true;
+}
+
+// The points of pts within threshold of the line (in), and which of pts they are (is_in).
+void selectInliers(const std::vector<Pt>& pts, double threshold, double cx, double cy, double dx, double dy,
+                   std::vector<Pt>& in, std::vector<char>& is_in)
+{
+  in.clear();
+  is_in.assign(pts.size(), 0);
+  for (std::size_t i = 0; i < pts.size(); ++i)
+  {
+    const double dist = std::fabs(-(pts[i].x - cx) * dy + (pts[i].y - cy) * dx);
+    if (dist <= threshold)
+    {
+      in.push_back(pts[i]);
+      is_in[i] = 1;
+    }
+  }
+}
+
+// Refits the RANSAC line on its inliers (twice per round: the refined line can gather a few
+// more), replaces a line that bridges two parallel pieces by the straighter one (bridged, up to
+// four rounds), then refits robustly; in and is_in are the final line's inliers in pts.
+void refineLine(const std::vector<Pt>& pts, double threshold, double& cx, double& cy, double& dx, double& dy,
+                std::vector<Pt>& in, std::vector<char>& is_in)
+{
+  for (int round = 0; round < 4; ++round)
+  {
+    for (int pass = 0; pass < 3; ++pass)
+    {
+      selectInliers(pts, threshold, cx, cy, dx, dy, in, is_in);
+      if (in.size() < 2 || pass == 2)
+        break;
+      tlsFit(in, cx, cy, dx, dy);
+    }
+    double ncx, ncy, ndx, ndy;
+    if (!bridged(in, cx, cy, dx, dy, threshold, ncx, ncy, ndx, ndy))
+      break;
+    cx = ncx;
+    cy = ncy;
+    dx = ndx;
+    dy = ndy;
+  }
+  if (in.size() >= 2)
+  {
+    robustRefit(pts, threshold, cx, cy, dx, dy);
+    selectInliers(pts, threshold, cx, cy, dx, dy, in, is_in);
+  }
+}
+
+// The line through (cx, cy) with unit direction (dx, dy) in Hesse normal form (distance >= 0),
+// with the extent and the distance RMS of its inliers.
+Line2D hesseLine(const std::vector<Pt>& in, double cx, double cy, double dx, double dy)
+{
+  Line2D line;
+  double nx = -dy, ny = dx;
+  double r = nx * cx + ny * cy;
+  if (r < 0)
+  {
+    nx = -nx;
+    ny = -ny;
+    r = -r;
+  }
+  line.angle = std::atan2(ny, nx);
+  line.distance = r;
+  line.num_inliers = static_cast<int>(in.size());
+  double tmin = 1e300, tmax = -1e300, ss = 0;
+  for (const Pt& p : in)
+  {
+    const double t = (p.x - cx) * dx + (p.y - cy) * dy;
+    tmin = std::min(tmin, t);
+    tmax = std::max(tmax, t);
+    const double e = nx * p.x + ny * p.y - r;
+    ss += e * e;
+  }
+  line.start[0] = cx + tmin * dx;
+  line.start[1] = cy + tmin * dy;
+  line.end[0] = cx + tmax * dx;
+  line.end[1] = cy + tmax * dy;
+  line.rms = std::sqrt(ss / static_cast<double>(in.size()));
+  return line;
+}
+
+// pts without the marked ones (in order); `kept` of them stay.
+std::vector<Pt> unmarked(const std::vector<Pt>& pts, const std::vector<char>& marked, std::size_t kept)
+{
+  std::vector<Pt> rest;
+  rest.reserve(kept);
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    if (!marked[i])
+      rest.push_back(pts[i]);
+  return rest;
+}
+
+}  // namespace
+
+std::vector<Line2D> fitLines2D(const double* xy, std::size_t n, const LineFitParams& params)
+{
+  // PCL prints an error per rejected RANSAC sample on degenerate input (thousands of lines):
+  // "nothing found" is reported through the result instead.
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // (process-wide)
+  checkParams(xy, n, params);
+  std::vector<Pt> remaining = finitePoints(xy, n);
   std::vector<Line2D> lines;
   while (static_cast<int>(lines.size()) < params.max_lines &&
          remaining.size() >= static_cast<std::size_t>(std::max(params.min_inliers, 2)))
   {
-    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-    cloud->reserve(remaining.size());
-    for (const Pt& p : remaining)
-      cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x), static_cast<float>(p.y), 0.0f));
-    cloud->width = static_cast<std::uint32_t>(cloud->size());
-    cloud->height = 1;
-
-    pcl::SampleConsensusModelLine<pcl::PointXYZ>::Ptr model(new pcl::SampleConsensusModelLine<pcl::PointXYZ>(cloud));
-    pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, params.threshold);
-    ransac.setMaxIterations(params.max_iterations);
-    if (!ransac.computeModel())
+    double cx, cy, dx, dy;
+    if (!ransacLine(remaining, params, cx, cy, dx, dy))
       break;
-    Eigen::VectorXf coeff;
-    ransac.getModelCoefficients(coeff);
-    if (coeff.size() != 6)
-      break;
-
-    // Refit on the inliers (twice: the refined line can gather a few more).
-    double cx = coeff[0], cy = coeff[1], dx = coeff[3], dy = coeff[4];
-    const double dn = std::hypot(dx, dy);
-    if (dn < 1e-12)
-      break;
-    dx /= dn;
-    dy /= dn;
     std::vector<Pt> in;
-    std::vector<char> is_in(remaining.size(), 0);
-    auto select = [&]() {
-      in.clear();
-      std::fill(is_in.begin(), is_in.end(), 0);
-      for (std::size_t i = 0; i < remaining.size(); ++i)
-      {
-        const double dist = std::fabs(-(remaining[i].x - cx) * dy + (remaining[i].y - cy) * dx);
-        if (dist <= params.threshold)
-        {
-          in.push_back(remaining[i]);
-          is_in[i] = 1;
-        }
-      }
-    };
-    for (int round = 0; round < 4; ++round)
-    {
-      for (int pass = 0; pass < 3; ++pass)
-      {
-        select();
-        if (in.size() < 2 || pass == 2)
-          break;
-        tlsFit(in, cx, cy, dx, dy);
-      }
-      double ncx, ncy, ndx, ndy;
-      if (!bridged(in, cx, cy, dx, dy, params.threshold, ncx, ncy, ndx, ndy))
-        break;
-      cx = ncx;
-      cy = ncy;
-      dx = ndx;
-      dy = ndy;
-    }
-    if (in.size() >= 2)
-    {
-      robustRefit(remaining, params.threshold, cx, cy, dx, dy);
-      select();
-    }
+    std::vector<char> is_in;
+    refineLine(remaining, params.threshold, cx, cy, dx, dy, in, is_in);
     if (in.size() < static_cast<std::size_t>(params.min_inliers))
       break;
-
-    Line2D line;
-    double nx = -dy, ny = dx;
-    double r = nx * cx + ny * cy;
-    if (r < 0)
-    {
-      nx = -nx;
-      ny = -ny;
-      r = -r;
-    }
-    line.angle = std::atan2(ny, nx);
-    line.distance = r;
-    line.num_inliers = static_cast<int>(in.size());
-    double tmin = 1e300, tmax = -1e300, ss = 0;
-    for (const Pt& p : in)
-    {
-      const double t = (p.x - cx) * dx + (p.y - cy) * dy;
-      tmin = std::min(tmin, t);
-      tmax = std::max(tmax, t);
-      const double e = nx * p.x + ny * p.y - r;
-      ss += e * e;
-    }
-    line.start[0] = cx + tmin * dx;
-    line.start[1] = cy + tmin * dy;
-    line.end[0] = cx + tmax * dx;
-    line.end[1] = cy + tmax * dy;
-    line.rms = std::sqrt(ss / static_cast<double>(in.size()));
-    lines.push_back(line);
-
-    std::vector<Pt> rest;
-    rest.reserve(remaining.size() - in.size());
-    for (std::size_t i = 0; i < remaining.size(); ++i)
-      if (!is_in[i])
-        rest.push_back(remaining[i]);
-    remaining.swap(rest);
+    lines.push_back(hesseLine(in, cx, cy, dx, dy));
+    remaining = unmarked(remaining, is_in, remaining.size() - in.size());
   }
   std::stable_sort(lines.begin(), lines.end(),
                    [](const Line2D& a, const Line2D& b) { return a.num_inliers > b.num_inliers; });
