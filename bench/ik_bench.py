@@ -15,6 +15,7 @@ Run: make bench   (or: source devel/setup.bash; .venv/bin/python bench/ik_bench.
 """
 import argparse
 import time
+import types
 
 import numpy as np
 import PyKDL
@@ -73,48 +74,65 @@ def to_kdl_frame(T):
     return PyKDL.Frame(PyKDL.Rotation(*T[:3, :3].ravel()), PyKDL.Vector(*T[:3, 3]))
 
 
-def main():
+def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--n", type=int, default=sized(10000, 500), help="number of poses")
     ap.add_argument("--n-python", type=int, default=sized(1000, 100), help="poses for the per-call PyKDL peers")
     ap.add_argument("--seed", type=int, default=1)
-    args = ap.parse_args()
+    return ap.parse_args(argv)
 
-    arm = rats_ik.YoubotArm()
-    rng = np.random.default_rng(args.seed)
-    Q = rng.uniform(arm.lower, arm.upper, size=(args.n, 5))
+
+def random_poses(arm, n, seed):
+    """(Q, Ts, configs): n random joint vectors inside the driver limits, their poses (fk) and the
+    index in rats_ik.CONFIGS of each one's configuration."""
+    rng = np.random.default_rng(seed)
+    Q = rng.uniform(arm.lower, arm.upper, size=(n, 5))
     Ts = arm.fk_batch(Q)
     configs = np.array([rats_ik.CONFIGS.index(arm.config_of(q)) for q in Q])
-    mid = (arm.lower + arm.upper) / 2.0
-    print("rats_ik bench: %d reachable poses (fk of random q inside the driver limits), seed %d" % (args.n, args.seed))
+    return Q, Ts, configs
+
+
+def print_header(n, seed):
+    print("rats_ik bench: %d reachable poses (fk of random q inside the driver limits), seed %d" % (n, seed))
     print("success = result reproduces the pose to %.0e m / %.0e rad inside the joint limits\n" % (POS_TOL, ROT_TOL))
     print("(the machine is shared: a mean above the p99 means a few solves were preempted; the batch-loop")
     print(" figure is the best of 5 passes over the whole batch without per-solve timers)\n")
     print("%-44s %10s %9s %9s %9s" % ("solver", "success", "mean us", "median", "p99 us"))
 
-    # ---- C++ ----
-    print("-- C++ (one C++ loop over the batch, per-solve timing with steady_clock) --")
-    # rats_ik, one configuration per pose (the branch of the generating q), timed per config group
-    ns_one = np.empty(args.n)
-    mean_one = 0.0
-    Q_one = np.full((args.n, 5), np.nan)
+
+def contains_generating(Q_all, Q, tol=1e-6):
+    """Boolean per pose: one of the four solutions Q_all[i] (N, 4, 5; NaN where none) is Q[i]."""
+    worst = np.abs(Q_all - Q[:, None]).max(axis=2)
+    return np.nanmin(np.where(np.isnan(worst), np.inf, worst), axis=1) < tol
+
+
+def cpp_rats_ik(arm, Ts, Q, configs):
+    """rats_ik in C++ loops: ik in the configuration of the generating q (timed per configuration
+    group) and ik_all. Prints their rows; returns the figures as a namespace."""
+    n = len(Ts)
+    r = types.SimpleNamespace(ns_one=np.empty(n), mean_one=0.0)
+    Q_one = np.full((n, 5), np.nan)
     for c in range(4):
         idx = np.flatnonzero(configs == c)
         if not len(idx):
             continue
         mean_c, each = _bench.time_ik(arm._k, Ts[idx], c, 5)
-        ns_one[idx] = each
-        mean_one += mean_c * len(idx) / args.n
+        r.ns_one[idx] = each
+        r.mean_one += mean_c * len(idx) / n
         Q_one[idx] = arm._k.ik_batch(Ts[idx], c)[0]
-    ok_one = successes(arm, Ts, Q_one)
-    row("rats_ik ik (one configuration)", ok_one, ns_one, "batch-loop mean %.3f us" % (mean_one / 1000.0))
-    mean_all, ns_all = _bench.time_ik_all(arm._k, Ts, 5)
+    r.ok_one = successes(arm, Ts, Q_one)
+    row("rats_ik ik (one configuration)", r.ok_one, r.ns_one, "batch-loop mean %.3f us" % (r.mean_one / 1000.0))
+    r.mean_all, r.ns_all = _bench.time_ik_all(arm._k, Ts, 5)
     Q_all, _ = arm.ik_all_batch(Ts)
-    ok_all = successes(arm, Ts, Q_all)
-    contains = np.abs(Q_all - Q[:, None]).max(axis=2)
-    contains = np.nanmin(np.where(np.isnan(contains), np.inf, contains), axis=1) < 1e-6
-    row("rats_ik ik_all (all 4 configurations)", ok_all, ns_all,
-        "batch-loop mean %.3f us; contains the generating q: %.2f %%" % (mean_all / 1000.0, 100 * contains.mean()))
+    r.ok_all = successes(arm, Ts, Q_all)
+    contains = contains_generating(Q_all, Q)
+    row("rats_ik ik_all (all 4 configurations)", r.ok_all, r.ns_all,
+        "batch-loop mean %.3f us; contains the generating q: %.2f %%" % (r.mean_all / 1000.0, 100 * contains.mean()))
+    return r
+
+
+def cpp_kdl(arm, Ts, mid, ns_one):
+    """KDL's numeric solvers in a C++ loop, seeded at mid-limits: {solver: (success, ns)}."""
     kdl = {}
     for name, solver, iters, eps in (("KDL ChainIkSolverPos_NR_JL (mid-limits seed)", "nr_jl", 100, 1e-6),
                                      ("KDL ChainIkSolverPos_LMA (mid-limits seed)", "lma", 500, 1e-7)):
@@ -124,33 +142,39 @@ def main():
         anywhere = successes(arm, Ts, Qk, limits=False) & (rc >= 0)
         row(name, ok, ns, "mean %.0fx slower than rats_ik ik; returned >= 0: %.2f %%, pose right ignoring limits: %.2f %%"
             % (np.mean(ns) / np.mean(ns_one), 100 * np.mean(rc >= 0), 100 * anywhere.mean()))
+    return kdl
 
-    # ---- Python, per call ----
-    print("-- Python, per call (including the binding and numpy conversion) --")
-    n_py = min(args.n, max(args.n_python, 1))
-    ns_py = np.empty(args.n)
-    Q_py = np.full((args.n, 5), np.nan)
+
+def python_rats_ik(arm, Ts, configs, ok_all):
+    """rats_ik per call from Python (ik, ik_all) and one ik_all_batch call; returns ik's ns per call."""
+    n = len(Ts)
+    ns_py = np.empty(n)
+    Q_py = np.full((n, 5), np.nan)
     names = [rats_ik.CONFIGS[c] for c in configs]
     ik = rats_ik.ik
-    for i in range(args.n):
+    for i in range(n):
         t0 = time.perf_counter_ns()
         q = ik(Ts[i], names[i])
         ns_py[i] = time.perf_counter_ns() - t0
         if q is not None:
             Q_py[i] = q
     row("rats_ik.ik(T, config)", successes(arm, Ts, Q_py), ns_py)
-    ns_pya = np.empty(args.n)
-    for i in range(args.n):
+    ns_pya = np.empty(n)
+    for i in range(n):
         t0 = time.perf_counter_ns()
         rats_ik.ik_all(Ts[i])
         ns_pya[i] = time.perf_counter_ns() - t0
     row("rats_ik.ik_all(T)", ok_all, ns_pya)
     t0 = time.perf_counter_ns()
     arm.ik_all_batch(Ts)
-    batch_ns = (time.perf_counter_ns() - t0) / args.n
+    batch_ns = (time.perf_counter_ns() - t0) / n
     print("%-44s %10s %9.3f %9s %9s  (one call for all %d poses, per pose)"
-          % ("rats_ik ik_all_batch (N, 4, 4)", "", batch_ns / 1000.0, "", "", args.n))
+          % ("rats_ik ik_all_batch (N, 4, 4)", "", batch_ns / 1000.0, "", "", n))
+    return ns_py
 
+
+def python_pykdl(arm, Ts, mid, ns_py):
+    """PyKDL's numeric solvers per call on the poses Ts, seeded at mid-limits: {solver: ns}."""
     chain = pykdl_chain(arm)
     lo, hi, seed = PyKDL.JntArray(5), PyKDL.JntArray(5), PyKDL.JntArray(5)
     for j in range(5):
@@ -159,51 +183,78 @@ def main():
     vel = PyKDL.ChainIkSolverVel_pinv(chain)
     py_peers = [("PyKDL ChainIkSolverPos_NR_JL", PyKDL.ChainIkSolverPos_NR_JL(chain, lo, hi, fk, vel, 100, 1e-6)),
                 ("PyKDL ChainIkSolverPos_LMA", PyKDL.ChainIkSolverPos_LMA(chain, 1e-7, 500))]
-    frames = [to_kdl_frame(T) for T in Ts[:n_py]]
+    frames = [to_kdl_frame(T) for T in Ts]
     py_ns = {}
     for (name, solver), key in zip(py_peers, ("nr_jl", "lma")):
         out = PyKDL.JntArray(5)
-        ns = np.empty(n_py)
-        Qk = np.full((n_py, 5), np.nan)
+        ns = np.empty(len(frames))
+        Qk = np.full((len(frames), 5), np.nan)
         for i, F in enumerate(frames):
             t0 = time.perf_counter_ns()
             rc = solver.CartToJnt(seed, F, out)
             ns[i] = time.perf_counter_ns() - t0
             if rc >= 0:
                 Qk[i] = [out[j] for j in range(5)]
-        ok = successes(arm, Ts[:n_py], Qk)
+        ok = successes(arm, Ts, Qk)
         py_ns[key] = ns
-        row(name + " (%d poses)" % n_py, ok, ns, "mean %.0fx slower than rats_ik.ik" % (np.mean(ns) / np.mean(ns_py)))
+        row(name + " (%d poses)" % len(frames), ok, ns, "mean %.0fx slower than rats_ik.ik" % (np.mean(ns) / np.mean(ns_py)))
+    return py_ns
 
-    # ---- verdict ----
+
+def goals_met(r):
+    return r.ok_all.mean() == 1.0 and r.ok_one.mean() == 1.0 and r.mean_one <= 2000 and \
+        np.mean(r.kdl["nr_jl"][1]) / np.mean(r.ns_one) >= 100
+
+
+def print_summary(r):
+    kdl, ns_one = r.kdl, r.ns_one
     nr_ns = np.mean(kdl["nr_jl"][1])
     print("\nsummary")
-    print("  rats_ik success: ik %.2f %%, ik_all %.2f %% (goal 100 %%)" % (100 * ok_one.mean(), 100 * ok_all.mean()))
+    print("  rats_ik success: ik %.2f %%, ik_all %.2f %% (goal 100 %%)" % (100 * r.ok_one.mean(), 100 * r.ok_all.mean()))
     print("  C++ per solve: ik %.3f us (batch loop), ik_all %.3f us per pose (goal <= 2 us)"
-          % (mean_one / 1000.0, mean_all / 1000.0))
+          % (r.mean_one / 1000.0, r.mean_all / 1000.0))
     print("  speed ratio vs KDL NR_JL in C++: %.0fx (ik), %.0fx (ik_all); vs LMA: %.0fx (ik)  (goal >= 100x)"
-          % (nr_ns / np.mean(ns_one), nr_ns / np.mean(ns_all), np.mean(kdl["lma"][1]) / np.mean(ns_one)))
+          % (nr_ns / np.mean(ns_one), nr_ns / np.mean(r.ns_all), np.mean(kdl["lma"][1]) / np.mean(ns_one)))
     print("  median ratio vs KDL in C++: NR_JL %.0fx, LMA %.0fx; per call in Python: NR_JL %.0fx"
           % (np.median(kdl["nr_jl"][1]) / np.median(ns_one), np.median(kdl["lma"][1]) / np.median(ns_one),
-             np.median(py_ns["nr_jl"]) / np.median(ns_py)))
+             np.median(r.py_ns["nr_jl"]) / np.median(r.ns_py)))
     print("  KDL success: NR_JL %.2f %%, LMA %.2f %%" % (100 * kdl["nr_jl"][0].mean(), 100 * kdl["lma"][0].mean()))
-    goals = ok_all.mean() == 1.0 and ok_one.mean() == 1.0 and mean_one <= 2000 and nr_ns / np.mean(ns_one) >= 100
-    print("  goals met: %s" % ("yes" if goals else "NO"))
-    out = Emitter("ik_bench", poses=args.n, seed=args.seed)
-    out("rats_ik ik success", 100 * ok_one.mean(), "%", goal="100 %", met=ok_one.mean() == 1.0)
-    out("rats_ik ik_all success", 100 * ok_all.mean(), "%", goal="100 %", met=ok_all.mean() == 1.0)
-    out("rats_ik ik per solve, C++ batch loop", mean_one / 1000.0, "us", goal="<= 2 us", met=mean_one <= 2000)
-    out("rats_ik ik_all per pose, C++ batch loop", mean_all / 1000.0, "us")
+    print("  goals met: %s" % ("yes" if goals_met(r) else "NO"))
+
+
+def emit_results(r, n, seed, n_py):
+    out = Emitter("ik_bench", poses=n, seed=seed)
+    out("rats_ik ik success", 100 * r.ok_one.mean(), "%", goal="100 %", met=r.ok_one.mean() == 1.0)
+    out("rats_ik ik_all success", 100 * r.ok_all.mean(), "%", goal="100 %", met=r.ok_all.mean() == 1.0)
+    out("rats_ik ik per solve, C++ batch loop", r.mean_one / 1000.0, "us", goal="<= 2 us", met=r.mean_one <= 2000)
+    out("rats_ik ik_all per pose, C++ batch loop", r.mean_all / 1000.0, "us")
     for key, name in (("nr_jl", "KDL ChainIkSolverPos_NR_JL"), ("lma", "KDL ChainIkSolverPos_LMA")):
-        peer_ns = np.mean(kdl[key][1])
-        ratio = peer_ns / np.mean(ns_one)
-        out("rats_ik ik mean per solve in C++ vs %s" % name, np.mean(ns_one) / 1000.0, "us", peer=name + " (C++)",
+        peer_ns = np.mean(r.kdl[key][1])
+        ratio = peer_ns / np.mean(r.ns_one)
+        out("rats_ik ik mean per solve in C++ vs %s" % name, np.mean(r.ns_one) / 1000.0, "us", peer=name + " (C++)",
             peer_value=peer_ns / 1000.0, ratio=ratio, ratio_of="peer / ours",
             goal=">= 100x" if key == "nr_jl" else None, met=(ratio >= 100) if key == "nr_jl" else None)
-        out("%s success" % name, 100 * kdl[key][0].mean(), "%")
-    out("rats_ik.ik per call in Python vs PyKDL NR_JL (median)", np.median(ns_py) / 1000.0, "us",
-        peer="PyKDL ChainIkSolverPos_NR_JL", peer_value=np.median(py_ns["nr_jl"]) / 1000.0,
-        ratio=np.median(py_ns["nr_jl"]) / np.median(ns_py), ratio_of="peer / ours", conditions={"python_poses": n_py})
+        out("%s success" % name, 100 * r.kdl[key][0].mean(), "%")
+    out("rats_ik.ik per call in Python vs PyKDL NR_JL (median)", np.median(r.ns_py) / 1000.0, "us",
+        peer="PyKDL ChainIkSolverPos_NR_JL", peer_value=np.median(r.py_ns["nr_jl"]) / 1000.0,
+        ratio=np.median(r.py_ns["nr_jl"]) / np.median(r.ns_py), ratio_of="peer / ours", conditions={"python_poses": n_py})
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    arm = rats_ik.YoubotArm()
+    Q, Ts, configs = random_poses(arm, args.n, args.seed)
+    mid = (arm.lower + arm.upper) / 2.0
+    print_header(args.n, args.seed)
+    print("-- C++ (one C++ loop over the batch, per-solve timing with steady_clock) --")
+    r = cpp_rats_ik(arm, Ts, Q, configs)
+    r.kdl = cpp_kdl(arm, Ts, mid, r.ns_one)
+    print("-- Python, per call (including the binding and numpy conversion) --")
+    n_py = min(args.n, max(args.n_python, 1))
+    r.ns_py = python_rats_ik(arm, Ts, configs, r.ok_all)
+    r.py_ns = python_pykdl(arm, Ts[:n_py], mid, r.ns_py)
+    print_summary(r)
+    emit_results(r, args.n, args.seed, n_py)
     return 0
 
 
