@@ -19,6 +19,9 @@ __all__ = ["detect_objects", "pointcloud2_to_array", "match_object", "match_foot
 
 # sensor_msgs/PointField datatypes -> numpy
 _PF_DTYPES = {1: "i1", 2: "u1", 3: "i2", 4: "u2", 5: "i4", 6: "u4", 7: "f4", 8: "f8"}
+# the parameters' defaults, written down once in the C++ core (detection.h, line_fit.h)
+_DETECT = _core.detect_defaults()
+_LINES = _core.line_fit_defaults()
 
 
 def _hsv(value, name):
@@ -67,9 +70,10 @@ def _layout(cloud):
     return cloud, "float6", []
 
 
-def detect_objects(cloud, hsv_min, hsv_max, plane_threshold=0.005, cluster_tolerance=0.01,
-                   min_points=30, max_points=1000000, top_tolerance=0.004, plane_sample_points=5000,
-                   max_footprint=None, return_info=False):
+def detect_objects(cloud, hsv_min, hsv_max, plane_threshold=_DETECT["plane_threshold"],
+                   cluster_tolerance=_DETECT["cluster_tolerance"], min_points=_DETECT["min_points"],
+                   max_points=_DETECT["max_points"], top_tolerance=_DETECT["top_tolerance"],
+                   plane_sample_points=_DETECT["plane_sample_points"], max_footprint=None, return_info=False):
     """Detect boxes of one colour standing on the floor.
 
     ``cloud``: (N, 6) float32 ``x y z r g b`` (rgb 0–255) or a structured array with float32
@@ -106,8 +110,8 @@ def detect_objects(cloud, hsv_min, hsv_max, plane_threshold=0.005, cluster_toler
                                           and max_footprint > 0):
         raise ValueError("max_footprint must be a positive length in metres or None, got %r" % (max_footprint,))
     out = _core.detect_objects(arr, layout, offsets, lo, hi, float(plane_threshold),
-                               float(cluster_tolerance), int(min_points), int(max_points),
-                               float(top_tolerance), 200, int(plane_sample_points), float(max_footprint or 0.0))
+                               float(cluster_tolerance), int(min_points), int(max_points), float(top_tolerance),
+                               _DETECT["plane_max_iterations"], int(plane_sample_points), float(max_footprint or 0.0))
     dets = out.pop("detections")
     return (dets, out) if return_info else dets
 
@@ -202,7 +206,8 @@ def match_footprint_limit(expected_extent, tolerance=0.3, abs_tolerance=0.0):
     return math.hypot(el + dl, ew + dw)
 
 
-def fit_lines_2d(points, threshold=0.02, max_lines=4, min_inliers=10, max_iterations=500):
+def fit_lines_2d(points, threshold=_LINES["threshold"], max_lines=_LINES["max_lines"],
+                 min_inliers=_LINES["min_inliers"], max_iterations=_LINES["max_iterations"]):
     """RANSAC lines (PCL's line model) in 2-D points, strongest first.
 
     ``points``: (N, 2) array of x, y in metres (NaN/inf skipped). Lines are extracted one after

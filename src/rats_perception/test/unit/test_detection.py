@@ -1,10 +1,13 @@
 """detect_objects / match_object / pointcloud2_to_array on ray-cast synthetic clouds (no master)."""
+import inspect
 import math
+import re
 
 import numpy as np
 import pytest
 
 import rats_perception as rp
+from rats_perception import _core
 from rats_perception import synthetic as sy
 
 PINK = (255, 89, 166)            # the eraser's colour (h ≈ 332°)
@@ -239,3 +242,25 @@ def test_degenerate_clouds_do_not_raise_or_spam(capfd):
         assert np.isfinite(d["center"]).all()
     assert rp.fit_lines_2d(np.zeros((50, 2))) == []
     assert "isSampleGood" not in capfd.readouterr().err
+
+
+def _binding_defaults(fn):
+    """{parameter: default} from a pybind11 function's signature line (``name: type = value``)."""
+    return {k: float(v) for k, v in re.findall(r"(\w+): [^,=()]+ = ([-+.\w]+)", fn.__doc__.splitlines()[0])}
+
+
+@pytest.mark.parametrize("api,core,defaults", [
+    (rp.detect_objects, _core.detect_objects, _core.detect_defaults),
+    (rp.fit_lines_2d, _core.fit_lines_2d, _core.line_fit_defaults),
+])
+def test_defaults_are_written_once_in_the_cpp_headers(api, core, defaults):
+    """detection.h / line_fit.h hold the defaults: the binding's arguments and the Python API take
+    theirs from a default-constructed params struct (max_footprint: None in Python is 0 = off)."""
+    cpp = defaults()
+    assert cpp and _binding_defaults(core) == {k: float(v) for k, v in cpp.items()}
+    sig = inspect.signature(api).parameters
+    shared = [k for k in cpp if k in sig and k != "max_footprint"]
+    assert len(shared) >= 4
+    assert {k: sig[k].default for k in shared} == {k: cpp[k] for k in shared}
+    cpp[shared[0]] = -1                      # a fresh dict per call: editing it changes nothing
+    assert defaults()[shared[0]] != -1
