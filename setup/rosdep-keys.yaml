@@ -102,3 +102,4 @@ tools:
   - libgl1-mesa-dri
   - iproute2                 # ip netns/veth/bridge for the multi-host test
   - xvfb
+  - clang-format             # the C++ style check (tests/unit/test_cpp_style.py)
