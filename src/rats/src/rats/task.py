@@ -326,6 +326,8 @@ def _ident(value, where, key, allow_any=False):
 
 
 def _parse_node(data, where, default_agent):
+    """One step of a task file (a mapping of one kind, or a list = serial) → its Node, tagged with
+    ``where``; TaskFileError naming the step."""
     if isinstance(data, list):
         if not data:
             raise TaskFileError(where, "an empty list of steps")
@@ -335,95 +337,113 @@ def _parse_node(data, where, default_agent):
     name = data.get("name", "")
     if not isinstance(name, str):
         raise TaskFileError(where, "name must be a string")
-    kinds = [k for k in ("action", "serial", "steps", "parallel", "try", "retry", "handover") if k in data]
+    kinds = [k for k in _KINDS if k in data]
     if len(kinds) != 1:
         raise TaskFileError(where, "a step needs exactly one of action, serial/steps, parallel, try, retry, handover"
                             " (found %s)" % (", ".join(kinds) or "none"))
     kind = kinds[0]
+    allowed, parse = _KINDS[kind]
+    bad = sorted(set(data) - (allowed or {kind}) - _COMMON)
+    if bad:
+        raise TaskFileError(where, "unknown key%s %s" % ("s" if len(bad) > 1 else "", ", ".join(map(repr, bad))))
+    return _tag(parse(data, kind, where, default_agent, name), where)
 
-    def extra(allowed):
-        bad = sorted(set(data) - allowed - _COMMON)
-        if bad:
-            raise TaskFileError(where, "unknown key%s %s" % ("s" if len(bad) > 1 else "", ", ".join(map(repr, bad))))
 
-    if kind == "action":
-        extra(_STEP_KEYS)
-        action = _ident(data["action"], where, "action")
-        agent = data.get("agent", default_agent)
-        if agent is None:
-            raise TaskFileError(where, "step %r needs an agent (a member id or 'any')" % action)
-        agent = _ident(agent, where, "agent", allow_any=True)
-        params = data.get("params", {})
-        if params is None:
-            params = {}
-        if not isinstance(params, dict):
-            raise TaskFileError(where, "params must be a mapping")
+def _checked_refs(params, where, prefix=""):
+    """``params`` after check_refs; its error as a TaskFileError of the step."""
+    try:
+        check_refs(params)
+    except RatsError as e:
+        raise TaskFileError(where, prefix + e.message)
+    return params
+
+
+def _parse_step(data, kind, where, default_agent, name):
+    action = _ident(data["action"], where, "action")
+    agent = data.get("agent", default_agent)
+    if agent is None:
+        raise TaskFileError(where, "step %r needs an agent (a member id or 'any')" % action)
+    agent = _ident(agent, where, "agent", allow_any=True)
+    params = data.get("params", {})
+    if params is None:
+        params = {}
+    if not isinstance(params, dict):
+        raise TaskFileError(where, "params must be a mapping")
+    _checked_refs(params, where)
+    timeout = _timeout(data, where)
+    store = data.get("store")
+    if store is not None:
         try:
-            check_refs(params)
+            check_path(store)
         except RatsError as e:
-            raise TaskFileError(where, e.message)
-        timeout = _timeout(data, where)
-        store = data.get("store")
-        if store is not None:
-            try:
-                check_path(store)
-            except RatsError as e:
-                raise TaskFileError(where, "store: " + e.message)
-        node = Step(action, agent, params, timeout, store, name)
-    elif kind in ("serial", "steps", "parallel"):
-        extra({kind})
-        items = data[kind]
-        if not isinstance(items, list) or not items:
-            raise TaskFileError(where, "%s must be a non-empty list" % kind)
-        subs = [_parse_node(d, "%s.%s[%d]" % (where, kind, i), default_agent) for i, d in enumerate(items)]
-        node = Parallel(subs, name) if kind == "parallel" else Serial(subs, name)
-    elif kind == "try":
-        extra({"try", "else", "on_failure"})
-        if "else" not in data and "on_failure" not in data:
-            raise TaskFileError(where, "try needs 'else' or 'on_failure'")
-        body = _parse_node(data["try"], where + ".try", default_agent)
-        alt = _parse_node(data["else"], where + ".else", default_agent) if "else" in data else None
-        onf = _parse_node(data["on_failure"], where + ".on_failure", default_agent) if "on_failure" in data else None
-        node = Fallback(body, alt, onf, name)
-    elif kind == "retry":
-        extra({"retry", "do", "delay"})
-        times = data["retry"]
-        try:
-            check_retry_count(times)
-        except ValueError as e:
-            raise TaskFileError(where, str(e))
-        if "do" not in data:
-            raise TaskFileError(where, "retry needs 'do' (the steps to repeat)")
-        delay = _number(data.get("delay", 0.0), where, "delay")
-        node = Retry(_parse_node(data["do"], where + ".do", default_agent), times, delay, name)
-    else:  # handover
-        extra({"handover", "timeout"})
-        h = data["handover"]
-        if not isinstance(h, dict):
-            raise TaskFileError(where, "handover must be a mapping {giver, receiver, variant}")
-        bad = sorted(set(h) - {"giver", "receiver", "variant"})
-        if bad:
-            raise TaskFileError(where, "handover: unknown key %s" % ", ".join(map(repr, bad)))
-        for k in ("giver", "receiver"):
-            if k not in h:
-                raise TaskFileError(where, "handover needs %r" % k)
-        giver = _ident(h["giver"], where, "handover.giver")
-        receiver = _ident(h["receiver"], where, "handover.receiver")
-        if giver == receiver:
-            raise TaskFileError(where, "handover giver and receiver are both %r" % giver)
-        variant = h.get("variant", "give")
-        if is_ref(variant):     # {$ref: scenario/variant, default: give}: read when the step runs
-            try:
-                check_refs({"variant": variant})
-            except RatsError as e:
-                raise TaskFileError(where, e.message)
-            if "default" in variant and variant["default"] not in HANDOVER_VARIANTS:
-                raise TaskFileError(where, "handover variant default must be one of %s, not %r"
-                                    % (", ".join(HANDOVER_VARIANTS), variant["default"]))
-        elif variant not in HANDOVER_VARIANTS:
-            raise TaskFileError(where, "handover variant must be one of %s, not %r" % (", ".join(HANDOVER_VARIANTS), variant))
-        node = Handover(giver, receiver, variant, _timeout(data, where), name)
-    return _tag(node, where)
+            raise TaskFileError(where, "store: " + e.message)
+    return Step(action, agent, params, timeout, store, name)
+
+
+def _parse_group(data, kind, where, default_agent, name):
+    """serial / steps / parallel: a non-empty list of steps."""
+    items = data[kind]
+    if not isinstance(items, list) or not items:
+        raise TaskFileError(where, "%s must be a non-empty list" % kind)
+    subs = [_parse_node(d, "%s.%s[%d]" % (where, kind, i), default_agent) for i, d in enumerate(items)]
+    return Parallel(subs, name) if kind == "parallel" else Serial(subs, name)
+
+
+def _parse_try(data, kind, where, default_agent, name):
+    if "else" not in data and "on_failure" not in data:
+        raise TaskFileError(where, "try needs 'else' or 'on_failure'")
+    body = _parse_node(data["try"], where + ".try", default_agent)
+    alt = _parse_node(data["else"], where + ".else", default_agent) if "else" in data else None
+    onf = _parse_node(data["on_failure"], where + ".on_failure", default_agent) if "on_failure" in data else None
+    return Fallback(body, alt, onf, name)
+
+
+def _parse_retry(data, kind, where, default_agent, name):
+    times = data["retry"]
+    try:
+        check_retry_count(times)
+    except ValueError as e:
+        raise TaskFileError(where, str(e))
+    if "do" not in data:
+        raise TaskFileError(where, "retry needs 'do' (the steps to repeat)")
+    delay = _number(data.get("delay", 0.0), where, "delay")
+    return Retry(_parse_node(data["do"], where + ".do", default_agent), times, delay, name)
+
+
+def _parse_handover(data, kind, where, default_agent, name):
+    h = data["handover"]
+    if not isinstance(h, dict):
+        raise TaskFileError(where, "handover must be a mapping {giver, receiver, variant}")
+    bad = sorted(set(h) - {"giver", "receiver", "variant"})
+    if bad:
+        raise TaskFileError(where, "handover: unknown key %s" % ", ".join(map(repr, bad)))
+    for k in ("giver", "receiver"):
+        if k not in h:
+            raise TaskFileError(where, "handover needs %r" % k)
+    giver = _ident(h["giver"], where, "handover.giver")
+    receiver = _ident(h["receiver"], where, "handover.receiver")
+    if giver == receiver:
+        raise TaskFileError(where, "handover giver and receiver are both %r" % giver)
+    return Handover(giver, receiver, _handover_variant(h.get("variant", "give"), where), _timeout(data, where), name)
+
+
+def _handover_variant(variant, where):
+    """A handover's variant: one of HANDOVER_VARIANTS, or a memory reference read when the step
+    runs ({$ref: scenario/variant, default: give}) whose default is one of them."""
+    if is_ref(variant):
+        _checked_refs({"variant": variant}, where)
+        if "default" in variant and variant["default"] not in HANDOVER_VARIANTS:
+            raise TaskFileError(where, "handover variant default must be one of %s, not %r"
+                                % (", ".join(HANDOVER_VARIANTS), variant["default"]))
+    elif variant not in HANDOVER_VARIANTS:
+        raise TaskFileError(where, "handover variant must be one of %s, not %r" % (", ".join(HANDOVER_VARIANTS), variant))
+    return variant
+
+
+# a step's kind -> (the keys it may have besides name, None = just the kind; its parser)
+_KINDS = {"action": (_STEP_KEYS, _parse_step), "serial": (None, _parse_group), "steps": (None, _parse_group),
+          "parallel": (None, _parse_group), "try": ({"try", "else", "on_failure"}, _parse_try),
+          "retry": ({"retry", "do", "delay"}, _parse_retry), "handover": ({"handover", "timeout"}, _parse_handover)}
 
 
 def _tag(node, where):
