@@ -12,6 +12,7 @@ from rats.core_node import CORE_DEFAULTS
 from rats.member_runtime import RUNTIME_DEFAULTS
 from ros_helpers.params import typed
 from rats_lab.markers import MARKER_DEFAULTS
+from rats_lab.ros_io import CALIBRATE_HAWK_DEFAULTS, TIDY_UP_DEFAULTS
 from rats_perception.eye import DEFAULTS as EYE_DEFAULTS
 from rats_perception.hawk import DEFAULTS as HAWK_DEFAULTS
 from rats_youbot import arm as A
@@ -43,6 +44,8 @@ NODES = {
     ("rats", "rats_core"): (CORE_DEFAULTS, "core.launch"),
     ("lab_sim", "lab_sim"): (LAB_SIM_DEFAULTS, "sim.launch"),
     ("rats_lab", "lab_markers"): (MARKER_DEFAULTS, "lab.launch"),
+    ("rats_lab", "tidy_up"): (TIDY_UP_DEFAULTS, None),
+    ("rats_lab", "calibrate_hawk"): (CALIBRATE_HAWK_DEFAULTS, None),
 }
 UNIT = re.compile(r"#\s*(\(|s\b|m\b|rad|deg|Hz|m/s)")
 
@@ -60,6 +63,8 @@ def test_node_config_is_known_typed_documented_and_loaded(pkg, node):
         typed("~" + key, value, known[key])           # raises if the node would refuse it
         line = next(ln for ln in text.splitlines() if ln.startswith(key + ":"))
         assert UNIT.search(line), "%s: %s has no unit comment ('# s ...', '# (frame) ...')" % (path, key)
+    if launch_file is None:   # a node started with rosrun (tools set its ~params on the command line)
+        return
     with open(os.path.join(SRC, pkg, "launch", launch_file)) as f:
         launch = f.read()
     assert '<rosparam command="load" file="$(find %s)/config/%s.yaml"/>' % (pkg, node) in launch

@@ -19,6 +19,8 @@ import json
 import math
 import threading
 
+from ros_helpers import params
+
 from lab_sim import base as base_model
 from lab_sim import commands
 from lab_sim.arm import FINGERS
@@ -28,29 +30,9 @@ SERVICE_WAIT_S = 10.0  # wall-clock bound for a service waiting on the physics l
 # youbot_driver_ros_interface publishes the four wheels and four virtual caster joints
 CASTER_NAMES = ("caster_joint_fl", "caster_joint_fr", "caster_joint_bl", "caster_joint_br")
 FAULTS = ("stuck_joint", "dead_driver", "clear")
-NAN = float("nan")
 
-# the lab_sim node's private parameters (lab_sim.ros_io; sim.launch loads config/lab_sim.yaml)
-PARAM_DEFAULTS = {
-    "config": "",                # path of the lab file ("" = lab_sim's config/lab.yaml)
-    "seed": 0,                   # seeds noise and random spawns
-    "noise": None,               # bool; unset = lab.yaml's noise.enabled
-    "real_time_factor": 1.0,     # 1 = real time, 0 = as fast as possible, X = X times real time
-    "gui": False,                # pybullet GUI instead of DIRECT
-    "object_x": NAN,             # m in map: the object's spawn (with object_y; NaN = lab.yaml's)
-    "object_y": NAN,             # m in map
-    "object_yaw": NAN,           # rad in map (NaN = lab.yaml's)
-    "rose_x": NAN,               # m in map: Rose's start (with rose_y; NaN = lab.yaml's robots.rose.base)
-    "rose_y": NAN,               # m in map
-    "rose_yaw": NAN,             # rad in map (NaN = lab.yaml's)
-    "map_frame": "",             # frame names ("" = lab.yaml's frames: map, rose/odom, rose/base_footprint)
-    "odom_frame": "",
-    "base_frame": "",
-    "joint_state_rate": 50.0,    # Hz of joint_states, odom, base/joint_states, ground truth
-    "clock_rate": 100.0,         # Hz of /clock in sim time, at most 250
-    "log_throttle": -1.0,        # s (wall) between two log lines about the same refusal (< 0 = lab.yaml's
-                                 # driver.log_throttle, 5)
-}
+# the lab_sim node's private parameters (lab_sim.ros_io reads them; sim.launch loads the same file)
+PARAM_DEFAULTS = params.declared("lab_sim", "lab_sim")   # config/lab_sim.yaml: every ~param, its unit
 
 
 def _flag(value):

@@ -5,6 +5,7 @@ has no display for a string, so :func:`light_marker` turns it into the fields of
 ``visualization_msgs/Marker`` sphere, and ``rats_lab.ros_io.run_light_marker`` (the
 ``lab_markers`` node) publishes it.
 """
+from ros_helpers import params
 
 LIGHT_COLOURS = {  # RGBA, 0..1
     "green": (0.0, 0.9, 0.0, 1.0),
@@ -14,11 +15,7 @@ LIGHT_COLOURS = {  # RGBA, 0..1
 UNKNOWN_COLOUR = (0.5, 0.5, 0.5, 0.6)  # no state yet, or a state the light does not define
 
 # the lab_markers node's private parameters (config/lab_markers.yaml)
-MARKER_DEFAULTS = {
-    "light_frame": "dummy/arm_link_0",   # frame of light_position
-    "light_position": [0.0, 0.0, 0.7],   # m, the sphere's centre in light_frame
-    "light_diameter": 0.08,              # m
-}
+MARKER_DEFAULTS = params.declared("rats_lab", "lab_markers")   # config/lab_markers.yaml: every ~param, its unit
 
 
 def light_marker(state, frame, position, diameter):

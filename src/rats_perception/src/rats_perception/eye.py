@@ -20,6 +20,8 @@ import math
 
 import numpy as np
 
+from ros_helpers import params
+
 from rats import Action, Member, RatsError
 from rats_msgs.error_codes import ErrorCode
 
@@ -29,22 +31,7 @@ EYE_SCHEMA = copy.deepcopy(ACTION_SCHEMA)
 EYE_SCHEMA["properties"]["not_before"] = {"type": "number", "minimum": 0}
 FRESH_EPS = 1e-6     # s: "newer than" the start, not equal to it
 
-DEFAULTS = {
-    "cloud_topic": "/rose/eye/depth_registered/points",
-    "local_frame": "rose/arm_link_0",      # "local" = the arm base (SPEC §10)
-    "base_frame": "rose/base_footprint",   # for the candle check (height above the floor)
-    "camera_frame": "rose/eye_rgb_optical_frame",
-    "min_height": 0.75,                    # m, camera above base_footprint (candle ≈ 0.86, fold ≈ 0.62)
-    "max_tilt_deg": 30.0,                  # optical axis from straight down (candle ≈ 12°)
-    "cloud_timeout": 10.0,                 # s (wall), waiting for a frame captured after the request
-    "tf_timeout": 2.0,                     # s (wall)
-    "plane_threshold": 0.005,
-    "cluster_tolerance": 0.01,
-    "min_points": 30,
-    "match_tolerance": 0.3,
-    "match_abs_tolerance": 0.004,
-    "keep_subscribed": False,              # True: receive continuously (the thesis' receiver thread)
-}
+DEFAULTS = params.declared("rats_perception", "eye")   # config/eye.yaml: every ~param, its unit
 
 
 def check_view(T_base_cam, min_height, max_tilt_deg):

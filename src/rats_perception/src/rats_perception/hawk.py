@@ -16,29 +16,15 @@ import os
 import numpy as np
 import yaml
 
+from ros_helpers import params
+
 from rats import Action, Member, RatsError
 from rats_msgs.error_codes import ErrorCode
 
 from rats_perception import hawk_correction as hc
 from rats_perception.common import ACTION_SCHEMA, locate_object, mean_yaw_mod_pi, object_data
 
-DEFAULTS = {
-    "cloud_topic": "/hawk/depth_registered/points",
-    "map_frame": "map",
-    "n_clouds": 3,                 # detections averaged per request ...
-    "max_clouds": 8,               # ... from at most this many clouds (far away, noise can hide it in one)
-    "cloud_timeout": 10.0,         # s (wall) to wait for each fresh cloud; the first one missing -> TIMEOUT,
-                                   # a later one ends the search (find_obj waits <= max_clouds x this)
-    "tf_timeout": 2.0,             # s (wall)
-    "plane_threshold": 0.005,      # m, floor RANSAC (SPEC §7)
-    "cluster_tolerance": 0.02,     # m: points lie ~5 mm apart at 2.5 m, with ~1 cm depth noise
-    "min_points": 10,              # the eraser at 3 m: ~35 pixels, half of them lost in the floor band
-    "match_tolerance": 0.3,        # relative size tolerance
-    "match_abs_tolerance": 0.012,  # m, size slack for depth noise at range
-    "calibration_file": "",        # '' = <package>/config/hawk_calibration.yaml
-    "correction": hc.DEFAULT_MODEL,  # tps | thesis | quadratic | none (hawk_correction.MODELS)
-    "use_calibration": True,       # false = correction none
-}
+DEFAULTS = params.declared("rats_perception", "hawk")   # config/hawk.yaml: every ~param, its unit
 
 
 def default_calibration_file():
@@ -131,7 +117,7 @@ class Hawk(Member):
     def load_calibration(self, log=None, warn=None):
         """The correction from ``calibration_file`` and ``correction``; a missing or malformed file
         or an unknown model leaves Hawk uncorrected (logged), it never stops the member."""
-        kind = self.config["correction"] if self.config["use_calibration"] else "none"
+        kind = (self.config["correction"] or hc.DEFAULT_MODEL) if self.config["use_calibration"] else "none"
         self.correction = hc.NoCorrection()
         if kind == "none":
             return

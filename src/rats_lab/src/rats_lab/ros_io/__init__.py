@@ -16,6 +16,7 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from rats import RatsError
 from rats.client import RatsClient
 from rats.member_runtime import CoreMemory
+from ros_helpers import params
 from ros_helpers.ros_io import load_params
 
 from rats.ros_io import TfLookup
@@ -26,6 +27,9 @@ from rats_perception import ros_io as perception_ros_io
 
 from rats_lab import scenario
 from rats_lab.markers import MARKER_DEFAULTS, light_marker
+
+TIDY_UP_DEFAULTS = params.declared("rats_lab", "tidy_up")               # config/tidy_up.yaml
+CALIBRATE_HAWK_DEFAULTS = params.declared("rats_lab", "calibrate_hawk")  # config/calibrate_hawk.yaml
 
 
 class GroundTruth:
@@ -118,17 +122,13 @@ def lab_config(path=""):
 
 
 def run_from_params():
-    """Read ~params, run the scenario, return the report.
-
-    ~members (str, "hawk,eye,rose,dummy,signal_light"): ids that must be registered first;
-    ~timeout (s, 600): bound of the registration wait and of the task; ~variant (str, "": the
-    task file's, give): give | take | rendezvous; ~lab_config (path, lab_sim's lab.yaml);
-    ~report_ground_truth (bool, true): read /lab_sim/ground_truth for the report."""
-    members = [m for m in rospy.get_param("~members", ",".join(scenario.MEMBERS)).split(",") if m]
-    timeout = float(rospy.get_param("~timeout", 600.0))
-    variant = rospy.get_param("~variant", "") or None
-    cfg = lab_config(rospy.get_param("~lab_config", ""))
-    truth = GroundTruth(cfg["object"]["size"][2]) if rospy.get_param("~report_ground_truth", True) else None
+    """Read the tidy_up node's ~params (:data:`TIDY_UP_DEFAULTS`, config/tidy_up.yaml), run the
+    scenario, return the report."""
+    p = load_params(TIDY_UP_DEFAULTS)
+    members = [m for m in p["members"].split(",") if m]
+    timeout, variant = p["timeout"], p["variant"] or None
+    cfg = lab_config(p["lab_config"])
+    truth = GroundTruth(cfg["object"]["size"][2]) if p["report_ground_truth"] else None
     if truth is not None and not truth.wait_for_object(30.0):
         rospy.logwarn("tidy_up: no /lab_sim/ground_truth/object within 30 s; the report's error columns stay empty")
     return scenario.run(cfg, RatsClient(connect_timeout=30.0), CoreMemory(timeout=10.0),
@@ -141,9 +141,7 @@ def run_light_marker():
     """The `lab_markers` node's body (after init_node): /signal_light/state (std_msgs/String) as a
     coloured sphere on /signal_light/marker (latched); spins until shutdown.
 
-    ~light_frame (str, dummy/arm_link_0): frame of the light's position; ~light_position
-    ([x, y, z] m, [0, 0, 0.7]): the sphere's centre in ~light_frame; ~light_diameter (m, 0.08)
-    (rats_lab.markers.MARKER_DEFAULTS)."""
+    Its ~params: :data:`rats_lab.markers.MARKER_DEFAULTS` (config/lab_markers.yaml)."""
     from std_msgs.msg import String
     from visualization_msgs.msg import Marker
     try:
@@ -178,29 +176,30 @@ def run_light_marker():
     rospy.spin()
 
 
-def calibrate_hawk(spots=None, n_clouds=3, settle=0.5, output=None, log=print, **checks):
+def calibrate_hawk(spots=None, log=print):
     """Hawk's calibration in the lab (needs an initialised rospy node and a running lab): each
     spot is marked by the lab's placement service ``/lab_sim/place_object`` (as a person puts the
     object on a mark), measured by Hawk's own uncorrected pipeline and fitted by
-    :func:`rats_perception.calibration.calibrate`. ~lab_config (lab.yaml) gives the object's
-    colour and size; default ~color / ~size = the eraser."""
+    :func:`rats_perception.calibration.calibrate`. The node's ~params: Hawk's (config/hawk.yaml),
+    :data:`CALIBRATE_HAWK_DEFAULTS` (config/calibrate_hawk.yaml) and the spot checks
+    (``rats_perception.calibration.CHECKS``); ~lab_config (lab.yaml) gives the object's colour and
+    size, else ~color and ~size."""
     from lab_sim.srv import PlaceObject
 
+    p = load_params(CALIBRATE_HAWK_DEFAULTS)
+    checks = load_params(calibration.CHECKS)
     cfg = load_params(hawk.DEFAULTS)
     cfg["correction"] = "none"
     member = hawk.Hawk(io=perception_ros_io.RosCameraIO(cfg["cloud_topic"]), config=cfg,
                        correction=hawk_correction.NoCorrection())
-    lab_cfg = rospy.get_param("~lab_config", "")
-    if lab_cfg:
-        with open(lab_cfg) as f:
+    color, size = p["color"], p["size"]
+    if p["lab_config"]:
+        with open(p["lab_config"]) as f:
             obj = yaml.safe_load(f)["object"]
-        color = {"hsv_min": obj["hsv_min"], "hsv_max": obj["hsv_max"]}
-        size = obj["size"]
-    else:
-        color = rospy.get_param("~color", {"hsv_min": [310.0, 0.45, 0.55], "hsv_max": [350.0, 1.0, 1.0]})
-        size = rospy.get_param("~size", [0.060, 0.018, 0.012])
+        color, size = {"hsv_min": obj["hsv_min"], "hsv_max": obj["hsv_max"]}, obj["size"]
     rospy.wait_for_service("/lab_sim/place_object", timeout=30.0)
     service = rospy.ServiceProxy("/lab_sim/place_object", PlaceObject)
+    settle = p["settle"]
 
     def place(x, y, yaw):
         r = service(x, y, yaw)
@@ -214,4 +213,5 @@ def calibrate_hawk(spots=None, n_clouds=3, settle=0.5, output=None, log=print, *
             time.sleep(0.01)
         return rospy.Time.now().to_sec()
 
-    return calibration.calibrate(place, wait, member, color, size, spots, n_clouds, output, log, **checks)
+    return calibration.calibrate(place, wait, member, color, size, spots, p["n_clouds"], p["output"] or None, log,
+                                 **checks)
