@@ -4,7 +4,7 @@
 # robots, frames, noise, the driver's limits) is the lab file, config/lab.yaml.
 config: ""                    # (path) of the lab file; "" = lab_sim's config/lab.yaml
 seed: 0                       # (seed) of every noise generator and of random spawns
-noise: null                   # (bool) noise on or off; null = lab.yaml's noise.enabled
+noise: ""                     # (bool) true | false: noise on or off; "" = lab.yaml's noise.enabled (a launch arg sets it)
 real_time_factor: 1.0         # (factor) 1 = real time, 0 = as fast as possible, X = X times real time
 gui: false                    # (bool) the pybullet GUI instead of DIRECT
 object_x: .nan                # m in map: the object's spawn (with object_y; nan = lab.yaml's)
