@@ -14,9 +14,9 @@
   <arg name="rose_yaw" default="nan" doc="Rose's start yaw in map [rad]; nan = lab.yaml's"/>
   <!-- the thesis' pipeline beside ours in the same simulator (SPEC §9): pipeline:=thesis sets the
        defaults of the three choices below; each can still be given on its own -->
-  <arg name="pipeline" default="ours" doc="ours | thesis: the defaults of localization, negotiation and hawk_correction (thesis = the thesis' choice for all three)"/>
+  <arg name="pipeline" default="ours" doc="ours | thesis: the defaults of localization (with it the base's drive), negotiation and hawk_correction (thesis = the thesis' choice for all three), and Rose's pickup"/>
   <arg name="localization" default="$(eval {'ours': 'fused', 'thesis': 'thesis'}[arg('pipeline')])"
-       doc="Rose's localization (rose ~localization): fused (EKF of odometry + laser wall lines) | thesis (target as the new pose, one laser correction, the 5 cm odometry check)"/>
+       doc="Rose's localization (rose ~localization): fused (EKF of odometry + laser wall lines) | thesis (thesis 6.5: the target as the new pose, then the laser value of the wall line odometry chooses; with it the thesis' open-loop drive)"/>
   <arg name="hawk_correction" default="$(eval {'ours': '', 'thesis': 'thesis'}[arg('pipeline')])"
        doc="Hawk's bias correction model (hawk ~correction): tps | thesis (per-direction linear factors) | quadratic | none; '' = rats_perception's default"/>
 
@@ -54,6 +54,7 @@
   <arg name="youbot_members" default="true" doc="start the arm members dummy and rose, base_guard and the signal light (rats_youbot; the actions: rats_youbot/README.md)"/>
   <include if="$(arg youbot_members)" file="$(find rats_youbot)/launch/youbot.launch">
     <arg name="localization" value="$(arg localization)"/>
+    <arg name="pipeline" value="$(arg pipeline)"/>
     <arg name="initial_pose" value="$(eval '' if arg('rose_x') == 'nan' else '[%s, %s, %s]' % (arg('rose_x'), arg('rose_y'), arg('rose_yaw')))"/>
   </include>
 

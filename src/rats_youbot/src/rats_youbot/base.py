@@ -14,10 +14,17 @@ One *move* = one drive phase: the per-axis speed comes from the remaining distan
 base axis (``gain`` × distance, at most ``v_max``, never below the platform's ``v_min`` =
 0.01 m/s); the base-frame velocities come from the map displacement and the estimated yaw.
 ``closed_loop`` (the fused estimator) re-plans every ``control_period`` from the estimate and
-stops an axis once it is within ``axis_done`` (again beyond ``axis_restart``); open loop (the thesis) drives each axis for
+stops an axis once it is within ``axis_done`` (again beyond ``axis_restart``); open loop drives each axis for
 t = distance / speed. Then stop, wait until the base is still and ``settle_scans`` scans have
 come in, take the estimate, and move again while farther than ``aim`` × ``tolerance``
 (≤ ``max_moves``); it fails when the last estimate is still farther than ``tolerance``.
+
+``thesis=True`` (the thesis pipeline) is the thesis' drive (6.5) and nothing of ours: each axis'
+speed by a case distinction on its distance (``thesis_speed_upto`` / ``thesis_speeds``, the table
+lab_sim's slip is calibrated at), driven open loop for t = r / v and stopped at once (5.3.3: the
+platform "setzt die Geschwindigkeit direkt auf null"), one drive per move, then the localization's
+update; no tolerance, no second move, no slower drive while holding - whatever pose is reached is
+the result (the pickup's Eye corrections and the negotiation take it from there).
 """
 import math
 from collections import namedtuple
@@ -55,6 +62,13 @@ BASE_DEFAULTS = {
                                 # lab_sim motion along the finger axis squeezes the fingers 3.3 mm at 0.1 m/s,
                                 # 5.6 mm at 0.15, pushes the eraser out at 0.2 and drops it at 0.3
     "holding_accel": 0.1,       # m/s^2 per axis while holding: velocity changes ramp at most this fast
+    # thesis=True (6.5): "Dieser [Geschwindigkeitsvektor] ergibt sich aus einer Fallunterscheidung anhand
+    # der Distanz pro Dimension ... die Geschwindigkeit [soll] aufgrund der Genauigkeit gering gehalten
+    # werden ..., aber auch nicht zu gering, da die minimale Geschwindigkeit der Plattform 0,01 Meter pro
+    # Sekunde beträgt." The thesis gives no figures; these are the ones lab_sim's slip model was calibrated
+    # at against table 4 (lab_sim.base.THESIS_SPEEDS; a rats_lab unit test keeps the two equal)
+    "thesis_speed_upto": [0.1, 0.5],        # m: an axis' distance up to each bound ...
+    "thesis_speeds": [0.05, 0.1, 0.12],     # m/s: ... takes this speed (the last one beyond)
 }
 
 MoveResult = namedtuple("MoveResult", "x y yaw moves odom_error reached distance elapsed")
@@ -100,6 +114,29 @@ def ramp(v_now, v_want, accel, dt):
     return [vn + max(-dv, min(dv, vw - vn)) for vn, vw in zip(v_now, v_want)]
 
 
+def thesis_axis_speed(distance, cfg):
+    """The thesis' speed (m/s, ≥ 0) for an axis with ``distance`` m to go (6.5's case distinction,
+    never below the platform's v_min)."""
+    d = abs(float(distance))
+    if d <= 0.0:
+        return 0.0
+    speeds = list(cfg["thesis_speeds"])
+    for upto, v in zip(cfg["thesis_speed_upto"], speeds):
+        if d <= upto:
+            return max(float(v), cfg["v_min"])
+    return max(float(speeds[-1]), cfg["v_min"])
+
+
+def thesis_profile(d, cfg):
+    """(speed m/s signed, cut time s, end time s) of one axis' drive the thesis' way (6.5: "aus r
+    und v [wird] die Zeit t ermittelt ... Nach Ablauf der Zeit t wird die Plattform gestoppt")."""
+    v = thesis_axis_speed(d, cfg)
+    if v <= 0.0:
+        return 0.0, 0.0, 0.0
+    t = abs(d) / v
+    return math.copysign(v, d), t, t
+
+
 def open_loop_profile(d, cfg):
     """(speed m/s signed, cut time s, end time s) of one axis' open-loop drive of ``d`` m: full speed
     until the cut, then (with ``accel``) the ramp down ends at the end time; the ramps up and down
@@ -136,12 +173,13 @@ def planned_time(bx, by, cfg):
 
 
 class BaseDriver:
-    def __init__(self, io, localizer, lab_map, config=None, closed_loop=True):
+    def __init__(self, io, localizer, lab_map, config=None, closed_loop=True, thesis=False):
         self.io = io
         self.loc = localizer
         self.map = lab_map
         self.cfg = dict(BASE_DEFAULTS, **(config or {}))
-        self.closed_loop = bool(closed_loop)
+        self.thesis = bool(thesis)
+        self.closed_loop = bool(closed_loop) and not self.thesis
         self._odom_seen = None      # (wall stamp of the newest odometry, motion clock when first seen)
 
     # -- checks --------------------------------------------------------------------------------
@@ -169,9 +207,12 @@ class BaseDriver:
         ramped velocity changes (:func:`holding_config`). ``accept`` (m, >= tolerance): after
         ``max_moves`` an estimate this close to the target is a result (``reached`` False), not
         UNREACHABLE."""
-        cfg = holding_config(self.cfg) if gentle else self.cfg
+        # the thesis (6.5) drives the same way whether or not the gripper holds something
+        cfg = holding_config(self.cfg) if gentle and not self.thesis else self.cfg
         tol = cfg["tolerance"] if tolerance is None else float(tolerance)
         n_max = cfg["max_moves"] if max_moves is None else int(max_moves)
+        if self.thesis:
+            n_max = 1               # 6.5: one drive, then the position update - no second move
         tx, ty = float(target[0]), float(target[1])
         self.check_target(tx, ty)
         clock = self.io.clock
@@ -181,7 +222,7 @@ class BaseDriver:
         d0 = math.hypot(tx - start[0], ty - start[1])
         moves = 0
         reached = d0 <= tol
-        good = d0 <= cfg["aim"] * tol
+        good = d0 <= 0.0 if self.thesis else d0 <= cfg["aim"] * tol
         while not good and moves < n_max:
             p = self.loc.pose()
             self.check_target(tx, ty, start=p)
@@ -203,6 +244,8 @@ class BaseDriver:
         odo = compose(start, between(o_start, o_end)) if o_start is not None and o_end is not None else p
         res = MoveResult(p[0], p[1], p[2], moves, (odo[0] - p[0], odo[1] - p[1]), reached,
                          math.hypot(tx - p[0], ty - p[1]), clock.now() - t0)
+        if self.thesis:
+            return res              # 6.5: the reached (localized) pose is the result, no tolerance
         if not reached and (accept is None or res.distance > float(accept)):
             raise BaseError("UNREACHABLE", "move_base (%.3f, %.3f): still %.3f m away after %d moves (tolerance %.3f m)"
                             % (tx, ty, res.distance, moves, tol))
@@ -252,13 +295,13 @@ class BaseDriver:
         p = self.loc.pose()
         bx, by = base_frame(target[0] - p[0], target[1] - p[1], p[2])
         # open loop: fixed per-axis speeds and durations from the estimate at the start
-        prof = [open_loop_profile(d, cfg) for d in (bx, by)]
+        prof = [(thesis_profile if self.thesis else open_loop_profile)(d, cfg) for d in (bx, by)]
         plan_t = planned_time(bx, by, cfg) if self.closed_loop else max(pr[2] for pr in prof)
         timeout = cfg["timeout_factor"] * plan_t + cfg["timeout_margin"]
         wall_bound = cfg["wall_factor"] * timeout + cfg["wall_margin"]
         t_start, w_start = clock.now(), clock.wall()
         w_clock, t_clock = w_start, t_start
-        accel = float(cfg.get("accel") or 0.0)
+        accel = 0.0 if self.thesis else float(cfg.get("accel") or 0.0)    # 5.3.3: the thesis' stop is abrupt
         v_sent, t_sent = [0.0, 0.0], t_start
         done = [abs(bx) <= cfg["axis_done"], abs(by) <= cfg["axis_done"]]
         best, t_best = math.hypot(bx, by), t_start

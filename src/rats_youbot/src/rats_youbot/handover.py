@@ -335,7 +335,19 @@ class YoubotHandover:
         delta = self._grasp_offset(ctx, giver)
         shift = max(float(cfg["tau"]), 2.0 * abs(delta))
         t_neg = self.clock()
-        neg = self._negotiate(ctx, call, fix, mob, info, cfg, shift, "fixed" if receiver == fix else "mobile")
+        try:
+            neg = self._negotiate(ctx, call, fix, mob, info, cfg, shift, "fixed" if receiver == fix else "mobile")
+        except RatsError as e:
+            if e.code != ErrorCode.NEGOTIATION_FAILED:
+                raise
+            # failure class 2: its rounds go into the handover log too, so that a run can be read afterwards
+            log = {"variant": variant, "giver": giver, "receiver": receiver, "j": (e.params or {}).get("j"),
+                   "negotiation": {"rule": cfg["negotiation"], "rounds": (e.params or {}).get("rounds") or []},
+                   "t": round(self.clock() - t0, 3), "t_parts": {"negotiation": round(self.clock() - t_neg, 3)},
+                   "error_code": int(e.code), "error_message": e.message}
+            self._store(ctx, log, failed=True)
+            e.params = dict(e.params or {}, handover=log)
+            raise
         t_neg = round(self.clock() - t_neg, 3)
         T = {fix: neg["T_fixed"], mob: neg["T_mobile"]}
         log = {"variant": variant, "giver": giver, "receiver": receiver, "j": neg["rounds"],
@@ -395,12 +407,20 @@ class YoubotHandover:
                 if cfg["negotiation"] == "thesis":
                     goal["max_moves"] = 1   # the thesis takes the reached pose as the new fact, uncorrected
                 try:
-                    call(mob, "move_base", goal)
+                    r = call(mob, "move_base", goal)
+                    return {"base_target": [round(bx, 4), round(by, 4)], "base_reached": [r.get("x"), r.get("y")],
+                            "odom_error": r.get("odom_error")}
                 except RatsError as e:
                     if e.code in (ErrorCode.ABORTED_BY_CORE, ErrorCode.MEMBER_LOST, ErrorCode.TIMEOUT):
                         raise
                     self.log("warn", "handover negotiation: %s move_base failed (%s); the reached pose is the new fact"
                              % (mob, e.message))
+                    out = {"base_target": [round(bx, 4), round(by, 4)], "error": e.message}
+                    if e.code == ErrorCode.UNREACHABLE and cfg["negotiation"] == "thesis":
+                        # the thesis' drive has no tolerance to miss (rats_youbot.base, thesis=True): its
+                        # UNREACHABLE is the target check before anything moves - Rose cannot stand there
+                        out["refused"] = e.message
+                    return out
 
             def localize():
                 return _as_matrix(call(mob, "arm_base")["pose"])

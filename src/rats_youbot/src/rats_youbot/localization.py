@@ -9,9 +9,11 @@ Two estimators with one interface (``on_odom``, ``on_scan``, ``after_move``, ``p
   updates it with the wall faces of the map it sees. The scan is matched at its own stamp (the
   odometry is kept for ``history`` s), so a moving base is localized without latency error.
 * :class:`ThesisLocalizer` (``thesis``, thesis 6.5) — after a move the target becomes the new
-  pose, then one laser correction: RANSAC lines of the whole scan, per wall the line with the
-  most inliers near the wall's expected direction, accepted per axis only when it agrees with
-  odometry within 5 cm (the check the thesis admits fails near the window recesses).
+  pose, then one laser correction: RANSAC lines of the whole scan, assigned to the east or the
+  north wall by their normal and the known yaw; among a wall's candidate lines (the wall or the
+  window row) odometry's rough position *chooses* the nearest, and that line's laser value l is
+  the new axis value — there is no gate that drops the laser (run 9, 7.3: the one case where the
+  choice fell on the window row).
 
 Wall measurement (:func:`extract_walls`): the scan is put into the map with the current
 estimate; a laser point belongs to a wall piece of :class:`rats_youbot.base_map.LabMap` when it
@@ -57,8 +59,7 @@ LOCALIZATION_DEFAULTS = {
                                     # noise.laser.scan_bias_sigma; the thesis' lab: several cm)
     "sigma_floor": 0.003,           # m, added to every wall distance
     "angle_sigma_floor_deg": 0.3,   # deg, added to every wall direction
-    # the thesis' method
-    "thesis_odom_check": 0.05,      # m: a laser axis further than this from odometry is rejected
+    # the thesis' method (6.5): no parameter of its own - odometry only chooses the line
 }
 
 
@@ -405,8 +406,8 @@ class FusedLocalizer(_Base):
 
 
 class ThesisLocalizer(_Base):
-    """The thesis' method (6.5): the target becomes the pose, one laser correction per axis,
-    accepted only within ``thesis_odom_check`` of odometry."""
+    """The thesis' method (6.5): the target becomes the pose, then one laser correction per axis
+    from the wall line that odometry chooses among the candidates."""
 
     source = "thesis"
 
@@ -418,7 +419,9 @@ class ThesisLocalizer(_Base):
         self.last_correction = {}
 
     def covariance(self):
-        s, sy = self.cfg["thesis_odom_check"], math.radians(self.cfg["init_sigma_yaw_deg"])
+        # the thesis states no uncertainty; 5 cm is what it says odometry is off by (6.5:
+        # "da die Position aus der Odometrie um fünf Zentimeter abweicht") - reported only
+        s, sy = 0.05, math.radians(self.cfg["init_sigma_yaw_deg"])
         return np.diag([s * s, s * s, sy * sy])
 
     def pose(self):
@@ -449,12 +452,22 @@ class ThesisLocalizer(_Base):
             return 0
 
     def after_move(self, target):
-        """The target becomes the pose; then one laser correction checked against odometry."""
+        """Thesis 6.5, in its order: "Zunächst wird die Zielposition als neue Position angenommen.
+        Diese wird anschließend durch die Sensordaten aus der Lasermessung aktualisiert." The
+        scan's RANSAC lines are assigned to a wall by their normal and the known z rotation ("Der
+        Normalenvektor wird dazu genutzt, die Gerade der entsprechenden Wand zuzuweisen. Dafür wird
+        die bekannte Z-Rotation der Plattform genutzt"); the distance to the east wall gives x, to
+        the north wall y. Between the wall and the window row "wird ein Abgleich mit der groben
+        Position, die durch die Odometrie erfasst wird, durchgeführt": odometry chooses the
+        candidate line nearest to it, and that line's value is used - whatever its distance from
+        odometry (the thesis: the comparison cannot even tell the wall from the window row, since
+        odometry is off by 5 cm; 7.3 run 9 is the one case it chose wrong). ``last_correction``
+        keeps o (odometry), the target and l (laser) per axis: the thesis' η = o - l (7.3)."""
         import rats_perception
         with self.lock:
-            odo = self.pose()                              # odometry's idea of the pose
+            odo = self.pose()                              # odometry's rough position o
             new = [float(target[0]), float(target[1]), odo[2]]
-            self.last_correction = {"odometry": odo, "target": tuple(new[:2]), "laser": {}, "accepted": {}}
+            self.last_correction = {"odometry": odo, "target": tuple(new[:2]), "laser": {}, "candidates": {}}
             if self.last_scan is not None and len(self.last_scan[1]) >= self.cfg["min_inliers"]:
                 try:
                     lines = rats_perception.fit_lines_2d(self.last_scan[1], threshold=self.cfg["line_threshold"],
@@ -462,25 +475,32 @@ class ThesisLocalizer(_Base):
                 except ValueError:
                     lines = []
                 laser = compose(odo, self.laser_offset)
+                lever = compose((0.0, 0.0, odo[2]), self.laser_offset)   # the laser's offset from the base in map
                 for axis, name in ((0, "east"), (1, "north_0")):
                     piece = next((p for p in self.map.pieces if p.name == name), None)
                     if piece is None:
                         continue
                     _, a_pred = predict_wall(piece, laser)
+                    # the wall's lines: normal within 10 deg of where the known yaw puts it
                     cand = [l for l in lines if abs(wrap(l["angle"] - a_pred)) < math.radians(10.0)]
                     if not cand:
                         continue
-                    best = max(cand, key=lambda l: l["num_inliers"])   # the thesis: most inliers
-                    # laser position across the wall from its distance: offset - n·L = d
-                    n = piece.normal
-                    l_axis = (piece.offset - best["distance"]) / n[axis]
-                    base_axis = l_axis - (compose((0.0, 0.0, odo[2]), self.laser_offset)[axis])
-                    self.last_correction["laser"][axis] = base_axis
-                    if abs(base_axis - odo[axis]) <= self.cfg["thesis_odom_check"]:
-                        new[axis] = base_axis
-                        self.last_correction["accepted"][axis] = True
-                    else:
-                        self.last_correction["accepted"][axis] = False
+                    # one line per physical face: sequential RANSAC with a band narrower than the range
+                    # noise splits a far wall into parallel fragments a few cm apart; within 3 σ of the
+                    # range noise the fragments are one face and the best supported stands for it (the
+                    # wall and the window row, 15 cm apart, stay two candidates)
+                    cand.sort(key=lambda l: -l["num_inliers"])
+                    faces = []
+                    for l in cand:
+                        near = 3.0 * self.cfg["range_sigma_rel"] * abs(l["distance"])
+                        if all(abs(l["distance"] - f["distance"]) > near for f in faces):
+                            faces.append(l)
+                    # laser position across the wall from each line's distance: offset - n·L = d
+                    values = [(piece.offset - l["distance"]) / piece.normal[axis] - lever[axis] for l in faces]
+                    self.last_correction["candidates"][axis] = [float(v) for v in values]
+                    l_axis = min(values, key=lambda v: abs(v - odo[axis]))   # odometry chooses the line
+                    self.last_correction["laser"][axis] = float(l_axis)
+                    new[axis] = float(l_axis)                      # ... and the laser value is used
             self.fact = (new[0], new[1], new[2])
             self.fact_odom = self.odom if self.odom is not None else (0.0, 0.0, 0.0)
 

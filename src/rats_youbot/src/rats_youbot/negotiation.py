@@ -28,7 +28,14 @@ Rules (``rule``):
   thesis' run-18 oscillation between two rejected distances cannot happen.
 * ``thesis`` (the thesis' 6.6): the same proposal made without regard to where the mobile arm
   stands; a rejected proposal halves the distance between the bases, or backs off by 10 % of it
-  when the distance is below ``thesis_min_distance``.
+  when the distance is below ``thesis_min_distance``, or when the halving would put the mobile
+  base where it cannot stand (the drive refuses it: nearer than the table lets it) — see
+  :meth:`MobileSide.respond` for the thesis' sentences rule by rule.
+
+Every round is logged (``log`` of the result and of :class:`NegotiationFailed`): the fact it
+started from (``distance``, ``mobile_xy``), the proposal, the answer and its reason, the drive's
+target and outcome (``drive``: what the drive callback returned, e.g. a refusal) and the reached,
+localized pose (``reached_xy``, ``reached_distance``) that becomes the next round's fact.
 """
 import math
 
@@ -387,10 +394,21 @@ class MobileSide:
         if self.reaches(plane, T_m)[0]:
             return {"accept": True, "move": 0.0, "reason": "reachable"}
         if rule == "thesis":
+            # 6.6, sentence by sentence: "Kann Rose diesen Punkt nicht mit einer Armbewegung erreichen,
+            # hat sie die Möglichkeit die Punktbestimmung zu verwerfen und sich Dummy zu nähern" (reject,
+            # approach); "Die dafür notwendige Bewegung wird entlang der Geraden g ausgeführt, wobei nur
+            # die XY-Komponenten genutzt werden" (move along u, xy only); "Da Rose aber auch nicht zu nah
+            # an Dummy stehen darf, wird die Distanz zwischen den Robotern halbiert" (move = d / 2);
+            # "Unterschreitet die Distanz in der XY-Ebene einen Schwellwert entfernt sich Rose wieder um
+            # zehn Prozent der Distanz" (below the threshold: move = -d / 10). The thesis names no
+            # threshold: thesis_min_distance is the nearest the two bases may stand (table, plate).
+            # ``too_near``: the move when the halving's target is one Rose cannot stand on (negotiate).
+            back = {"accept": False, "move": -0.1 * plane.d}
             if plane.d < float(self.c["thesis_min_distance"]):
-                return {"accept": False, "move": -0.1 * plane.d, "reason": "unreachable; closer than %.2f m: back off 10 %%"
-                        % self.c["thesis_min_distance"]}
-            return {"accept": False, "move": 0.5 * plane.d, "reason": "unreachable; halve the distance"}
+                back["reason"] = "unreachable; closer than %.2f m: back off 10 %%" % self.c["thesis_min_distance"]
+                return back
+            back["reason"] = "the halving's target is too near Dummy for Rose to stand: back off 10 %"
+            return {"accept": False, "move": 0.5 * plane.d, "reason": "unreachable; halve the distance", "too_near": back}
         iv = self.intervals(plane, T_m)[0]
         if iv is None:
             return {"accept": False, "move": 0.0, "never": True,
@@ -407,6 +425,8 @@ def negotiate(fixed_base, mobile_base, drive=None, localize=None, config=None, f
     fixed_base, mobile_base: 4x4 arm_link_0 poses in map (the facts of round 1).
     drive(x, y, move): drive the mobile arm base towards map (x, y) — the base moves by the same
         xy — and return when it stopped (exceptions propagate); None: the mobile arm cannot drive.
+        It may return a dict for the round's log; ``{"refused": reason}`` says nothing moved
+        because the base cannot stand at (x, y) (the thesis rule then backs off instead).
     localize(): the mobile arm base's new localized 4x4 pose in map (the new fact).
     Returns {rounds, T_fixed, T_mobile, pitch, s, z, distance, log}; raises NegotiationFailed."""
     c = dict(NEGOTIATION_DEFAULTS, **(config or {}))
@@ -446,7 +466,21 @@ def negotiate(fixed_base, mobile_base, drive=None, localize=None, config=None, f
         if drive is None or localize is None:
             raise NegotiationFailed("the mobile arm cannot reach the proposal and cannot drive (round %d)" % j, j, rounds)
         target = M.xy - ans["move"] * plane.u
-        drive(float(target[0]), float(target[1]), float(ans["move"]))
+        out = drive(float(target[0]), float(target[1]), float(ans["move"]))
+        rec.update(target_xy=[round(float(v), 4) for v in target], drive=out)
+        if isinstance(out, dict) and out.get("refused") and ans.get("too_near"):
+            # 6.6: Rose may not stand that near Dummy - she backs off by 10 % of the distance instead
+            ans = ans["too_near"]
+            target = M.xy - ans["move"] * plane.u
+            emit("negotiation round %d: the halving's target refused (%s) -> %s, move %.3f m"
+                 % (j, out["refused"], ans["reason"], ans["move"]))
+            rec.update(reason=ans["reason"], move=round(ans["move"], 4), refused_target_xy=rec["target_xy"],
+                       target_xy=[round(float(v), 4) for v in target],
+                       drive=drive(float(target[0]), float(target[1]), float(ans["move"])), refused=out)
         M = ArmGeometry(localize(), mobile_arm)     # the reached, localized pose is the new fact
+        rec.update(reached_xy=[round(float(v), 4) for v in M.xy],
+                   reached_distance=round(float(np.hypot(*(M.xy - F.xy))), 4))
+        emit("negotiation round %d: reached (%.3f, %.3f), %.3f m from the fixed arm"
+             % (j, M.xy[0], M.xy[1], rec["reached_distance"]))
     raise NegotiationFailed("no accepted handover pose within %d rounds" % int(c["max_rounds"]),
                             int(c["max_rounds"]), rounds)

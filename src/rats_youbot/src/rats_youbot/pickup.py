@@ -13,6 +13,12 @@ to ``pickup_spot`` in the arm's frame (``loc`` + the correction in map) and meas
 the last attempt: candle and PICKUP_FAILED (failure class 1). A grasp that closes on nothing opens,
 backs off and counts as an attempt.
 
+``pipeline: thesis`` (the thesis pipeline) is the thesis' pickup and nothing of ours (6.4.1, 7):
+after the one drive, measure (Eye); in reach → grasp; else a correction move ("Ausgleichsbewegung")
+and measure again, "so oft, bis das Objekt in Reichweite liegt" - up to the "Versuchsschranke,
+zehn Versuche" (7: failure 1 is k > 10 corrections); no second measurement to confirm a moved
+estimate; a grasp that closes on nothing is a "Fehlgriff" and fails at once (failure 1).
+
 ``place {pose | x, y, yaw, frame, object}``: the object's centre pose, or x, y, yaw on the member's
 surface (``surface_frame``/``surface_z``: Dummy's table = its mount plane, Rose's floor = map z 0)
 → above → approach → open → retreat → candle; ``<path>/position`` is the placed pose (map when tf
@@ -42,6 +48,7 @@ PICKUP_DEFAULTS = {
     "release_height": 0.002,       # m above the surface when place opens
     "surface_frame": "",           # frame of the surface place puts objects on ("" = the arm frame)
     "surface_z": 0.0,              # m: the surface height in surface_frame
+    "pipeline": "ours",            # ours | thesis (the thesis' pickup, see the module doc)
 }
 
 _PATH = {"type": "string", "pattern": "^[a-z0-9_]+(/[a-z0-9_]+)*$"}
@@ -168,7 +175,13 @@ class Pickup(_ArmTask):
         if m.holding:
             raise RatsError(ErrorCode.PRECONDITION, "%s pickup: the gripper already holds something" % m.id)
         h = float(size[2])
-        n = int(c["max_attempts"])
+        thesis = c["pipeline"] == "thesis"
+        if c["pipeline"] not in ("ours", "thesis"):
+            raise RatsError(ErrorCode.SCHEMA, "%s pickup: pipeline must be ours or thesis, not %r" % (m.id, c["pipeline"]))
+        # the thesis' bound is on the corrections (7: "Versuchsschranke, zehn Versuche", k > 10 = failure 1):
+        # 10 corrections between 11 measurements
+        n = int(c["max_attempts"]) + (1 if thesis else 0)
+        corrections = 0
         with m.locked("arm", ctx):
             prev, moved, why = None, True, ""
             for attempt in range(1, n + 1):
@@ -178,17 +191,18 @@ class Pickup(_ArmTask):
                 if meas is None and c["eye_id"]:        # the eye saw nothing: go by the memory position
                     why = "not found by %s" % c["eye_id"]
                     mem = self.to_local(ctx.memory.get(path + "/position", None), size, False)
-                    if mem is None or not self.correction(ctx, mem[0]):
+                    if (thesis and attempt == n) or mem is None or not self.correction(ctx, mem[0]):
                         moved = False
                     else:
-                        moved = True
+                        moved, corrections = True, corrections + 1
                     prev = None
                     continue
                 if meas is None:
                     raise RatsError(ErrorCode.MISSING_PARAM, "%s pickup: %s/position is not a pose" % (m.id, path))
                 centre, yaw = meas
                 shift = None if prev is None else float(np.linalg.norm(centre - prev))
-                stable = moved or shift is None or shift <= c["stable_tolerance"]
+                # ours: a moved estimate is measured again before it is trusted; the thesis trusts each one
+                stable = thesis or moved or shift is None or shift <= c["stable_tolerance"]
                 prev = centre
                 T = self.grasp_pose(centre, yaw, h)
                 if not stable:                          # measure again before trusting it
@@ -196,7 +210,10 @@ class Pickup(_ArmTask):
                     continue
                 if not self.reachable(T):
                     why = "out of reach at %s" % _lst(centre)
+                    if thesis and attempt == n:         # an 11th correction: beyond the thesis' bound
+                        break
                     moved = self.correction(ctx, centre)
+                    corrections += 1 if moved else 0
                     if not moved and not c["eye_id"]:   # no base, no eye: another try cannot differ
                         break
                     continue
@@ -208,6 +225,8 @@ class Pickup(_ArmTask):
                     self.own(ctx, "gripper_open")
                     self.own(ctx, "approach", {"distance": -c["above"]})
                     moved, prev = True, None
+                    if thesis:                          # 7: "oder einem Fehlgriff" - failure 1 at once
+                        break
                     continue
                 self.own(ctx, "candle")
                 if not m.holding:
@@ -219,10 +238,12 @@ class Pickup(_ArmTask):
                 # earlier handover would shift the receiver's grasp)
                 ctx.memory.set("handover/grasp/%s" % m.id, 0.0)
                 ctx.feedback(1.0, "holding %s" % path)
-                return {"attempts": attempt, "held_by": m.id, "grasp": _lst(rats_ik.pose_to_xyzrpy(T))}
+                return {"attempts": attempt, "corrections": corrections, "held_by": m.id,
+                        "grasp": _lst(rats_ik.pose_to_xyzrpy(T))}
             self.own(ctx, "candle")
-            raise RatsError(ErrorCode.PICKUP_FAILED, "%s pickup: %s not picked after %d attempt(s) (%s); arm in candle"
-                            % (m.id, path, attempt, why or "no grasp"), {"attempts": attempt})
+            raise RatsError(ErrorCode.PICKUP_FAILED, "%s pickup: %s not picked after %d attempt(s), %d correction(s) (%s); "
+                            "arm in candle" % (m.id, path, attempt, corrections, why or "no grasp"),
+                            {"attempts": attempt, "corrections": corrections})
 
 
 class Place(_ArmTask):

@@ -244,8 +244,10 @@ class RoseMember(ArmMember):
         if self.base_io is None or self.localizer is None or self.lab_map is None:
             raise RatsError(ErrorCode.HARDWARE, "%s: the base is not set up (no base I/O or localization)" % self.id)
         if self._driver is None:
-            closed = self.localizer.source != "thesis" if self.closed_loop is None else self.closed_loop
-            self._driver = B.BaseDriver(self.base_io, self.localizer, self.lab_map, self.base_config, closed)
+            # the thesis pipeline's localization comes with the thesis' drive (6.5 describes them as one)
+            thesis = self.localizer.source == "thesis"
+            closed = not thesis if self.closed_loop is None else self.closed_loop
+            self._driver = B.BaseDriver(self.base_io, self.localizer, self.lab_map, self.base_config, closed, thesis)
         return self._driver
 
     def pose_dict(self):

@@ -28,12 +28,12 @@ def lab_map():
     return LabMap.load(MAP_FILE)
 
 
-def setup_base(lab_map, kind="fused", start=None, initial=None, **kw):
+def setup_base(lab_map, kind="fused", start=None, initial=None, thesis=False, **kw):
     clock = FakeClock()
     base = FakeBase(clock, lab_map, start=start, **kw)
     loc = L.make_localizer(kind, lab_map, initial_pose=initial if initial is not None else start)
     base.attach(loc)
-    driver = B.BaseDriver(base.io(), loc, lab_map, closed_loop=(kind == "fused"))
+    driver = B.BaseDriver(base.io(), loc, lab_map, closed_loop=(kind == "fused"), thesis=thesis)
     return clock, base, loc, driver
 
 
@@ -109,15 +109,40 @@ def test_fused_recovers_from_odometry_wrong_by_5_cm_next_to_the_recess(lab_map):
         assert math.hypot(p[0] - true[0], p[1] - true[1]) < 0.01, (dy, p)
 
 
-def test_thesis_method_is_fooled_by_5_cm_of_odometry_error_at_the_recess(lab_map):
-    """What the thesis admits (run 9): its odometry check keeps the wrong y when odometry is 5+ cm off."""
-    clock, base, loc, _ = setup_base(lab_map, kind="thesis", start=(1.5, 0.5, math.pi))
+def _thesis_after_move(lab_map, true, believed):
+    """The thesis localizer at the true pose, believing (odometry) ``believed`` after a move."""
+    clock, base, loc, _ = setup_base(lab_map, kind="thesis", start=true)
     base.odom_offset = (0.0, 0.0, 0.0)
-    loc.fact = (1.5, 0.5 + 0.06, math.pi)       # the pose it believes after a move
+    loc.fact = believed
     clock.sleep(0.3)
-    loc.after_move((1.5, 0.56))
-    assert loc.last_correction["accepted"].get(1) is False
-    assert abs(loc.pose()[1] - 0.5) > 0.05
+    loc.after_move(believed[:2])
+    return loc
+
+
+@pytest.mark.parametrize("dy", [0.06, -0.12, -0.25])
+def test_thesis_method_uses_the_laser_value_whatever_odometry_says(lab_map, dy):
+    """Thesis 6.5: odometry only chooses between the candidate lines; the laser's value l is then
+    used, however far from odometry o (table 4: |η| up to 31 cm, o along y short of l). The
+    window row seen beside the wall face lies 15 cm farther: odometry nearer the face chooses the
+    face, y comes from the laser and η = o - l is the odometry error."""
+    true = (2.6, 0.9, math.pi)
+    loc = _thesis_after_move(lab_map, true, (true[0] + 0.04, true[1] + dy, true[2]))
+    p = loc.pose()
+    assert abs(p[0] - true[0]) < 0.02 and abs(p[1] - true[1]) < 0.02, p
+    c = loc.last_correction
+    assert c["odometry"][1] - c["laser"][1] == pytest.approx(dy, abs=0.02)
+
+
+def test_thesis_method_lets_odometry_choose_the_window_row_as_in_run_9(lab_map):
+    """Thesis 6.5 / 7.3 run 9: in front of a window recess the laser sees the wall face and the
+    recess back 15 cm behind it; odometry picks the nearer one - the wrong one when it is off by
+    more than half the recess depth."""
+    true = (1.5, 0.5, math.pi)
+    good = _thesis_after_move(lab_map, true, (true[0], true[1] + 0.03, true[2]))
+    assert abs(good.pose()[1] - true[1]) < 0.02
+    assert len(good.last_correction["candidates"][1]) >= 2        # the face and the window row
+    fooled = _thesis_after_move(lab_map, true, (true[0], true[1] + 0.10, true[2]))
+    assert abs(fooled.pose()[1] - (true[1] + 0.15)) < 0.02        # the window row taken for the wall
 
 
 def test_odometry_reset_restarts_at_the_initial_pose(lab_map):
@@ -183,10 +208,27 @@ def test_long_y_move_odometry_is_off_by_more_than_the_estimate(lab_map):
 
 
 def test_thesis_open_loop_drive(lab_map):
-    clock, base, loc, driver = setup_base(lab_map, kind="thesis", slip_y=0.3)
-    res = driver.move((1.6, 2.4))
-    assert res.moves >= 1 and (res.x, res.y) == pytest.approx((1.6, 2.4), abs=0.05)
-    assert truth_error(base, (1.6, 2.4)) > 0.1    # the thesis' weakness on long y moves
+    """Thesis 6.5: one open-loop drive at the thesis' speeds (<= 0.12 m/s), then the laser update;
+    the reached pose is the result however far it is from the target (no tolerance, no 2nd move)."""
+    clock, base, loc, driver = setup_base(lab_map, kind="thesis", thesis=True, slip_y=0.3)
+    log = _timed_commands(base)
+    res = driver.move((1.6, 2.4), gentle=True)          # holding changes nothing in the thesis
+    assert res.moves == 1 and not res.reached
+    assert truth_error(base, (1.6, 2.4)) > 0.1          # the thesis' weakness on long y moves
+    assert (res.x, res.y) == pytest.approx(base.true[:2], abs=0.03)     # ... which the laser sees
+    assert res.odom_error[1] == pytest.approx(2.4 - base.true[1], abs=0.03)    # η = o - l
+    assert abs(res.odom_error[1]) > 0.1
+    assert max(max(abs(vx), abs(vy)) for _, vx, vy in log) == pytest.approx(0.12)
+
+
+@pytest.mark.parametrize("d,v", [(0.004, 0.05), (0.1, 0.05), (0.3, 0.1), (0.5, 0.1), (1.2, 0.12)])
+def test_thesis_speed_by_distance_and_time_is_distance_over_speed(d, v):
+    """6.5: per axis a speed by case distinction on the distance, t = r / v."""
+    cfg = dict(B.BASE_DEFAULTS)
+    assert B.thesis_axis_speed(d, cfg) == pytest.approx(v)
+    speed, cut, end = B.thesis_profile(-d, cfg)
+    assert speed == pytest.approx(-v) and cut == end == pytest.approx(d / v)
+    assert B.thesis_profile(0.0, cfg) == (0.0, 0.0, 0.0)
 
 
 def _timed_commands(base):

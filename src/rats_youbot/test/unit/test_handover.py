@@ -227,6 +227,11 @@ def test_negotiation_that_cannot_succeed_is_class_2_and_nothing_moves():
         core.run_task_text(task())
     assert e.value.code == ErrorCode.NEGOTIATION_FAILED and e.value.params["j"] == 10
     assert motions(lab) == []
+    # failure class 2 keeps its rounds in the handover log (memory) to be read afterwards
+    log = core.memory.get("handover/log/0")
+    assert log["j"] == 10 and log["error_code"] == int(ErrorCode.NEGOTIATION_FAILED)
+    rounds = log["negotiation"]["rounds"]
+    assert len(rounds) == 10 and all("reached_xy" in r and r["proposal"] for r in rounds)
 
 
 def test_preconditions():

@@ -152,6 +152,55 @@ def test_run18_geometry_ours_meets_within_three_rounds():
     assert_handover_geometry(res, DUMMY, base.T)
 
 
+class TableBase(Base):
+    """A base that cannot stand nearer than ``nearest`` m (arm bases, xy) to Dummy - the table:
+    such a target is refused and nothing moves, as move_base's footprint check does."""
+
+    def __init__(self, start, nearest, **kw):
+        super().__init__(start, **kw)
+        self.nearest = nearest
+
+    def drive(self, x, y, move):
+        if np.hypot(x - DUMMY[0, 3], y - DUMMY[1, 3]) < self.nearest:
+            self.drives.append((x, y, move, "refused"))
+            return {"refused": "the footprint meets the table"}
+        super().drive(x, y, move)
+        return {"moved": True}
+
+
+def test_thesis_rule_halves_a_far_start_and_logs_every_round():
+    """6.6: a rejected proposal halves the distance (along g, xy only); each round's proposal,
+    answer, drive target and reached pose are in the log."""
+    start = rose_at(1.4, math.pi)
+    base = Base(start, seed=3, lateral=0.0)
+    res = N.negotiate(DUMMY, start, base.drive, base.localize, config={"rule": "thesis"})
+    log = res["log"]
+    assert log[0]["reason"].startswith("unreachable; halve") and log[0]["move"] == pytest.approx(0.7, abs=1e-3)
+    assert log[0]["target_xy"] == pytest.approx([2.0, 3.45 - 0.7], abs=1e-3)
+    for a, b in zip(log, log[1:]):          # the reached, localized pose is the next round's fact
+        assert a["reached_xy"] == b["mobile_xy"] and a["reached_distance"] == pytest.approx(b["distance"], abs=1e-4)
+    assert log[-1]["accept"] and "reached_xy" not in log[-1]
+
+
+def test_thesis_rule_backs_off_when_the_halving_is_refused_instead_of_repeating_it():
+    """A halving onto the table is refused (nothing moves): Rose may not stand that near Dummy (6.6),
+    so she backs off by 10 % of the distance - never the same refused proposal ten times over."""
+    start = rose_at(0.9, math.pi)
+    base = TableBase(start, nearest=0.6, seed=4, lateral=0.0)
+    try:
+        res = N.negotiate(DUMMY, start, base.drive, base.localize, config={"rule": "thesis"})
+        log = res["log"]
+    except N.NegotiationFailed as e:
+        log = e.log
+    refused = [r for r in log if r.get("refused")]
+    assert refused, log
+    for r in refused:
+        assert r["move"] == pytest.approx(-0.1 * r["distance"], abs=1e-3) and "back off" in r["reason"]
+        assert r["reached_distance"] > r["distance"]            # she did move away
+    dists = [r["distance"] for r in log]
+    assert all(abs(a - b) > 1e-3 for a, b in zip(dists, dists[1:]))   # every round starts from a new fact
+
+
 def test_a_pair_that_can_never_meet_fails_class_2_at_once():
     high = rats_ik.pose(2.0, 3.45, 2.0, 0.0, 0.0, -math.pi / 2)    # Dummy 1.85 m above Rose
     base = Base(rose_at(0.7))

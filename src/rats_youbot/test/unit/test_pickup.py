@@ -57,11 +57,12 @@ class FakeRoseLab:
         return {("eye", "find_obj_near"): self.eye, ("rose", "loc"): self.loc, ("rose", "move_base"): self.move_base}
 
 
-def rose(lab, width=0.018):
+def rose(lab, width=0.018, pipeline="ours"):
     clock = FakeClock()
     arm = FakeArm(clock, q=rats_ik.FOLD)
     arm.object_width = width
-    m = ArmMember("rose", io=arm.io(), config={"require_light": False, "eye_id": "eye", "surface_frame": "map"})
+    m = ArmMember("rose", io=arm.io(), config={"require_light": False, "eye_id": "eye", "surface_frame": "map",
+                                               "pipeline": pipeline})
     m.mobile = True
     lab.install(m, arm)
     return m, arm
@@ -143,6 +144,35 @@ def test_a_grasp_on_nothing_counts_as_an_attempt():
     with pytest.raises(RatsError) as e:
         run(m, "pickup", {"object": "objects/eraser"}, memory(), lab)
     assert e.value.code == ErrorCode.PICKUP_FAILED and in_candle(arm)
+
+
+def test_thesis_pickup_gives_up_after_ten_corrections():
+    """Thesis 7: failure 1 = the "Versuchsschranke, zehn Versuche" exceeded (table 4: k > 10). A
+    base whose corrections never bring the object into reach: 10 corrections between 11 Eye
+    measurements, then PICKUP_FAILED in candle."""
+    lab = FakeRoseLab(obj=(0.95, 1.3, 0.0))                           # seen, 0.5 m ahead: out of reach
+    lab.move_base = lambda params: lab.calls.append(("move_base",)) or {"x": 0.0, "y": 0.0}   # goes nowhere
+    m, arm = rose(lab, pipeline="thesis")
+    with pytest.raises(RatsError) as e:
+        run(m, "pickup", {"object": "objects/eraser"}, memory(), lab)
+    assert e.value.code == ErrorCode.PICKUP_FAILED and e.value.params["corrections"] == 10
+    assert lab.calls.count("find_obj_near") == 11 and lab.calls.count(("move_base",)) == 10
+    assert in_candle(arm) and "10 correction(s)" in e.value.message
+
+
+def test_thesis_pickup_trusts_each_measurement_and_a_missed_grasp_fails_at_once():
+    """Thesis 6.4.1: measure, correct while out of reach, grasp - no confirming second measurement
+    (ours); 7: a "Fehlgriff" is failure 1 at once."""
+    lab = FakeRoseLab(obj=(0.95, 1.3, 0.0))
+    m, arm = rose(lab, pipeline="thesis")
+    res, ctx = run(m, "pickup", {"object": "objects/eraser"}, memory(), lab)
+    assert res["attempts"] == 2 and res["corrections"] == 1
+    lab = FakeRoseLab(obj=(1.2, 1.2, 0.3))
+    m, arm = rose(lab, width=None, pipeline="thesis")                   # closes on nothing
+    with pytest.raises(RatsError) as e:
+        run(m, "pickup", {"object": "objects/eraser"}, memory(), lab)
+    assert e.value.code == ErrorCode.PICKUP_FAILED and e.value.params["attempts"] == 1 and in_candle(arm)
+    assert "closed on nothing" in e.value.message
 
 
 def test_pickup_refuses_bad_inputs_without_motion():
