@@ -77,7 +77,7 @@ def run_method(method, moves, seed, rtf):
         from lab_sim.testing import LabClient
         from ros_helpers.processes import wait_until
         from rats import RatsError
-        from rats.client import RatsClient
+        from rats.ros_io.client import RatsClient
         from rats_youbot.localization import between, compose
         rospy.init_node("localization_bench", disable_signals=True)
         lab = LabClient("rose")

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""RATS goal round trip: the RATS client (rats.client.RatsClient) vs a stock
+"""RATS goal round trip: the RATS client (rats.ros_io.client.RatsClient) vs a stock
 actionlib.SimpleActionClient.send_goal_and_wait, against the same member (a toy member's
 ``echo`` action served by rats' ActionServer runtime), N goals each, sequential.
 
@@ -67,8 +67,9 @@ def main():
         import actionlib
         import rospy
         from rats_msgs.msg import RatsAction, RatsGoal
-        from rats.client import RatsClient
-        from rats.protocol import encode, make_envelope
+        from rats.protocol import encode
+        from rats.ros_io.client import RatsClient
+        from rats_msgs.envelope import make_envelope
         rospy.init_node("rats_rtt_bench", disable_signals=True)
         client = RatsClient(connect_timeout=30.0)
         params = {"object": "eraser", "xyz": [1.0, 2.0, 0.006]}

@@ -59,8 +59,9 @@ def main():
         import rats_ik
         from lab_sim.testing import LabClient
         from ros_helpers.processes import wait_until
-        from rats.client import RatsClient
-        from rats.protocol import encode, make_envelope
+        from rats.protocol import encode
+        from rats.ros_io.client import RatsClient
+        from rats_msgs.envelope import make_envelope
         from rats_msgs.srv import Cost
         from rats_youbot.arm import ARM_JOINTS
         rospy.init_node("youbot_arm_bench", disable_signals=True)

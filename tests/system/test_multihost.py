@@ -90,10 +90,10 @@ def inside(prefix):
     from sensor_msgs.msg import JointState
 
     import rats_ik
-    from rats.client import RatsClient
+    from rats.ros_io.client import RatsClient
     from rats.errors import RatsError
 
-    from rats.memory_client import CoreMemory
+    from rats.ros_io.memory_client import CoreMemory
     from rats_lab import scenario
     from rats_lab.ros_io import GroundTruth, lab_config   # (lab_sim.world would import pybullet: seconds)
 

@@ -8,8 +8,8 @@ import pytest
 import yaml
 
 from lab_sim.bridge import PARAM_DEFAULTS as LAB_SIM_DEFAULTS
-from rats.core_node import CORE_DEFAULTS
-from rats.member_runtime import RUNTIME_DEFAULTS
+from rats.ros_io.core_node import CORE_DEFAULTS
+from rats.ros_io.member_runtime import RUNTIME_DEFAULTS
 from ros_helpers.params import typed
 from rats_lab.markers import MARKER_DEFAULTS
 from rats_lab.ros_io import CALIBRATE_HAWK_DEFAULTS, TIDY_UP_DEFAULTS

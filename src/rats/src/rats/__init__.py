@@ -1,29 +1,27 @@
 """RATS — Robot Action and Task System (SPEC §4): the framework.
 
-    from rats import Action, Member, RatsError, run_member, Task
+    from rats import Action, Member, RatsError
+    from rats.ros_io.member_runtime import run_member     # a member node's main (the ROS side)
+    from rats.task import Task, parse_task
     from rats_msgs.error_codes import ErrorCode
 
-Modules: ``protocol`` (JSON envelope), ``memory`` (global memory store), ``action`` (Action,
-Context, references), ``task`` (serial/parallel/fallback/retry tasks, task files),
-``member`` (Member, run_member), ``client`` (RatsClient), ``contract_net``, ``core``
-(rats_core), ``console`` (the ``rats`` CLI), ``testing`` (FakeContext, start_group/stop_group).
-A member's ROS side: ``member_runtime`` (MemberRuntime, main) from ``goal_threads``,
-``memory_client`` (CoreMemory), ``registration`` (CoreLink: registration, heartbeat, epoch) and
-``inactivity``. Shared by every package: ``transforms`` (quaternion / rpy / matrix, ROS-free),
-``params`` (the typed ~param loader), ``ros_io`` (TfLookup, rospy logging).
+``import rats`` stays ROS-free (no rospy, actionlib): the names here are the ones ROS-free code
+builds on; everything else is imported from the module that defines it.
+
+Modules (ROS-free): ``protocol`` (JSON envelope), ``memory`` (global memory store), ``action``
+(Action, Context, references), ``task`` (serial/parallel/fallback/retry tasks, task files),
+``member`` (Member), ``contract_net``, ``core`` (rats_core's logic), ``handover`` (the handover
+hook), ``goal_threads`` (a thread per goal, at-most-once answers), ``registration`` (CoreLink:
+registration, heartbeat, epoch; its I/O injected), ``inactivity``, ``server_watch``,
+``console`` (the ``rats`` CLI's commands), ``toy`` (toy members), ``testing`` (FakeContext).
+The ROS side is the subpackage :mod:`rats.ros_io`: ``member_runtime`` (run_member,
+MemberRuntime), ``core_node``, ``client`` (RatsClient), ``memory_client`` (CoreMemory),
+``master`` (who is alive, the duplicate-id check), ``console``, ``log``, ``tf`` (TfLookup).
 """
-from rats_msgs.error_codes import ErrorCode  # noqa: F401
+from rats_msgs.error_codes import ErrorCode
 
-from rats.action import Action, Context  # noqa: F401
-from rats.errors import RatsError  # noqa: F401
-from rats.member import Member, run_member  # noqa: F401
+from rats.action import Action, Context
+from rats.errors import RatsError
+from rats.member import Member
 
-
-def __getattr__(name):  # lazy: keeps `import rats` light
-    if name in ("Task", "parse_task", "load_task_text"):
-        from rats import task
-        return getattr(task, name)
-    if name == "RatsClient":
-        from rats.client import RatsClient
-        return RatsClient
-    raise AttributeError(name)
+__all__ = ["Action", "Context", "ErrorCode", "Member", "RatsError"]

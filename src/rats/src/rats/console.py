@@ -9,6 +9,12 @@
     rats watch [--duration S]             # live progress, heartbeats, memory changes
 
 Exit status 0 on success; 1 on a RATS error (the message names the code); 2 on usage errors.
+
+The commands and their arguments are ROS-free; their I/O is ``io`` (on ROS
+:class:`rats.ros_io.console.ConsoleIO`, which ``scripts/rats`` runs): ``io.init()`` (no master:
+RatsError), ``io.client()`` (a :class:`rats.ros_io.client.RatsClient`), ``io.memory()`` (a
+:class:`rats.ros_io.memory_client.CoreMemory`), ``io.watch(duration, on_progress, on_heartbeat,
+on_change, started)`` (the three topics until ``duration`` s or Ctrl-C) and ``io.shutdown()``.
 """
 import argparse
 import json
@@ -21,30 +27,17 @@ from rats import names
 from rats.errors import RatsError
 
 
-def _init():
-    import rosgraph
-    import rospy
-    if not rosgraph.is_master_online():
-        raise RatsError(ErrorCode.HARDWARE, "no ROS master at %s" % rosgraph.get_master_uri())
-    rospy.init_node("rats_console", anonymous=True, disable_signals=True, log_level=rospy.WARN)
-
-
-def _client():
-    from rats.client import RatsClient
-    return RatsClient(connect_timeout=5.0)
-
-
-def _core_call(action, params, timeout=None, feedback_cb=None):
+def _core_call(io, action, params, timeout=None, feedback_cb=None):
     try:
-        return _client().call(names.CORE_NODE, action, params, timeout=timeout, feedback_cb=feedback_cb)
+        return io.client().call(names.CORE_NODE, action, params, timeout=timeout, feedback_cb=feedback_cb)
     except RatsError as e:
         if e.code == ErrorCode.UNKNOWN_ACTION and "no RATS member serves" in e.message:
             raise RatsError(e.code, "no RATS core is running (%s)" % e.message)
         raise
 
 
-def cmd_members(args):
-    reg = _core_call("members", {}, timeout=10)
+def cmd_members(args, io):
+    reg = _core_call(io, "members", {}, timeout=10)
     members = reg["members"]
     if args.json:
         print(json.dumps(reg, indent=2, sort_keys=True))
@@ -58,8 +51,8 @@ def cmd_members(args):
     return 0
 
 
-def cmd_actions(args):
-    members = _core_call("members", {}, timeout=10)["members"]
+def cmd_actions(args, io):
+    members = _core_call(io, "members", {}, timeout=10)["members"]
     offers = {}
     for mid, m in members.items():
         for aid, a in m["actions"].items():
@@ -77,14 +70,14 @@ def _print_feedback(env):
     print("  [%3.0f%%] %s" % (100 * float(p.get("progress", 0)), p.get("message", "")), file=sys.stderr, flush=True)
 
 
-def cmd_call(args):
+def cmd_call(args, io):
     try:
         params = json.loads(args.params)
     except ValueError as e:
         raise RatsError(ErrorCode.INVALID_JSON, "--params is not JSON: %s" % e)
     if not isinstance(params, dict):
         raise RatsError(ErrorCode.SCHEMA, "--params must be a JSON object")
-    result = _client().call(args.member, args.action, params, timeout=args.timeout,
+    result = io.client().call(args.member, args.action, params, timeout=args.timeout,
                             feedback_cb=None if args.quiet else _print_feedback)
     print(json.dumps(result, indent=2, sort_keys=True))
     return 0
@@ -98,23 +91,22 @@ def _read(path):
         raise RatsError(ErrorCode.MISSING_PARAM, "cannot read task file %s: %s" % (path, e))
 
 
-def cmd_run(args):
+def cmd_run(args, io):
     text = _read(args.taskfile)
-    result = _core_call("run_task", {"task": text}, timeout=args.timeout,
+    result = _core_call(io, "run_task", {"task": text}, timeout=args.timeout,
                         feedback_cb=None if args.quiet else _print_feedback)
     print(json.dumps(result, indent=2, sort_keys=True))
     return 0
 
 
-def cmd_check(args):
-    result = _core_call("check_task", {"task": _read(args.taskfile)}, timeout=10)
+def cmd_check(args, io):
+    result = _core_call(io, "check_task", {"task": _read(args.taskfile)}, timeout=10)
     print("task %s: %d steps, valid" % (result["task"], result["steps"]))
     return 0
 
 
-def cmd_memory(args):
-    from rats.member_runtime import CoreMemory
-    mem = CoreMemory(timeout=5.0)
+def cmd_memory(args, io):
+    mem = io.memory()
     if args.op == "get":
         print(json.dumps(mem.get(args.path), indent=2, sort_keys=True))
     elif args.op == "set":
@@ -135,10 +127,7 @@ def cmd_memory(args):
     return 0
 
 
-def cmd_watch(args):
-    import rospy
-    from rats_msgs.msg import Heartbeat, MemoryChange
-    from std_msgs.msg import String
+def cmd_watch(args, io):
     last_state = {}
 
     def progress(msg):
@@ -158,17 +147,10 @@ def cmd_watch(args):
     def change(msg):
         print("%s %-12s %s %s %s" % (time.strftime("%H:%M:%S"), "memory", msg.op, msg.path, msg.json[:200]), flush=True)
 
-    subs = [rospy.Subscriber(names.PROGRESS, String, progress), rospy.Subscriber(names.HEARTBEAT, Heartbeat, heartbeat),
-            rospy.Subscriber(names.MEMORY_CHANGES, MemoryChange, change)]
-    print("watching %s, %s, %s (Ctrl-C ends)" % (names.PROGRESS, names.HEARTBEAT, names.MEMORY_CHANGES), flush=True)
-    t0 = time.monotonic()
-    try:
-        while not rospy.is_shutdown() and (args.duration is None or time.monotonic() - t0 < args.duration):
-            time.sleep(0.1)
-    except KeyboardInterrupt:
-        pass
-    for s in subs:
-        s.unregister()
+    def started():
+        print("watching %s, %s, %s (Ctrl-C ends)" % (names.PROGRESS, names.HEARTBEAT, names.MEMORY_CHANGES), flush=True)
+
+    io.watch(args.duration, progress, heartbeat, change, started)
     return 0
 
 
@@ -205,22 +187,19 @@ def parser():
     return p
 
 
-def main(argv=None):
+def main(io, argv=None):
+    """The console: ``argv`` (default sys.argv[1:]) → exit code, with ``io`` its ROS I/O."""
     args = parser().parse_args(sys.argv[1:] if argv is None else argv)
     if args.cmd == "memory" and args.op in ("get", "set", "delete") and not args.path:
         print("rats: memory %s needs a PATH" % args.op, file=sys.stderr)
         return 2
     try:
-        _init()
-        return args.fn(args)
+        io.init()
+        return args.fn(args, io)
     except RatsError as e:
         print("rats: %s — %s" % (describe(e.code).split(":")[0], e.message), file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         return 130
     finally:
-        try:
-            import rospy
-            rospy.signal_shutdown("rats console done")
-        except Exception:
-            pass
+        io.shutdown()

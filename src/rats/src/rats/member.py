@@ -1,12 +1,10 @@
-"""Member: the base of every agent node (SPEC §4), and run_member, its ROS runtime.
+"""Member: the base of every agent node (SPEC §4).
 
 :class:`Member` is plain Python (unit tests use it without a master): it owns the actions,
 turns a goal string into a result envelope (:meth:`Member.handle_goal`) and a bid string into a
-cost (:meth:`Member.handle_cost`). :func:`run_member` adds ROS: the duplicate-id check before
-``init_node``, an actionlib ``ActionServer`` at ``/<id>/rats`` (every goal in its own thread),
-the bid service ``/<id>/cost``, registration with ``/rats_core`` (again whenever
-``/rats_core/epoch`` changes), 1 Hz heartbeats on ``/rats/heartbeat``, and the ``safe_state()``
-hook after a finished action when the core is gone, and after inactivity.
+cost (:meth:`Member.handle_cost`). Its ROS side is :func:`rats.ros_io.member_runtime.run_member`
+(the duplicate-id check, the action server, the bid service, registration, heartbeats and the
+``safe_state()`` hook after a finished action when the core is gone, and after inactivity).
 """
 import os
 import socket
@@ -15,13 +13,14 @@ import threading
 import time
 import traceback
 
+from rats_msgs.envelope import make_envelope
 from rats_msgs.error_codes import ErrorCode
 
 from rats import names
 from rats.action import Action, estimate, invoke
 from rats.errors import RatsError
 from rats.memory import UnavailableMemory
-from rats.protocol import encode, error_result, make_envelope, parse_message
+from rats.protocol import encode, error_result, parse_message
 
 
 class SafeAction(Action):
@@ -191,10 +190,3 @@ class _StderrLog:
         print("[rats] " + msg, file=sys.stderr)
 
     warn = error = info
-
-
-def run_member(member_factory, argv=None):
-    """The whole main of a member node; returns its exit code (0; 2 a bad id; 3 the id is taken or
-    refused by the core), never exits itself: a node does ``sys.exit(run_member(Hawk))``."""
-    from rats.member_runtime import main
-    return main(member_factory, argv)

@@ -12,7 +12,7 @@ import json
 import jsonschema
 
 from rats_msgs import MAX_MESSAGE_BYTES, MAX_NESTING_DEPTH, envelope_schema
-from rats_msgs.envelope import PROTOCOL, make_envelope, nesting_depth_exceeds  # noqa: F401 (rats.protocol API)
+from rats_msgs.envelope import make_envelope, nesting_depth_exceeds
 from rats_msgs.error_codes import ErrorCode
 
 from rats.errors import RatsError

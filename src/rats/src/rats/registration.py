@@ -1,97 +1,21 @@
-"""A member's link to the core: who is alive (the master, a node's XML-RPC), the duplicate-id
-check, and :class:`CoreLink` — registration, the heartbeat, the core's epoch and the core tasks
-that involve the member (rospy).
+"""A member's link to the core, :class:`CoreLink`: registration, the heartbeat, the core's epoch and
+the core tasks that involve the member. Its I/O is injected (``rospy``, ``node_alive``: the
+runtime passes rospy and :func:`rats.ros_io.master.node_alive`; the unit tests fakes).
 
-Private parameters (read by rats.member_runtime.MemberRuntime):
+Private parameters (read by rats.ros_io.member_runtime.MemberRuntime):
   ~core_timeout        s, the core counts as gone after this long without its heartbeat (5)
   ~heartbeat_period    s, wall time between heartbeats (1)
 """
 import json
 import threading
 import time
-import xmlrpc.client
 
 from rats_msgs.error_codes import ErrorCode
+from rats_msgs.msg import Heartbeat
+from rats_msgs.srv import Register, Unregister
+from std_msgs.msg import String
 
 from rats import names
-from rats.errors import RatsError
-
-
-class _TimeoutTransport(xmlrpc.client.Transport):
-    """XML-RPC over HTTP with a socket timeout for this connection only (socket.setdefaulttimeout
-    would change every socket the process opens meanwhile, rospy's included)."""
-
-    def __init__(self, timeout):
-        super().__init__()
-        self._timeout = timeout
-
-    def make_connection(self, host):
-        conn = super().make_connection(host)
-        conn.timeout = self._timeout
-        return conn
-
-
-def _proxy(uri, timeout):
-    return xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(timeout))
-
-
-def _ping_node(uri, timeout=1.0):
-    """True if the node's XML-RPC server at ``uri`` answers getPid within ``timeout`` s."""
-    try:
-        code, _msg, _pid = _proxy(uri, timeout).getPid("/rats_id_check")
-        return code == 1
-    except (OSError, xmlrpc.client.Error, ValueError):
-        return False
-
-
-def node_uri(node_name, caller_id, timeout=1.0):
-    """The XML-RPC URI of the running ``/<node_name>`` (the master knows it and it answers), else
-    None; each call is bounded by ``timeout`` s (a master behind a dead link must not block)."""
-    import rosgraph
-    try:
-        code, _msg, uri = _proxy(rosgraph.get_master_uri(), timeout).lookupNode(caller_id, "/" + node_name)
-    except (OSError, xmlrpc.client.Error, ValueError):
-        return None
-    return uri if code == 1 and _ping_node(uri, timeout) else None
-
-
-def node_alive(node_name, caller_id, timeout=1.0):
-    """True if the master knows ``/<node_name>`` and its XML-RPC server answers (bounded)."""
-    return node_uri(node_name, caller_id, timeout) is not None
-
-
-def id_in_use(member_id, check_core=True, timeout=2.0):
-    """Why ``member_id`` is taken (str), or "" if free. Asks the master and the core.
-
-    Must run BEFORE rospy.init_node: a new node with the same name would make the master shut
-    the older one down (SPEC §4).
-    """
-    import rosgraph
-    master = rosgraph.Master("/rats_id_check")
-    try:
-        uri = master.lookupNode("/" + member_id)
-    except rosgraph.MasterError:
-        uri = None
-    except (OSError, xmlrpc.client.Error) as e:
-        raise RatsError(ErrorCode.HARDWARE, "ROS master %s unreachable: %s" % (rosgraph.get_master_uri(), e))
-    if uri and _ping_node(uri, timeout / 2):
-        return "a node /%s is running at %s" % (member_id, uri)
-    if check_core:
-        try:
-            svc_uri = master.lookupService(names.REGISTER)
-        except (rosgraph.MasterError, OSError, xmlrpc.client.Error):
-            svc_uri = None
-        if svc_uri:
-            try:
-                import rospy
-                from rats_msgs.srv import Register
-                proxy = rospy.ServiceProxy(names.REGISTER, Register)
-                resp = proxy(member_id=member_id, json=json.dumps({"member_id": member_id, "check_only": True}))
-                if resp.error_code == ErrorCode.BUSY:
-                    return "the core says: %s" % resp.error_message
-            except Exception:  # a core that cannot answer cannot object
-                pass
-    return ""
 
 
 class CoreLink:
@@ -104,19 +28,20 @@ class CoreLink:
     thread of its own (it may block: a ping, a safe-state motion; the beat never waits for it),
     follows the core's heartbeat (``core_alive`` / ``core_lost``) and the core
     tasks that involve the member (``in_task``, from /rats_core/progress). A core that refuses
-    the id (BUSY) shuts the node down with ``refused`` set. :meth:`stop` unregisters."""
+    the id (BUSY) shuts the node down with ``refused`` set. :meth:`stop` unregisters.
+
+    ``rospy``: the rospy module (publishers, subscribers, services, logging); ``node_alive(node,
+    caller_id, timeout)``: whether the master knows the node and it answers (bounded)."""
 
     def __init__(self, rospy, member, heartbeat_period=names.HEARTBEAT_PERIOD_S, core_timeout=names.LOST_AFTER_S,
-                 state=lambda: "idle", on_tick=None):
-        from rats_msgs.msg import Heartbeat
-        from std_msgs.msg import String
-
+                 state=lambda: "idle", on_tick=None, *, node_alive):
         self.rospy = rospy
         self.member = member
         self.heartbeat_period = float(heartbeat_period)
         self.core_timeout = float(core_timeout)
         self.state = state
         self.on_tick = on_tick
+        self._node_alive = node_alive
         self.epoch = ""                 # the epoch we are registered under
         self.core_epoch = ""            # the latest epoch seen on /rats_core/epoch
         self.last_core_heartbeat = 0.0  # monotonic: the core's last heartbeat (or ping answered)
@@ -178,7 +103,7 @@ class CoreLink:
             return False
         if now - self.last_core_message > names.PING_GRACE_S:
             return True
-        if node_alive(names.CORE_NODE, self.rospy.get_name(), 0.5):
+        if self._node_alive(names.CORE_NODE, self.rospy.get_name(), 0.5):
             self.last_core_heartbeat = max(self.last_core_heartbeat, time.monotonic())
             return False
         return True
@@ -217,7 +142,6 @@ class CoreLink:
 
     # ---- registration and heartbeat -----------------------------------------------------------
     def _register_loop(self):
-        from rats_msgs.srv import Register
         rospy = self.rospy
         proxy = rospy.ServiceProxy(names.REGISTER, Register)
         description = self.member.describe()
@@ -282,7 +206,6 @@ class CoreLink:
         self._register_now.set()
         if self.epoch or self.register_sent:   # a shutdown right after registering must unregister too
             try:
-                from rats_msgs.srv import Unregister
                 self.rospy.ServiceProxy(names.UNREGISTER, Unregister)(member_id=self.member.id)
             except Exception:
                 pass

@@ -1,6 +1,9 @@
 """Toy members for tests, the bench and demos: ``echo``, ``add``, ``sleep``, ``fail``, ``count``.
 
     rosrun rats toy_member __name:=alpha _cost_scale:=2.0
+
+The node (``nodes/toy_member``) passes ``rospy.get_param`` as ``get_param``: ``~cost_scale`` is
+read in :meth:`ToyMember.on_start`, after ``init_node``.
 """
 import time
 
@@ -79,20 +82,18 @@ class Count(Action):
 
 
 class ToyMember(Member):
-    def __init__(self, member_id="toy", cost_scale=1.0):
+    """``get_param(name, default)``: the ROS parameter getter (None: keep ``cost_scale``)."""
+
+    def __init__(self, member_id="toy", cost_scale=1.0, get_param=None):
         self.cost_scale = cost_scale
+        self._get_param = get_param
         self.safe_calls = 0
         self.sleeps = 0
         super().__init__(member_id, actions=[Echo(self), Add(self), Sleep(self), Fail(self), Count(self)])
 
     def on_start(self):
-        import rospy
-        self.cost_scale = float(rospy.get_param("~cost_scale", self.cost_scale))   # bids scale with it
+        if self._get_param is not None:
+            self.cost_scale = float(self._get_param("~cost_scale", self.cost_scale))   # bids scale with it
 
     def safe_state(self):
         self.safe_calls += 1
-
-
-def main():
-    from rats.member import run_member
-    return run_member(ToyMember)   # the id comes from __name:= (run_member), ~cost_scale from on_start

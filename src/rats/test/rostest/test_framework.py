@@ -23,7 +23,7 @@ from rats_msgs.msg import RatsAction, RatsGoal
 from rats_msgs.srv import MemoryGet, MemorySet
 
 from rats import RatsError
-from rats.client import RatsClient
+from rats.ros_io.client import RatsClient
 from ros_helpers.processes import start_group, stop_group
 from rats_msgs.error_codes import ErrorCode
 
@@ -351,7 +351,8 @@ class Framework(unittest.TestCase):
         it, is answered with the stored result; the action ran once."""
         from actionlib_msgs.msg import GoalID, GoalStatusArray
         from rats_msgs.msg import RatsActionGoal
-        from rats.protocol import encode, make_envelope
+        from rats.protocol import encode
+        from rats_msgs.envelope import make_envelope
         sleeps0 = self.client.call("alpha", "count", {}, timeout=5.0)["sleeps"]
         gid = "test-lost-result-%d" % os.getpid()
         text = encode(make_envelope("alpha", "sleep", {"seconds": 0.2}, goal_id=gid))

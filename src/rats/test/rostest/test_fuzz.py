@@ -27,12 +27,13 @@ import rostest
 from actionlib_msgs.msg import GoalStatus
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from rats_msgs.envelope import make_envelope
 from rats_msgs.error_codes import ErrorCode
 from rats_msgs.srv import MemoryGet, MemorySet
 
-from rats.client import RatsClient
+from rats.ros_io.client import RatsClient
 from rats.errors import RatsError
-from rats.protocol import encode, make_envelope
+from rats.protocol import encode
 from ros_helpers.processes import start_group, stop_group
 
 N = int(os.environ.get("RATS_FUZZ_EXAMPLES", "350"))

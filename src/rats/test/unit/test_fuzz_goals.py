@@ -5,8 +5,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from rats.errors import RatsError
-from rats.protocol import encode, make_envelope, nesting_depth_exceeds, parse_message, value_depth
+from rats.protocol import encode, parse_message, value_depth
 from rats.toy import ToyMember
+from rats_msgs.envelope import make_envelope, nesting_depth_exceeds
 from rats_msgs.error_codes import ErrorCode
 
 FUZZ = settings(max_examples=1000, deadline=None, suppress_health_check=list(HealthCheck), database=None)

@@ -4,7 +4,7 @@ import json
 import threading
 import types
 
-from rats.member_runtime import GoalThreads
+from rats.goal_threads import GoalThreads
 
 
 class FakeHandle:

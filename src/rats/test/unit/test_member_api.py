@@ -4,9 +4,10 @@ import json
 import pytest
 
 from rats import Action, Member, RatsError
-from rats.protocol import encode, make_envelope
+from rats.protocol import encode
 from rats.testing import FakeContext, run_action
 from rats.toy import ToyMember
+from rats_msgs.envelope import make_envelope
 from rats_msgs.error_codes import ErrorCode
 
 

@@ -8,6 +8,7 @@ counted lost (MEMBER_LOST) in the middle of a tidy-up on a loaded machine.
 import threading
 import time
 
+from rats import names
 from rats.registration import CoreLink
 
 
@@ -75,6 +76,10 @@ class FakeMember:
         return {"member_id": self.id, "actions": [], "tasks": []}
 
 
+def never_alive(name, caller, timeout):
+    return False
+
+
 def wait_for(pred, timeout=10.0):
     deadline = time.monotonic() + timeout
     while not pred() and time.monotonic() < deadline:
@@ -92,7 +97,8 @@ def test_the_heartbeat_goes_on_while_the_safe_state_rule_blocks():
         ticking.set()
         release.wait(30.0)
 
-    link = CoreLink(rospy, FakeMember(), heartbeat_period=0.05, state=lambda: "idle", on_tick=slow_tick)
+    link = CoreLink(rospy, FakeMember(), heartbeat_period=0.05, state=lambda: "idle", on_tick=slow_tick,
+                    node_alive=never_alive)
     link.start()
     try:
         assert ticking.wait(10.0), "on_tick never ran"
@@ -116,7 +122,7 @@ def test_a_failing_safe_state_rule_is_logged_and_keeps_running():
         calls.append(1)
         raise ValueError("boom")
 
-    link = CoreLink(rospy, FakeMember(), heartbeat_period=0.02, on_tick=bad_tick)
+    link = CoreLink(rospy, FakeMember(), heartbeat_period=0.02, on_tick=bad_tick, node_alive=never_alive)
     link.start()
     try:
         assert wait_for(lambda: len(calls) >= 3), calls
@@ -126,18 +132,16 @@ def test_a_failing_safe_state_rule_is_logged_and_keeps_running():
     assert any("boom" in e for e in rospy.errors), rospy.errors
 
 
-def test_a_late_or_silent_core_is_lost_only_when_it_does_not_answer(monkeypatch):
+def test_a_late_or_silent_core_is_lost_only_when_it_does_not_answer():
     """After a link outage the core's heartbeat connection resumes only at its next TCP
     retransmission: a core that answers a ping is there (and counts as a heartbeat), one that
     does not is lost - late (> 1.5 s) or silent (> core_timeout) alike."""
-    import rats.registration as registration
     answers, pinged = {"core": True}, []
 
     def node_alive(name, caller, timeout):
         pinged.append((name, timeout))
         return answers["core"]
-    monkeypatch.setattr(registration, "node_alive", node_alive)
-    link = CoreLink(FakeRospy(), FakeMember(), heartbeat_period=0.25, core_timeout=5.0)
+    link = CoreLink(FakeRospy(), FakeMember(), heartbeat_period=0.25, core_timeout=5.0, node_alive=node_alive)
     assert not link.core_lost() and pinged == []          # never seen: not lost, nothing asked
     link.last_core_heartbeat = link.last_core_message = time.monotonic() - 1.0
     assert not link.core_lost() and pinged == []          # on time: nothing asked
@@ -152,14 +156,12 @@ def test_a_late_or_silent_core_is_lost_only_when_it_does_not_answer(monkeypatch)
     assert link.core_lost()
 
 
-def test_answered_pings_count_for_a_bounded_time_only(monkeypatch):
+def test_answered_pings_count_for_a_bounded_time_only():
     """A core whose node answers but whose heartbeat never comes back (beat thread dead, link
     broken one way) is lost after names.PING_GRACE_S since its last real message."""
-    import rats.registration as registration
-    from rats import names
     pinged = []
-    monkeypatch.setattr(registration, "node_alive", lambda name, caller, timeout: pinged.append(name) or True)
-    link = CoreLink(FakeRospy(), FakeMember(), heartbeat_period=0.25, core_timeout=5.0)
+    link = CoreLink(FakeRospy(), FakeMember(), heartbeat_period=0.25, core_timeout=5.0,
+                    node_alive=lambda name, caller, timeout: pinged.append(name) or True)
     now = time.monotonic()
     link.last_core_message = now - (names.PING_GRACE_S - 5.0)
     link.last_core_heartbeat = now - 3.0

@@ -1,10 +1,10 @@
-"""rats.client.ServerWatch: when a goal's server counts as lost (no master: the master's answer
+"""rats.server_watch.ServerWatch: when a goal's server counts as lost (no master: the master's answer
 and the result link are injected).
 
 CI found the case this guards (issue 12): rats_core was SIGKILLed and restarted so fast that the
 operator's result link was back, from the new process, before the client looked; the old rule
 ("link down for 1 s, then ask the master") never fired and run_task's caller waited forever."""
-from rats.client import ServerWatch
+from rats.server_watch import ServerWatch
 
 OLD, NEW = "http://host:40001/", "http://host:40002/"
 

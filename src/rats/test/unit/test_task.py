@@ -199,7 +199,8 @@ def test_list_top_level_and_default_agent():
 
 def test_member_task_runs_its_own_actions_locally():
     from rats.member import Member
-    from rats.protocol import encode, make_envelope
+    from rats.protocol import encode
+    from rats_msgs.envelope import make_envelope
     from rats.task import Task as T
     from rats.toy import Add, Fail, Echo
 

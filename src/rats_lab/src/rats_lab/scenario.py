@@ -176,7 +176,7 @@ def run(lab_config, client, memory, ground_truth=None, members=MEMBERS, timeout=
         variant=None, object_truth=None, paths=None, sim_time=None, clock=time.monotonic):
     """Run the tidy-up; returns the report dict: ``ok``, ``steps`` (rows), ``metrics``, ``plot``.
 
-    ``client``: a rats.client.RatsClient; ``memory``: rats.member_runtime.CoreMemory;
+    ``client``: a rats.ros_io.client.RatsClient; ``memory``: rats.ros_io.memory_client.CoreMemory;
     ``ground_truth``: optional callable → the object's true (x, y) in map (report only);
     ``object_truth``: optional callable → its true (x, y, z, yaw) (report only; the final error);
     ``variant``: give | take | rendezvous written to ``scenario/variant`` (None: the task file's);

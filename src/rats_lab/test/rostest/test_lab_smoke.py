@@ -6,8 +6,8 @@ import unittest
 import rospy
 import rostest
 
-from rats.client import RatsClient
-from rats.member_runtime import CoreMemory
+from rats.ros_io.client import RatsClient
+from rats.ros_io.memory_client import CoreMemory
 from rats_lab import scenario
 from rats_lab.ros_io import GroundTruth, lab_config
 

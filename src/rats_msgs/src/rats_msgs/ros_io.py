@@ -12,6 +12,10 @@ import argparse
 import json
 import sys
 
+import actionlib
+import rospy
+from rats_msgs.msg import RatsAction, RatsFeedback, RatsGoal, RatsResult
+
 from rats_msgs.echo_server import answer
 from rats_msgs.envelope import make_envelope
 from rats_msgs.error_codes import ErrorCode
@@ -21,14 +25,11 @@ class EchoServer:
     """actionlib ActionServer around :func:`answer`; starts only once it is ready."""
 
     def __init__(self, name):
-        import actionlib
-        from rats_msgs.msg import RatsAction
         self.name = name
         self._server = actionlib.ActionServer("~rats", RatsAction, self._on_goal, auto_start=False)
         self._server.start()
 
     def _on_goal(self, handle):
-        from rats_msgs.msg import RatsFeedback, RatsResult
         handle.set_accepted()
         result = answer(handle.get_goal().json, self.name)
         handle.publish_feedback(RatsFeedback(json=json.dumps({"header": result["header"],
@@ -42,9 +43,6 @@ class EchoServer:
 
 def round_trip(server_ns, params, timeout=10.0):
     """Send one goal with a stock SimpleActionClient; returns (actionlib state, result dict)."""
-    import actionlib
-    import rospy
-    from rats_msgs.msg import RatsAction, RatsGoal
     client = actionlib.SimpleActionClient(server_ns, RatsAction)
     if not client.wait_for_server(rospy.Duration(timeout)):
         raise RuntimeError("no RATS action server at %s within %.0f s" % (server_ns, timeout))
@@ -54,7 +52,6 @@ def round_trip(server_ns, params, timeout=10.0):
 
 
 def main(argv=None):
-    import rospy
     parser = argparse.ArgumentParser(description="RATS echo action server (protocol smoke test)")
     parser.add_argument("--client", metavar="PARAMS_JSON", help="send one goal to /echo/rats and print the result")
     args = parser.parse_args(rospy.myargv(argv if argv is not None else sys.argv)[1:])

@@ -11,10 +11,10 @@ ARM_MEMBERS = {"dummy": ("rats_youbot.member", "ArmMember"), "rose": ("rats_youb
 
 def arm_member_main(member_id, argv=None):
     """Run the arm member ``member_id`` (a key of :data:`ARM_MEMBERS`) as a node; returns the exit
-    code of :func:`rats.run_member` (a node does ``sys.exit(arm_member_main("rose"))``)."""
+    code of :func:`rats.ros_io.member_runtime.run_member` (a node does ``sys.exit(arm_member_main("rose"))``)."""
     import importlib
 
-    from rats import run_member
+    from rats.ros_io.member_runtime import run_member
     module, cls = ARM_MEMBERS[member_id]
     member_cls = getattr(importlib.import_module(module), cls)
     return run_member(lambda: member_cls(member_id, ros=True), argv)

@@ -22,7 +22,7 @@ import time
 
 from rats import RatsError
 from ros_helpers.params import load_params
-from rats.ros_io import TfLookup
+from rats.ros_io.tf import TfLookup
 from ros_helpers.transforms import yaw_of_quat as yaw_of_quaternion  # noqa: F401  (callers import it here)
 
 from rats_youbot import arm as A
@@ -109,10 +109,10 @@ class RosArmIO:
         self.grip_pub.publish(A.gripper_command(left, right))
 
     def lookup(self, target, source, timeout):
-        """The latest 4x4 ``source`` -> ``target`` (rats.ros_io.TfLookup: RatsError(PRECONDITION)
+        """The latest 4x4 ``source`` -> ``target`` (rats.ros_io.tf.TfLookup: RatsError(PRECONDITION)
         after ``timeout`` wall seconds without one)."""
         if self._tf is None:
-            from rats.ros_io import TfLookup
+            from rats.ros_io.tf import TfLookup
             self._tf = TfLookup()
         return self._tf.lookup(target, source, None, timeout)
 

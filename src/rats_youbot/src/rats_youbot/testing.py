@@ -172,7 +172,7 @@ def connect_arm_lab(node_name, lab_client, robots=("dummy", "rose"), timeout=60.
     robot's joint states (``.js.msg``) and for every robot's member to be registered with the
     core. Returns ``(client, {robot: lab client})``; AssertionError names what did not come."""
     import rospy
-    from rats.client import RatsClient
+    from rats.ros_io.client import RatsClient
     from ros_helpers.processes import wait_until
     rospy.init_node(node_name)
     client = RatsClient(connect_timeout=30.0)

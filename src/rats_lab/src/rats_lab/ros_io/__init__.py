@@ -14,12 +14,12 @@ import yaml
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 
 from rats import RatsError
-from rats.client import RatsClient
-from rats.member_runtime import CoreMemory
+from rats.ros_io.client import RatsClient
+from rats.ros_io.memory_client import CoreMemory
 from ros_helpers import params
 from ros_helpers.ros_io import load_params
 
-from rats.ros_io import TfLookup
+from rats.ros_io.tf import TfLookup
 from ros_helpers.transforms import msg_matrix as pose_matrix  # 4x4 of a geometry_msgs/Pose
 from ros_helpers.transforms import yaw_of_quat
 from rats_perception import calibration, hawk, hawk_correction

@@ -218,8 +218,8 @@ class RobustnessLab:
                 raise RuntimeError("the lab's master did not come up (log %s)" % log.name)
             time.sleep(0.3)
         rospy.init_node("robustness", disable_signals=True)
-        from rats.client import RatsClient
-        from rats.member_runtime import CoreMemory
+        from rats.ros_io.client import RatsClient
+        from rats.ros_io.memory_client import CoreMemory
         self.client = RatsClient(connect_timeout=30.0)
         self.memory = CoreMemory(timeout=10.0)
         self.watch = Watch()

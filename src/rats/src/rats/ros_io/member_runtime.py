@@ -1,10 +1,16 @@
-"""The ROS side of a member (rospy, actionlib): see :func:`rats.member.run_member`.
+"""The ROS side of a member (rospy, actionlib): :func:`run_member`, a member node's whole main.
+
+:func:`run_member` adds ROS to a :class:`rats.member.Member`: the duplicate-id check before
+``init_node``, an actionlib ``ActionServer`` at ``/<id>/rats`` (every goal in its own thread),
+the bid service ``/<id>/cost``, registration with ``/rats_core`` (again whenever
+``/rats_core/epoch`` changes), 1 Hz heartbeats on ``/rats/heartbeat``, and the ``safe_state()``
+hook after a finished action when the core is gone, and after inactivity.
 
 :class:`MemberRuntime` wires a member to ROS from the modules that do each job:
-:mod:`rats.goal_threads` (a thread per goal, at-most-once answers), :mod:`rats.memory_client`
-(the global memory through the core), :mod:`rats.registration` (registration, heartbeat, epoch,
-the duplicate-id check) and :mod:`rats.inactivity` (when an idle member goes safe). The names
-callers import from here are re-exported.
+:mod:`rats.goal_threads` (a thread per goal, at-most-once answers), :mod:`rats.ros_io.memory_client`
+(the global memory through the core), :mod:`rats.registration` (registration, heartbeat, epoch),
+:mod:`rats.ros_io.master` (the duplicate-id check, who is alive) and :mod:`rats.inactivity`
+(when an idle member goes safe).
 
 Private parameters (all optional):
   ~inactivity_timeout  s, call safe_state() after this long without goals (0 = never; default 60)
@@ -18,16 +24,21 @@ member follows /rats_core/progress); a vanished core ends that.
 """
 import sys
 
+import actionlib
+import rospy
+from rats_msgs.msg import RatsAction
+from rats_msgs.srv import Cost, CostResponse
+from ros_helpers.params import load_params
+
 from rats import names
 from rats.errors import RatsError
-from rats.goal_threads import GoalThreads  # noqa: F401
+from rats.goal_threads import GoalThreads
 from rats.inactivity import Inactivity
-from rats.memory_client import CoreMemory  # noqa: F401
-from ros_helpers.params import load_params
-from rats.registration import CoreLink, id_in_use, node_alive, node_uri  # noqa: F401
-from rats.ros_io import ROSOUT_TOPICS_PARAM, RospyLog, pin_rosout_param  # noqa: F401
-
-_RospyLog = RospyLog   # the old private name (rats.core_node)
+from rats.registration import CoreLink
+from rats.ros_io.client import RatsClient
+from rats.ros_io.log import RospyLog, pin_rosout_param
+from rats.ros_io.master import id_in_use, node_alive
+from rats.ros_io.memory_client import CoreMemory
 
 RUNTIME_DEFAULTS = {
     "inactivity_timeout": 60.0,                    # s (0 = never)
@@ -41,13 +52,6 @@ class MemberRuntime:
     """Wires a :class:`rats.member.Member` to ROS. Create after rospy.init_node."""
 
     def __init__(self, member):
-        import actionlib
-        import rospy
-        from rats_msgs.msg import RatsAction
-        from rats_msgs.srv import Cost, CostResponse
-        from rats.client import RatsClient
-
-        self.rospy = rospy
         self.member = member
         pin_rosout_param(rospy)
         cfg = load_params(RUNTIME_DEFAULTS, "~", rospy.get_param)
@@ -59,10 +63,10 @@ class MemberRuntime:
         member.on_start()
         self.client = RatsClient()
         member.caller = self._remote_call
-        self._CostResponse = CostResponse
 
         self.link = CoreLink(rospy, member, self.heartbeat_period, self.core_timeout,
-                             state=lambda: self.inactivity.state(), on_tick=lambda: self.inactivity.tick())
+                             state=lambda: self.inactivity.state(), on_tick=lambda: self.inactivity.tick(),
+                             node_alive=node_alive)
         self.inactivity = Inactivity(member, self.inactivity_timeout, lambda: self.link.in_task,
                                      self.link.core_lost)
         self.cost_srv = rospy.Service(names.cost_service(member.id), Cost, self._on_cost)
@@ -96,7 +100,7 @@ class MemberRuntime:
 
     def _on_cost(self, req):
         code, message, cost = self.member.handle_cost(req.json)
-        return self._CostResponse(error_code=code, error_message=message, cost=cost)
+        return CostResponse(error_code=code, error_message=message, cost=cost)
 
     def _remote_call(self, agent, action, params, timeout, ctx):
         return self.client.call(agent, action, params, timeout=timeout,
@@ -106,8 +110,9 @@ class MemberRuntime:
         self.link.stop()
 
 
-def main(member_factory, argv=None):
-    import rospy
+def run_member(member_factory, argv=None):
+    """The whole main of a member node; returns its exit code (0; 2 a bad id; 3 the id is taken or
+    refused by the core), never exits itself: a node does ``sys.exit(run_member(Hawk))``."""
     argv = list(sys.argv if argv is None else argv)
     member = member_factory() if callable(member_factory) else member_factory
     for a in argv:

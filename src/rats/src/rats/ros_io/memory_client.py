@@ -2,7 +2,9 @@
 import json
 import threading
 
+import rospy
 from rats_msgs.error_codes import ErrorCode
+from rats_msgs.srv import MemoryDelete, MemoryGet, MemoryList, MemorySet
 
 from rats import names
 from rats.errors import RatsError
@@ -13,9 +15,6 @@ class CoreMemory:
     """The global memory through /rats_core/memory/* (clear RatsError when there is no core)."""
 
     def __init__(self, timeout=2.0):
-        import rospy
-        from rats_msgs.srv import MemoryDelete, MemoryGet, MemoryList, MemorySet
-        self._rospy = rospy
         self.timeout = timeout
         self._proxies = {}
         self._types = {"get": (names.MEMORY_GET, MemoryGet), "set": (names.MEMORY_SET, MemorySet),
@@ -27,18 +26,18 @@ class CoreMemory:
         with self._lock:
             p = self._proxies.get(op)
             if p is None:
-                p = self._proxies[op] = self._rospy.ServiceProxy(name, typ)
+                p = self._proxies[op] = rospy.ServiceProxy(name, typ)
         return p
 
     def _call(self, op, **req):
         name = self._types[op][0]
         try:
-            self._rospy.wait_for_service(name, timeout=self.timeout)
-        except self._rospy.ROSException:
+            rospy.wait_for_service(name, timeout=self.timeout)
+        except rospy.ROSException:
             raise RatsError(ErrorCode.MEMBER_LOST, "global memory unavailable: no RATS core serves %s" % name)
         try:
             resp = self._proxy(op)(**req)
-        except (self._rospy.ServiceException, OSError) as e:
+        except (rospy.ServiceException, OSError) as e:
             raise RatsError(ErrorCode.MEMBER_LOST, "global memory unavailable (%s): %s" % (name, e))
         if resp.error_code:
             raise RatsError(resp.error_code, resp.error_message)

@@ -1,22 +1,8 @@
-"""ROS helpers every package's ROS side shares (rospy, tf2; create after ``rospy.init_node``).
+"""rospy logging for members and the core (create after ``rospy.init_node``).
 
-* :class:`TfLookup` — the one tf lookup (:class:`ros_helpers.ros_io.TfLookup`): a 4x4 or
-  ``RatsError(PRECONDITION)``, bounded by wall time.
-* :func:`pin_rosout_param`, :class:`RospyLog` — rospy logging for members and the core.
+* :func:`pin_rosout_param` — rospy's logging independent of the master.
+* :class:`RospyLog` — a member's ``log`` (info, warn, error) on rosconsole.
 """
-from rats_msgs.error_codes import ErrorCode
-
-from rats.errors import RatsError
-from ros_helpers import ros_io
-
-
-class TfLookup(ros_io.TfLookup):
-    """:class:`ros_helpers.ros_io.TfLookup` whose missing transform is ``RatsError(PRECONDITION)``
-    (a step that needs a transform fails with a clear code, the member keeps running)."""
-
-    def unavailable(self, message):
-        return RatsError(ErrorCode.PRECONDITION, message)
-
 
 ROSOUT_TOPICS_PARAM = "/rosout_disable_topics_generation"
 

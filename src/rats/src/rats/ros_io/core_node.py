@@ -14,25 +14,36 @@ events, for `rats watch`) and its own heartbeat on /rats/heartbeat; runs tasks t
 action server /rats_core/rats (actions ``run_task`` {task: YAML text}, ``check_task``,
 ``members``, ``safe``).
 """
+import importlib
 import json
 import os
+import sys
 import threading
 import time
 
+import actionlib
+import rospkg
 import rospy
-
+from rats_msgs.envelope import make_envelope
 from rats_msgs.error_codes import ErrorCode
+from rats_msgs.msg import Heartbeat, MemoryChange, RatsAction
+from rats_msgs.srv import (Cost, MemoryDelete, MemoryDeleteResponse, MemoryGet, MemoryGetResponse, MemoryList,
+                           MemoryListResponse, MemorySet, MemorySetResponse, Register, RegisterResponse, Unregister,
+                           UnregisterResponse)
+from ros_helpers.ros_io import load_params
+from std_msgs.msg import String
 
 from rats import names
 from rats.action import Action
 from rats.core import Core
 from rats.errors import RatsError
-from rats.member import Member
-from ros_helpers.ros_io import load_params
 from rats.goal_threads import GoalThreads
-from rats.registration import node_alive
-from rats.ros_io import RospyLog, pin_rosout_param
+from rats.member import Member
 from rats.memory import MemoryStore, decode_value
+from rats.protocol import encode
+from rats.ros_io.client import RatsClient
+from rats.ros_io.log import RospyLog, pin_rosout_param
+from rats.ros_io.master import id_in_use, node_alive
 
 
 CORE_DEFAULTS = {
@@ -83,21 +94,11 @@ class CoreSafe(Action):
 
 class CoreNode:
     def __init__(self):
-        import actionlib
-        import rospkg
-        from rats_msgs.msg import Heartbeat, MemoryChange, RatsAction
-        from rats_msgs.srv import (MemoryDelete, MemoryDeleteResponse, MemoryGet, MemoryGetResponse, MemoryList,
-                                   MemoryListResponse, MemorySet, MemorySetResponse, Register, RegisterResponse,
-                                   Unregister, UnregisterResponse)
-        from std_msgs.msg import String
-        from rats.client import RatsClient
-
         self.R = dict(get=MemoryGetResponse, set=MemorySetResponse, delete=MemoryDeleteResponse,
                       list=MemoryListResponse, register=RegisterResponse, unregister=UnregisterResponse)
         cfg = load_params(CORE_DEFAULTS)
         handover_module = cfg["handover_module"]
         if handover_module:
-            import importlib
             importlib.import_module(handover_module)   # configured by the user, never by a task file
             rospy.loginfo("rats_core: handover task from %s", handover_module)
         default_file = os.path.join(rospkg.get_ros_home(), "rats", "memory.json")
@@ -106,9 +107,6 @@ class CoreNode:
         self.client = RatsClient(connect_timeout=cfg["connect_timeout"])
         self.changes_pub = rospy.Publisher(names.MEMORY_CHANGES, MemoryChange, queue_size=100)
         self.progress_pub = rospy.Publisher(names.PROGRESS, String, queue_size=100)
-        self._MemoryChange = MemoryChange
-        self._String = String
-        self._Heartbeat = Heartbeat
         memory = MemoryStore(self.memory_file, on_change=self._on_change)
         if memory.load_warning:
             rospy.logerr("rats_core: %s", memory.load_warning)
@@ -147,14 +145,14 @@ class CoreNode:
     def _progress(self, event):
         event = dict(event, stamp=time.time())
         try:
-            self.progress_pub.publish(self._String(data=json.dumps(event, default=str)))
+            self.progress_pub.publish(String(data=json.dumps(event, default=str)))
         except rospy.ROSException:
             pass
 
     def _on_change(self, op, path, value):
         try:
-            self.changes_pub.publish(self._MemoryChange(stamp=rospy.Time.from_sec(time.time()), op=op, path=path,
-                                                        json="" if op == "delete" else json.dumps(value)))
+            self.changes_pub.publish(MemoryChange(stamp=rospy.Time.from_sec(time.time()), op=op, path=path,
+                                                  json="" if op == "delete" else json.dumps(value)))
         except rospy.ROSException:
             pass
 
@@ -165,8 +163,6 @@ class CoreNode:
         return self.client.call(agent, action, params, timeout=timeout, cancel_event=cancel)
 
     def _bid(self, agent, action, params):
-        from rats_msgs.srv import Cost
-        from rats.protocol import encode, make_envelope
         name = names.cost_service(agent)
         try:
             rospy.wait_for_service(name, timeout=self.core.bid_timeout)
@@ -185,8 +181,8 @@ class CoreNode:
             if now >= next_hb:
                 next_hb = now + names.HEARTBEAT_PERIOD_S
                 try:
-                    self.hb_pub.publish(self._Heartbeat(stamp=rospy.Time.from_sec(time.time()), member_id=names.CORE_NODE,
-                                                        epoch=self.core.epoch, state="idle"))
+                    self.hb_pub.publish(Heartbeat(stamp=rospy.Time.from_sec(time.time()), member_id=names.CORE_NODE,
+                                                  epoch=self.core.epoch, state="idle"))
                 except rospy.ROSException:
                     return
 
@@ -233,8 +229,6 @@ class CoreNode:
         return self._mem("list", lambda: self.R["list"](error_code=0, error_message="", paths=self.core.memory.list(req.path)))
 
 def main(argv=None):
-    import sys
-    from rats.registration import id_in_use
     try:
         why = id_in_use(names.CORE_NODE, check_core=False)
     except RatsError as e:
