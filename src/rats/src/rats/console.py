@@ -78,7 +78,7 @@ def cmd_call(args, io):
     if not isinstance(params, dict):
         raise RatsError(ErrorCode.SCHEMA, "--params must be a JSON object")
     result = io.client().call(args.member, args.action, params, timeout=args.timeout,
-                            feedback_cb=None if args.quiet else _print_feedback)
+                              feedback_cb=None if args.quiet else _print_feedback)
     print(json.dumps(result, indent=2, sort_keys=True))
     return 0
 

@@ -1,6 +1,6 @@
 """RATSCore logic (SPEC §4, §10), no ROS: registry, liveness, task runs, contract net.
 
-:class:`Core` is driven by the ROS node (:mod:`rats.core_node`) and by unit tests alike; it
+:class:`Core` is driven by the ROS node (:mod:`rats.ros_io.core_node`) and by unit tests alike; it
 talks to members only through two injected functions:
 
 * ``send(agent, action, params, timeout, cancel_event) -> result params`` (raises RatsError),

@@ -1,6 +1,6 @@
 """When an idle member goes to its safe state (SPEC §10 "Safe states"; ROS-free).
 
-Private parameter (read by rats.member_runtime.MemberRuntime):
+Private parameter (read by rats.ros_io.member_runtime.MemberRuntime):
   ~inactivity_timeout  s, call safe_state() after this long without goals (0 = never; default 60)
                        an idle member whose core is gone calls it at once (within ~2-6 s of the loss)
 

@@ -2,7 +2,7 @@
 
 * :class:`CloudSource` — subscribes to a PointCloud2 topic only while an action needs clouds
   (a simulated camera renders only while someone listens), feeding a :class:`CloudSlot`.
-* :class:`TfLookup` — ``rats.ros_io.TfLookup``: ``lookup(target, source, stamp_s, timeout)`` → 4x4
+* :class:`TfLookup` — ``rats.ros_io.tf.TfLookup``: ``lookup(target, source, stamp_s, timeout)`` → 4x4
   or RatsError(PRECONDITION).
 * :class:`RosCameraIO` — both, as the ``io`` object the Hawk and Eye members take.
 * :class:`RosHawk`, :class:`RosEye` — the members as their nodes run them: on start (after
@@ -15,7 +15,7 @@ import threading
 
 from ros_helpers.ros_io import load_params
 
-from rats.ros_io import TfLookup
+from rats.ros_io.tf import TfLookup
 
 import rats_perception as rp
 from rats_perception.common import CloudSlot

@@ -15,7 +15,7 @@ from lab_sim.srv import PlaceObject
 from lab_sim.testing import LabClient
 from ros_helpers.processes import wait_until
 from rats import RatsError
-from rats.client import RatsClient
+from rats.ros_io.client import RatsClient
 from rats_msgs.error_codes import ErrorCode
 
 from rats_perception import hawk_correction as hc
@@ -140,7 +140,7 @@ class PerceptionLab(unittest.TestCase):
         self.assertGreater(np.median(thesis_errs), np.median(errs))
 
     def test_4_hawk_through_core_memory(self):
-        from rats.member_runtime import CoreMemory
+        from rats.ros_io.memory_client import CoreMemory
         mem = CoreMemory(timeout=10.0)
         mem.set("objects/eraser", {"color": OBJ["color"], "size": OBJ["size"]})
         gt = self.put(2.2, 1.7, 0.3)

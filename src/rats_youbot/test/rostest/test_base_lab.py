@@ -20,8 +20,9 @@ from geometry_msgs.msg import Twist
 from lab_sim.testing import LabClient, Latest
 from ros_helpers.processes import wait_until
 from rats import RatsError
-from rats.client import RatsClient
-from rats.protocol import encode, make_envelope
+from rats.protocol import encode
+from rats.ros_io.client import RatsClient
+from rats_msgs.envelope import make_envelope
 from rats_msgs.error_codes import ErrorCode
 from rats_youbot.localization import compose, wrap
 from rats_youbot.testing import remove_test_memory

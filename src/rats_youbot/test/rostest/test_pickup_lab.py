@@ -13,8 +13,8 @@ from lab_sim.testing import Latest
 from ros_helpers.processes import wait_until
 from lab_sim.world import load_config
 from rats import RatsError
-from rats.client import RatsClient
-from rats.member_runtime import CoreMemory
+from rats.ros_io.client import RatsClient
+from rats.ros_io.memory_client import CoreMemory
 from rats_msgs.error_codes import ErrorCode
 from rats_youbot.testing import registered_members, remove_test_memory
 

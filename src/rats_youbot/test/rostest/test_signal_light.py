@@ -17,7 +17,7 @@ from std_msgs.msg import String
 
 from ros_helpers.processes import wait_until
 from rats import RatsError
-from rats.client import RatsClient
+from rats.ros_io.client import RatsClient
 from rats_msgs.error_codes import ErrorCode
 from rats_youbot.testing import registered_members, remove_test_memory
 

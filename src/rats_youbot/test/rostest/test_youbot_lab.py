@@ -57,7 +57,8 @@ class YoubotLab(unittest.TestCase):
         return np.array([j[n] for n in ARM_JOINTS]), np.array([j[n] for n in FINGERS])
 
     def bid(self, member, action, params):
-        from rats.protocol import encode, make_envelope
+        from rats.protocol import encode
+        from rats_msgs.envelope import make_envelope
         from rats_msgs.srv import Cost
         rospy.wait_for_service("/%s/cost" % member, timeout=10.0)
         r = rospy.ServiceProxy("/%s/cost" % member, Cost)(json=encode(make_envelope(member, action, params)))

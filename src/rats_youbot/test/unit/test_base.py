@@ -374,7 +374,8 @@ def test_rose_member_bad_targets_are_error_codes(lab_map):
             m.actions["move_base"].execute(FakeContext(params, member=m))
         assert e.value.code == code, params
     assert base.commands == [] and announced == []
-    from rats.protocol import encode, make_envelope
+    from rats.protocol import encode
+    from rats_msgs.envelope import make_envelope
     env = m.handle_goal(encode(make_envelope("rose", "move_base", {"x": 1.0})))
     assert env["header"]["error_code"] == ErrorCode.MISSING_PARAM
     env = m.handle_goal(encode(make_envelope("rose", "move_base", {"x": 1.0, "y": 2.0, "speed": 1})))

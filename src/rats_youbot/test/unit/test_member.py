@@ -7,7 +7,8 @@ import pytest
 
 import rats_ik
 from rats import RatsError
-from rats.protocol import encode, make_envelope
+from rats.protocol import encode
+from rats_msgs.envelope import make_envelope
 from rats.testing import FakeContext, run_action
 from rats_msgs.error_codes import ErrorCode
 from rats_youbot.member import ACTION_CLASSES, ArmMember, to_pose_matrix
