@@ -1,6 +1,6 @@
 """A member's link to the core, :class:`CoreLink`: registration, the heartbeat, the core's epoch and
 the core tasks that involve the member. Its I/O is injected (``rospy``, ``node_alive``: the
-runtime passes rospy and :func:`rats.ros_io.master.node_alive`; the unit tests fakes).
+runtime passes rospy and :func:`rats.ros_io.master.node_alive`; the unit tests pass fakes).
 
 Private parameters (read by rats.ros_io.member_runtime.MemberRuntime):
   ~core_timeout        s, the core counts as gone after this long without its heartbeat (5)
