@@ -23,6 +23,8 @@
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>brics_actuator</exec_depend>
+  <exec_depend>control_msgs</exec_depend>
+  <exec_depend>actionlib</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>ros_helpers</exec_depend>
   <exec_depend>youbot_lab_description</exec_depend>

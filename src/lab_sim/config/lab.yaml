@@ -124,6 +124,12 @@ driver:
     arm_joint_3: {gear_ratio: [1, 100], encoder_ticks_per_round: 4000, limit_ticks: [-320000, -1000], inverse_direction: false}
     arm_joint_4: {gear_ratio: [1, 71], encoder_ticks_per_round: 4000, limit_ticks: [-155000, -1000], inverse_direction: true}
     arm_joint_5: {gear_ratio: [1, 71], encoder_ticks_per_round: 4000, limit_ticks: [-255000, -5000], inverse_direction: true}
+  # [Joint_n] trajectory_controller_P/I/D/I_max/I_min (follow_joint_trajectory; lab_sim.trajectory)
+  # and youbot-ethercat.cfg's EtherCATUpdateRate_[usec] (the controllers' cycle, s)
+  trajectory_controller:
+    default: {p: 20.0, i: 1.0, d: 0.0, i_max: 1000.0, i_min: -1000.0}
+    arm_joint_4: {i: 10.0}
+  ethercat_cycle_s: 0.001
   # GripperBar1/2: a bar position beyond [offset, offset + max travel] is refused (inclusive)
   gripper: {max_travel: 0.0115, bar_spacing_offset: 0.0}
   log_throttle: 5.0         # s (wall): one rosout line per robot, topic, joint and reason at most this often
@@ -132,6 +138,12 @@ arm:
   position_gain: 0.6
   holding_force: 30.0       # N m per joint with motors on
   off_friction: 0.05        # N m joint friction with motors off (the arm sags)
+  # kg m^2: rotor inertia of a joint motor. With the motors off each joint carries it reflected
+  # through its gear (driver.joints' gear_ratio: J = rotor x 156^2 .. 71^2, 0.024 .. 0.005 kg m^2),
+  # far more than the wrist's own 5e-4: without it, joint 5 resting on the table or the floor spun
+  # at pybullet's 100 rad/s cap, flipping 0.4 rad each step. An assumed lower bound for a brushless
+  # motor of the joints' size (the youBot's documents give no rotor figure).
+  off_rotor_inertia: 1.0e-6
 
 gripper:
   finger_force: 10.0        # N per finger (pure friction grasp works at 2..20 N)

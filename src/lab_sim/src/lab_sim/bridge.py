@@ -23,10 +23,12 @@ from ros_helpers import params
 
 from lab_sim import base as base_model
 from lab_sim import commands
+from lab_sim import trajectory
 from lab_sim.arm import FINGERS
 from lab_sim.world import ROBOTS, load_config
 
 SERVICE_WAIT_S = 10.0  # wall-clock bound for a service waiting on the physics loop
+CALIBRATE_WAIT_S = 600.0   # wall-clock bound for arm_1/calibrate (1 rpm over up to 5.8 rad: ~60 s sim)
 # youbot_driver_ros_interface publishes the four wheels and four virtual caster joints
 CASTER_NAMES = ("caster_joint_fl", "caster_joint_fr", "caster_joint_bl", "caster_joint_br")
 FAULTS = ("stuck_joint", "dead_driver", "clear")
@@ -104,6 +106,9 @@ class Bridge:
             grip = geo["gripper"]["travel"]
             self.grip_limits = commands.JointLimits({f: (float(grip[0]), float(grip[1])) for f in FINGERS},
                                                     strict=False)
+        self.encoders = {n: (j["gear_ratio"], j["encoder_ticks_per_round"])
+                         for n, j in ((drv or {}).get("joints") or {}).items()}
+        self.calibrated = {r: threading.Event() for r in ROBOTS}
         if log_throttle is None or log_throttle < 0:
             log_throttle = (drv or {}).get("log_throttle", 5.0)
         self.throttle = commands.Throttle(float(log_throttle))
@@ -175,6 +180,7 @@ class Bridge:
         """[(name, fn(robot) -> (ok, text))] of the std_srvs/Empty services of ``robot``'s driver."""
         services = [("arm_1/switchOnMotors", lambda rr: self._arm_motors(rr, True)),
                     ("arm_1/switchOffMotors", lambda rr: self._arm_motors(rr, False)),
+                    ("arm_1/calibrate", self._calibrate),
                     ("reconnect", self._reconnect)]
         if robot == "rose":   # Dummy is an arm without a base: its driver offers no base/*
             services += [("base/switchOnMotors", lambda rr: self._base_motors(rr, True)),
@@ -182,15 +188,79 @@ class Bridge:
         return services
 
     def call_empty(self, robot, name, fn):
-        """One driver service call, run in the physics loop; DriverDead if the driver is dead."""
+        """One driver service call, run in the physics loop; DriverDead if the driver is dead.
+        Returns (ok, text): not ok is the driver's service returning false (a warning here, the
+        caller's call fails)."""
         if self.dead[robot]:   # a dead driver answers nothing: the caller gets an error
             raise DriverDead("/%s driver is not responding" % robot)
-        self.run_job(lambda: fn(robot))
         self.log("info", "/%s/%s called" % (robot, name))
+        res = self.run_job(lambda: fn(robot))
+        ok, text = res[0], res[1]
+        if ok and len(res) > 2:      # a service that lasts several steps: wait here for its end
+            ok, text = res[2]()
+        if not ok:
+            self.log("warn", "/%s/%s: %s" % (robot, name, text))
+        return ok, text
+
+    def sensed_angles(self, robot):
+        """The arm joints' angles as the driver senses them: whole encoder ticks (the raw reading
+        for a lab file without a driver section)."""
+        arm = self.world.arms[robot]
+        q = arm.joint_positions()[0][:len(arm.names)]
+        return [commands.encoder_angle(v, *self.encoders[n]) if n in self.encoders else v
+                for n, v in zip(arm.names, q)]
 
     def _arm_motors(self, robot, on):
-        self.world.arms[robot].set_motors(on)
+        """switchOnMotors as upstream: the sensed angles become the joints' setpoints, and a
+        setpoint not strictly inside a joint's limits (a joint on or beyond its limit) throws in
+        JointLimitMonitor::checkLimitsPositionControl: "Cannot switch on the arm motors", the
+        service fails and the motors stay as they were."""
+        arm = self.world.arms[robot]
+        if on:
+            for name, a in zip(arm.names, self.sensed_angles(robot)):
+                if not self.arm_limits.inside(name, a):
+                    lo, hi = self.arm_limits.limits[name]
+                    return False, ("Cannot switch on the arm motors: The setpoint angle for joint %s is out of "
+                                   "range. The valid range is between %.9g and %.9g and it  is: %.9g"
+                                   % (name, lo, hi, a))
+        arm.set_motors(on)
         return True, ""
+
+    def _calibrate(self, robot):
+        """arm_1/calibrate (calibrateManipulator(true)): the joints turn slowly to their calibration
+        stops and are released there (lab_sim.arm.Arm.calibrate); the call returns when all are."""
+        self.calibrated[robot].clear()
+        self.world.arms[robot].calibrate()
+
+        def wait():
+            if self.calibrated[robot].wait(CALIBRATE_WAIT_S):
+                return True, ""
+            return False, "Cannot calibrate the arm: not done within %.0f s" % CALIBRATE_WAIT_S
+        return True, "", wait
+
+    # -- arm_1/arm_controller/follow_joint_trajectory (lab_sim.trajectory; ros_io: the action) --
+    def follow_trajectory(self, robot, joint_names, points):
+        """A FollowJointTrajectory goal's trajectory for ``robot``: (False, reason) if the driver
+        rejects it, else (True, warnings) once the arm's controllers have it."""
+        arm = self.world.arms[robot]
+        reason = trajectory.check_goal(list(joint_names), points, arm.names)
+        if reason is not None:
+            self.log("error", "/%s/arm_1/arm_controller/follow_joint_trajectory: %s" % (robot, reason))
+            return False, reason
+        pts = trajectory.goal_points(points)
+        ok, refused = self.run_job(lambda: (True, arm.follow_trajectory(pts)))
+        if not ok:
+            return False, refused
+        for name, why in refused:
+            self.log("warn", "Cannot set trajectory for joint %s: %s" % (name, why))
+        return True, refused
+
+    def cancel_trajectory(self, robot):
+        return self.run_job(lambda: (self.world.arms[robot].cancel_trajectory(), (True, ""))[1])
+
+    def trajectory_done(self, robot):
+        """True once no joint of ``robot``'s arm runs a trajectory (the driver's success check)."""
+        return not self.world.arms[robot].trajectory_active()
 
     def _base_motors(self, robot, on):
         # off: the wheels get current 0 (the kinematic base stops); on: velocity 0
@@ -275,7 +345,11 @@ class Bridge:
         events [(robot, text)] of this step (and clears them)."""
         w = self.world
         self.drain_jobs()
+        calibrating = [r for r in ROBOTS if w.arms[r].calibrating is not None]
         w.step(1)
+        for r in calibrating:
+            if w.arms[r].calibrating is None:
+                self.calibrated[r].set()
         if self.lamp is not None:
             self.lamp.step(w.sim_time)
         self.wheel_vel = base_model.wheel_velocities(w.odom.twist)

@@ -64,6 +64,15 @@ def tick_limits(gear_ratio, encoder_ticks_per_round, limit_ticks, inverse_direct
     return rad(lo_t), rad(hi_t)
 
 
+def encoder_angle(q, gear_ratio, encoder_ticks_per_round):
+    """The angle (rad) the driver senses for a joint at ``q``: a whole number of encoder ticks
+    (YouBotJoint::getData(JointSensedAngle): ticks / encoder_ticks_per_round * gear_ratio * 2 pi)."""
+    if isinstance(gear_ratio, (list, tuple)):
+        gear_ratio = float(gear_ratio[0]) / float(gear_ratio[1])
+    per_tick = gear_ratio * 2.0 * math.pi / float(encoder_ticks_per_round)
+    return round(q / per_tick) * per_tick
+
+
 class JointLimits:
     """name -> (lower, upper) for positions, ``strict`` (the arm: lower < v < upper) or inclusive
     (the gripper bars: lower <= v <= upper); ``vmax`` for velocities (rad/s)."""

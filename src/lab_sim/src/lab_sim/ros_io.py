@@ -30,10 +30,12 @@ import logging
 import math
 import time
 
+import actionlib
 import numpy as np
 import rospy
 import tf2_ros
 from brics_actuator.msg import JointPositions, JointVelocities
+from control_msgs.msg import FollowJointTrajectoryAction, FollowJointTrajectoryResult
 from geometry_msgs.msg import PoseStamped, TransformStamped, Twist
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
@@ -116,6 +118,7 @@ class RosBridge:
                              lambda m, rr: b.gripper_positions(rr, m), callback_args=r, queue_size=10)
             for name, fn in b.empty_services(r):
                 rospy.Service(ns + name, Empty, self._empty_handler(r, name, fn))
+        self._trajectory_servers()
         self.pubs["rose"]["odom"] = rospy.Publisher("/rose/odom", Odometry, queue_size=10)
         self.pubs["rose"]["base_js"] = rospy.Publisher("/rose/base/joint_states", JointState, queue_size=10)
         self.pubs["rose"]["contact"] = rospy.Publisher("/rose/lab_sim/contact", String, queue_size=10)
@@ -167,11 +170,55 @@ class RosBridge:
     def _empty_handler(self, robot, name, fn):
         def handler(_req):
             try:
-                self.bridge.call_empty(robot, name, fn)
+                ok, text = self.bridge.call_empty(robot, name, fn)
             except DriverDead as e:
                 raise rospy.ServiceException(str(e))
+            if not ok:    # the driver's callback returned false: the call fails
+                raise rospy.ServiceException(text)
             return EmptyResponse()
         return handler
+
+    # -- arm_1/arm_controller/follow_joint_trajectory (upstream: an actionlib ActionServer) ----
+    def _trajectory_servers(self):
+        """One control_msgs/FollowJointTrajectory action server per arm, with upstream's goal and
+        cancel callbacks (lab_sim.trajectory: the rules; lab_sim.bridge: the arm's controllers);
+        success is checked with the joint states, as upstream does."""
+        self.active_goal = {r: None for r in ROBOTS}
+        self.traj_servers = {}
+        for r in ROBOTS:
+            srv = actionlib.ActionServer("/%s/arm_1/arm_controller/follow_joint_trajectory" % r,
+                                         FollowJointTrajectoryAction,
+                                         goal_cb=lambda gh, rr=r: self._trajectory_goal(rr, gh),
+                                         cancel_cb=lambda gh, rr=r: self._trajectory_cancel(rr, gh),
+                                         auto_start=False)
+            srv.start()
+            self.traj_servers[r] = srv
+
+    def _trajectory_goal(self, robot, gh):
+        if self.bridge.dead[robot]:
+            return                         # a dead driver answers nothing: the goal stays pending
+        rospy.loginfo("Goal for arm of /%s received", robot)
+        goal = gh.get_goal()
+        ok, detail = self.bridge.follow_trajectory(robot, goal.trajectory.joint_names, goal.trajectory.points)
+        if not ok:
+            gh.set_rejected(text=str(detail))
+            return
+        gh.set_accepted()
+        self.active_goal[robot] = gh      # replaces the active goal without ending it, as upstream
+
+    def _trajectory_cancel(self, robot, gh):
+        self.bridge.cancel_trajectory(robot)
+        if self.active_goal[robot] is not None and self.active_goal[robot] == gh:
+            gh.set_canceled()
+            self.active_goal[robot] = None
+
+    def _check_trajectories(self):
+        for r in ROBOTS:
+            gh = self.active_goal[r]
+            if gh is not None and self.bridge.trajectory_done(r):
+                self.active_goal[r] = None
+                gh.set_succeeded(FollowJointTrajectoryResult(error_code=FollowJointTrajectoryResult.SUCCESSFUL),
+                                 "trajectory successful")
 
     # -- publishing --------------------------------------------------------------------------
     def _stamp(self):
@@ -202,6 +249,7 @@ class RosBridge:
     def _publish_states(self):
         stamp = self._stamp()
         b = self.bridge
+        self._check_trajectories()
         for r in ROBOTS:
             state = b.joint_states(r)
             if state is None:

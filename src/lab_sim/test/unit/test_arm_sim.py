@@ -145,3 +145,87 @@ def test_grasp_gate_a_fingertip_on_top_or_an_edge_lifts_nothing(world, turn):
     assert pos[2] < 0.02, pos
     assert w.arms["rose"].constraint is None and not w.holding("rose")
 
+
+
+@pytest.mark.parametrize("robot", ["dummy", "rose"])
+def test_motors_off_from_a_bent_pose_no_joint_chatters(world, robot):
+    """Regression: from (2, 1.2, -2, 1.8, 2) with the motors off the arm lands on the table (Dummy)
+    or the floor (Rose); joint 5, its bare 5e-4 kg m^2 wrist, then spun at pybullet's 100 rad/s cap,
+    flipping between two angles 0.4 rad apart each step, so a switch-on held it 0.4 rad from where
+    it was reported. With the drive trains' inertia it comes to rest, and switch-on holds there."""
+    w = world
+    arm = w.arms[robot]
+    move_until_reached(w, robot, [2.0, 1.2, -2.0, 1.8, 2.0], 6.0)
+    arm.set_motors(False)
+    fastest = 0.0
+    for _ in range(int(3.0 / w.dt)):
+        w.step(1)
+        fastest = max(fastest, abs(arm.joint_positions()[1][4]))
+    assert fastest < 2 * math.pi, fastest                      # the wrist never spins
+    readings = []
+    for _ in range(10):                                        # the last joint_states a client saw
+        w.step(5)
+        readings.append(arm_q(w, robot)[:5])
+    assert np.ptp(readings, axis=0).max() < 0.01, np.ptp(readings, axis=0)
+    arm.set_motors(True)
+    w.step(int(0.5 / w.dt))
+    assert np.abs(arm_q(w, robot)[:5] - readings[-1]).max() < 0.02
+
+
+def test_calibrate_turns_every_joint_slowly_to_its_stop_and_releases_it(world):
+    w = world
+    arm = w.arms["dummy"]
+    q0 = [1.0, 1.0, -1.0, 1.0, 1.0]
+    move_until_reached(w, "dummy", q0, 4.0)
+    arm.calibrate()
+    w.step(int(1.0 / w.dt))
+    q1 = arm_q(w, "dummy")[:5]
+    assert np.all(np.abs(q1 - q0) <= 2 * math.pi / 60 * 1.0 + 0.01)         # 1 rpm at the joint
+    ends = np.array([arm.limits[n][0] if abs(arm.limits[n][0]) <= abs(arm.limits[n][1]) else arm.limits[n][1]
+                     for n in arm.names])
+    assert np.all(np.sign(q1 - q0) == np.sign(ends - q0))                   # towards the folded end
+    for _ in range(int(20.0 / w.dt)):
+        w.step(1)
+        if arm.calibrating is None:
+            break
+    assert arm.calibrating is None and not arm.motors_on                    # released on the stops
+    assert np.abs(arm.setpoint - ends).max() < 1e-9
+    assert np.abs(arm_q(w, "dummy")[:5] - ends).max() < 0.05
+    arm.calibrate()                                                         # again, from the stops
+    arm.command_positions({"arm_joint_1": 2.0})                             # waits for the calibration
+    assert arm.mode[0] == "calibrate"
+    for _ in range(int(5.0 / w.dt)):
+        w.step(1)
+        if arm.calibrating is None:
+            break
+    assert arm.calibrating is None and arm.motors_on                        # then the queued command
+    assert arm.mode[0] == "position" and arm.target[0] == 2.0
+
+
+def test_the_driver_trajectory_controllers_drive_the_arm(world):
+    """follow_trajectory as the driver executes a FollowJointTrajectory goal (lab_sim.trajectory):
+    a MoveIt-style trajectory (first point = the current state at t = 0) runs one segment late -
+    the segment to point 1 starts at 2 s and would last 2 s, the one to point 2 takes over at 3 s -
+    and ends on its last point at 3 s + 1 s; then the joints hold (velocity 0)."""
+    from lab_sim import trajectory
+    w = world
+    arm = w.arms["rose"]
+    q0 = arm_q(w, "rose")[:5]
+    goal = [q0.tolist(), [2.0, 1.0, -1.0, 1.0, 2.0], [2.5, 1.2, -1.5, 1.5, 2.5]]
+    times = [0.0, 2.0, 3.0]
+    pts = [[(t, q[j], 0.0, 0.0) for t, q in zip(times, goal)] for j in range(5)]
+    assert arm.follow_trajectory(pts) == []
+    t0 = w.sim_time
+    w.step(int(2.98 / w.dt))
+    assert arm.trajectory_active()
+    mid = arm_q(w, "rose")[:5]
+    assert np.abs(mid - (q0 + np.array(goal[1])) / 2).max() < 0.2          # about halfway along segment 1
+    while arm.trajectory_active() and w.sim_time - t0 < 6.0:
+        w.step(1)
+    assert 4.0 <= w.sim_time - t0 <= 4.0 + 2 * w.dt                        # last time 3 s + its 1 s segment
+    end = arm_q(w, "rose")[:5]
+    assert np.abs(end - goal[2]).max() < 0.1          # no goal tolerance upstream: where the lag left it
+    assert arm.mode == ["velocity"] * 5 and not np.any(arm.velocity)
+    w.step(int(0.5 / w.dt))
+    assert np.abs(arm_q(w, "rose")[:5] - end).max() < 0.01                  # holds
+    assert trajectory.check_goal(arm.names, [], arm.names) is None

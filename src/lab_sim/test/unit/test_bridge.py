@@ -7,6 +7,7 @@ import math
 import pytest
 
 from lab_sim import bridge as B
+from lab_sim import commands
 from youbot_lab_description import urdf
 from lab_sim.world import default_config_path, load_config
 
@@ -23,9 +24,11 @@ class Msg:
 
 class FakeArm:
     names = ["arm_joint_%d" % i for i in range(1, 6)]
+    calibrating = None
 
     def __init__(self):
         self.positions, self.motors, self.stuck = [], True, []
+        self.q = [0.1, 0.1, -0.1, 0.1, 0.2]
 
     def command_positions(self, vals):
         self.positions.append(dict(vals))
@@ -42,7 +45,7 @@ class FakeArm:
         self.stuck = []
 
     def joint_positions(self):
-        return [0.1] * 7, [0.0] * 7, [0.0] * 7
+        return list(self.q) + [0.0, 0.0], [0.0] * 7, [0.0] * 7
 
 
 class FakeOdom:
@@ -122,3 +125,44 @@ def test_world_options_from_the_node_params():
     assert lab["robots"]["rose"]["base"]["xyz"][:2] == [2.0, 1.5]
     assert len(warnings) == 2 and "object_y" in warnings[1]
     assert B.world_options(dict(B.PARAM_DEFAULTS, config=LAB_PATH), warnings.append)[1]["noise"] is None  # lab.yaml's
+
+
+def test_switch_on_with_a_joint_on_its_limit_fails_as_upstream(bridge):
+    """switchOnMotors makes the sensed angles the setpoints; one not strictly inside its limits
+    (YouBotOODLWrapper::switchOnArmMotorsCallback, JointLimitMonitor) fails the call, motors as
+    they were."""
+    arm = bridge.world.arms["dummy"]
+    arm.motors = False
+    lo2 = bridge.arm_limits.limits["arm_joint_2"][0]
+    for q2 in (lo2, lo2 + 1e-6, lo2 - 0.01):      # on the limit (within an encoder tick), beyond it
+        arm.q[1] = q2
+        ok, text = bridge._arm_motors("dummy", True)
+        assert not ok and "Cannot switch on the arm motors" in text and "arm_joint_2" in text, (q2, text)
+        assert arm.motors is False
+    arm.q[1] = lo2 + 1e-3                          # clear of it: switches on
+    assert bridge._arm_motors("dummy", True) == (True, "") and arm.motors is True
+
+
+def test_a_failing_driver_service_reports_and_warns(bridge):
+    import threading
+    stop = threading.Event()
+
+    def physics_loop():
+        while not stop.is_set():
+            bridge.drain_jobs()
+            stop.wait(0.001)
+    loop = threading.Thread(target=physics_loop)
+    loop.start()
+    try:
+        ok, text = bridge.call_empty("dummy", "arm_1/switchOnMotors", lambda r: (False, "Cannot switch on"))
+    finally:
+        stop.set()
+        loop.join()
+    assert (ok, text) == (False, "Cannot switch on")
+    assert ("warn", "/dummy/arm_1/switchOnMotors: Cannot switch on") in bridge.logs
+
+
+def test_encoder_angle_is_whole_ticks():
+    tick = 2 * math.pi / 4000 / 156
+    assert commands.encoder_angle(3 * tick + 0.4 * tick, [1, 156], 4000) == pytest.approx(3 * tick)
+    assert commands.encoder_angle(-2.6 * tick, [1, 156], 4000) == pytest.approx(-3 * tick)
