@@ -34,6 +34,8 @@
   <exec_depend>python3-rospkg</exec_depend>
   <exec_depend>python3-pybullet-pip</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>actionlib_msgs</test_depend>
+  <test_depend>trajectory_msgs</test_depend>
   <test_depend>rosgraph</test_depend>
   <test_depend>rosservice</test_depend>
   <test_depend>python3-pytest</test_depend>
