@@ -10,6 +10,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
+from std_srvs.srv import Empty
 
 from ros_helpers.processes import wait_until
 
@@ -128,3 +129,21 @@ class SimClock:
         start = self.now()
         bound = wall_timeout if wall_timeout is not None else 10.0 + 5.0 * seconds
         return wait_until(lambda: self.t is not None and self.t - start >= seconds, bound, period=0.002)
+
+
+def connect_lab(node_name, robots=("dummy", "rose"), timeout=60.0):
+    """Start the rospy node ``node_name``, wait for lab_sim and connect one LabClient per robot:
+    (SimClock, {robot: LabClient})."""
+    rospy.init_node(node_name)
+    clock = SimClock()
+    rospy.wait_for_service("/lab_sim/reset", timeout)
+    clients = {r: LabClient(r) for r in robots}
+    for c in clients.values():
+        assert c.connected(30), c.robot
+    return clock, clients
+
+
+def call_empty(robot, name, timeout=10.0):
+    """Call the std_srvs/Empty service /<robot>/<name> of a driver (rospy.ServiceException if it fails)."""
+    rospy.wait_for_service("/%s/%s" % (robot, name), timeout)
+    return rospy.ServiceProxy("/%s/%s" % (robot, name), Empty)()

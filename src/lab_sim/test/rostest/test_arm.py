@@ -33,8 +33,7 @@ class Arm(unittest.TestCase):
             assert c.connected(30)
 
     def srv(self, robot, name):
-        rospy.wait_for_service("/%s/%s" % (robot, name), 10)
-        rospy.ServiceProxy("/%s/%s" % (robot, name), Empty)()
+        call_empty(robot, name)
 
     def test_1_candle_converges_in_both_namespaces(self):
         for robot in ("dummy", "rose"):

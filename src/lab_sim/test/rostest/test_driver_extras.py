@@ -7,14 +7,12 @@ import unittest
 
 import actionlib
 import rospy
-import rosservice
 import rostest
 from actionlib_msgs.msg import GoalStatus
 from control_msgs.msg import FollowJointTrajectoryAction, FollowJointTrajectoryGoal, FollowJointTrajectoryResult
-from std_srvs.srv import Empty
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from lab_sim.testing import ARM_JOINTS, LabClient, SimClock, wait_until
+from lab_sim.testing import ARM_JOINTS, call_empty, connect_lab, wait_until
 
 # youbot_ros_simple_trajectory's points (Locomotec's example): at (p + 1) / 2 s, velocities and
 # accelerations 0
@@ -35,21 +33,12 @@ def goal(points, times, names=ARM_JOINTS):
 class DriverExtras(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        rospy.init_node("test_lab_sim_driver_extras")
-        cls.clock = SimClock()
-        assert wait_until(lambda: rosservice.get_service_type("/lab_sim/reset") is not None, 60), "no lab_sim"
-        cls.c = {r: LabClient(r) for r in ("dummy", "rose")}
-        for c in cls.c.values():
-            assert c.connected(30)
+        cls.clock, cls.c = connect_lab("test_lab_sim_driver_extras")
         cls.ac = {}
         for r in ("dummy", "rose"):
             cls.ac[r] = actionlib.SimpleActionClient("/%s/arm_1/arm_controller/follow_joint_trajectory" % r,
                                                      FollowJointTrajectoryAction)
             assert cls.ac[r].wait_for_server(rospy.Duration(30)), r
-
-    def srv(self, robot, name):
-        rospy.wait_for_service("/%s/%s" % (robot, name), 10)
-        return rospy.ServiceProxy("/%s/%s" % (robot, name), Empty)()
 
     def test_1_upstream_simple_trajectory_succeeds(self):
         """From the start pose (folded, where a youBot rests after start-up) the example's goal
@@ -98,12 +87,12 @@ class DriverExtras(unittest.TestCase):
     def test_4_switch_on_with_a_joint_on_its_limit_fails(self):
         c = self.c["rose"]
         self.assertTrue(c.move_arm(dict(zip(ARM_JOINTS, [2.0, 1.2, -2.0, 1.8, 2.0])), timeout=20))
-        self.srv("rose", "arm_1/switchOffMotors")
+        call_empty("rose", "arm_1/switchOffMotors")
         # joint 2 falls onto its upper limit (2.618) and stays there
         self.assertTrue(wait_until(lambda: c.joints()["arm_joint_2"] > 2.6179, 20), c.joints())
         self.clock.sleep(1.0)
         with self.assertRaises(rospy.ServiceException) as err:
-            self.srv("rose", "arm_1/switchOnMotors")
+            call_empty("rose", "arm_1/switchOnMotors")
         self.assertIn("arm_joint_2", str(err.exception))
         lying = c.joints()
         self.clock.sleep(0.5)
@@ -115,7 +104,7 @@ class DriverExtras(unittest.TestCase):
         c = self.c["dummy"]
         self.assertTrue(c.move_arm(dict(zip(ARM_JOINTS, [1.0, 0.6, -0.6, 0.6, 1.0])), timeout=20))
         t0 = self.clock.now()
-        self.srv("dummy", "arm_1/calibrate")            # returns when done (1 rpm: ~10 s sim)
+        call_empty("dummy", "arm_1/calibrate")            # returns when done (1 rpm: ~10 s sim)
         self.assertGreater(self.clock.now() - t0, 0.9 / (2 * 3.14159 / 60))
         j = c.joints()
         ends = {"arm_joint_1": 0.0100692, "arm_joint_2": 0.0100692, "arm_joint_3": -0.0157080,
