@@ -28,6 +28,10 @@ from lab_sim.arm import FINGERS
 from lab_sim.world import ROBOTS, load_config
 
 SERVICE_WAIT_S = 10.0  # wall-clock bound for a service waiting on the physics loop
+# a youBot's mechanical stops lie beyond the driver's limits (its calibration stop is 1000 ticks out),
+# lab_sim's stops on them, and pybullet's stop leaves a joint pressed against it up to ~1e-4 rad
+# inside: a joint this close to a limit rests on the stop, where the real one would read beyond it
+STOP_BAND = 1e-3           # rad
 CALIBRATE_WAIT_S = 600.0   # wall-clock bound for arm_1/calibrate (1 rpm over up to 5.8 rad: ~60 s sim)
 # youbot_driver_ros_interface publishes the four wheels and four virtual caster joints
 CASTER_NAMES = ("caster_joint_fl", "caster_joint_fr", "caster_joint_bl", "caster_joint_br")
@@ -218,8 +222,8 @@ class Bridge:
         arm = self.world.arms[robot]
         if on:
             for name, a in zip(arm.names, self.sensed_angles(robot)):
-                if not self.arm_limits.inside(name, a):
-                    lo, hi = self.arm_limits.limits[name]
+                lo, hi = self.arm_limits.limits[name]
+                if not self.arm_limits.inside(name, a) or min(a - lo, hi - a) < STOP_BAND:
                     return False, ("Cannot switch on the arm motors: The setpoint angle for joint %s is out of "
                                    "range. The valid range is between %.9g and %.9g and it  is: %.9g"
                                    % (name, lo, hi, a))

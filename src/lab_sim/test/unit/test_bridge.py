@@ -134,12 +134,12 @@ def test_switch_on_with_a_joint_on_its_limit_fails_as_upstream(bridge):
     arm = bridge.world.arms["dummy"]
     arm.motors = False
     lo2 = bridge.arm_limits.limits["arm_joint_2"][0]
-    for q2 in (lo2, lo2 + 1e-6, lo2 - 0.01):      # on the limit (within an encoder tick), beyond it
+    for q2 in (lo2, lo2 + 1e-6, lo2 + 5e-4, lo2 - 0.01):   # on the limit / its stop, beyond it
         arm.q[1] = q2
         ok, text = bridge._arm_motors("dummy", True)
         assert not ok and "Cannot switch on the arm motors" in text and "arm_joint_2" in text, (q2, text)
         assert arm.motors is False
-    arm.q[1] = lo2 + 1e-3                          # clear of it: switches on
+    arm.q[1] = lo2 + 0.01                          # clear of it: switches on
     assert bridge._arm_motors("dummy", True) == (True, "") and arm.motors is True
 
 
