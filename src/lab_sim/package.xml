@@ -23,6 +23,8 @@
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>brics_actuator</exec_depend>
+  <exec_depend>control_msgs</exec_depend>
+  <exec_depend>actionlib</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>ros_helpers</exec_depend>
   <exec_depend>youbot_lab_description</exec_depend>
@@ -32,6 +34,8 @@
   <exec_depend>python3-rospkg</exec_depend>
   <exec_depend>python3-pybullet-pip</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>actionlib_msgs</test_depend>
+  <test_depend>trajectory_msgs</test_depend>
   <test_depend>rosgraph</test_depend>
   <test_depend>rosservice</test_depend>
   <test_depend>python3-pytest</test_depend>
