@@ -20,9 +20,12 @@ def node_declarations():
     for path in sorted(glob.glob(os.path.join(SRC, "*", "config", "*.yaml"))):
         pkg_dir = os.path.dirname(os.path.dirname(path))
         node = os.path.basename(path)[:-5]
-        if os.path.exists(os.path.join(pkg_dir, "nodes", node)):
+        if os.path.exists(os.path.join(pkg_dir, "nodes", node)) or node in SHARED:
             out.append((os.path.basename(pkg_dir), node, path))
     return out
+
+
+SHARED = ("member_runtime",)   # declarations every member node reads beside its own
 
 
 @pytest.mark.parametrize("pkg,node,path", node_declarations(), ids=lambda v: str(v).split("/")[-1])
@@ -30,6 +33,16 @@ def test_every_declaration_names_its_units(pkg, node, path):
     with open(path) as f:
         decl = params.read_declarations(f.read(), path)   # ValueError names a parameter without a unit
     assert decl, "%s declares nothing" % path
+
+
+def test_the_protocol_constants_are_the_declared_defaults():
+    """rats.names' heartbeat period and loss time are the protocol's; the declarations default to
+    them (a change of one without the other fails here)."""
+    from rats import names
+    from rats.ros_io.core_node import CORE_DEFAULTS
+    from rats.ros_io.member_runtime import RUNTIME_DEFAULTS
+    assert CORE_DEFAULTS["lost_after"] == RUNTIME_DEFAULTS["core_timeout"] == names.LOST_AFTER_S
+    assert RUNTIME_DEFAULTS["heartbeat_period"] == names.HEARTBEAT_PERIOD_S
 
 
 def raw_private_reads(path):

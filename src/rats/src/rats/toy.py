@@ -2,12 +2,13 @@
 
     rosrun rats toy_member __name:=alpha _cost_scale:=2.0
 
-The node (``nodes/toy_member``) passes ``rospy.get_param`` as ``get_param``: ``~cost_scale`` is
+The node (``nodes/toy_member``) passes ``ros_helpers.ros_io.load_params`` as ``load``: ``~cost_scale`` (config/toy_member.yaml) is
 read in :meth:`ToyMember.on_start`, after ``init_node``.
 """
 import time
 
 from rats_msgs.error_codes import ErrorCode
+from ros_helpers import params
 
 from rats.action import Action
 from rats.errors import RatsError
@@ -81,19 +82,23 @@ class Count(Action):
         return {"safe_calls": self.member.safe_calls, "sleeps": self.member.sleeps}
 
 
-class ToyMember(Member):
-    """``get_param(name, default)``: the ROS parameter getter (None: keep ``cost_scale``)."""
+TOY_DEFAULTS = params.declared("rats", "toy_member")   # config/toy_member.yaml
 
-    def __init__(self, member_id="toy", cost_scale=1.0, get_param=None):
+
+class ToyMember(Member):
+    """``load(defaults)``: the node's parameter loader (``ros_helpers.ros_io.load_params``; None:
+    keep ``cost_scale``), called with :data:`TOY_DEFAULTS` on start."""
+
+    def __init__(self, member_id="toy", cost_scale=1.0, load=None):
         self.cost_scale = cost_scale
-        self._get_param = get_param
+        self._load = load
         self.safe_calls = 0
         self.sleeps = 0
         super().__init__(member_id, actions=[Echo(self), Add(self), Sleep(self), Fail(self), Count(self)])
 
     def on_start(self):
-        if self._get_param is not None:
-            self.cost_scale = float(self._get_param("~cost_scale", self.cost_scale))   # bids scale with it
+        if self._load is not None:
+            self.cost_scale = self._load(TOY_DEFAULTS)["cost_scale"]   # bids scale with it
 
     def safe_state(self):
         self.safe_calls += 1

@@ -30,6 +30,7 @@ from rats_msgs.msg import Heartbeat, MemoryChange, RatsAction
 from rats_msgs.srv import (Cost, MemoryDelete, MemoryDeleteResponse, MemoryGet, MemoryGetResponse, MemoryList,
                            MemoryListResponse, MemorySet, MemorySetResponse, Register, RegisterResponse, Unregister,
                            UnregisterResponse)
+from ros_helpers import params
 from ros_helpers.ros_io import load_params
 from std_msgs.msg import String
 
@@ -46,13 +47,7 @@ from rats.ros_io.log import RospyLog, pin_rosout_param
 from rats.ros_io.master import id_in_use, node_alive
 
 
-CORE_DEFAULTS = {
-    "memory_file": "",                       # path ("" = $ROS_HOME/rats/memory.json)
-    "lost_after": float(names.LOST_AFTER_S),  # s wall
-    "bid_timeout": 2.0,                      # s wall
-    "connect_timeout": 5.0,                  # s wall
-    "handover_module": "",                   # Python module ("" = rats.handover's stub)
-}
+CORE_DEFAULTS = params.declared("rats", "rats_core")   # config/rats_core.yaml: every ~param, its unit
 
 
 class RunTask(Action):

@@ -28,6 +28,7 @@ import actionlib
 import rospy
 from rats_msgs.msg import RatsAction
 from rats_msgs.srv import Cost, CostResponse
+from ros_helpers import params
 from ros_helpers.params import load_params
 
 from rats import names
@@ -40,12 +41,7 @@ from rats.ros_io.log import RospyLog, pin_rosout_param
 from rats.ros_io.master import id_in_use, node_alive
 from rats.ros_io.memory_client import CoreMemory
 
-RUNTIME_DEFAULTS = {
-    "inactivity_timeout": 60.0,                    # s (0 = never)
-    "core_timeout": float(names.LOST_AFTER_S),     # s wall
-    "heartbeat_period": float(names.HEARTBEAT_PERIOD_S),   # s wall
-    "status_list_timeout": 0.5,                    # s
-}
+RUNTIME_DEFAULTS = params.declared("rats", "member_runtime")   # config/member_runtime.yaml: every ~param, its unit
 
 
 class MemberRuntime:
