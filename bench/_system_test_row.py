@@ -97,7 +97,8 @@ def make_row(spec, report, opts, wall_s=None, startup_s=None, error=None, cpu=No
         msg = "the tidy-up report has no metrics" if report else "no report"
     t_s, t_sim = m.get("t_s"), m.get("t_sim_s")
     return {
-        "run": spec["run"], "class": spec["class"], "variant": variant, "pipeline": opts.get("pipeline"),
+        "run": spec["run"], "class": spec["class"], "variant": variant,
+        "pipeline": spec.get("pipeline", opts.get("pipeline")),
         "noise": opts.get("noise"), "seed": opts.get("seed"), "lab_seed": spec["lab_seed"],
         "travel_x": spec["travel"][0], "travel_y": spec["travel"][1], "object_x": spec["object"][0],
         "object_y": spec["object"][1], "object_yaw": spec["object"][2], "start_x": spec["start"][0],

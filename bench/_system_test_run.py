@@ -6,11 +6,15 @@ it, reads the report and the CPU seconds of every process of the lab (from /proc
 lab's whole process tree at once (:func:`end_tree`). :func:`run_series` does that for every run and
 turns each into its row (_system_test_row.make_row), logging one line a run.
 """
+import glob
 import json
 import os
+import shutil
 import signal
 import subprocess
+import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 from ros_helpers.processes import free_port, start_group, stop_group, wait_until
 
@@ -142,41 +146,64 @@ def _wait_master(uri, proc, timeout):
     return wait_until(state, timeout, period=0.1) == "online"
 
 
-def run_dir(work, run):
-    """The run's own directory below ``work`` (run03, a repetition run03_2, ...), created."""
-    d = os.path.join(work, "run%02d" % run)
-    n = 1
-    while os.path.exists(d):      # --repeat: each repetition its own logs
-        n += 1
-        d = os.path.join(work, "run%02d_%d" % (run, n))
-    os.makedirs(d, exist_ok=True)
+_DIRS = threading.Lock()         # run_dir and free_port for labs started side by side (--jobs)
+_PORTS = set()
+
+
+def run_dir(work, run, tag=""):
+    """The run's own directory below ``work`` (run03, a repetition run03_2, ...; ``tag`` first, e.g.
+    thesis_run03, when one call runs several pipelines), created."""
+    base = os.path.join(work, "%srun%02d" % (tag + "_" if tag else "", run))
+    with _DIRS:
+        d, n = base, 1
+        while os.path.exists(d):      # --repeat: each repetition its own logs
+            n += 1
+            d = "%s_%d" % (base, n)
+        os.makedirs(d)
     return d
 
 
-def lab_command(spec, args, port, d):
-    """The roslaunch command of the run's lab: its seed, noise, speed, placement, pipeline and memory file."""
+def lab_port():
+    """A free loopback port no other lab of this series was given (labs side by side each ask at once)."""
+    with _DIRS:
+        for _ in range(100):
+            port = free_port()
+            if port not in _PORTS:
+                _PORTS.add(port)
+                return port
+    raise RuntimeError("no free port")
+
+
+def lab_command(spec, args, port, d, bag_dir=None):
+    """The roslaunch command of the run's lab: its seed, noise, speed, placement, pipeline (the spec's,
+    else --pipeline) and memory file; with ``bag_dir`` the lab records its rosbag there."""
     ox, oy, oyaw = spec["object"]
     rx, ry, ryaw = spec["start"]
     return ["roslaunch", "-p", str(port), "rats_lab", "lab.launch", "seed:=%d" % spec["lab_seed"],
             "noise:=%s" % ("true" if args.noise == "on" else "false"), "real_time_factor:=%g" % args.rtf,
             "object_x:=%.4f" % ox, "object_y:=%.4f" % oy, "object_yaw:=%.4f" % oyaw,
             "rose_x:=%.4f" % rx, "rose_y:=%.4f" % ry, "rose_yaw:=%.6f" % ryaw,
-            "pipeline:=%s" % args.pipeline, "memory_file:=%s" % os.path.join(d, "memory.json")]
+            "pipeline:=%s" % spec.get("pipeline", args.pipeline), "memory_file:=%s" % os.path.join(d, "memory.json")] + (
+                ["record:=true", "bag_dir:=%s" % bag_dir] if bag_dir else [])
 
 
 def run_one(spec, args, work, log):
     """One run in a fresh lab: -> dict(report or None, wall s (launch start to the driver's end),
-    startup s, teardown s, cpu {process: s}, error text or None)."""
-    d = run_dir(work, spec["run"])
-    port = free_port()
+    startup s, teardown s, cpu {process: s}, error text or None, bags: the run's bag files (with
+    --bags failed|all; closed before the lab ends))."""
+    d = run_dir(work, spec["run"], spec.get("tag", ""))
+    bag_dir = os.path.join(d, "bag") if getattr(args, "bags", "none") != "none" else None
+    if bag_dir:
+        os.makedirs(bag_dir)
+    port = lab_port()
     # TMPDIR: what the lab's nodes put in temporary files stays in the run's directory (they are
     # ended without their clean-up, end_tree)
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_IP="127.0.0.1",
                ROS_HOSTNAME="127.0.0.1", ROS_HOME=os.path.join(d, "ros_home"), TMPDIR=d)
     lab_log, report_file = os.path.join(d, "roslaunch.log"), os.path.join(d, "report.json")
-    res = {"report": None, "wall": None, "startup": None, "teardown": None, "cpu": None, "error": None}
+    res = {"report": None, "wall": None, "startup": None, "teardown": None, "cpu": None, "error": None, "bags": []}
     t0 = time.monotonic()
-    lab = start_group(lab_command(spec, args, port, d), lab_log, env=env)
+    lab = start_group(lab_command(spec, args, port, d, bag_dir), lab_log, env=env)
     try:
         if not _wait_master(env["ROS_MASTER_URI"], lab, MASTER_S):
             res["error"] = "no ROS master within %.0f s (%s)" % (MASTER_S, lab_log)
@@ -187,8 +214,46 @@ def run_one(spec, args, work, log):
         if lab.poll() is not None:
             res["error"] = "the lab exited early (code %s, %s)" % (lab.returncode, lab_log)
     finally:
+        if bag_dir:
+            res["bags"] = close_bags(lab.pid, bag_dir)
         res["teardown"] = _end_lab(lab, d, spec["run"], log)
     return _read_report(res, report_file, d)
+
+
+# ---- the run's rosbag (lab.launch record:=true) --------------------------------------------------
+def close_bags(root, bag_dir, timeout=20.0):
+    """Stop the lab's recorder (SIGINT: rosbag record closes and indexes its bag; end_tree's SIGTERM
+    would leave an unindexed ``.bag.active``) and wait until no bag in ``bag_dir`` is active; -> the
+    bag files (an active one left over is listed too: `rosbag reindex` repairs it)."""
+    procs = processes()
+    for p in descendants(root, procs):
+        if node_name(procs[p][1]) == "record":
+            try:
+                os.kill(p, signal.SIGINT)
+            except ProcessLookupError:
+                pass
+    wait_until(lambda: not glob.glob(os.path.join(bag_dir, "*.active")) or None, timeout, period=0.1)
+    return sorted(glob.glob(os.path.join(bag_dir, "*.bag")) + glob.glob(os.path.join(bag_dir, "*.active")))
+
+
+def keep_bags(bags, mode, result, dest, name):
+    """--bags bookkeeping: keep the run's ``bags`` in ``dest`` as ``name``.bag (name_1.bag, ... for
+    split parts) when ``mode`` is all, or failed and the run's ``result`` is not ok; delete them
+    otherwise. -> the kept paths."""
+    keep = mode == "all" or (mode == "failed" and result != "ok")
+    out = []
+    for i, b in enumerate(sorted(bags)):
+        if not os.path.exists(b):
+            continue
+        if not keep:
+            os.remove(b)
+            continue
+        os.makedirs(dest, exist_ok=True)
+        suffix = ".bag.active" if b.endswith(".active") else ".bag"
+        target = os.path.join(dest, "%s%s%s" % (name, "" if i == 0 else "_%d" % i, suffix))
+        shutil.move(b, target)
+        out.append(target)
+    return out
 
 
 def _drive(spec, args, env, report_file, log_file):
@@ -237,23 +302,38 @@ def say(line):
     print(line, flush=True)
 
 
-def run_series(specs, args, opts, work, log=say):
-    """Every run of ``specs`` in turn -> their rows, one progress line each through ``log``."""
-    rows = []
-    for spec in specs:
-        res = run_one(spec, args, work, log)
+def run_series(specs, args, opts, work, log=say, run=run_one):
+    """Every run of ``specs`` -> their rows in the order of ``specs``, one progress line each through
+    ``log`` as a run ends. ``args.jobs`` (1) labs side by side: each run is already its own lab (own
+    port, ROS_HOME, TMPDIR and log directory, run_one) and takes its placement and lab seed from its
+    spec, so the rows do not depend on the number of jobs, only the wall times do. ``run``: the
+    function doing one run (run_one; a fake in the unit tests). With --bags the run's bag is kept in
+    --out/bags or deleted (keep_bags) as soon as its row is known."""
+    jobs = max(1, int(getattr(args, "jobs", 1) or 1))
+    lock = threading.Lock()
+
+    def one(spec):
+        res = run(spec, args, work, log)
         row = make_row(spec, res["report"], opts, wall_s=res["wall"], startup_s=res["startup"], error=res["error"],
                        cpu=res["cpu"], teardown_s=res["teardown"])
-        rows.append(row)
-        log(progress_line(spec, row))
-    return rows
+        if res.get("bags"):
+            name = "%srun%02d_lab%d" % (spec.get("tag", "") + "_" if spec.get("tag") else "", spec["run"],
+                                        spec["lab_seed"])
+            row["bags"] = keep_bags(res["bags"], args.bags, row["result"], os.path.join(args.out, "bags"), name)
+        with lock:
+            log(progress_line(spec, row))
+        return row
+    if jobs == 1:
+        return [one(spec) for spec in specs]
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        return list(pool.map(one, specs))
 
 
 def progress_line(spec, row):
     """The line a run logs when it ended: its class, variant, travel, result and figures."""
-    return ("[system_test] run %2d %-16s %-10s travel (%5.2f, %5.2f) m: %-5s gamma %s cm eta (%s, %s) cm "
+    return ("[system_test] %srun %2d %-16s %-10s travel (%5.2f, %5.2f) m: %-5s gamma %s cm eta (%s, %s) cm "
             "k_pickup %s j %s k %s iota %s cm t %s s, wall %.0f s (start-up %s s)%s" % (
-                spec["run"], spec["class"], row["variant"], row["travel_x"], row["travel_y"], row["result"],
+                spec.get("tag", "") + " " if spec.get("tag") else "", spec["run"], spec["class"], row["variant"], row["travel_x"], row["travel_y"], row["result"],
                 fmt(row["gamma_cm"]), fmt(row["eta_x_cm"]), fmt(row["eta_y_cm"]), fmt(row["k_pickup"], "%s"),
                 fmt(row["j"], "%s"), fmt(row["k"], "%s"), fmt(row["iota_cm"], "%.2f"), fmt(row["t_s"], "%.0f"),
                 row["wall_s"] or 0.0, fmt(row["startup_s"], "%.0f"), "" if row["result"] == "ok" else " - %s %s" % (

@@ -16,7 +16,12 @@ existing RESULTS.md as they are, each with its own date, machine, load and sizes
 be filled in pieces (the long benches on a quiet machine). Each section carries its run as JSON in
 an HTML comment (``<!-- run_bench {...} -->``), which is what ``--update`` reads back. The file is
 written after every bench, so a run stopped half-way keeps the benches that finished.
-Files in bench/ starting with ``_`` are helpers, not benches.
+Files in bench/ starting with ``_`` are helpers, not benches. A bench may name a markdown table it
+wrote on a ``BENCH_TABLE <path>`` line (bench/system_test.py: its combined table of the thesis on its
+robots, the thesis' pipeline and ours); the runner copies that table into the bench's section.
+
+Labs side by side: the runner sets ``RATS_BENCH_JOBS`` (unless set) to :func:`bench_jobs`, which
+bench/system_test.py takes as its ``--jobs`` default.
 """
 import argparse
 import datetime
@@ -36,6 +41,30 @@ import _results  # noqa: E402
 from ros_helpers.processes import stop_group  # noqa: E402
 
 TAIL_LINES = 25
+TABLE_TAG = "BENCH_TABLE"
+JOBS_ENV = "RATS_BENCH_JOBS"
+
+
+def bench_jobs(cores=None):
+    """Labs side by side for the system test: one per two cores. A lab at real_time_factor 0 keeps
+    one core busy with lab_sim's physics alone (it steps as fast as it can) and its members, core
+    and robot_state_publishers want about as much again; a second lab on the same two cores only
+    splits them, so the series is not faster and each run's wall-clock bounds get tighter."""
+    cores = os.cpu_count() if cores is None else cores
+    return max(1, int(cores or 1) // 2)
+
+
+def tables(lines, read=None):
+    """The markdown tables the bench named on ``BENCH_TABLE <path>`` lines: [(path, lines)]."""
+    read = read or _read
+    out = []
+    for line in lines:
+        if line.startswith(TABLE_TAG + " "):
+            path = line[len(TABLE_TAG) + 1:].strip()
+            text = read(path)
+            if text:
+                out.append((path, text.rstrip("\n").splitlines()))
+    return out
 
 
 def _read(path):
@@ -81,6 +110,7 @@ def run_one(path, root, quick, timeout, echo=True, machine=None):
     machine, quick, results, tail): one section of RESULTS.md."""
     cmd = [sys.executable, os.path.relpath(path, root)]
     env = dict(os.environ)
+    env.setdefault(JOBS_ENV, str(bench_jobs()))
     if quick:
         env[_results.QUICK_ENV] = "1"
     shown = ("%s=1 " % _results.QUICK_ENV if quick else "") + "python " + " ".join(cmd[1:])
@@ -120,7 +150,7 @@ def run_one(path, root, quick, timeout, echo=True, machine=None):
     human = [l for l in lines if not l.startswith(_results.TAG + " ")]
     return {"name": os.path.basename(path), "command": shown, "rc": rc, "status": status,
             "seconds": time.monotonic() - t0, "load": load, "date": date, "machine": machine or machine_info(),
-            "quick": bool(quick), "results": results, "tail": human[-TAIL_LINES:]}
+            "quick": bool(quick), "results": results, "tail": human[-TAIL_LINES:], "tables": tables(lines)}
 
 
 def _fmt(v):
@@ -154,7 +184,7 @@ def _embed(run):
     """The run as one HTML comment line: invisible in rendered markdown, read back by ``--update``.
     JSON has ``--`` only inside strings, where ``\u002d`` stands for the second dash."""
     keep = {k: run.get(k) for k in ("name", "command", "rc", "status", "seconds", "load", "date", "machine",
-                                    "quick", "results")}
+                                    "quick", "results", "tables")}
     keep["tail"] = run.get("tail", []) if _shows_tail(run) else []
     return SECTION_TAG + json.dumps(keep, sort_keys=True).replace("--", "-\\u002d") + " -->"
 
@@ -233,6 +263,11 @@ def render(runs, written, argv):
                     _fmt(x.get("figure")), _fmt(x.get("value")), _fmt(x.get("unit")), _fmt(x.get("peer")),
                     _fmt(x.get("peer_value")), ratio, _fmt(x.get("goal")), _fmt(x.get("met")),
                     _conditions(x.get("conditions"))]))
+        for path, lines in r.get("tables") or []:
+            # the table's own title (first line "# ...") becomes a bold line inside the section
+            body = [("**%s**" % l.lstrip("# ")) if l.startswith("# ") else l for l in lines]
+            out += ["", "From `%s`:" % os.path.relpath(path, ROOT) if path.startswith(ROOT) else "From `%s`:" % path,
+                    ""] + body
         if _shows_tail(r):
             out += ["", "Last %d lines of its output:" % len(r["tail"]), "", "```"] + r["tail"] + ["```"]
     return "\n".join(out) + "\n"

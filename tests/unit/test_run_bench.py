@@ -194,3 +194,20 @@ sys.exit(0 if "| solve time | 1.50" in text else 5)
     finally:
         del os.environ["RESULTS_OUT"]
     assert "| b_looks.py | ok, no result lines | 0 |" in out.read_text()
+
+
+def test_jobs_from_the_cores_and_a_bench_table_in_its_section(tmp_path, monkeypatch):
+    assert [run_bench.bench_jobs(c) for c in (0, 1, 2, 3, 4, 16)] == [1, 1, 1, 1, 2, 8]
+    table = tmp_path / "comparison.md"
+    table.write_text("# Combined\n\n| a | b |\n|---|---|\n| 1 | 2 |\n")
+    tabled = ('import os, _results\nassert int(os.environ["RATS_BENCH_JOBS"]) >= 1\n'
+              '_results.emit("tabled", "x", 1.0, "s")\nprint("BENCH_TABLE %s")\n' % table)
+    root = make_root(tmp_path, {"tabled.py": tabled})
+    out = tmp_path / "RESULTS.md"
+    monkeypatch.delenv(run_bench.JOBS_ENV, raising=False)
+    assert run_bench.main(["--root", root, "--out", str(out), "--quiet"]) == 0
+    text = out.read_text()
+    assert "**Combined**\n\n| a | b |\n|---|---|\n| 1 | 2 |" in text
+    # embedded in the section, so --update keeps the table of a bench it does not re-run
+    assert run_bench.parse_sections(out.read_text())["tabled.py"]["tables"][0][1][0] == "# Combined"
+    assert run_bench.tables(["BENCH_TABLE /no/such/file", "other"]) == []

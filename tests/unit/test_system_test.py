@@ -241,3 +241,145 @@ def test_end_tree_ends_an_orphan_of_the_run_by_its_marker(tmp_path):
     finally:
         if os.path.exists("/proc/%d" % orphan):
             os.kill(orphan, 9)
+
+
+# ---- issue 17 items 5-6: both pipelines, the combined table, --jobs, --bags ---------------------------
+import argparse  # noqa: E402
+import random  # noqa: E402
+import threading  # noqa: E402
+import time  # noqa: E402
+
+import yaml  # noqa: E402
+
+import _system_test_compare as compare  # noqa: E402
+import system_test  # noqa: E402
+
+with open(os.path.join(ROOT, "src", "lab_sim", "config", "thesis_table4.yaml")) as _f:
+    TABLE4 = yaml.safe_load(_f)
+
+
+@pytest.mark.parametrize("k,n,lo,hi", [
+    # scipy.stats.binomtest(k, n).proportion_ci(method="wilson") (scipy 1.10)
+    (14, 24, 0.3883466586522875, 0.7553239739018824), (0, 10, 0.0, 0.27753279986288926),
+    (24, 24, 0.8620237953250198, 1.0), (71, 72, 0.9254339785252385, 0.9975440481170942),
+    (5, 20, 0.11186170140766571, 0.468700877618744)])
+def test_wilson_interval_against_known_values(k, n, lo, hi):
+    assert compare.wilson(k, n) == (pytest.approx(lo, abs=1e-12), pytest.approx(hi, abs=1e-12))
+
+
+def test_wilson_interval_edges():
+    assert compare.wilson(0, 0) == (0.0, 1.0)
+    lo, hi = compare.wilson(1, 2, z=1.0)
+    assert lo < 0.5 < hi and hi - 0.5 == pytest.approx(0.5 - lo)
+
+
+def test_combined_table_thesis_robots_and_both_pipelines(tmp_path):
+    specs = plan.place_runs(6, 2, GEO)
+    rows = []
+    for p, reps in (("ours", [report()] * 6), ("thesis", [report("fail2", 22, iota_m=None)] + [report()] * 5)):
+        rows += [row.make_row(dict(s, pipeline=p), r, dict(OPTS, pipeline="ignored"), wall_s=90.0,
+                              cpu={"lab_sim": 40.0, "hawk": 10.0}) for s, r in zip(specs, reps)]
+    assert {r["pipeline"] for r in rows} == {"ours", "thesis"}           # the spec's pipeline wins
+    got = compare.compare(rows, TABLE4)
+    assert [r["source"] for r in got] == ["thesis robots"] * 7 + ["thesis"] * 7 + ["ours"] * 7
+    th = got[6]
+    assert (th["class"], th["n"], th["ok"], th["fail1"], th["fail2"], th["fail3"]) == ("overall", 24, 14, 3, 1, 6)
+    assert (th["wilson_lo"], th["wilson_hi"]) == compare.wilson(14, 24)
+    assert got[0]["class"] == "X-short" and got[0]["eta_x_cm"] == pytest.approx(3.6)   # median of 3.2 4.1 3.5 3.7
+    ours = got[-1]
+    assert (ours["n"], ours["ok"], ours["fail2"]) == (6, 6, 0) and ours["rtf"] == pytest.approx(2.0)
+    assert got[7]["fail2"] == 1 and got[13]["ok"] == 5
+    assert "CPU lab_sim 80 %, hawk 20 %" in ours["time_top"]
+    md, _ = compare.write_comparison(rows, TABLE4, str(tmp_path), command="bench/system_test.py x")
+    text = open(md).read()
+    assert "| the thesis on its robots (table 4) | **overall** | 24 | **14** | 58% [39, 76] | 3 / 1 / 6 / 0 |" in text
+    assert "| our pipeline in lab_sim | **overall** | 6 | **6** | 100% [61, 100] | 0 / 0 / 0 / 0 |" in text
+    back = compare.read_comparison(str(tmp_path / "comparison.csv"))
+    assert compare.markdown(back) == compare.markdown(got)                # RESULTS.md's writer reads the csv
+
+
+def test_both_pipelines_run_the_same_placements_and_lab_seeds():
+    specs, _ = plan.series_specs(6, 3, ["give"], geo=GEO)
+    runs = system_test.pipeline_runs(specs, ["thesis", "ours"])
+    assert [r["pipeline"] for r in runs] == ["thesis", "ours"] * len(specs)
+    for a, b, s in zip(runs[::2], runs[1::2], specs):
+        for k in ("run", "start", "object", "lab_seed", "variant", "class"):
+            assert a[k] == b[k] == s[k]
+    assert all("tag" not in r for r in system_test.pipeline_runs(specs, ["ours"]))
+    _, args = system_test.parse_args(["--pipeline", "thesis,ours", "--jobs", "0"])
+    assert args.pipelines == ["thesis", "ours"] and args.jobs == 1 and args.bags == "failed"
+    with pytest.raises(SystemExit):
+        system_test.parse_args(["--pipeline", "thesis,bogus"])
+
+
+def _fake_run(spec, args, work, log):
+    """One run without a lab: a random wall time, a report that depends only on the spec."""
+    time.sleep(random.uniform(0.0, 0.03))
+    _fake_run.threads.add(threading.get_ident())
+    ok = spec["lab_seed"] % 3 != 0
+    rep = report() if ok else report("fail3", 23)
+    rep["metrics"]["gamma_m"] = spec["lab_seed"] * 1e-6
+    return {"report": rep, "wall": 1.0, "startup": 0.1, "teardown": 0.1, "cpu": None, "error": None, "bags": []}
+
+
+def test_jobs_keep_the_order_placements_and_seeds_of_the_serial_run():
+    specs, _ = plan.series_specs(12, 4, ["give", "take"], geo=GEO)
+    runs = system_test.pipeline_runs(specs, ["thesis", "ours"])
+    got = {}
+    for jobs in (1, 3):
+        _fake_run.threads = set()
+        args = argparse.Namespace(jobs=jobs, bags="none", out="/nonexistent")
+        lines = []
+        got[jobs] = run.run_series(runs, args, OPTS, "/nonexistent", log=lines.append, run=_fake_run)
+        assert len(lines) == len(runs)
+        assert len(_fake_run.threads) == 1 if jobs == 1 else len(_fake_run.threads) <= 3
+    assert got[1] == got[3]
+    assert [(r["run"], r["pipeline"], r["lab_seed"]) for r in got[3]] == \
+        [(s["run"], s["pipeline"], s["lab_seed"]) for s in runs]
+    assert [r["gamma_cm"] for r in got[3]] == [pytest.approx(s["lab_seed"] * 1e-4) for s in runs]
+
+
+def test_lab_command_pipeline_and_bag(tmp_path):
+    args = argparse.Namespace(noise="on", rtf=0.0, pipeline="ours")
+    spec = dict(SPEC, pipeline="thesis")
+    cmd = run.lab_command(spec, args, 11311, str(tmp_path), bag_dir=str(tmp_path / "bag"))
+    assert "pipeline:=thesis" in cmd and "record:=true" in cmd and "bag_dir:=%s" % (tmp_path / "bag") in cmd
+    assert "record:=true" not in run.lab_command(SPEC, args, 11311, str(tmp_path)) 
+    assert "pipeline:=ours" in run.lab_command(SPEC, args, 11311, str(tmp_path))
+    a, b = run.run_dir(str(tmp_path), 3, "thesis"), run.run_dir(str(tmp_path), 3, "thesis")
+    assert os.path.basename(a) == "thesis_run03" and os.path.basename(b) == "thesis_run03_2"
+    assert len({run.lab_port() for _ in range(20)}) == 20
+
+
+@pytest.mark.parametrize("mode,result,kept", [("failed", "fail2", True), ("failed", "ok", False),
+                                              ("all", "ok", True), ("none", "fail1", False)])
+def test_bags_of_a_run_kept_or_deleted(tmp_path, mode, result, kept):
+    src = tmp_path / "run" / "bag"
+    src.mkdir(parents=True)
+    bags = []
+    for name in ("lab_2026_0.bag", "lab_2026_1.bag"):
+        (src / name).write_bytes(b"#ROSBAG")
+        bags.append(str(src / name))
+    dest = tmp_path / "out" / "bags"
+    out = run.keep_bags(bags, mode, result, str(dest), "thesis_run03_lab10003")
+    assert not any(os.path.exists(b) for b in bags)               # moved or deleted, never left behind
+    if kept:
+        assert [os.path.basename(p) for p in out] == ["thesis_run03_lab10003.bag", "thesis_run03_lab10003_1.bag"]
+        assert all(os.path.exists(p) for p in out)
+    else:
+        assert out == [] and not dest.exists()
+
+
+def test_series_with_bags_keeps_the_failed_runs_bag(tmp_path):
+    specs = [dict(s, pipeline="ours") for s in plan.place_runs(2, 1, GEO)]
+
+    def fake(spec, args, work, log):
+        b = tmp_path / ("b%d.bag" % spec["run"])
+        b.write_bytes(b"#ROSBAG")
+        rep = report() if spec["run"] == 1 else report("fail1", 21)
+        return {"report": rep, "wall": 1.0, "startup": 0.1, "teardown": 0.1, "cpu": None, "error": None,
+                "bags": [str(b)]}
+    args = argparse.Namespace(jobs=2, bags="failed", out=str(tmp_path / "out"))
+    rows = run.run_series(specs, args, OPTS, str(tmp_path), log=lambda _: None, run=fake)
+    kept = tmp_path / "out" / "bags" / ("run02_lab%d.bag" % specs[1]["lab_seed"])
+    assert rows[0]["bags"] == [] and rows[1]["bags"] == [str(kept)] and kept.exists()

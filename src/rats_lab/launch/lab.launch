@@ -58,6 +58,20 @@
     <arg name="initial_pose" value="$(eval '' if arg('rose_x') == 'nan' else '[%s, %s, %s]' % (arg('rose_x'), arg('rose_y'), arg('rose_yaw')))"/>
   </include>
 
+  <!-- a rosbag of the run, to watch it again in RViz with lab_sim's config (rats_lab/README.md).
+       Recorded: tf, tf_static, joint states, odometry, /rose/scan, Rose's estimated and true pose, the
+       object's true pose, the markers, the signal light, every /rats topic and /rosout_agg. Not
+       recorded: the point clouds and images (a 640x480 cloud is ~10 MB a frame, and lab_sim renders a
+       camera only while someone subscribes: recording them would cost 25 ms a frame of the run's own
+       CPU and change its timing) and /clock (rosbag play clock:=true makes it from the bag).
+       Bounded: lz4, split at 100 MB, the last 3 parts kept. -->
+  <arg name="record" default="false" doc="record the run's rosbag (the topics above; lz4, at most 3 x 100 MB) into bag_dir"/>
+  <arg name="bag_dir" default="." doc="directory for the bag (must exist; relative = to ROS_HOME); file lab_&lt;date&gt;.bag"/>
+  <arg name="record_topics" default="/tf|/tf_static|/(rose|dummy)/joint_states|/rose/base/joint_states|/rose/odom|/rose/scan|/rose/pose|/lab_sim/ground_truth/.*|/signal_light/.*|/rats/.*|/[^/]+/rats/.*|.*marker.*|/rosout_agg"
+       doc="regular expression of the topics recorded (rosbag record -e)"/>
+  <node if="$(arg record)" name="record" pkg="rosbag" type="record"
+        args="-o $(arg bag_dir)/lab --lz4 --split --size=100 --max-splits=3 -e '$(arg record_topics)' -x '.*(points|image|depth|camera_info).*'"/>
+
   <!-- RViz helpers: the signal light's state as a marker (RViz has no display for a string) -->
   <node if="$(arg rviz)" name="lab_markers" pkg="rats_lab" type="lab_markers">
     <rosparam command="load" file="$(find rats_lab)/config/lab_markers.yaml"/>
