@@ -4,7 +4,8 @@
 #   make build   catkin_make with the venv's interpreter
 #   make test    setup + build + every test; last line "N passed, N failed, N skipped"
 #   make demo    setup + build + the lab headless and the tidy-up scenario
-#   make bench   setup (with bench extras) + build + bench/*.py -> bench/RESULTS.md (BENCH_ARGS="--quick --only ik", "--only ik --update")
+#   make bench   setup (with bench extras) + build + bench/*.py -> bench/RESULTS.md (BENCH_ARGS="--quick --only ik", "--only ik --update";
+#                the system test runs RATS_BENCH_JOBS labs side by side, default cores // 2)
 #   make clean   remove build/, devel/, test_results/
 #
 # Variables: JOBS (parallel build jobs, default: cores), TESTS (a pattern: run only matching
