@@ -67,7 +67,7 @@
        Bounded: lz4, split at 100 MB, the last 3 parts kept. -->
   <arg name="record" default="false" doc="record the run's rosbag (the topics above; lz4, at most 3 x 100 MB) into bag_dir"/>
   <arg name="bag_dir" default="." doc="directory for the bag (must exist; relative = to ROS_HOME); file lab_&lt;date&gt;.bag"/>
-  <arg name="record_topics" default="/tf|/tf_static|/(rose|dummy)/joint_states|/rose/base/joint_states|/rose/odom|/rose/scan|/rose/pose|/lab_sim/ground_truth/.*|/signal_light/.*|/rats/.*|/[^/]+/rats/.*|.*marker.*|/rosout_agg"
+  <arg name="record_topics" default="/tf|/tf_static|/(rose|dummy)/joint_states|/rose/base/joint_states|/rose/odom|/rose/scan|/rose/pose|/lab_sim/ground_truth/(rose|object)|/signal_light/.*|/rats/.*|/[^/]+/rats/.*|.*marker.*|/rosout_agg"
        doc="regular expression of the topics recorded (rosbag record -e)"/>
   <node if="$(arg record)" name="record" pkg="rosbag" type="record"
         args="-o $(arg bag_dir)/lab --lz4 --split --size=100 --max-splits=3 -e '$(arg record_topics)' -x '.*(points|image|depth|camera_info).*'"/>
