@@ -34,6 +34,11 @@ robots:
   rose:
     # base_footprint on the floor, facing the east wall (yaw = pi)
     base: {xyz: [1.6, 1.2, 0.0], yaw: 3.141592653589793}
+    # a person puts Rose down on her start mark with a tape measure: the true start (at launch and
+    # at every /lab_sim/reset) is the nominal pose above (or ~rose_x/y/yaw) plus a seeded error,
+    # N(0, xy_sigma) per map axis and N(0, yaw_sigma_deg); with noise on only. RATS knows only the
+    # nominal pose (its launch files pass that one).
+    placement_error: {xy_sigma: 0.02, yaw_sigma_deg: 2.0}
     start_joints: fold
     max_speed: 0.8          # m/s per axis (youBot); faster cmd_vel entries are clipped
     max_yaw_rate: 1.5       # rad/s
@@ -99,6 +104,10 @@ object:
     xy: [1.0, 1.3]
     yaw: 0.3
     region: {x: [0.6, 3.4], y: [0.6, 2.4]}
+  # /lab_sim/place_object_by_hand (a person putting the object on a marked spot, e.g. for the
+  # Hawk's calibration): the pose asked for plus a seeded error, N(0, xy_sigma) per map axis and
+  # N(0, yaw_sigma_deg), with noise on only; /lab_sim/place_object stays exact (test harnesses)
+  hand_placement_error: {xy_sigma: 0.003, yaw_sigma_deg: 2.0}
   # where the tidy-up puts it away (map, m / rad; rats_lab's scenario driver writes it to the
   # memory as objects/<name>/target): a free spot on Dummy's table, 0.25 m from Dummy's arm base
   # (left of and behind it, away from the lamp), reached gripper-down both ways round
@@ -228,6 +237,13 @@ noise:
     p1: 0.014
     p2: -0.012
     shift: [0.022, 0.014]
+    # the field drifts between the calibration and the runs (SPEC §9; the thesis calibrated once
+    # and tested later): a seeded shift per lab seed, 1 sigma per map axis at the image centre
+    # (noise.hawk_bias_drifted). Sized from the thesis' own spread: table 4's 24 gamma have the
+    # mean (+1.09, +1.05) cm (standard error 0.57 / 0.53 cm per axis) - a common offset that a fit
+    # to the calibration spots (zero mean residual there) does not leave, i.e. ~1 cm per axis of
+    # drift between its calibration and its test series.
+    drift_sigma: 0.01
 
 # the signal light's lamp (lab_sim.lamp, driven by /signal_light/state): a visual-only column on
 # Dummy's table, outside the wall camera's view of the floor; yellow blinks, green/red are steady

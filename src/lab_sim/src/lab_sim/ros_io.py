@@ -1,7 +1,8 @@
 """The ROS side of lab_sim: the ``lab_sim`` node. One process owns the pybullet World (through
 the ROS-free :class:`lab_sim.bridge.Bridge`) and speaks, for /dummy and /rose, the topics and
 services of youbot_driver_ros_interface (SPEC §3), plus /clock, ground truth, the lamp's state
-and the reset / place_object / inject_fault services (SPEC §10); the sensors (lab_sim.sensors)
+and the reset / place_object / place_object_by_hand / inject_fault services (SPEC §10; by hand =
+with lab.yaml's seeded object.hand_placement_error, as a person puts the object on a mark); the sensors (lab_sim.sensors)
 publish the clouds and the scan.
 
 Threading: ROS callbacks only hand commands to the Bridge (which validates and queues them); the
@@ -134,12 +135,16 @@ class RosBridge:
         def place_cb(req):
             return PlaceObjectResponse(*b.run_job(lambda: self.world.place_object(req.x, req.y, req.yaw)))
 
+        def place_by_hand_cb(req):
+            return PlaceObjectResponse(*b.run_job(lambda: self.world.place_object_by_hand(req.x, req.y, req.yaw)))
+
         def fault_cb(req):
             ok, text = b.run_job(lambda: b.inject_fault(req.robot, req.fault, req.joint))
             (rospy.loginfo if ok else rospy.logwarn)("lab_sim/inject_fault: %s", text)
             return InjectFaultResponse(ok, text)
         rospy.Service("/lab_sim/reset", Reset, reset_cb)
         rospy.Service("/lab_sim/place_object", PlaceObject, place_cb)
+        rospy.Service("/lab_sim/place_object_by_hand", PlaceObject, place_by_hand_cb)
         rospy.Service("/lab_sim/inject_fault", InjectFault, fault_cb)
         rospy.loginfo("lab_sim: ready (seed %d, noise %s, real_time_factor %g, %d sensors)", self.seed,
                       self.world.noise_enabled, self.rtf, len(self.sensors))

@@ -33,6 +33,12 @@ ROBOTS = ("dummy", "rose")
 # their pairs with the mount are disabled; the links above them still hit the mount like any body.
 MOUNT_LINKS = ("arm_link_0", "arm_link_1")
 MOUNTS = {"dummy": "table"}   # Rose's arm is part of Rose's own body (no self-collision in pybullet)
+# Random streams of the lab's set-up, numpy.random.default_rng([seed, stream]): apart from the
+# noise stream, so that a placement draw does not shift the base noise of the same seed.
+# Dummy is bolted to its table (its mount is measured once, SPEC §2 "placed in a lab description
+# file") and gets no placement error; Rose is put down by hand at every start.
+PLACEMENT_STREAM = 0x524F53   # Rose's start placement
+HAND_STREAM = 0x48414E        # place_object_by_hand
 
 
 def default_config_path():
@@ -265,8 +271,12 @@ class World:
         d = cfg["robots"]["dummy"]["arm_base"]
         self._set_root_pose(self.bodies["dummy"], d["xyz"], yaw_quat(float(d["yaw"])))
         r = cfg["robots"]["rose"]["base"]
-        self._rose_true = [float(r["xyz"][0]), float(r["xyz"][1]), float(r["yaw"])]
+        nominal = [float(r["xyz"][0]), float(r["xyz"][1]), float(r["yaw"])]
+        err = self.placement_error(cfg["robots"]["rose"].get("placement_error"),
+                                   np.random.default_rng([self.seed, PLACEMENT_STREAM]))
+        self._rose_true = [nominal[0] + err[0], nominal[1] + err[1], nominal[2] + err[2]]
         self._apply_rose_pose()
+        self.hand_rng = np.random.default_rng([self.seed, HAND_STREAM])
         for robot in ROBOTS:
             self.arms[robot].reset(self._named_joints(cfg["robots"][robot].get("start_joints", "fold")))
         self.base_cmd = (0.0, 0.0, 0.0)
@@ -296,6 +306,33 @@ class World:
             pb.resetBaseVelocity(b, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
         self.events = []
         return True, "lab reset with seed %d" % self.seed
+
+    def placement_error(self, spec, rng):
+        """(dx, dy, dyaw) of a placement by hand: N(0, xy_sigma) m per axis, N(0, yaw_sigma_deg);
+        zeros with noise off or no ``spec`` ({xy_sigma, yaw_sigma_deg})."""
+        if not self.noise_enabled or not spec:
+            return 0.0, 0.0, 0.0
+        unknown = set(spec) - {"xy_sigma", "yaw_sigma_deg"}
+        if unknown:
+            raise ValueError("placement error: unknown keys %s (known: xy_sigma, yaw_sigma_deg)" % sorted(unknown))
+        sxy, syaw = float(spec.get("xy_sigma", 0.0)), math.radians(float(spec.get("yaw_sigma_deg", 0.0)))
+        if not (sxy >= 0.0 and syaw >= 0.0):
+            raise ValueError("placement error: sigmas must be >= 0, got %r" % (spec,))
+        e = rng.standard_normal(3)
+        return float(e[0] * sxy), float(e[1] * sxy), float(e[2] * syaw)
+
+    def place_object_by_hand(self, x, y, yaw=0.0):
+        """A person puts the object on the mark (x, y, yaw): place_object with the seeded error of
+        lab.yaml's object.hand_placement_error (noise on). The message names the mark only - the
+        person does not know where the object really lies."""
+        vals = (x, y, yaw)
+        if not all(math.isfinite(float(v)) for v in vals):
+            return False, "place_object_by_hand: non-finite value in %r" % (vals,)
+        dx, dy, dyaw = self.placement_error(self.config["object"].get("hand_placement_error"), self.hand_rng)
+        ok, text = self.place_object(float(x) + dx, float(y) + dy, float(yaw) + dyaw)
+        if not ok:
+            return ok, text
+        return True, "object put by hand on the mark (%.3f, %.3f, yaw %.3f)" % (x, y, yaw)
 
     def place_object(self, x, y, yaw=0.0):
         """Put the object on the floor at (x, y, yaw) in map. Returns (success, message)."""

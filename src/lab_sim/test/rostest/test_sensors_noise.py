@@ -2,7 +2,8 @@
 """rostest: lab_sim's sensor noise through ROS (sim.launch with noise on).
 
 - Hawk: every floor pixel's true point is where its ray meets z = 0 (pose from tf, intrinsics
-  from lab.yaml); the published point minus that point is the lab file's bias field (block
+  from lab.yaml); the published point minus that point is the lab file's bias field drifted by
+  the lab's seed (noise.hawk_bias_drifted; block
   medians within 2 mm plus the correlated noise's share) plus the depth model's error, whose std
   is the model's own (white sigma(z) = 1.2 mm + 1.9 mm (z - 0.4)^2, correlated part,
   disparity quantization);
@@ -53,6 +54,8 @@ class SensorNoise(unittest.TestCase):
         t = -o[2] / d_map[..., 2]                        # = the true optical z of the floor hit
         p_true = o + d_map * t[..., None]
         meas = xyz.astype(np.float64) @ T[:3, :3].T + o
+        # the field of the day: the fixed one drifted by the lab's seed
+        bias_cfg = noise.hawk_bias_drifted(bias_cfg, int(rospy.get_param("/lab_sim/seed")), T)
         b = noise.hawk_bias_offset(p_true.reshape(-1, 3), bias_cfg, T).reshape(H, W, 3)
         floor = (np.isfinite(meas[..., 2]) & (t > cam["near"] + 0.05) & (t < cam["far"] - 0.05)
                  & (np.linalg.norm(meas - p_true, axis=-1) < 0.2) & (np.abs(meas[..., 2]) < 0.05))

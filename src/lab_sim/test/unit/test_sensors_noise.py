@@ -185,3 +185,29 @@ def test_hawk_bias_is_deterministic_and_learnable():
     assert np.allclose(coef[:, 1], cfg["dy"], atol=1e-4)
     off = noise.hawk_bias_config(False)
     assert noise.apply_hawk_bias(xyz, T, off) is xyz
+
+
+def test_hawk_drift_is_seeded_about_drift_sigma_at_the_centre_and_off_by_default():
+    """The field of the day (noise.hawk_bias_drifted): the same seed the same drift, other seeds
+    other drifts; at the image centre the floor moves by ~drift_sigma per map axis; no drift with
+    drift_sigma 0 (the default), a disabled field or no seed."""
+    cfg = noise.hawk_bias_config(lab_noise()["hawk_bias"])
+    assert cfg["drift_sigma"] == pytest.approx(0.01)
+    assert noise.hawk_bias_drifted(cfg, 4, WALL_T) == noise.hawk_bias_drifted(cfg, 4, WALL_T)
+    o = WALL_T[:3, 3]
+    d = WALL_T[:3, 2]
+    centre = (o + d * (-o[2] / d[2]))[None, :]
+    base = noise.hawk_bias_offset(centre, cfg, WALL_T)[0]
+    moves = np.array([noise.hawk_bias_offset(centre, noise.hawk_bias_drifted(cfg, s, WALL_T), WALL_T)[0] - base
+                      for s in range(200)])
+    assert np.abs(moves[:, 2]).max() < 1e-9                       # still parallel to the floor
+    assert np.std(moves[:, 0]) == pytest.approx(0.01, rel=0.2)
+    assert np.std(moves[:, 1]) == pytest.approx(0.01, rel=0.2)
+    assert noise.hawk_bias_drifted(dict(cfg, drift_sigma=0.0), 4, WALL_T) == dict(cfg, drift_sigma=0.0)
+    assert noise.hawk_bias_drifted(cfg, None, WALL_T) is cfg
+    assert noise.hawk_bias_config({})["drift_sigma"] == 0.0
+    poly = noise.hawk_bias_config({"dx": [0.01], "dy": [0.0], "drift_sigma": 0.02})
+    moved = noise.hawk_bias_drifted(poly, 3, WALL_T)
+    assert moved["dx"][0] != poly["dx"][0] and moved["dx"][1:] == poly["dx"][1:]
+    with pytest.raises(ValueError, match="drift_sigma"):
+        noise.hawk_bias_config({"drift_sigma": -0.01})

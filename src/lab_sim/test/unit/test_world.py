@@ -195,3 +195,49 @@ def test_handover_between_grippers_is_physically_possible():
         assert pos[2] > 0.9 and np.linalg.norm(pos - tool) < 0.05
     finally:
         w.close()
+
+
+def test_rose_is_put_down_by_hand_with_noise_on():
+    """Noise on: Rose's true start is the nominal pose plus a seeded placement error (lab.yaml
+    robots.rose.placement_error, 2 cm / 2 deg), the same for the same seed at start and reset, other
+    for another seed; noise off: exact. The object by hand: a few mm off the mark, seeded; the
+    exact placement stays exact."""
+    w = World(seed=5, noise=True)
+    try:
+        nominal = (1.6, 1.2, math.pi)
+        first = w.rose_pose()
+        err = np.subtract(first, nominal)
+        err[2] = (err[2] + math.pi) % (2 * math.pi) - math.pi
+        assert 1e-4 < np.hypot(err[0], err[1]) < 0.1 and 1e-4 < abs(err[2]) < math.radians(8)
+        w.set_base_command((0.2, 0.0, 0.0))
+        w.step(100)
+        w.reset(5)
+        assert w.rose_pose() == pytest.approx(first, abs=1e-9)
+        assert w.odom.pose == (0.0, 0.0, 0.0)
+        w.reset(6)
+        assert w.rose_pose() != pytest.approx(first, abs=1e-6)
+        errs = []
+        for seed in range(40):
+            w.reset(seed)
+            errs.append(np.subtract(w.rose_pose()[:2], nominal[:2]))
+        assert np.std(errs) == pytest.approx(0.02, rel=0.35)
+        ok, text = w.place_object_by_hand(2.5, 1.5, 0.3)
+        assert ok and "by hand" in text and "2.500" in text
+        pos, _ = w.object_pose()
+        off = math.hypot(pos[0] - 2.5, pos[1] - 1.5)
+        assert 1e-5 < off < 0.02
+        assert w.place_object(2.5, 1.5, 0.3)[0]
+        pos, _ = w.object_pose()
+        assert math.hypot(pos[0] - 2.5, pos[1] - 1.5) < 1e-6
+        assert not w.place_object_by_hand(float("nan"), 1.0)[0]
+        assert not w.place_object_by_hand(-1.0, 1.0)[0]
+    finally:
+        w.close()
+    w = World(seed=5, noise=False)
+    try:
+        assert w.rose_pose() == pytest.approx((1.6, 1.2, math.pi), abs=1e-9)
+        assert w.place_object_by_hand(2.5, 1.5, 0.3)[0]
+        pos, _ = w.object_pose()
+        assert math.hypot(pos[0] - 2.5, pos[1] - 1.5) < 1e-6
+    finally:
+        w.close()

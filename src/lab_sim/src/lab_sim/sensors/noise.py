@@ -38,7 +38,9 @@ z, then the disparity quantization; each point moves along its own ray.
     mixed_prob: 0.5         # ... and with this probability the edge beam returns a mixed
                             # range, uniform between the near and the far surface
 
-``hawk_bias`` (wall camera, position dependent, NOT seeded). Two models:
+``hawk_bias`` (wall camera, position dependent): a field fixed by the lab file (not the seed),
+plus a seeded per-run drift of ``drift_sigma`` (:func:`hawk_bias_drifted`: the field of the day
+drifts between the calibration and the runs). Two models of the fixed field:
 
 ``model: lens`` (the default) — what the thesis suspected (6.2: "a distortion of the camera
 lens or a wrong parameter when registering the RGB image onto the IR image"): the driver
@@ -98,7 +100,12 @@ HAWK_BIAS_DEFAULTS = {
     "dx": [0.015, 0.010, -0.008],
     "dy": [-0.020, 0.006, 0.012],
     "dz": [0.0],
+    # the seeded per-run drift on top of the fixed field (m, 1 sigma per map axis of the floor
+    # offset at the image centre; 0 = the fixed field only): see hawk_bias_drifted
+    "drift_sigma": 0.0,
 }
+# the random stream of the Hawk's drift: numpy.random.default_rng([lab seed, HAWK_DRIFT_STREAM])
+HAWK_DRIFT_STREAM = 0x4A57
 HAWK_BIAS_MODELS = ("lens", "polynomial")
 LENS_KEYS = ("k1", "k2", "p1", "p2")
 BIAS_AXES = ("dx", "dy", "dz")
@@ -175,12 +182,44 @@ def hawk_bias_config(cfg):
     if len(origin) != 2:
         raise ValueError("noise.hawk_bias.origin must be [x0, y0], got %r" % (out["origin"],))
     out["origin"] = origin
+    out["drift_sigma"] = float(out["drift_sigma"])
+    if out["drift_sigma"] < 0:
+        raise ValueError("noise.hawk_bias.drift_sigma must be >= 0, got %r" % out["drift_sigma"])
     for axis in BIAS_AXES:
         coeffs = [float(c) for c in (out[axis] or [])]
         if len(coeffs) > N_BIAS_TERMS:
             raise ValueError("noise.hawk_bias.%s: at most %d coefficients [1, u, v, u^2, u*v, v^2]"
                              % (axis, N_BIAS_TERMS))
         out[axis] = coeffs + [0.0] * (N_BIAS_TERMS - len(coeffs))
+    return out
+
+
+def hawk_bias_drifted(cfg, seed, T_map_optical):
+    """The bias config of the lab on the day of ``seed``: the fixed field plus a seeded drift
+    (SPEC §9: "a seeded drift between the calibration and the runs"; the thesis calibrated once
+    and tested later). The same seed gives the same drift (stream [seed, HAWK_DRIFT_STREAM]), so
+    a calibration made at one seed and runs at others see different fields.
+
+    The drift is a common shift of drift_sigma (m, 1 sigma per map axis) of the floor points at the
+    image centre. ``lens``: the RGB/IR registration shift moves by drift_sigma / Z_c (Z_c = the
+    optical depth of the floor at the image centre; further points move proportionally more, as a
+    registration drift does); ``polynomial``: the constant terms of dx and dy move by drift_sigma.
+    drift_sigma 0, a disabled field or seed None: ``cfg`` unchanged."""
+    if seed is None or not cfg["enabled"] or cfg["drift_sigma"] <= 0.0:
+        return cfg
+    d = np.random.default_rng([int(seed), HAWK_DRIFT_STREAM]).standard_normal(2) * cfg["drift_sigma"]
+    out = dict(cfg)
+    if cfg["model"] == "lens":
+        T = np.asarray(T_map_optical, dtype=np.float64)
+        z_c = abs(T[2, 3] / T[2, 2]) if abs(T[2, 2]) > 1e-6 else 1.0   # centre ray to the floor
+        # the optical x axis' floor part runs along map x (R[0, 0]), the optical y axis' along
+        # map y (R[1, 1]; the camera looks along +y); a camera turned away from that stays unshifted
+        gx, gy = (T[0, 0] * z_c, T[1, 1] * z_c)
+        out["shift"] = [cfg["shift"][0] + (d[0] / gx if abs(gx) > 1e-3 else 0.0),
+                        cfg["shift"][1] + (d[1] / gy if abs(gy) > 1e-3 else 0.0)]
+    else:
+        out["dx"] = [cfg["dx"][0] + d[0]] + list(cfg["dx"][1:])
+        out["dy"] = [cfg["dy"][0] + d[1]] + list(cfg["dy"][1:])
     return out
 
 

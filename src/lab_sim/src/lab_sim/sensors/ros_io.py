@@ -149,7 +149,7 @@ class CloudSensor(_Sensor):
     """An XTion-like camera publishing organized XYZRGB PointCloud2 (see lab_sim.sensors.camera)."""
 
     def __init__(self, name, topic, frame_id, cfg, pose_fn, client, publisher,
-                 depth_noise=None, bias=None, rng=None):
+                 depth_noise=None, bias=None, rng=None, lab_seed=None):
         self.cfg = camera.camera_config(cfg)
         _Sensor.__init__(self, name, topic, self.cfg["rate_hz"], publisher, self.cfg["latency_s"])
         self.frame_id = frame_id
@@ -158,13 +158,26 @@ class CloudSensor(_Sensor):
         self.depth_noise = depth_noise or noise.depth_config(None)
         self.bias = bias or noise.hawk_bias_config(None)
         self.rng = rng
+        # lab_seed(): the lab's current seed (it changes at /lab_sim/reset); the bias field of the
+        # day is the fixed one drifted by that seed (noise.hawk_bias_drifted)
+        self.lab_seed = lab_seed
+        self._drifted = (None, self.bias)
+
+    def bias_now(self, T):
+        """The bias config for the lab's current seed (the drift drawn once per seed)."""
+        if self.lab_seed is None:
+            return self.bias
+        seed = self.lab_seed()
+        if self._drifted[0] != seed:
+            self._drifted = (seed, noise.hawk_bias_drifted(self.bias, seed, T))
+        return self._drifted[1]
 
     def frame_planes(self):
         """(xyz planes (3, H, W), rgb) as they would be published now (noise and bias applied)."""
         T = self.pose_fn()
         planes, rgb = camera.render_planes(self.client, T, self.cfg)
         noise.add_depth_noise_planes(planes, self.rng, self.depth_noise, self.cfg["fx"])
-        noise.apply_hawk_bias_planes(planes, T, self.bias)
+        noise.apply_hawk_bias_planes(planes, T, self.bias_now(T))
         return planes, rgb
 
     def frame(self):
@@ -241,7 +254,8 @@ def make_sensors(world, noise_cfg, rng, publisher_factory=None):
         topic = hawk_cfg.get("topic", HAWK_TOPIC)
         return CloudSensor("hawk", topic, _frame(hawk_cfg, HAWK_FRAME), hawk_cfg,
                            lambda: T_hawk, client, make_pub(topic, PointCloud2),
-                           depth_noise=depth_n, bias=bias_n, rng=rng)
+                           depth_noise=depth_n, bias=bias_n, rng=rng,
+                           lab_seed=lambda: getattr(world, "seed", None))
 
     def eye():
         eye_cfg = cams["eye"]
