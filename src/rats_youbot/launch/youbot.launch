@@ -8,6 +8,8 @@
   <arg name="localization" default="fused" doc="Rose's localization: fused (EKF of odometry + laser wall lines) | thesis (thesis 6.5: the target as the new pose, then the laser value of the wall line odometry chooses; with it the thesis' open-loop drive, one per move)"/>
   <arg name="pipeline" default="ours" doc="Rose's pickup (rose ~pipeline): ours | thesis (thesis 6.4.1 / 7: Eye corrections up to 10, a missed grasp fails at once)"/>
   <arg name="initial_pose" default="" doc="Rose's start pose [x, y, yaw] in map (m, rad) where her odometry starts; '' = config/lab_map.yaml's rose/start"/>
+  <arg name="calibration" default="$(find rats_youbot)/config/rose_calibration.yaml"
+       doc="Rose's localization calibration (rosrun rats_lab calibrate_rose writes it): the laser's noise and the start pose's sigma into ~localization/"/>
   <arg name="base_guard" default="true" doc="start base_guard: zero velocity on /rose/cmd_vel when rose's heartbeat stops for 1 s while the base moves"/>
   <arg name="signal_light" default="true" doc="start the signal_light member (/signal_light/state: green | yellow | red)"/>
   <arg name="require_light" default="true"
@@ -21,6 +23,7 @@
   <node if="$(arg rose)" name="rose" pkg="rats_youbot" type="rose" output="screen">
     <!-- robot, the Eye for pickup, the floor for place, the heartbeat base_guard watches -->
     <rosparam command="load" file="$(find rats_youbot)/config/rose.yaml"/>
+    <rosparam command="load" file="$(arg calibration)"/>
     <param name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
     <param name="require_light" value="$(arg require_light)"/>
     <param name="localization" value="$(arg localization)"/>

@@ -1,6 +1,6 @@
 """Hawk calibration with marked positions, no ground truth (SPEC §7, §10; issue 11 item 5): the
-object is placed on known spots (lab_sim's /lab_sim/place_object, as a lab uses marks on the
-floor), Hawk measures each with its own pipeline (uncorrected), and the pairs (commanded spot,
+object is put on known spots by hand (lab_sim's /lab_sim/place_object_by_hand: a few mm off the
+mark, as a person puts it on marks on the floor; the fit knows only the marks), Hawk measures each with its own pipeline (uncorrected), and the pairs (commanded spot,
 measurement) are stored (:class:`rats_perception.hawk_correction.Calibration`,
 config/hawk_calibration.yaml); Hawk fits its correction model from them at start.
 

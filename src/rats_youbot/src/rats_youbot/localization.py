@@ -35,8 +35,10 @@ import numpy as np
 
 LOCALIZATION_DEFAULTS = {
     # the filter
+    # youbot.launch loads config/rose_calibration.yaml over these (rats_lab calibrate_rose: the
+    # laser's measured noise, the start pose's σ = the operator's stated placement accuracy)
     "init_sigma_xy": 0.03,          # m, 1 σ of the start pose
-    "init_sigma_yaw_deg": 1.0,      # deg
+    "init_sigma_yaw_deg": 3.0,      # deg
     "odom_sigma_x": 0.10,           # relative error of an odometry step along base x
     "odom_sigma_y": 0.40,           # ... along base y (the rollers slip: SPEC §9 up to 35 %)
     "odom_sigma_yaw_per_m_deg": 2.0,  # deg of yaw error per metre travelled
@@ -55,8 +57,8 @@ LOCALIZATION_DEFAULTS = {
     "min_inliers": 12,              # points per wall piece
     "range_sigma_rel": 0.01,        # laser σ per point, relative to the range
     "bias_sigma_rel": 0.004,        # range-proportional error σ per wall piece (relative)
-    "scan_bias_sigma": 0.02,        # m, σ of a range bias common to a whole scan (lab_sim's
-                                    # noise.laser.scan_bias_sigma; the thesis' lab: several cm)
+    "scan_bias_sigma": 0.02,        # m, σ of a range bias common to a whole scan (measured by
+                                    # calibrate_rose; the thesis' lab: "several cm", 7.3)
     "sigma_floor": 0.003,           # m, added to every wall distance
     "angle_sigma_floor_deg": 0.3,   # deg, added to every wall direction
     # the thesis' method (6.5): no parameter of its own - odometry only chooses the line

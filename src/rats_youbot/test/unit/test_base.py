@@ -109,6 +109,25 @@ def test_fused_recovers_from_odometry_wrong_by_5_cm_next_to_the_recess(lab_map):
         assert math.hypot(p[0] - true[0], p[1] - true[1]) < 0.01, (dy, p)
 
 
+@pytest.mark.parametrize("err", [(0.04, -0.03, 4.0), (-0.05, 0.05, -5.0), (0.0, -0.06, 6.0)])
+def test_fused_finds_a_hand_placed_start_before_the_first_drive(lab_map, err):
+    """Rose put down by hand (lab_sim: 2 cm / 2 deg, 1 sigma; here 2-3 sigma off) with the shipped
+    calibration's priors and a per-scan bias: standing still, the estimate reaches the true pose
+    from the nominal one within 2 s of scans."""
+    with open(os.path.join(HERE, "..", "..", "config", "rose_calibration.yaml")) as f:
+        cal = yaml.safe_load(f)["localization"]
+    nominal = lab_map.start
+    true = (nominal[0] + err[0], nominal[1] + err[1], L.wrap(nominal[2] + math.radians(err[2])))
+    clock = FakeClock()
+    base = FakeBase(clock, lab_map, start=true, scan_bias=cal["scan_bias_sigma"], seed=3)
+    loc = L.make_localizer("fused", lab_map, initial_pose=nominal, config=cal)
+    base.attach(loc)
+    clock.sleep(2.0)                          # 20 scans, standing still
+    p = loc.pose()
+    assert math.hypot(p[0] - true[0], p[1] - true[1]) < 0.01, (err, p)
+    assert abs(L.wrap(p[2] - true[2])) < math.radians(0.5), (err, p)
+
+
 def _thesis_after_move(lab_map, true, believed):
     """The thesis localizer at the true pose, believing (odometry) ``believed`` after a move."""
     clock, base, loc, _ = setup_base(lab_map, kind="thesis", start=true)

@@ -30,6 +30,7 @@ from rats_lab.markers import MARKER_DEFAULTS, light_marker
 
 TIDY_UP_DEFAULTS = params.declared("rats_lab", "tidy_up")               # config/tidy_up.yaml
 CALIBRATE_HAWK_DEFAULTS = params.declared("rats_lab", "calibrate_hawk")  # config/calibrate_hawk.yaml
+CALIBRATE_ROSE_DEFAULTS = params.declared("rats_lab", "calibrate_rose")  # config/calibrate_rose.yaml
 
 
 class GroundTruth:
@@ -176,10 +177,13 @@ def run_light_marker():
     rospy.spin()
 
 
+PLACE_BY_HAND = "/lab_sim/place_object_by_hand"   # a person with the object and the marks
+
+
 def calibrate_hawk(spots=None, log=print):
-    """Hawk's calibration in the lab (needs an initialised rospy node and a running lab): each
-    spot is marked by the lab's placement service ``/lab_sim/place_object`` (as a person puts the
-    object on a mark), measured by Hawk's own uncorrected pipeline and fitted by
+    """Hawk's calibration in the lab (needs an initialised rospy node and a running lab): on each
+    spot a person puts the object on its mark (the lab's ``/lab_sim/place_object_by_hand``: the
+    object lies a few mm off the mark, and the fit knows only the mark), measured by Hawk's own uncorrected pipeline and fitted by
     :func:`rats_perception.calibration.calibrate`. The node's ~params: Hawk's (config/hawk.yaml),
     :data:`CALIBRATE_HAWK_DEFAULTS` (config/calibrate_hawk.yaml) and the spot checks
     (``rats_perception.calibration.CHECKS``); ~lab_config (lab.yaml) gives the object's colour and
@@ -197,8 +201,8 @@ def calibrate_hawk(spots=None, log=print):
         with open(p["lab_config"]) as f:
             obj = yaml.safe_load(f)["object"]
         color, size = {"hsv_min": obj["hsv_min"], "hsv_max": obj["hsv_max"]}, obj["size"]
-    rospy.wait_for_service("/lab_sim/place_object", timeout=30.0)
-    service = rospy.ServiceProxy("/lab_sim/place_object", PlaceObject)
+    rospy.wait_for_service(PLACE_BY_HAND, timeout=30.0)
+    service = rospy.ServiceProxy(PLACE_BY_HAND, PlaceObject)
     settle = p["settle"]
 
     def place(x, y, yaw):
@@ -215,3 +219,64 @@ def calibrate_hawk(spots=None, log=print):
 
     return calibration.calibrate(place, wait, member, color, size, spots, p["n_clouds"], p["output"] or None, log,
                                  **checks)
+
+
+def default_rose_calibration_file():
+    return os.path.join(rospkg.RosPack().get_path("rats_youbot"), "config", "rose_calibration.yaml")
+
+
+def calibrate_rose(log=print, **overrides):
+    """Rose's laser calibration (needs an initialised rospy node and Rose's driver): Rose stands
+    still at her start while ``scans`` scans are collected; rats_youbot.laser_calibration estimates
+    the laser's relative range noise and per-scan bias, and the file (default
+    rats_youbot/config/rose_calibration.yaml) gets them with the stated placement accuracy as the
+    start pose's σ. The node's ~params: :data:`CALIBRATE_ROSE_DEFAULTS` (config/calibrate_rose.yaml),
+    ``overrides`` over them. A base that moves during the collection fails it (RuntimeError)."""
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import LaserScan
+    from rats_youbot import laser_calibration as LC
+
+    cfg = dict(load_params(CALIBRATE_ROSE_DEFAULTS), **overrides)
+    n = int(cfg["scans"])
+    scans, moved, lock = [], [], threading.Lock()
+    meta = {}
+
+    def on_scan(m):
+        with lock:
+            if len(scans) < n:
+                scans.append(np.asarray(m.ranges, float))
+                meta.update(range_min=float(m.range_min), range_max=float(m.range_max), frame=m.header.frame_id)
+
+    def on_odom(m):
+        t = m.twist.twist
+        if max(abs(t.linear.x), abs(t.linear.y), abs(t.angular.z)) > 1e-4:
+            moved.append(True)
+
+    subs = [rospy.Subscriber(cfg["scan_topic"], LaserScan, on_scan, queue_size=50),
+            rospy.Subscriber(cfg["odom_topic"], Odometry, on_odom, queue_size=50)]
+    deadline = time.monotonic() + float(cfg["wall_timeout"])
+    try:
+        while time.monotonic() < deadline and not rospy.is_shutdown():
+            with lock:
+                if len(scans) >= n:
+                    break
+            time.sleep(0.05)
+    finally:
+        for s in subs:
+            s.unregister()
+    if moved:
+        raise RuntimeError("the base moved during the calibration: Rose must stand still")
+    if len(scans) < n:
+        raise RuntimeError("only %d of %d scans on %s within %.0f s" % (len(scans), n, cfg["scan_topic"], cfg["wall_timeout"]))
+    if len({len(r) for r in scans}) != 1:
+        raise RuntimeError("the scans differ in length")
+    noise = LC.estimate_laser_noise(np.array(scans), meta["range_min"], meta["range_max"], cfg["max_jump"])
+    info = {"tool": "calibrate_rose", "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+            "how": "Rose still at her start, %d scans on %s (%s)%s" % (n, cfg["scan_topic"], meta["frame"],
+                                                                      ("; " + cfg["note"]) if cfg["note"] else "")}
+    doc = LC.calibration_doc(noise, cfg["placement_sigma_xy"], cfg["placement_sigma_yaw_deg"], info)
+    path = cfg["output"] or default_rose_calibration_file()
+    LC.write_calibration(path, doc)
+    log("calibrate_rose: range noise %.2f %% of the range, per-scan bias %.1f mm (%d scans, %d steady beams) -> %s"
+        % (100 * noise["range_sigma_rel"], 1e3 * noise["scan_bias_sigma"], noise["scans"], noise["beams"], path))
+    return doc
