@@ -242,8 +242,9 @@ noise:
     # (noise.hawk_bias_drifted). Sized from the thesis' own spread: table 4's 24 gamma have the
     # mean (+1.09, +1.05) cm (standard error 0.57 / 0.53 cm per axis) - a common offset that a fit
     # to the calibration spots (zero mean residual there) does not leave, i.e. ~1 cm per axis of
-    # drift between its calibration and its test series.
-    drift_sigma: 0.01
+    # drift between its calibration and its test series. Calibration and run each draw their
+    # own drift, so their difference has sqrt(2) x this: 0.007 -> 1.0 cm per axis.
+    drift_sigma: 0.007
 
 # the signal light's lamp (lab_sim.lamp, driven by /signal_light/state): a visual-only column on
 # Dummy's table, outside the wall camera's view of the floor; yellow blinks, green/red are steady

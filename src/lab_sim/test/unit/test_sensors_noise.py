@@ -192,7 +192,8 @@ def test_hawk_drift_is_seeded_about_drift_sigma_at_the_centre_and_off_by_default
     other drifts; at the image centre the floor moves by ~drift_sigma per map axis; no drift with
     drift_sigma 0 (the default), a disabled field or no seed."""
     cfg = noise.hawk_bias_config(lab_noise()["hawk_bias"])
-    assert cfg["drift_sigma"] == pytest.approx(0.01)
+    sigma = cfg["drift_sigma"]
+    assert 0.005 <= sigma <= 0.01                                 # lab.yaml: ~1 cm calibration -> run
     assert noise.hawk_bias_drifted(cfg, 4, WALL_T) == noise.hawk_bias_drifted(cfg, 4, WALL_T)
     o = WALL_T[:3, 3]
     d = WALL_T[:3, 2]
@@ -201,8 +202,8 @@ def test_hawk_drift_is_seeded_about_drift_sigma_at_the_centre_and_off_by_default
     moves = np.array([noise.hawk_bias_offset(centre, noise.hawk_bias_drifted(cfg, s, WALL_T), WALL_T)[0] - base
                       for s in range(200)])
     assert np.abs(moves[:, 2]).max() < 1e-9                       # still parallel to the floor
-    assert np.std(moves[:, 0]) == pytest.approx(0.01, rel=0.2)
-    assert np.std(moves[:, 1]) == pytest.approx(0.01, rel=0.2)
+    assert np.std(moves[:, 0]) == pytest.approx(sigma, rel=0.2)
+    assert np.std(moves[:, 1]) == pytest.approx(sigma, rel=0.2)
     assert noise.hawk_bias_drifted(dict(cfg, drift_sigma=0.0), 4, WALL_T) == dict(cfg, drift_sigma=0.0)
     assert noise.hawk_bias_drifted(cfg, None, WALL_T) is cfg
     assert noise.hawk_bias_config({})["drift_sigma"] == 0.0

@@ -111,8 +111,11 @@ class PerceptionLab(unittest.TestCase):
 
     def test_2_hawk_within_5cm(self):
         """Seeded placements disjoint from the calibration spots (lab.yaml's lens field, noise on):
-        every one within the 5 cm goal, median <= 1.5 cm with our correction; the thesis' model
-        (same calibration data, reported for comparison) leaves more."""
+        every one within the 5 cm goal, median <= 3 cm with our correction (its own residual
+        ~0.5 cm plus the field's drift between the calibration's lab seed and this one, lab.yaml
+        noise.hawk_bias.drift_sigma: ~1 cm per axis, up to ~2.5 cm in 95 % of seeds; no
+        calibration can know it); the thesis' model (same calibration data, reported for
+        comparison) leaves more."""
         spots = disjoint_placements(self.rng, self.n, keep_away=KEEP_AWAY, exclude_boxes=[UNDER_ROSE])
         calib = hc.Calibration.load(default_calibration_file())
         thesis = calib.model("thesis")
@@ -136,7 +139,7 @@ class PerceptionLab(unittest.TestCase):
         rospy.loginfo("hawk over %d placements: median %.1f cm, max %.1f cm; thesis model median %.1f cm, max %.1f cm",
                       len(errs), 100 * np.median(errs), 100 * max(errs), 100 * np.median(thesis_errs), 100 * max(thesis_errs))
         self.assertLess(max(errs), 0.05, "hawk errors (cm): %s" % [round(e * 100, 1) for e in errs])
-        self.assertLessEqual(np.median(errs), 0.015, "hawk errors (cm): %s" % [round(e * 100, 1) for e in errs])
+        self.assertLessEqual(np.median(errs), 0.03, "hawk errors (cm): %s" % [round(e * 100, 1) for e in errs])
         self.assertGreater(np.median(thesis_errs), np.median(errs))
 
     def test_4_hawk_through_core_memory(self):
