@@ -12,7 +12,7 @@ from rats.core_node import CORE_DEFAULTS
 from rats.member_runtime import RUNTIME_DEFAULTS
 from ros_helpers.params import typed
 from rats_lab.markers import MARKER_DEFAULTS
-from rats_lab.ros_io import CALIBRATE_HAWK_DEFAULTS, TIDY_UP_DEFAULTS
+from rats_lab.ros_io import CALIBRATE_HAWK_DEFAULTS, CALIBRATE_ROSE_DEFAULTS, TIDY_UP_DEFAULTS
 from rats_perception.eye import DEFAULTS as EYE_DEFAULTS
 from rats_perception.hawk import DEFAULTS as HAWK_DEFAULTS
 from rats_youbot import arm as A
@@ -46,6 +46,7 @@ NODES = {
     ("rats_lab", "lab_markers"): (MARKER_DEFAULTS, "lab.launch"),
     ("rats_lab", "tidy_up"): (TIDY_UP_DEFAULTS, None),
     ("rats_lab", "calibrate_hawk"): (CALIBRATE_HAWK_DEFAULTS, None),
+    ("rats_lab", "calibrate_rose"): (CALIBRATE_ROSE_DEFAULTS, None),
 }
 UNIT = re.compile(r"#\s*(\(|s\b|m\b|rad|deg|Hz|m/s)")
 
