@@ -67,6 +67,7 @@ class Interfaces(unittest.TestCase):
             self.assertIsNone(rosservice.get_service_type("/dummy/" + s), "Dummy has no base")
         self.assertEqual(rosservice.get_service_type("/lab_sim/reset"), "lab_sim/Reset")
         self.assertEqual(rosservice.get_service_type("/lab_sim/place_object"), "lab_sim/PlaceObject")
+        self.assertEqual(rosservice.get_service_type("/lab_sim/place_object_by_hand"), "lab_sim/PlaceObject")
         self.assertEqual(rosservice.get_service_type("/lab_sim/inject_fault"), "lab_sim/InjectFault")
 
     def test_base_joint_states_carry_the_drivers_eight_names(self):
@@ -137,6 +138,11 @@ class Interfaces(unittest.TestCase):
         bad = place(-3.0, 1.0, 0.0)
         self.assertFalse(bad.success)
         self.assertIn("outside", bad.message)
+        by_hand = rospy.ServiceProxy("/lab_sim/place_object_by_hand", PlaceObject)
+        res = by_hand(2.2, 1.7, 0.1)                 # noise off: on the mark exactly
+        self.assertTrue(res.success, res.message)
+        self.assertIn("by hand", res.message)
+        self.assertFalse(by_hand(-3.0, 1.0, 0.0).success)
         rose = self.rose.truth.get()
         self.assertAlmostEqual(rose.pose.position.x, 1.6, delta=1e-3)
         self.assertEqual(rose.header.frame_id, "map")
