@@ -41,6 +41,7 @@ debian:
   rostopic: [python3-rostopic]
   rosservice: [python3-rosservice]
   roslaunch: [python3-roslaunch]
+  rosbag: [python3-rosbag]
   rostest: [python3-rostest, librostest-dev]
   rosunit: [python3-rosunit]
   actionlib: [python3-actionlib, libactionlib-dev]

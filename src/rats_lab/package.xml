@@ -24,6 +24,8 @@
   <exec_depend>youbot_lab_description</exec_depend>
   <exec_depend>rosgraph</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>rosbag</exec_depend>
+  <exec_depend>rviz</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
