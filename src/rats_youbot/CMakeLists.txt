@@ -7,7 +7,7 @@ catkin_python_setup()
 
 catkin_package()
 
-# Thin member mains; the logic is in src/rats_youbot (arm.py: ROS-free; member.py; ros_io.py).
+# Thin member mains (rats_youbot.ros_io.nodes); the logic is in src/rats_youbot, ROS-free but for ros_io/.
 catkin_install_python(PROGRAMS nodes/dummy nodes/rose nodes/base_guard nodes/signal_light
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 

@@ -1,5 +1,5 @@
 # nodes/rose (youbot.launch loads it): Rose's arm and base. Every other ~param keeps its default in
-# the code (rats_youbot.ros_io.read_params and read_base_params; rats.ros_io.member_runtime.RUNTIME_DEFAULTS).
+# the code (rats_youbot.ros_io.arm.read_params, ros_io.base.read_base_params; rats.ros_io.member_runtime.RUNTIME_DEFAULTS).
 robot: rose                   # (name) robot namespace: /rose/arm_1/..., /rose/cmd_vel, /rose/odom, /rose/scan
 eye_id: eye                   # (member id) pickup measures the object with this member's find_obj_near
 surface_frame: map            # (frame) place puts objects on the floor: map, z = surface_z (0 m)

@@ -17,6 +17,12 @@ GUARD_DEFAULTS = {
     "moving_speed": 1e-4,    # m/s or rad/s: a twist component above this = the base moves
     "period": 0.05,          # s (wall) between checks
 }
+# the node's driver topics (nodes/base_guard); relative topics resolve inside /<robot>/
+GUARD_TOPIC_DEFAULTS = {
+    "robot": "rose",             # (name) namespace of cmd_vel and odom
+    "cmd_vel_topic": "cmd_vel",  # geometry_msgs/Twist: where the stop goes
+    "odom_topic": "odom",        # nav_msgs/Odometry: whether the base moves
+}
 
 
 class BaseGuard:

@@ -16,7 +16,10 @@ import math
 
 import numpy as np
 
+from rats_youbot import localization as L
 from rats_youbot.localization import compose
+from rats_youbot.rose import RoseMember
+from rats_youbot.testing import FakeArm, FakeClock
 
 
 def map_segments(lab_map):
@@ -121,7 +124,7 @@ class FakeBase:
 
 
 class FakeBaseIO:
-    """The base I/O BaseDriver uses (the ROS one is rats_youbot.ros_io.RosBaseIO)."""
+    """The base I/O BaseDriver uses (the ROS one is rats_youbot.ros_io.base.RosBaseIO)."""
 
     def __init__(self, base):
         self.base = base
@@ -138,9 +141,6 @@ def make_rose(lab_map, arm_in_map=None, **base_kw):
     """(RoseMember on a FakeArm and this FakeBase with the fused localization, the FakeBase) for
     unit tests; it moves without the signal light. ``arm_in_map(x, y, yaw)`` → 4x4: her arm frame
     ``rose/arm_link_0`` in map for a base pose (tf follows the estimate), if given."""
-    from rats_youbot import localization as L
-    from rats_youbot.rose import RoseMember
-    from rats_youbot.testing import FakeArm, FakeClock
     clock = FakeClock()
     arm = FakeArm(clock)
     base = FakeBase(clock, lab_map, **base_kw)

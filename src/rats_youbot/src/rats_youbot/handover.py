@@ -1,17 +1,6 @@
-"""The youBot handover (SPEC §8, §10; issue 10): the arm members' handover actions and the core's
-``handover`` task step with the thesis' three variants (figure 22).
-
-Member actions (appended to every :class:`rats_youbot.member.ArmMember`; poses are tool poses,
-4x4 or [x, y, z, roll, pitch, yaw], in ``frame``, default ``map``):
-
-| id | params | result |
-|---|---|---|
-| ``arm_base`` | ``{frame: "map"}`` | ``{pose: 4x4 of arm_link_0, frame, holding, mobile}``; no motion |
-| ``handover_prepare`` | ``{pose, frame, standoff: 0.04, open: false, dry_run: false}`` | moves to ``standoff`` m back along the pose's approach (z) axis — the linear stretch to the pose is planned first (UNREACHABLE, no motion, if any of it is out of reach); ``open`` opens the gripper first; ``{q, pose, target}``; ``dry_run``: no motion, ``pose`` = the planned pose at ``pose`` (which way the symmetric gripper turns) |
-| ``handover_approach`` | ``{distance: 0.04, step: 0.005, frame}`` | linear along +z (the approach), ``{q, pose, ...}`` |
-| ``handover_retreat`` | ``{distance: 0.04, step: 0.005, frame}`` | linear along −z, ``{q, pose, ...}`` |
-
-``pose`` in the results: the reached tool pose (forward kinematics of the joint states) in ``frame``.
+"""The youBot handover's core step (SPEC §8, §10; issue 10): the core's ``handover`` task step
+with the thesis' three variants (figure 22), run with the arm members' handover actions
+(:mod:`rats_youbot.handover_actions`) and their arm actions.
 
 The core step (``handover: {giver, receiver, variant}``; the core registers it by importing
 ``~handover_module: rats_youbot.handover_core``): the negotiation of :mod:`rats_youbot.negotiation`
@@ -37,10 +26,11 @@ iota (m) = the object's displacement by the transfer from the robots' own sensin
 between the receiver's grasp (its reached tool pose) and where the giver's reached tool pose puts
 the grasp (the opposed frame with T_τ).
 
-Configuration: :data:`HANDOVER_DEFAULTS`, overridden by the core's private params (``~negotiation``:
-ours | thesis, ``~handover_tau``, ``~handover_insertion``, ``~handover_standoff``, ``~handover_min_distance``,
-``~handover_reach_margin``, all m) and by the
-memory entry ``handover/config`` (a mapping with the same keys as HANDOVER_DEFAULTS).
+Configuration: :data:`HANDOVER_DEFAULTS`, each key one parameter under one name: the core's
+private ``~handover/<key>`` (:func:`rats_youbot.ros_io.handover.core_config`, read at each
+handover), overridden by the memory entry ``handover/config`` (a mapping of the same keys); the
+table is in the package README. The negotiation's keys are declared in
+:data:`rats_youbot.negotiation.NEGOTIATION_DEFAULTS` (``negotiation`` is its ``rule``).
 """
 import math
 import threading
@@ -48,13 +38,11 @@ import time
 
 import numpy as np
 
-import rats_ik
-from rats import Action, RatsError
+from rats import RatsError
 from rats.handover import set_handover
 from rats_msgs.error_codes import ErrorCode
 
 from rats_youbot import negotiation as N
-from rats_youbot.member import POSE_SCHEMA, Approach, ArmAction, _qlist, plan_to_pose
 
 REQUIRED_ACTIONS = ("arm_base", "handover_prepare", "handover_approach", "handover_retreat", "gripper_open",
                     "gripper_close", "candle")
@@ -65,44 +53,25 @@ K_EXPECTED = {"give": 4, "take": 5, "rendezvous": 5}
 BLOCKED_HINT = (" - blocked on the way: the arms or the object met, most likely because the mobile arm is not "
                 "where its localization puts it")
 
+# the negotiation's parameters the step sets (declared in rats_youbot.negotiation, under the same names)
+NEGOTIATION_KEYS = ("tau", "standoff", "min_distance", "reach_margin", "max_rounds")
 HANDOVER_DEFAULTS = {
-    "negotiation": "ours",     # ours | thesis (rats_youbot.negotiation)
-    "tau": 0.026,              # m, T_τ along the giver's tool x axis: one finger width (0.016 m) + 0.010 m clear
+    "negotiation": "ours",     # ours | thesis: the negotiation's rule (rats_youbot.negotiation)
     "insertion": 0.006,        # m, the receiver's fingertips past the giver's along its approach. The giver
                                # holds the eraser 9 of 12 mm deep (pickup's grasp_depth 0.75; half the height
                                # let it squeeze out of Rose's fingers while she drove, lab_sim): 3 mm stick
                                # out, and the receiver's fingers, T_tau beside the giver's (never on them),
                                # hold 9 mm as well - with their tips 3 mm short of the far face, so a place
                                # afterwards does not put them into the table
-    "standoff": 0.04,          # m, linear approach / retreat along the tool z axes
     "step": 0.005,             # m, waypoint spacing of the linear stretches
-    "min_distance": 0.45,      # m, closest xy distance between the arm bases
-    "reach_margin": N.NEGOTIATION_DEFAULTS["reach_margin"],   # m, both wrists this far inside the stretched
-                               # arm at the handover pose and its stand-off stretch (rats_youbot.negotiation)
     "rendezvous_min_share": 0.25,  # of the stand-off: in rendezvous each arm approaches at least this part
                                # of it linearly (the shares follow the arms' joint effort, see rendezvous_shares)
-    "max_rounds": 10,          # negotiation rounds (failure class 2 beyond)
     "call_timeout": 120.0,     # s wall, one member action
+    # tau (m, T_tau along the giver's tool x axis), standoff (m, the linear approach / retreat along the
+    # tool z axes), min_distance (m, closest xy distance between the arm bases), reach_margin (m, both
+    # wrists this far inside the stretched arm), max_rounds (negotiation rounds, failure class 2 beyond)
+    **{k: N.NEGOTIATION_DEFAULTS[k] for k in NEGOTIATION_KEYS},
 }
-
-
-# ---- member actions ----------------------------------------------------------------------------
-def _map_pose(member, T_local, frame):
-    """A local (arm_link_0) tool pose in ``frame`` (list of lists, rounded)."""
-    if frame in ("local", "", getattr(member.io, "local_frame", "arm_link_0")):
-        T = T_local
-    else:
-        T = _lookup(member, frame) @ T_local
-    return [[round(float(v), 9) for v in row] for row in T]
-
-
-def _lookup(member, frame):
-    """arm_link_0 in ``frame`` (4x4) or PRECONDITION."""
-    local = getattr(member.io, "local_frame", "arm_link_0")
-    try:
-        return np.asarray(member.io.lookup(frame, local, 2.0), float)
-    except Exception as e:
-        raise RatsError(ErrorCode.PRECONDITION, "%s: cannot transform %s into %s: %s" % (member.id, local, frame, e))
 
 
 def _stretch_effort(plan):
@@ -129,109 +98,6 @@ def rendezvous_shares(standoff, effort_a, effort_b, min_share=0.25):
     s_a = so * effort_b / (effort_a + effort_b)
     s_a = min(max(s_a, lo), so - lo)
     return s_a, so - s_a
-
-
-class ArmBase(Action):
-    id = "arm_base"
-    description = "pose of this arm's base (arm_link_0) in a frame (default map), whether it holds something, whether it drives"
-    schema = {"type": "object", "additionalProperties": False,
-              "properties": {"frame": {"type": "string", "default": "map"}}}
-
-    def cost(self, ctx):
-        return 0.05
-
-    def execute(self, ctx):
-        m = self.member
-        frame = ctx.params.get("frame", "map")
-        T = _lookup(m, frame)
-        q = m.current_q()
-        return {"pose": [[round(float(v), 6) for v in row] for row in T], "frame": frame,
-                "holding": bool(m.holding), "mobile": "move_base" in m.actions,
-                "q": None if q is None else _qlist(q)}
-
-
-class HandoverPrepare(ArmAction):
-    id = "handover_prepare"
-    description = ("to the handover pose's stand-off (m back along its approach axis; the linear stretch is "
-                   "planned first), optionally opening the gripper first")
-    schema = {"type": "object", "required": ["pose"], "additionalProperties": False,
-              "properties": {"pose": POSE_SCHEMA, "frame": {"type": "string", "default": "map"},
-                             "standoff": {"type": "number", "minimum": 0.0, "maximum": 0.2},
-                             "step": {"type": "number", "minimum": 0.001, "maximum": 0.05},
-                             "open": {"type": "boolean", "default": False},
-                             "dry_run": {"type": "boolean", "default": False}}}
-
-    def plan(self, ctx, q_now):
-        """(q at the stand-off, the stand-off pose (local), q at the pose); read-only."""
-        p, _, poses = plan_to_pose(self.member, self.id, ctx, "map", q_now,
-                                   standoff=float(ctx.params.get("standoff", HANDOVER_DEFAULTS["standoff"])),
-                                   step=float(ctx.params.get("step", HANDOVER_DEFAULTS["step"])),
-                                   symmetric_gripper=True)
-        return p.q[0], poses[0], p.q[-1]
-
-    def target(self, ctx, q_now):
-        return self.plan(ctx, q_now)[0]
-
-    def execute(self, ctx):
-        m = self.member
-        frame = ctx.params.get("frame", "map")
-        if ctx.params.get("dry_run"):    # the plan only: the pose the arm would take at the handover pose
-            q, pre, q_end = self.plan(ctx, m.require_q())
-            return {"q": _qlist(q_end), "q_standoff": _qlist(q), "pose": _map_pose(m, rats_ik.fk(q_end), frame),
-                    "target": _map_pose(m, pre, frame), "dry_run": True}
-        if ctx.params.get("open"):
-            m.run_local("gripper_open", {}, ctx)
-        with m.arm_locked(ctx):
-            q_now = m.require_q()
-            q, pre, _ = self.plan(ctx, q_now)
-            res = m.move_arm(q, ctx, what="handover stand-off")
-            out = self.result(res)
-            out.update({"pose": _map_pose(m, rats_ik.fk(res.q), frame), "target": _map_pose(m, pre, frame)})
-            return out
-
-
-class _Linear(Approach):
-    sign = 1.0
-    schema = {"type": "object", "additionalProperties": False,
-              "properties": {"distance": {"type": "number", "minimum": 0.0, "maximum": 0.2},
-                             "step": {"type": "number", "minimum": 0.001, "maximum": 0.05},
-                             "frame": {"type": "string", "default": "map"}}}
-
-    def waypoints(self, ctx, q_now):
-        p = dict(ctx.params)
-        p["distance"] = self.sign * float(p.get("distance", HANDOVER_DEFAULTS["standoff"]))
-        p.pop("frame", None)
-        return super().waypoints(ctx.child(params=p), q_now)
-
-    def execute(self, ctx):
-        out = super().execute(ctx)
-        frame = ctx.params.get("frame", "map")
-        m = self.member
-        out["pose"] = _map_pose(m, rats_ik.pose(*out["pose"]), frame)
-        out["target"] = _map_pose(m, rats_ik.pose(*out["target"]), frame)
-        return out
-
-
-class HandoverApproach(_Linear):
-    id = "handover_approach"
-    description = "linear approach along the gripper z axis (default the 0.04 m stand-off, 5 mm steps)"
-    sign = 1.0
-
-
-class HandoverRetreat(_Linear):
-    id = "handover_retreat"
-    description = "linear retreat against the gripper z axis (default 0.04 m, 5 mm steps)"
-    sign = -1.0
-
-
-ACTION_CLASSES = (ArmBase, HandoverPrepare, HandoverApproach, HandoverRetreat)
-
-
-def add_handover_actions(member):
-    """Append the handover actions to an ArmMember (its node calls this)."""
-    for cls in ACTION_CLASSES:
-        member.add_action(cls(member))
-    return member
 
 
 # ---- the core step -----------------------------------------------------------------------------
@@ -265,7 +131,7 @@ class YoubotHandover:
 
     def __init__(self, config=None, log=None, clock=time.monotonic):
         self.config = config or (lambda: {})
-        self.log = log or _rosconsole
+        self.log = log or _no_log
         self.clock = clock
 
     # -- helpers ---------------------------------------------------------------------------------
@@ -436,102 +302,10 @@ class YoubotHandover:
                             {"j": e.rounds, "rounds": e.log})
 
     def _run(self, variant, call, giver, receiver, T, cfg, msgs, parts, delta, shift, notes=None):
-        """The variant's sequence; returns (iota m, the receiver's grasp offset m). On a failure:
-        both arms to a safe state (the giver keeps the object unless the receiver holds it), then
-        the RatsError. The giver goes to its negotiated pose; the receiver's follows from the
-        giver's planned (take, rendezvous) or reached (give) pose and its grasp offset ``delta``:
-        opposed, ``shift`` along the giver's x towards the object's centre, ``insertion`` deeper."""
-        so, step = float(cfg["standoff"]), float(cfg["step"])
-        state = {"giver_open": False, "receiver_holds": False}
-        lin = {"distance": so, "step": step, "frame": "map"}
-        sign = 1.0 if delta >= 0 else -1.0
-
-        def prep(agent, standoff, open_=False, dry_run=False):
-            return call(agent, "handover_prepare", {"pose": T[agent].tolist(), "frame": "map", "standoff": standoff,
-                                                    "step": step, "open": open_, "dry_run": dry_run})
-
-        def receiver_pose(g_pose):
-            """Where the giver's (planned or reached) pose puts the receiver's grasp."""
-            r = N.opposed(_as_matrix(g_pose), sign * shift)
-            r[:3, 3] += float(cfg["insertion"]) * r[:3, 2]
-            return r
-
-        def offset_after(g_pose, r_pose):
-            """The receiver's grasp offset: its tool point to the object's centre along its x."""
-            g, r = _as_matrix(g_pose), _as_matrix(r_pose)
-            centre = g[:3, 3] + delta * g[:3, 0]
-            return float(np.dot(centre - r[:3, 3], r[:3, 0]))
-
-        def close_receiver():
-            r = call(receiver, "gripper_close")
-            if not r.get("holding"):
-                raise RatsError(ErrorCode.HANDOVER_FAILED, "handover: the receiver %s closed on nothing (width %s m); "
-                                "the giver %s keeps the object" % (receiver, r.get("width"), giver))
-            state["receiver_holds"] = True
-            return r
-
-        def open_giver():
-            assert state["receiver_holds"], "the giver never opens before the receiver holds"
-            call(giver, "gripper_open")
-            state["giver_open"] = True
-
-        try:
-            if variant == "give":
-                A, B = giver, receiver
-                ra = self._timed(parts, "move_A", prep, A, 0.0)
-                msgs.send(A, B, "ack: in position")
-                T[B] = receiver_pose(ra["pose"])
-                self._timed(parts, "move_B", prep, B, so, True)
-                rb = self._timed(parts, "near_B", call, B, "handover_approach", lin)
-                self._timed(parts, "close_B", close_receiver)
-                msgs.send(B, A, "ack: holding")
-                self._timed(parts, "open_A", open_giver)
-                msgs.send(A, B, "ack: released")
-                self._timed(parts, "near_B_retreat", call, B, "handover_retreat", lin)
-                msgs.send(B, A, "release: clear")
-                g_pose, r_pose = ra["pose"], rb["pose"]
-            else:
-                A, B = receiver, giver
-                plan_b = prep(B, so, dry_run=True)
-                T[A] = receiver_pose(plan_b["pose"])
-                if variant == "take":
-                    ra = self._timed(parts, "move_A", prep, A, 0.0, True)
-                    msgs.send(A, B, "request: ready for the object")
-                    self._timed(parts, "move_B", prep, B, so)
-                    rb = self._timed(parts, "near_B", call, B, "handover_approach", lin)
-                    msgs.send(B, A, "ack: in position")
-                else:   # rendezvous: both at once, the last stretch linear
-                    share = rendezvous_shares(so, _stretch_effort(prep(A, so, dry_run=True)), _stretch_effort(plan_b),
-                                              float(cfg["rendezvous_min_share"]))
-                    if notes is not None:
-                        notes["approach_shares"] = {A: round(share[0], 4), B: round(share[1], 4)}
-
-                    def side(agent, open_, key, s):
-                        self._timed(parts, "move_" + key, prep, agent, s, open_)
-                        return self._timed(parts, "near_" + key, call, agent, "handover_approach", dict(lin, distance=s))
-                    ra, rb = self._parallel(lambda: side(A, True, "A", share[0]), lambda: side(B, False, "B", share[1]))
-                    msgs.send(A, B, "ack: in position")
-                    msgs.send(B, A, "ack: in position")
-                self._timed(parts, "close_A", close_receiver)
-                msgs.send(A, B, "ack: holding")
-                self._timed(parts, "open_B", open_giver)
-                msgs.send(B, A, "ack: released")
-                self._timed(parts, "near_A_retreat", call, A, "handover_retreat", lin)
-                msgs.send(A, B, "release: clear")
-                g_pose, r_pose = rb["pose"], ra["pose"]
-            iota = self._iota(receiver_pose(g_pose), r_pose)
-            self._timed(parts, "candle", self._parallel, lambda: call(giver, "candle"), lambda: call(receiver, "candle"))
-            return iota, offset_after(g_pose, r_pose)
-        except RatsError as e:
-            if e.code in (ErrorCode.MEMBER_LOST, ErrorCode.ABORTED_BY_CORE):
-                raise                   # the core puts every member into its safe state
-            self._recover(call, giver, receiver, state, lin)
-            if e.code == ErrorCode.HANDOVER_FAILED:
-                raise
-            blocked = (e.params or {}).get("reason") == "stalled"     # rats_youbot.arm.STALLED
-            raise RatsError(ErrorCode.HANDOVER_FAILED, "handover %s %s -> %s failed: %s%s" % (
-                variant, giver, receiver, e.message, BLOCKED_HINT if blocked else ""),
-                {"cause_code": int(e.code), "blocked": blocked})
+        """The variant's sequence (:class:`_Transfer`); returns (iota m, the receiver's grasp offset
+        m). On a failure: both arms to a safe state (the giver keeps the object unless the receiver
+        holds it), then the RatsError."""
+        return _Transfer(self, call, giver, receiver, T, cfg, msgs, parts, delta, shift, notes).run(variant)
 
     @staticmethod
     def _iota(expected, reached):
@@ -558,33 +332,139 @@ class YoubotHandover:
                 self.log("error", "handover recovery: %s candle failed: %s" % (agent, e.message))
 
 
-def _rosconsole(level, msg):
-    try:
-        import rospy
-        {"info": rospy.loginfo, "warn": rospy.logwarn, "error": rospy.logerr}.get(level, rospy.loginfo)(msg)
-    except Exception:   # no ROS (unit tests)
-        pass
+class _Transfer:
+    """One handover's transfer after the negotiation: the variant's member calls and coordination
+    messages, and what a recovery needs to know. The giver goes to its negotiated pose ``T[giver]``;
+    the receiver's follows from the giver's planned (take, rendezvous) or reached (give) pose and
+    the giver's grasp offset ``delta``: opposed, ``shift`` along the giver's x towards the object's
+    centre, ``insertion`` deeper. Each variant returns (the giver's reached pose, the receiver's)."""
+
+    def __init__(self, step, call, giver, receiver, T, cfg, msgs, parts, delta, shift, notes):
+        self.step, self.call, self.giver, self.receiver, self.T = step, call, giver, receiver, T
+        self.cfg, self.msgs, self.parts, self.delta, self.shift, self.notes = cfg, msgs, parts, delta, shift, notes
+        self.so, self.stride = float(cfg["standoff"]), float(cfg["step"])
+        self.lin = {"distance": self.so, "step": self.stride, "frame": "map"}
+        self.state = {"giver_open": False, "receiver_holds": False}
+
+    def run(self, variant):
+        g, r = self.giver, self.receiver
+        try:
+            g_pose, r_pose = {"give": self.give, "take": self.take, "rendezvous": self.rendezvous}[variant]()
+            iota = self.step._iota(self.receiver_pose(g_pose), r_pose)
+            self.timed("candle", self.step._parallel, lambda: self.call(g, "candle"), lambda: self.call(r, "candle"))
+            return iota, self.offset_after(g_pose, r_pose)
+        except RatsError as e:
+            if e.code in (ErrorCode.MEMBER_LOST, ErrorCode.ABORTED_BY_CORE):
+                raise                   # the core puts every member into its safe state
+            self.step._recover(self.call, g, r, self.state, self.lin)
+            if e.code == ErrorCode.HANDOVER_FAILED:
+                raise
+            blocked = (e.params or {}).get("reason") == "stalled"     # rats_youbot.arm.STALLED
+            raise RatsError(ErrorCode.HANDOVER_FAILED, "handover %s %s -> %s failed: %s%s" % (
+                variant, g, r, e.message, BLOCKED_HINT if blocked else ""),
+                {"cause_code": int(e.code), "blocked": blocked})
+
+    # -- the parts of every variant ----------------------------------------------------------------
+    def timed(self, name, fn, *a):
+        return self.step._timed(self.parts, name, fn, *a)
+
+    def prep(self, agent, standoff, open_=False, dry_run=False):
+        return self.call(agent, "handover_prepare", {"pose": self.T[agent].tolist(), "frame": "map",
+                                                     "standoff": standoff, "step": self.stride, "open": open_,
+                                                     "dry_run": dry_run})
+
+    def receiver_pose(self, g_pose):
+        """Where the giver's (planned or reached) pose puts the receiver's grasp."""
+        r = N.opposed(_as_matrix(g_pose), (1.0 if self.delta >= 0 else -1.0) * self.shift)
+        r[:3, 3] += float(self.cfg["insertion"]) * r[:3, 2]
+        return r
+
+    def offset_after(self, g_pose, r_pose):
+        """The receiver's grasp offset: its tool point to the object's centre along its x."""
+        g, r = _as_matrix(g_pose), _as_matrix(r_pose)
+        centre = g[:3, 3] + self.delta * g[:3, 0]
+        return float(np.dot(centre - r[:3, 3], r[:3, 0]))
+
+    def close_receiver(self):
+        r = self.call(self.receiver, "gripper_close")
+        if not r.get("holding"):
+            raise RatsError(ErrorCode.HANDOVER_FAILED, "handover: the receiver %s closed on nothing (width %s m); "
+                            "the giver %s keeps the object" % (self.receiver, r.get("width"), self.giver))
+        self.state["receiver_holds"] = True
+        return r
+
+    def open_giver(self):
+        assert self.state["receiver_holds"], "the giver never opens before the receiver holds"
+        self.call(self.giver, "gripper_open")
+        self.state["giver_open"] = True
+
+    # -- the variants ----------------------------------------------------------------------------
+    def give(self):
+        """A = the giver to the pose, B = the receiver approaches, closes, and retreats once A opened."""
+        A, B, send = self.giver, self.receiver, self.msgs.send
+        ra = self.timed("move_A", self.prep, A, 0.0)
+        send(A, B, "ack: in position")
+        self.T[B] = self.receiver_pose(ra["pose"])
+        self.timed("move_B", self.prep, B, self.so, True)
+        rb = self.timed("near_B", self.call, B, "handover_approach", self.lin)
+        self.release("B", "A")
+        return ra["pose"], rb["pose"]
+
+    def take(self):
+        """A = the receiver opened to the pose, B = the giver brings the object."""
+        A, B, send = self.receiver, self.giver, self.msgs.send
+        self.plan_receiver()
+        ra = self.timed("move_A", self.prep, A, 0.0, True)
+        send(A, B, "request: ready for the object")
+        self.timed("move_B", self.prep, B, self.so)
+        rb = self.timed("near_B", self.call, B, "handover_approach", self.lin)
+        send(B, A, "ack: in position")
+        self.release("A", "B")
+        return rb["pose"], ra["pose"]
+
+    def rendezvous(self):
+        """A = the receiver (opened) and B = the giver at once, each approaching its share."""
+        A, B, send = self.receiver, self.giver, self.msgs.send
+        plan_b = self.plan_receiver()
+        share = rendezvous_shares(self.so, _stretch_effort(self.prep(A, self.so, dry_run=True)),
+                                  _stretch_effort(plan_b), float(self.cfg["rendezvous_min_share"]))
+        if self.notes is not None:
+            self.notes["approach_shares"] = {A: round(share[0], 4), B: round(share[1], 4)}
+
+        def side(agent, open_, key, s):
+            self.timed("move_" + key, self.prep, agent, s, open_)
+            return self.timed("near_" + key, self.call, agent, "handover_approach", dict(self.lin, distance=s))
+        ra, rb = self.step._parallel(lambda: side(A, True, "A", share[0]), lambda: side(B, False, "B", share[1]))
+        send(A, B, "ack: in position")
+        send(B, A, "ack: in position")
+        self.release("A", "B")
+        return rb["pose"], ra["pose"]
+
+    def plan_receiver(self):
+        """take, rendezvous: the receiver's pose from the giver's planned one (a dry run); the plan."""
+        plan_b = self.prep(self.giver, self.so, dry_run=True)
+        self.T[self.receiver] = self.receiver_pose(plan_b["pose"])
+        return plan_b
+
+    def release(self, r_key, g_key):
+        """Every variant's end once both are in position: the receiver (``r_key``: A or B) closes,
+        the giver opens once it holds, the receiver retreats - with the messages between."""
+        r, g, send = self.receiver, self.giver, self.msgs.send
+        self.timed("close_" + r_key, self.close_receiver)
+        send(r, g, "ack: holding")
+        self.timed("open_" + g_key, self.open_giver)
+        send(g, r, "ack: released")
+        self.timed("near_%s_retreat" % r_key, self.call, r, "handover_retreat", self.lin)
+        send(r, g, "release: clear")
 
 
-def _ros_config():
-    """The core's private params (read at each handover, so `rosparam set` takes effect)."""
-    try:
-        import rospy
-        if not rospy.core.is_initialized():
-            return {}
-        out = {}
-        for key, name in (("negotiation", "~negotiation"), ("tau", "~handover_tau"), ("insertion", "~handover_insertion"),
-                          ("standoff", "~handover_standoff"), ("min_distance", "~handover_min_distance"),
-                          ("reach_margin", "~handover_reach_margin")):
-            if rospy.has_param(name):
-                out[key] = rospy.get_param(name)
-        return out
-    except Exception:
-        return {}
+def _no_log(level, msg):
+    """The step's log without ROS (unit tests); the core's is rosconsole (rats_youbot.handover_core)."""
 
 
-def register():
-    """Make the youBot handover the core's ``handover`` step (rats_youbot.handover_core calls it)."""
-    step = YoubotHandover(config=_ros_config)
+def register(config=None, log=None):
+    """Make the youBot handover the core's ``handover`` step (rats_youbot.handover_core calls it
+    with the core's ~params and rosconsole); ``config``, ``log``: :class:`YoubotHandover`'s."""
+    step = YoubotHandover(config=config, log=log)
     set_handover(step, required_actions=REQUIRED_ACTIONS)
     return step

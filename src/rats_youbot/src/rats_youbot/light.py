@@ -25,7 +25,7 @@ does not advance for ``clock_stall`` wall seconds (a dead simulator) — TIMEOUT
     light.warn("rose", "arm", cancel)        # blocks, then {"state", "waited", "blinked"}
 
 :class:`SignalLightMember` offers it as the RATS member ``signal_light`` (actions ``warn`` and
-``state``); its ROS I/O is :class:`rats_youbot.ros_io.RosLightIO`.
+``state``); its ROS I/O is :class:`rats_youbot.ros_io.light.RosLightIO`.
 """
 import math
 import threading
@@ -286,28 +286,27 @@ class State(Action):
 
 class SignalLightMember(Member):
     """The RATS member ``signal_light``. ``io``: ``clock``, ``publish(state)``,
-    ``start(light)`` (feed readings into ``light.sample``, tick it); with ``ros=True``
-    :meth:`on_start` builds :class:`rats_youbot.ros_io.RosLightIO` from the ~params."""
+    ``start(light)`` (feed readings into ``light.sample``, tick it); ``start``: called with the
+    member by :meth:`on_start` (after the node's init_node) to read its ~params and :meth:`attach`
+    its ROS I/O (:func:`rats_youbot.ros_io.light.start_light`); None: ``io`` is used at once."""
 
-    def __init__(self, member_id="signal_light", io=None, ros=False, config=None):
+    def __init__(self, member_id="signal_light", io=None, start=None, config=None):
         super().__init__(member_id, actions=[Warn(self), State(self)])
         self.io = io
-        self.ros = ros
+        self.start = start
         self.config = dict(config or {})
         self.light = None
-        if io is not None and not ros:
+        if io is not None and start is None:
             self._start()
 
     def on_start(self):
-        if not self.ros:
-            return
-        import rospy
-        from rats_youbot.ros_io import RosLightIO, read_light_params
-        cfg, sources = read_light_params(rospy)
-        self.config.update(cfg)
-        self.io = RosLightIO(rospy, sources, period=self.config["period"])
+        if self.start is not None:
+            self.start(self)
+
+    def attach(self, io):
+        """Run the light on ``io`` (the ROS side's, once the node is up)."""
+        self.io = io
         self._start()
-        rospy.loginfo("%s: watching %s", self.id, ", ".join("%s (%s)" % (t, k) for t, k in sources))
 
     def _start(self):
         self.light = SignalLight(self.io.clock, self.io.publish, self.config, self.log)

@@ -33,6 +33,8 @@ import rats_ik
 from rats import Action, RatsError
 from rats_msgs.error_codes import ErrorCode
 
+from rats_youbot.handover import HANDOVER_DEFAULTS
+
 PICKUP_DEFAULTS = {
     "max_attempts": 10,            # measurements / grasps before PICKUP_FAILED
     "eye_id": "",                  # member with find_obj_near ("" = use the memory position)
@@ -142,7 +144,7 @@ class Pickup(_ArmTask):
         """Drive the base so that the object comes to pickup_spot; False when there is no base."""
         m = self.member
         c = m.pickup_config
-        if "move_base" not in m.actions and not getattr(m, "mobile", False):
+        if "move_base" not in m.actions and not m.mobile:
             return False
         d = np.array([centre[0] - c["pickup_spot"][0], centre[1] - c["pickup_spot"][1], 0.0])
         if np.hypot(d[0], d[1]) < c["min_correction"]:
@@ -156,9 +158,8 @@ class Pickup(_ArmTask):
         dm = R @ d
         loc = self.own(ctx, "loc")
         target = {"x": float(loc["x"] + dm[0]), "y": float(loc["y"] + dm[1])}
-        accept = (getattr(m, "drive_config", None) or {}).get("accept")
-        if accept is not None:      # the next attempt measures again: a correction ending near is driven
-            target["accept"] = float(accept)
+        if m.base_accept is not None:   # the next attempt measures again: a correction ending near is driven
+            target["accept"] = float(m.base_accept)
         ctx.feedback(0.0, "base correction by (%.3f, %.3f) m in map" % (dm[0], dm[1]))
         self.own(ctx, "move_base", target)
         return True
@@ -293,7 +294,6 @@ class Place(_ArmTask):
         m = self.member
         offset = ctx.memory.get("handover/grasp/%s" % m.id, 0.0)
         cfg = ctx.memory.get("handover/config", None)
-        from rats_youbot.handover import HANDOVER_DEFAULTS     # late: handover imports the member module
         insertion = (cfg or {}).get("insertion", HANDOVER_DEFAULTS["insertion"]) if isinstance(cfg, dict) \
             else HANDOVER_DEFAULTS["insertion"]
         offset = float(offset) if isinstance(offset, (int, float)) else 0.0

@@ -23,7 +23,7 @@ drive is announced first (``before_motion(ctx, "base")``, the signal light). Bot
 the estimate to the memory at ``robots/<id>/pose``.
 
 The base talks through an injected ``base_io`` (``send``, ``odom``, ``clock``) and a localizer
-(:func:`rats_youbot.localization.make_localizer`): :class:`rats_youbot.ros_io.RosBaseIO` on ROS,
+(:func:`rats_youbot.localization.make_localizer`): :class:`rats_youbot.ros_io.base.RosBaseIO` on ROS,
 :class:`rats_youbot.base_testing.FakeBase` in unit tests.
 """
 import math
@@ -35,7 +35,8 @@ from rats_msgs.error_codes import ErrorCode
 
 from rats_youbot import base as B
 from rats_youbot import drive_target as D
-from rats_youbot.member import ArmMember, EMPTY_SCHEMA
+from rats_youbot.arm_actions import EMPTY_SCHEMA
+from rats_youbot.member import ArmMember
 
 _BASE_CODES = {
     "SCHEMA": ErrorCode.SCHEMA,
@@ -207,12 +208,14 @@ class DriveToObject(Action):
 class RoseMember(ArmMember):
     """Rose: the arm actions of :class:`ArmMember` plus ``move_base`` and ``loc``.
 
-    ``base_io`` / ``localizer`` / ``lab_map`` are injected for tests; with ``ros=True``
-    :meth:`on_start` builds them from the ~params (:func:`rats_youbot.ros_io.read_base_params`)."""
+    ``base_io`` / ``localizer`` / ``lab_map`` are injected for tests; on ROS ``start``
+    (:func:`rats_youbot.ros_io.base.start_rose`) builds them from the ~params."""
 
-    def __init__(self, member_id="rose", io=None, ros=False, config=None, watcher=None, gripper=None,
+    mobile = True
+
+    def __init__(self, member_id="rose", io=None, start=None, config=None, watcher=None, gripper=None,
                  base_io=None, localizer=None, lab_map=None, base_config=None, closed_loop=None):
-        super().__init__(member_id, io=io, ros=ros, config=config, watcher=watcher, gripper=gripper)
+        super().__init__(member_id, io=io, start=start, config=config, watcher=watcher, gripper=gripper)
         self.base_io = base_io
         self.localizer = localizer
         self.lab_map = lab_map
@@ -224,21 +227,10 @@ class RoseMember(ArmMember):
         for cls in (MoveBase, Loc, DriveToObject):
             self.add_action(cls(self))
 
-    def on_start(self):
-        super().on_start()
-        if not self.ros:
-            return
-        import rospy
-        from rats_youbot.ros_io import RosBaseIO, read_base_params
-        from ros_helpers.params import load_params
-        self.drive_config.update({k[len("drive_"):]: v for k, v in load_params(
-            {"drive_" + k: self.drive_config[k] for k in DRIVE_PARAMS}, "~", rospy.get_param).items()})
-        p = read_base_params(rospy, self.robot)
-        self.base_config.update(p["base"])
-        self.lab_map, self.localizer = p["lab_map"], p["localizer"]
-        self.base_io = RosBaseIO(self.robot, self.localizer, **p["io"])
-        rospy.loginfo("%s: base of /%s, localization %s, map %s (%s)", self.id, self.robot, self.localizer.source,
-                      p["map_file"], ", ".join("%s=%s" % kv for kv in sorted(p["io"].items())))
+    @property
+    def base_accept(self):
+        """pickup's base correction takes a drive as driven as drive_to_object's legs do (``~drive_accept``)."""
+        return self.drive_config["accept"]
 
     def require_base(self):
         if self.base_io is None or self.localizer is None or self.lab_map is None:

@@ -109,7 +109,7 @@ class FakeArm:
 
 
 class FakeIO:
-    """The I/O interface ArmMember uses (the ROS one is rats_youbot.ros_io.RosArmIO)."""
+    """The I/O interface ArmMember uses (the ROS one is rats_youbot.ros_io.arm.RosArmIO)."""
 
     def __init__(self, arm):
         self.arm = arm

@@ -331,7 +331,7 @@ def test_a_second_handover_mirrors_the_off_centre_grasp_through_the_object_centr
 
 
 def test_poses_rounded_in_json_become_valid_pose_params_again():
-    from rats_youbot.member import to_pose_matrix
+    from rats_youbot.arm_actions import to_pose_matrix
     T = rats_ik.pose(2.0, 2.9, 0.53, 0.3, -0.7, 1.9)
     rounded = np.round(T, 6)
     back = H._as_matrix(rounded.tolist())
@@ -398,3 +398,13 @@ def test_rendezvous_splits_the_standoff_so_both_arrive_together():
     assert log["approach_shares"] == {"dummy": pytest.approx(so / 4), "rose": pytest.approx(3 * so / 4)}
     assert log["iota"] == pytest.approx(0.0, abs=1e-6)   # the two stretches still meet at the handover pose
     assert lab.holding == {"dummy": True, "rose": False}
+
+
+def test_the_readme_table_lists_every_handover_key():
+    """One table for the step's parameters: the core's ~handover/<key> and memory handover/config."""
+    import os
+    import re
+    readme = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "README.md")
+    with open(readme) as f:
+        rows = set(re.findall(r"^\| `(\w+)` \| ", f.read(), re.M))
+    assert set(H.HANDOVER_DEFAULTS) <= rows, sorted(set(H.HANDOVER_DEFAULTS) - rows)

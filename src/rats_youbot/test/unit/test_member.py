@@ -11,7 +11,8 @@ from rats.protocol import encode
 from rats_msgs.envelope import make_envelope
 from rats.testing import FakeContext, run_action
 from rats_msgs.error_codes import ErrorCode
-from rats_youbot.member import ACTION_CLASSES, ArmMember, to_pose_matrix
+from rats_youbot.arm_actions import ACTION_CLASSES, to_pose_matrix
+from rats_youbot.member import ArmMember
 from rats_youbot.testing import FakeArm, FakeClock
 
 Q_REACH = np.array([2.2, 1.2, -2.0, 2.6, 2.0])

@@ -1,7 +1,10 @@
-"""~params of the arm members (rats_youbot.ros_io.read_params) with a fake rospy (no master)."""
+"""~params of the arm members, Rose's base and the light (rats_youbot.ros_io) with a fake rospy (no master)."""
 from rats_youbot import arm as A
 from rats_youbot.member import MEMBER_DEFAULTS
-from rats_youbot.ros_io import TOPIC_DEFAULTS, _resolve, read_params
+from rats_youbot.ros_io.arm import TOPIC_DEFAULTS, read_params
+from rats_youbot.ros_io.base import read_base_params
+from rats_youbot.ros_io.clock import resolve
+from rats_youbot.ros_io.light import read_light_params
 
 
 class FakeRospy:
@@ -17,9 +20,9 @@ def test_defaults_are_the_driver_topics_in_the_member_namespace():
     assert robot == "rose"
     assert cfg == MEMBER_DEFAULTS and wcfg == A.WATCHER_DEFAULTS and gcfg == A.GRIPPER_DEFAULTS
     assert topics["local_frame"] == "rose/arm_link_0"
-    assert _resolve(robot, topics["arm_command_topic"]) == "/rose/arm_1/arm_controller/position_command"
-    assert _resolve(robot, topics["gripper_command_topic"]) == "/rose/arm_1/gripper_controller/position_command"
-    assert _resolve(robot, topics["joint_states_topic"]) == "/rose/arm_1/joint_states"
+    assert resolve(robot, topics["arm_command_topic"]) == "/rose/arm_1/arm_controller/position_command"
+    assert resolve(robot, topics["gripper_command_topic"]) == "/rose/arm_1/gripper_controller/position_command"
+    assert resolve(robot, topics["joint_states_topic"]) == "/rose/arm_1/joint_states"
     assert set(TOPIC_DEFAULTS) < set(topics)
 
 
@@ -28,6 +31,18 @@ def test_overrides():
         "~robot": "/youbot2", "~joint_states_topic": "/joint_states", "~tolerance": 0.02, "~max_resends": 3.0,
         "~settle_time": 0.5, "~gripper/timeout": 9, "~lock_timeout": 0}), "dummy", MEMBER_DEFAULTS)
     assert robot == "youbot2" and topics["local_frame"] == "youbot2/arm_link_0"
-    assert _resolve(robot, topics["joint_states_topic"]) == "/joint_states"      # absolute stays
+    assert resolve(robot, topics["joint_states_topic"]) == "/joint_states"      # absolute stays
     assert wcfg["tolerance"] == 0.02 and wcfg["max_resends"] == 3 and isinstance(wcfg["max_resends"], int)
     assert wcfg["settle_time"] == 0.5 and gcfg["timeout"] == 9.0 and cfg["lock_timeout"] == 0.0
+
+
+def test_base_params_derive_their_frames_from_the_robot():
+    p = read_base_params(FakeRospy({"~localization": "thesis", "~map_frame": "world"}), "rose")
+    assert p["io"]["odom_frame"] == "rose/odom" and p["io"]["base_frame"] == "rose/base_footprint"
+    assert p["io"]["map_frame"] == "world" and p["localizer"].source == "thesis"
+    assert p["map_file"].endswith("lab_map.yaml") and p["io"]["tf_rate"] == 20.0
+
+
+def test_light_topics_are_a_list_or_one_string():
+    cfg, sources = read_light_params(FakeRospy({"~joint_states_topics": "/a/js, /b/js", "~odom_topics": []}))
+    assert sources == [("/a/js", "joint_states"), ("/b/js", "joint_states")] and cfg["blink_time"] == 5.0

@@ -102,7 +102,7 @@ def test_pickup_in_reach_grasps_from_above_and_lifts():
 def test_out_of_reach_drives_the_correction_and_measures_again():
     lab = FakeRoseLab(obj=(0.95, 1.3, 0.0))                           # 0.5 m ahead of the arm
     m, arm = rose(lab)
-    m.drive_config = {"accept": 0.1}    # Rose's drive_to_object ~drive_accept: the next attempt measures again
+    m.base_accept = 0.1     # Rose's ~drive_accept (RoseMember.base_accept): the next attempt measures again
     res, ctx = run(m, "pickup", {"object": "objects/eraser"}, memory(), lab)
     assert res["attempts"] == 2 and lab.move_params["accept"] == pytest.approx(0.1)
     assert lab.calls[0] == "find_obj_near" and lab.calls[1][0] == "move_base" and lab.calls[2] == "find_obj_near"
