@@ -46,7 +46,7 @@
     <arg name="lost_after" value="$(arg lost_after)"/>
     <arg name="handover_module" value="rats_youbot.handover_core"/>
   </include>
-  <param if="$(arg core)" name="rats_core/negotiation" value="$(arg negotiation)"/>
+  <param if="$(arg core)" name="rats_core/handover/negotiation" value="$(arg negotiation)"/>
   <include if="$(arg hawk)" file="$(find rats_perception)/launch/perception.launch">
     <arg name="hawk" value="true"/>
     <arg name="eye" value="false"/>

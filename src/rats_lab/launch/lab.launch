@@ -42,12 +42,12 @@
   <arg name="memory_file" default="" doc="global memory file; '' = $ROS_HOME/rats/memory.json"/>
   <arg name="members" default="true" doc="start the RATS members (hawk, eye)"/>
   <arg name="negotiation" default="$(eval {'ours': 'ours', 'thesis': 'thesis'}[arg('pipeline')])"
-       doc="handover-point negotiation (rats_core ~negotiation): ours (step from the reach shortfall) | thesis (halve, back off 10 %)"/>
+       doc="handover-point negotiation (rats_core ~handover/negotiation): ours (step from the reach shortfall) | thesis (halve, back off 10 %)"/>
   <include if="$(arg core)" file="$(find rats)/launch/core.launch">
     <arg name="memory_file" value="$(arg memory_file)"/>
     <arg name="handover_module" value="rats_youbot.handover_core"/>
   </include>
-  <param if="$(arg core)" name="rats_core/negotiation" value="$(arg negotiation)"/>
+  <param if="$(arg core)" name="rats_core/handover/negotiation" value="$(arg negotiation)"/>
   <include if="$(arg members)" file="$(find rats_perception)/launch/perception.launch">
     <arg name="hawk_correction" value="$(arg hawk_correction)"/>
   </include>
