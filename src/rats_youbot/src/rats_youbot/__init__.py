@@ -13,6 +13,7 @@ Modules (ROS-free unless named the ROS side):
 * ``base_guard`` — BaseGuard: stop the base when Rose's member falls silent while it moves.
 * ``drive_target`` — where drive_to_object drives so that an object comes to the arm's pickup spot.
 * ``localization`` — Rose's localizers (fused EKF, thesis) from odometry and laser wall lines.
+* ``laser_calibration`` — Rose's laser noise from a still robot (rose_calibration.yaml).
 * ``light`` — SignalLight and SignalLightMember: the traffic light that announces every motion.
 * ``negotiation`` — the handover-point negotiation between the fixed and the mobile arm.
 * ``handover`` — the core's handover step (give, take, rendezvous) and HANDOVER_DEFAULTS.
