@@ -14,7 +14,7 @@ from rosgraph_msgs.msg import Log
 from std_srvs.srv import Empty
 
 from lab_sim.srv import InjectFault
-from lab_sim.testing import ARM_JOINTS, FINGERS, LabClient, Latest, SimClock
+from lab_sim.testing import ARM_JOINTS, FINGERS, LabClient, Latest, SimClock, call_empty
 from ros_helpers.processes import wait_until
 from youbot_lab_description.urdf import load_geometry
 

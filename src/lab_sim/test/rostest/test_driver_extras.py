@@ -12,7 +12,8 @@ from actionlib_msgs.msg import GoalStatus
 from control_msgs.msg import FollowJointTrajectoryAction, FollowJointTrajectoryGoal, FollowJointTrajectoryResult
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from lab_sim.testing import ARM_JOINTS, call_empty, connect_lab, wait_until
+from lab_sim.testing import ARM_JOINTS, call_empty, connect_lab
+from ros_helpers.processes import wait_until
 
 # youbot_ros_simple_trajectory's points (Locomotec's example): at (p + 1) / 2 s, velocities and
 # accelerations 0
