@@ -72,7 +72,7 @@ def in_frame(ref, pose):
 
 
 def matrix(tr):
-    from rats_perception.common import transform_matrix
+    from ros_helpers.transforms import transform_matrix
     t, q = tr.transform.translation, tr.transform.rotation
     return transform_matrix((t.x, t.y, t.z), (q.x, q.y, q.z, q.w))
 

@@ -1,7 +1,6 @@
 """Helpers for tests and benches that talk to a running lab_sim through its driver topics (a
 rospy node must be initialised). Every wait is bounded in wall time."""
 import threading
-import time
 
 import rospy
 from brics_actuator.msg import JointPositions, JointValue, JointVelocities

@@ -7,7 +7,6 @@ import time
 import numpy as np
 
 from rats import RatsError
-from ros_helpers.transforms import transform_matrix  # noqa: F401  (4x4 from xyz + quaternion; callers import it here)
 from rats_msgs.error_codes import ErrorCode
 
 import rats_perception as rp

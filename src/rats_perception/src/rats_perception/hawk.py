@@ -14,7 +14,6 @@ the node, fakes in tests).
 import os
 
 import numpy as np
-import yaml
 
 from ros_helpers import params
 

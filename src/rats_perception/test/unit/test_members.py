@@ -12,7 +12,8 @@ from rats.testing import FakeContext
 from rats_msgs.error_codes import ErrorCode
 
 from rats_perception import synthetic as sy
-from rats_perception.common import CloudSlot, transform_matrix, yaw_mod_pi
+from rats_perception.common import CloudSlot, yaw_mod_pi
+from ros_helpers.transforms import transform_matrix
 from rats_perception.eye import Eye, FindObjNear, check_view
 from rats_perception import hawk_correction as hc
 from rats_perception.calibration import CALIBRATION_SPOTS

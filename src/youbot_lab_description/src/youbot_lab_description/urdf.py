@@ -15,7 +15,6 @@ Robots:
 * ``dummy``: the arm alone, root ``dummy/arm_link_0`` (mounted on the table by the world).
 """
 import math
-import os
 import sys
 from xml.sax.saxutils import escape
 
