@@ -160,9 +160,10 @@ class Arm(unittest.TestCase):
         self.clock.sleep(0.5)
         held = c.joints()
         self.srv("dummy", "arm_1/switchOffMotors")
-        self.clock.sleep(1.5)
-        sag = max(abs(c.joints()[n] - held[n]) for n in ARM_JOINTS)
-        self.assertGreater(sag, 0.1)
+        # switch on once it has sagged, before a joint falls onto its stop: switchOnMotors with a
+        # joint on its limit fails as upstream's does (driver_extras.test)
+        sag = lambda: max(abs(c.joints()[n] - held[n]) for n in ARM_JOINTS)   # noqa: E731
+        self.assertTrue(wait_until(lambda: sag() > 0.1, 10.0, period=0.005), sag())
         self.srv("dummy", "arm_1/switchOnMotors")
         self.clock.sleep(0.3)
         q = c.joints()
