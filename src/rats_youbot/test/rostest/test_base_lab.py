@@ -98,7 +98,18 @@ class BaseLab(unittest.TestCase):
 
     # -- tests ---------------------------------------------------------------------------------
     def test_1_loc_at_start(self):
-        loc = self.client.call("rose", "loc", {}, timeout=10.0)
+        """Rose is put down by hand (lab_sim's placement error, issue 17): her first answer may be
+        the nominal start with its prior covariance; once the laser has fixed her (the covariance
+        below the prior's), she is within 2 cm of the truth - bounded by 20 s wall."""
+        first = self.client.call("rose", "loc", {}, timeout=10.0)
+        prior = first["covariance"][0][0]
+        box = {"loc": first}
+
+        def fixed():
+            box["loc"] = self.client.call("rose", "loc", {}, timeout=10.0)
+            return box["loc"]["covariance"][0][0] < prior or not self.noise
+        self.assertTrue(wait_until(fixed, 20.0, period=0.2), box["loc"])
+        loc = box["loc"]
         tx, ty, tyaw = self.truth()
         self.assertLessEqual(math.hypot(loc["x"] - tx, loc["y"] - ty), 0.02, loc)
         self.assertEqual(loc["source"], "fused")
