@@ -37,16 +37,20 @@
   <!-- robot_description straight from youbot_lab_description.urdf (same as `rosrun youbot_lab_description youbot_lab_urdf <robot>`):
        rosrun's package lookup cost 1.6 s of the launch's 4.7 s parse per description on a loaded
        machine, paid at every fresh lab of bench/system_test.py -->
+  <!-- publish_frequency 20 Hz (sim): the arm links' tf for RViz and the few lookups of a camera on
+       an arm at rest (Eye) or at a cloud's stamp (interpolated); every rospy tf listener of the lab
+       (the members, the driver) deserialises each /tf message, 3-5 % of a core at 100-300 a wall
+       second. The arm watchers read joint_states (50 Hz), not tf. -->
   <group ns="dummy">
     <param name="robot_description" command="python3 -m youbot_lab_description.urdf dummy"/>
     <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
-      <param name="publish_frequency" value="50.0"/>
+      <param name="publish_frequency" value="20.0"/>
     </node>
   </group>
   <group ns="rose">
     <param name="robot_description" command="python3 -m youbot_lab_description.urdf rose"/>
     <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
-      <param name="publish_frequency" value="50.0"/>
+      <param name="publish_frequency" value="20.0"/>
     </node>
   </group>
 

@@ -22,8 +22,9 @@ config/lab_sim.yaml, units there):
   ~map_frame, ~odom_frame, ~base_frame   frame names ("" = lab.yaml's frames: map, rose/odom,
                      rose/base_footprint)
   ~joint_state_rate  Hz of joint_states, odom, base/joint_states, ground truth (50)
-  ~clock_rate        Hz of /clock in sim time, at most 250 (100: every node with use_sim_time
-                     receives each tick, so a lab of ten nodes at 3x real time gets 3000/s)
+  ~clock_rate        Hz of /clock in sim time, at most 250 (50: every node with use_sim_time
+                     receives each tick, so a lab of ten nodes at 3x real time gets 1500/s; an
+                     idle rospy node pays ~1.3 % of a core per 100 ticks a wall second)
   ~log_throttle      s (wall) between two rosout lines about the same refusal (< 0 = lab.yaml's
                      driver.log_throttle, 5)
 """
