@@ -18,4 +18,5 @@ odom_frame: ""                # (frame) "" = lab.yaml's (rose/odom)
 base_frame: ""                # (frame) "" = lab.yaml's (rose/base_footprint)
 joint_state_rate: 50.0        # Hz (sim time) of joint_states, odom, base/joint_states and ground truth
 clock_rate: 50.0              # Hz (sim time) of /clock, at most 250: every use_sim_time node gets each tick (~1.3 % CPU per 100 wall Hz for an idle rospy node); 20 ms is below the RATS loops' polls (10-50 ms wall = 20-150 ms sim at 2-3x)
+publish_queued: false         # (bool) true: rospy's queued publishers (a thread per subscriber, a slow reader drops messages) for /clock, the joint states, odom, /tf and ground truth; false: written in the physics loop (~3x cheaper a message under load: no thread hand-over per message per subscriber; a reader that stops reading for longer than its socket buffer holds, some seconds of sim time, pauses the simulation instead of losing messages)
 log_throttle: -1.0            # s (wall) between two log lines about the same refused command (< 0: lab.yaml's driver.log_throttle, 5)

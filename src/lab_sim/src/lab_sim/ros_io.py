@@ -25,12 +25,15 @@ config/lab_sim.yaml, units there):
   ~clock_rate        Hz of /clock in sim time, at most 250 (50: every node with use_sim_time
                      receives each tick, so a lab of ten nodes at 3x real time gets 1500/s; an
                      idle rospy node pays ~1.3 % of a core per 100 ticks a wall second)
+  ~publish_queued    bool: rospy's queued publishers for the state topics instead of writing them
+                     in the physics loop (false; see config/lab_sim.yaml)
   ~log_throttle      s (wall) between two rosout lines about the same refusal (< 0 = lab.yaml's
                      driver.log_throttle, 5)
 """
 import logging
 import math
 import time
+import warnings
 
 import actionlib
 import numpy as np
@@ -44,6 +47,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
+from tf2_msgs.msg import TFMessage
 
 from ros_helpers.ros_io import load_params
 from ros_helpers.transforms import matrix_to_quat
@@ -54,6 +58,21 @@ from lab_sim.sensors.camera import init_renderer
 from lab_sim.sensors.ros_io import make_sensors
 from lab_sim.srv import InjectFault, InjectFaultResponse, PlaceObject, PlaceObjectResponse, Reset, ResetResponse
 from lab_sim.world import ROBOTS, World
+
+def _state_publisher(queued):
+    """make(topic, type): a Publisher queued as rospy's are (queue_size 10: a thread per subscriber
+    connection, a slow reader loses messages) or, with ``queued`` false, one that writes each
+    message in the caller's thread (no hand-over per message and subscriber: ~3x less time a
+    message when the machine is loaded; a reader that stops reading pauses the caller once its
+    socket buffer is full)."""
+    def make(topic, msg_type):
+        if queued:
+            return rospy.Publisher(topic, msg_type, queue_size=10)
+        with warnings.catch_warnings():   # rospy warns on queue_size=None, which is the choice here
+            warnings.simplefilter("ignore", SyntaxWarning)
+            return rospy.Publisher(topic, msg_type, queue_size=None)
+    return make
+
 
 _LOG = {"debug": rospy.logdebug, "info": rospy.loginfo, "warn": rospy.logwarn, "error": rospy.logerr}
 
@@ -101,16 +120,17 @@ class RosBridge:
                              lamp=Lamp(self.world.client, cfg.get("lamp")))
         b = self.bridge
 
-        # queued (not synchronous) so that a slow /clock subscriber cannot stall the physics
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=5)
+        # the state topics (50 Hz sim each, /clock to every node): written in this loop, or queued
+        # (rospy hands every message to a thread per subscriber; ~publish_queued)
+        state_pub = _state_publisher(params["publish_queued"])
+        self.clock_pub = state_pub("/clock", Clock)
         self.pubs = {}
         for r in ROBOTS:
             ns = "/" + r + "/"
             self.pubs[r] = {
-                "js": [rospy.Publisher(ns + "arm_1/joint_states", JointState, queue_size=10),
-                       rospy.Publisher(ns + "joint_states", JointState, queue_size=10)],
+                "js": [state_pub(ns + "arm_1/joint_states", JointState), state_pub(ns + "joint_states", JointState)],
                 "rejected": rospy.Publisher(ns + "lab_sim/rejected", String, queue_size=10),
-                "gt": rospy.Publisher("/lab_sim/ground_truth/" + r, PoseStamped, queue_size=10),
+                "gt": state_pub("/lab_sim/ground_truth/" + r, PoseStamped),
             }
             rospy.Subscriber(ns + "arm_1/arm_controller/position_command", JointPositions,
                              lambda m, rr: b.arm_positions(rr, m), callback_args=r, queue_size=10)
@@ -121,14 +141,14 @@ class RosBridge:
             for name, fn in b.empty_services(r):
                 rospy.Service(ns + name, Empty, self._empty_handler(r, name, fn))
         self._trajectory_servers()
-        self.pubs["rose"]["odom"] = rospy.Publisher("/rose/odom", Odometry, queue_size=10)
-        self.pubs["rose"]["base_js"] = rospy.Publisher("/rose/base/joint_states", JointState, queue_size=10)
+        self.pubs["rose"]["odom"] = state_pub("/rose/odom", Odometry)
+        self.pubs["rose"]["base_js"] = state_pub("/rose/base/joint_states", JointState)
         self.pubs["rose"]["contact"] = rospy.Publisher("/rose/lab_sim/contact", String, queue_size=10)
-        self.gt_object = rospy.Publisher("/lab_sim/ground_truth/object", PoseStamped, queue_size=10)
+        self.gt_object = state_pub("/lab_sim/ground_truth/object", PoseStamped)
         rospy.Subscriber("/rose/cmd_vel", Twist, lambda m: b.cmd_vel(m.linear.x, m.linear.y, m.angular.z),
                          queue_size=10)
         rospy.Subscriber("/signal_light/state", String, lambda m: b.lamp.set_state(m.data), queue_size=5)
-        self.tf = tf2_ros.TransformBroadcaster()
+        self.tf_pub = state_pub("/tf", TFMessage)   # what tf2_ros.TransformBroadcaster sends, unqueued if asked
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
         self._publish_static_tf()
         self.sensors = self._make_sensors()
@@ -280,7 +300,7 @@ class RosBridge:
         t = np.eye(4)
         t[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
         t[:2, 3] = (x, y)
-        self.tf.sendTransform(self._tf_msg(self.odom_frame, self.base_frame, t, stamp))
+        self.tf_pub.publish(TFMessage([self._tf_msg(self.odom_frame, self.base_frame, t, stamp)]))
         bj = JointState()
         bj.header.stamp = stamp
         bj.name, bj.position, bj.velocity = b.wheel_states()
