@@ -98,22 +98,27 @@ def scan(client, T_map_laser, cfg, rng=None, noise_cfg=None, ignore_bodies=()):
         tos = origin + dirs[todo] * rmax
         hits = p.rayTestBatch(froms.tolist(), tos.tolist(), numThreads=1,
                               physicsClientId=client)
+        body = np.fromiter((h[0] for h in hits), np.int64, len(hits))
+        link = np.fromiter((h[1] for h in hits), np.int64, len(hits))
+        frac = np.fromiter((h[2] for h in hits), np.float64, len(hits))
+        d = start_d[todo] + frac * (rmax - start_d[todo])
+        ignored = np.array([b in ignore_body or (b, l) in ignore_link for b, l in zip(body.tolist(), link.tolist())],
+                           dtype=bool) if (ignore_body or ignore_link) else np.zeros(len(hits), dtype=bool)
+        hit = (body >= 0) & ~ignored
+        if hit.any():
+            k = todo[hit]
+            normals = np.array([hits[i][4] for i in np.flatnonzero(hit)], dtype=np.float64)
+            ranges[k] = d[hit]
+            cos_inc[k] = np.abs(np.einsum("ij,ij->i", dirs[k], normals))
         again = []
-        for k, hit in zip(todo, hits):
-            body, link, frac = hit[0], hit[1], hit[2]
-            if body < 0:
-                continue
-            d = start_d[k] + frac * (rmax - start_d[k])
-            if body in ignore_body or (body, link) in ignore_link:
-                # continue behind the ignored link: from where the ray leaves its AABB (a
-                # ray starting just inside a shape reports it again at fraction 0)
-                nxt = max(d, _aabb_exit(client, body, link, origin, dirs[k], aabbs)) + 1e-3
-                if nxt < rmax:
-                    start_d[k] = nxt
-                    again.append(k)
-                continue
-            ranges[k] = d
-            cos_inc[k] = abs(float(np.dot(dirs[k], hit[4])))
+        for i in np.flatnonzero((body >= 0) & ignored):
+            # continue behind the ignored link: from where the ray leaves its AABB (a ray
+            # starting just inside a shape reports it again at fraction 0)
+            k = todo[i]
+            nxt = max(d[i], _aabb_exit(client, int(body[i]), int(link[i]), origin, dirs[k], aabbs)) + 1e-3
+            if nxt < rmax:
+                start_d[k] = nxt
+                again.append(k)
         todo = np.asarray(again, dtype=np.int64)
     if noise_cfg is not None and rng is not None:
         valid = np.isfinite(ranges)
