@@ -20,6 +20,17 @@ VARIANTS = ("give", "take", "rendezvous")
 # the object in Rose's base frame where the tidy-up's drive brings her: the arm mount ahead of the
 # base centre (youbot_lab_description.urdf.ARM_MOUNT_X 0.143 m) + rats_youbot pickup's pickup_spot (0.25, 0) m
 STANDOFF = (0.393, 0.0)
+# the side of every run's y travel in Rose's base frame: -1 = her right (base -y; map +y with yaw pi:
+# away from the north (window) wall, into the room). One side for all runs, as in the thesis: its
+# 24 runs start from one defined start pose (7, "Rose befindet sich in einer definierten
+# Startposition") and table 4's eta_y has one sign in all 24 (o_y < l_y, 7.3: "die o entlang der
+# Y-Achse immer kleiner ... als l"), which lab_sim's y slip (direction-symmetric: true y exceeds
+# the command) gives only with every y move to the same side; with map +y it is the side
+# bench/fidelity.py's class_move calibrated lab_sim on (away from the start pose's walls), and the
+# side on which the thesis' odometry check picks the wall, not the window row (6.5; 7.3 run 9 is
+# its one wrong pick, a Y-short run). Drawing the side at random (before) sent half the Y runs
+# towards the window wall, where odometry's short y count lies nearer the window row.
+Y_SIDE = -1.0
 
 
 def class_counts(runs, classes=CLASSES):
@@ -99,15 +110,15 @@ class LabGeometry:
 def place_run(cls, rng, geo, standoff=STANDOFF, tries=2000):
     """One run of class ``cls``: (travel (dx, dy) in Rose's base frame, start (x, y, yaw), object
     (x, y, yaw)). The magnitudes are fidelity.class_move's (short 0.2-0.45 m, long 0.6-1.0 m); x is
-    forward (the object lies ahead of Rose: pickup_spot), y to either side. Rose's start is where that
+    forward (the object lies ahead of Rose: pickup_spot), y to one side, :data:`Y_SIDE`. Rose's start is where that
     travel ends with the object at ``standoff`` in her base frame; object and start are redrawn until
     the object is in the Hawk's view, Rose's start, goal and drives (to the object, then towards Dummy
     for the handover) are free and both walls stay in the laser's range."""
     mag = np.abs(class_move(cls, rng))
     yaw = geo.yaw
     for _ in range(tries):
-        side = 1.0 if rng.uniform() < 0.5 else -1.0
-        travel = (float(mag[0]), float(mag[1]) * side if mag[1] else 0.0)
+        rng.uniform()   # was the side's draw: kept, so that the X-only runs keep their placements
+        travel = (float(mag[0]), float(mag[1]) * Y_SIDE if mag[1] else 0.0)
         ox, oy = float(rng.uniform(0.0, geo.room[0])), float(rng.uniform(0.0, geo.room[1]))
         if not geo.in_view(ox, oy) or any(math.hypot(ox - bx, oy - by) < 0.2 for bx, by in geo.boxes):
             continue

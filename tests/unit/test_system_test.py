@@ -47,6 +47,17 @@ def test_each_run_travels_in_its_class_to_an_object_the_hawk_sees(seed):
         assert s["variant"] == ("give", "take")[(s["run"] - 1) % 2]
 
 
+@pytest.mark.parametrize("seed", [1, 2, 3, 17])
+def test_every_y_travel_goes_to_one_side_away_from_the_window_wall(seed):
+    specs = plan.place_runs(24, seed, GEO)
+    ys = [s["travel"][1] for s in specs if "Y" in s["class"]]
+    assert len(ys) == 16 and all(y * plan.Y_SIDE > 0 for y in ys)
+    for s in specs:   # Rose faces the east wall: her right is map +y, away from the north wall (y = 0)
+        if "Y" in s["class"]:
+            gx, gy = plan.compose(s["start"], s["travel"])
+            assert gy > s["start"][1]
+
+
 def test_placement_is_seeded_and_six_runs_are_the_first_of_each_class():
     a, b, c = plan.place_runs(24, 5, GEO), plan.place_runs(24, 5, GEO), plan.place_runs(24, 6, GEO)
     assert [x["object"] for x in a] == [x["object"] for x in b]
