@@ -140,7 +140,8 @@ def _md_head(s, opts, wall_s, load):
                fmt(s["iota_max_cm"], "%.2f"), s["iota_n"]), "",
             "Each run: a fresh `roslaunch rats_lab lab.launch` (empty memory file), Rose's start and the object "
             "placed from the seed so that her drive to the object is of the run's class (x forward to the "
-            "object, y to her right, away from the window wall, for every run (_system_test_plan.Y_SIDE); short < 0.5 m); η along Rose's base axes (x > 0: odometry ahead); "
+            "object, y to her right, away from the window wall, in every run: _system_test_plan.Y_SIDE; "
+            "short < 0.5 m); η along Rose's base axes (x > 0: odometry ahead); "
             "result ok / fail1 (pickup) / fail2 (negotiation) / fail3 (handover), `error` = no report.", ""]
 
 
