@@ -42,6 +42,36 @@ def test_every_launch_of_the_node_loads_its_declaration_first(pkg, node):
             "%s: %s must load %s before its other parameters" % (where, node, want)
 
 
+def launch_params(path):
+    """The parameter names ``path`` sets, in roslaunch's order (its own loader, default args; a
+    required arg gets a placeholder)."""
+    import re
+    import roslaunch.config
+    from roslaunch.core import RLException
+    args = []
+    while True:
+        try:
+            cfg = roslaunch.config.load_config_default([(path, args)] if args else [path], None, verbose=False)
+            return [p.key for p in cfg.params.values()]
+        except RLException as e:
+            missing = re.search(r"requires the '(\w+)' arg", str(e))
+            if not missing:
+                raise
+            args.append("%s:=placeholder" % missing.group(1))
+
+
+@pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(SRC, "*", "launch", "*.launch"))),
+                         ids=os.path.basename)
+def test_no_launch_sets_a_parameter_inside_another(path):
+    """A name the launch sets to a value and also uses as a namespace: the parameter server keeps
+    only the last one set (rose's ~localization: fused once wiped the ~localization/<key>
+    calibration loaded before it)."""
+    keys = launch_params(path)
+    names = set(keys)
+    clash = sorted(k for k in names if any(o.startswith(k.rstrip("/") + "/") for o in names))
+    assert not clash, "%s sets %s both as a value and as a namespace" % (os.path.relpath(path, SRC), clash)
+
+
 def test_the_lab_nodes_are_declared():
     """The nodes the lab runs all have a declaration (a new node without one fails here)."""
     nodes = set(declared_nodes())

@@ -16,7 +16,7 @@
        defaults of the three choices below; each can still be given on its own -->
   <arg name="pipeline" default="ours" doc="ours | thesis: the defaults of localization (with it the base's drive), negotiation and hawk_correction (thesis = the thesis' choice for all three), and Rose's pickup"/>
   <arg name="localization" default="$(eval {'ours': 'fused', 'thesis': 'thesis'}[arg('pipeline')])"
-       doc="Rose's localization (rose ~localization): fused (EKF of odometry + laser wall lines) | thesis (thesis 6.5: the target as the new pose, then the laser value of the wall line odometry chooses; with it the thesis' open-loop drive)"/>
+       doc="Rose's localization (rose ~localizer): fused (EKF of odometry + laser wall lines) | thesis (thesis 6.5: the target as the new pose, then the laser value of the wall line odometry chooses; with it the thesis' open-loop drive)"/>
   <arg name="hawk_correction" default="$(eval {'ours': '', 'thesis': 'thesis'}[arg('pipeline')])"
        doc="Hawk's bias correction model (hawk ~correction): tps | thesis (per-direction linear factors) | quadratic | none; '' = rats_perception's default"/>
 

@@ -5,7 +5,7 @@
   <arg name="dummy" default="true" doc="start the dummy member (robot namespace /dummy)"/>
   <arg name="rose" default="true" doc="start the rose member (robot namespace /rose)"/>
   <arg name="inactivity_timeout" default="60.0" doc="s without goals before the arm goes to its safe state (0 = never)"/>
-  <arg name="localization" default="fused" doc="Rose's localization: fused (EKF of odometry + laser wall lines) | thesis (thesis 6.5: the target as the new pose, then the laser value of the wall line odometry chooses; with it the thesis' open-loop drive, one per move)"/>
+  <arg name="localization" default="fused" doc="Rose's localization (rose ~localizer): fused (EKF of odometry + laser wall lines) | thesis (thesis 6.5: the target as the new pose, then the laser value of the wall line odometry chooses; with it the thesis' open-loop drive, one per move)"/>
   <arg name="pipeline" default="ours" doc="Rose's pickup (rose ~pipeline): ours | thesis (thesis 6.4.1 / 7: Eye corrections up to 10, a missed grasp fails at once)"/>
   <arg name="initial_pose" default="" doc="Rose's start pose [x, y, yaw] in map (m, rad) where her odometry starts; '' = config/lab_map.yaml's rose/start"/>
   <arg name="calibration" default="$(find rats_youbot)/config/rose_calibration.yaml"
@@ -26,7 +26,7 @@
     <rosparam command="load" file="$(arg calibration)"/>
     <param name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
     <param name="require_light" value="$(arg require_light)"/>
-    <param name="localization" value="$(arg localization)"/>
+    <param name="localizer" value="$(arg localization)"/>
     <param name="pipeline" value="$(arg pipeline)"/>
     <param name="map_file" value="$(find rats_youbot)/config/lab_map.yaml"/>
     <rosparam if="$(eval initial_pose != '')" param="initial_pose" subst_value="true">$(arg initial_pose)</rosparam>

@@ -1,7 +1,7 @@
 """Rose's localization in the map (no ROS; inputs injected): odometry + the laser's wall lines.
 
 Two estimators with one interface (``on_odom``, ``on_scan``, ``after_move``, ``pose``,
-``covariance``, ``map_to_odom``, ``source``), selected by ``~localization``:
+``covariance``, ``map_to_odom``, ``source``), selected by ``~localizer``:
 
 * :class:`FusedLocalizer` (``fused``, default) — an extended Kalman filter whose state is the
   correction ``map → odom`` (x, y, yaw). Odometry increments grow its covariance (they are
@@ -511,5 +511,5 @@ def make_localizer(kind, lab_map, laser_offset=(0.28, 0.0, 0.0), initial_pose=No
     """``fused`` | ``thesis`` → the estimator (ValueError otherwise)."""
     kinds = {"fused": FusedLocalizer, "thesis": ThesisLocalizer}
     if kind not in kinds:
-        raise ValueError("~localization must be one of %s, got %r" % (" | ".join(sorted(kinds)), kind))
+        raise ValueError("~localizer must be one of %s, got %r" % (" | ".join(sorted(kinds)), kind))
     return kinds[kind](lab_map, laser_offset, initial_pose, config)

@@ -15,7 +15,7 @@ stays well inside Eye's 50 × 60 cm field and the pickup measures it and correct
 ``move_base``'s ``accept`` says so (``reached`` false).
 
 ``move_base`` drives without rotating (:mod:`rats_youbot.base`) on the estimate of
-:mod:`rats_youbot.localization` (``~localization``: ``fused`` | ``thesis``); ``odom_error`` is
+:mod:`rats_youbot.localization` (``~localizer``: ``fused`` | ``thesis``); ``odom_error`` is
 the thesis' η, odometry minus the final estimate. A target that is not finite → SCHEMA; outside
 the room minus Rose's footprint, into an obstacle (the table) or not reachable in a straight
 line → UNREACHABLE; nothing moves then. Cancel stops the base at once (ABORTED_BY_CORE). Each

@@ -37,7 +37,7 @@ def test_overrides():
 
 
 def test_base_params_derive_their_frames_from_the_robot():
-    p = read_base_params(FakeRospy({"~localization": "thesis", "~map_frame": "world"}), "rose")
+    p = read_base_params(FakeRospy({"~localizer": "thesis", "~map_frame": "world"}), "rose")
     assert p["io"]["odom_frame"] == "rose/odom" and p["io"]["base_frame"] == "rose/base_footprint"
     assert p["io"]["map_frame"] == "world" and p["localizer"].source == "thesis"
     assert p["map_file"].endswith("lab_map.yaml") and p["io"]["tf_rate"] == 20.0

@@ -4,7 +4,7 @@ Private params of nodes/rose besides the arm's (:mod:`rats_youbot.ros_io.arm`); 
 relative topics resolve inside ``/<robot>/``:
 
   ~map_file            lab map yaml ("" = rats_youbot/config/lab_map.yaml); ~map (a dict) overrides it
-  ~localization        fused | thesis (fused)
+  ~localizer          fused | thesis (fused); not ~localization: that is the namespace below
   ~initial_pose        [x, y, yaw] where odometry starts (the map's rose/start)
   ~laser_offset        [x, y, yaw] of the laser on the base if tf has none ([0.28, 0, 0])
   ~map_frame, ~odom_frame, ~base_frame   ("" =) the map's frame, <robot>/odom, <robot>/base_footprint
@@ -48,7 +48,7 @@ BASE_TOPIC_DEFAULTS = {
 BASE_IO_DEFAULTS = {
     "map_file": "",                 # (path) lab map yaml; "" = rats_youbot/config/lab_map.yaml
     "map": None,                    # (dict) the lab map inline; overrides map_file
-    "localization": "fused",        # fused | thesis (rats_youbot.localization.make_localizer)
+    "localizer": "fused",           # fused | thesis (rats_youbot.localization.make_localizer)
     "initial_pose": None,           # [x, y, yaw] (m, rad) where odometry starts; None = the map's rose/start
     "laser_offset": [0.28, 0.0, 0.0],   # [x, y, yaw] (m, rad) of the laser on the base if tf has none
     "map_frame": "",                # (frame) "" = the map's frame
@@ -79,7 +79,7 @@ def read_base_params(ros, robot):
     io.update(map_frame=p["map_frame"] or lab_map.frame, odom_frame=p["odom_frame"] or robot + "/odom",
               base_frame=p["base_frame"] or robot + "/base_footprint", tf_rate=p["tf_rate"],
               pose_rate=p["pose_rate"], transform_tolerance=p["transform_tolerance"])
-    localizer = L.make_localizer(p["localization"], lab_map, p["laser_offset"], p["initial_pose"], lcfg)
+    localizer = L.make_localizer(p["localizer"], lab_map, p["laser_offset"], p["initial_pose"], lcfg)
     return {"lab_map": lab_map, "map_file": map_file, "localizer": localizer, "base": bcfg, "io": io}
 
 
