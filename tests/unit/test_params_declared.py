@@ -25,7 +25,9 @@ def node_declarations():
     return out
 
 
-SHARED = ("member_runtime",)   # declarations every member node reads beside its own
+# declarations several nodes read beside their own: every member node (rats), every arm member and
+# rats_core's handover step (rats_youbot), and the negotiation's constants the step completes
+SHARED = ("member_runtime", "arm_driver", "arm", "arm_member", "pickup", "handover", "negotiation")
 
 
 @pytest.mark.parametrize("pkg,node,path", node_declarations(), ids=lambda v: str(v).split("/")[-1])
@@ -43,6 +45,23 @@ def test_the_protocol_constants_are_the_declared_defaults():
     from rats.ros_io.member_runtime import RUNTIME_DEFAULTS
     assert CORE_DEFAULTS["lost_after"] == RUNTIME_DEFAULTS["core_timeout"] == names.LOST_AFTER_S
     assert RUNTIME_DEFAULTS["heartbeat_period"] == names.HEARTBEAT_PERIOD_S
+
+
+def test_the_arm_watchers_velocity_is_the_arms_limit():
+    """config/arm.yaml's velocity (rad/s, for the motion timeout) is the youBot arm's joint limit
+    (youbot_lab_description's velocity_limit, SPEC §2)."""
+    from rats_youbot import arm
+    assert arm.WATCHER_DEFAULTS["velocity"] == arm.VELOCITY_LIMIT
+
+
+def test_the_handover_step_and_the_negotiation_share_their_keys():
+    """The negotiation's defaults of the keys the handover step sets are the step's (config/handover.yaml,
+    rats_core's ~handover/<key>); its other constants are config/negotiation.yaml's."""
+    from rats_youbot import handover, negotiation
+    neg, step = negotiation.NEGOTIATION_DEFAULTS, handover.HANDOVER_DEFAULTS
+    assert neg["rule"] == step["negotiation"]
+    assert {k: neg[k] for k in negotiation.STEP_KEYS} == {k: step[k] for k in negotiation.STEP_KEYS}
+    assert set(neg) == {"rule"} | set(negotiation.STEP_KEYS) | set(params.declared("rats_youbot", "negotiation"))
 
 
 def raw_private_reads(path):

@@ -47,6 +47,8 @@
     <arg name="memory_file" value="$(arg memory_file)"/>
     <arg name="handover_module" value="rats_youbot.handover_core"/>
   </include>
+  <!-- the handover step's ~handover/<key> (declared in rats_youbot; the memory's handover/config overrides them) -->
+  <rosparam if="$(arg core)" command="load" file="$(find rats_youbot)/config/handover.yaml" ns="rats_core"/>
   <param if="$(arg core)" name="rats_core/handover/negotiation" value="$(arg negotiation)"/>
   <include if="$(arg members)" file="$(find rats_perception)/launch/perception.launch">
     <arg name="hawk_correction" value="$(arg hawk_correction)"/>

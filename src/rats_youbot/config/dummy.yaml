@@ -1,4 +1,4 @@
-# nodes/dummy (youbot.launch loads it): Dummy, the table-mounted arm. Every other ~param keeps its
-# default in the code (rats_youbot.ros_io.arm.read_params: member.MEMBER_DEFAULTS, arm.WATCHER_DEFAULTS,
-# arm.GRIPPER_DEFAULTS under gripper/, pickup.PICKUP_DEFAULTS; rats.ros_io.member_runtime.RUNTIME_DEFAULTS).
+# nodes/dummy: Dummy, the table-mounted arm. It has no ~params of its own: every one is declared in
+# what the arm members share (arm_member.yaml, arm.yaml, pickup.yaml; rats' member_runtime.yaml);
+# this file sets Dummy's values of them. youbot.launch loads it, then its args.
 robot: dummy                  # (name) robot namespace of the driver topics: /dummy/arm_1/...

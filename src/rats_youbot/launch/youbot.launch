@@ -14,14 +14,17 @@
   <arg name="signal_light" default="true" doc="start the signal_light member (/signal_light/state: green | yellow | red)"/>
   <arg name="require_light" default="true"
        doc="every arm and gripper motion waits for the signal light's warn (5 s yellow blink when idle); false = move without it"/>
-  <node if="$(arg signal_light)" name="signal_light" pkg="rats_youbot" type="signal_light" output="screen"/>
+  <node if="$(arg signal_light)" name="signal_light" pkg="rats_youbot" type="signal_light" output="screen">
+    <rosparam command="load" file="$(find rats_youbot)/config/signal_light.yaml"/>
+  </node>
   <node if="$(arg dummy)" name="dummy" pkg="rats_youbot" type="dummy" output="screen">
     <rosparam command="load" file="$(find rats_youbot)/config/dummy.yaml"/>
     <param name="inactivity_timeout" value="$(arg inactivity_timeout)"/>
     <param name="require_light" value="$(arg require_light)"/>
   </node>
   <node if="$(arg rose)" name="rose" pkg="rats_youbot" type="rose" output="screen">
-    <!-- robot, the Eye for pickup, the floor for place, the heartbeat base_guard watches -->
+    <!-- her own parameters, and of the shared ones: robot, the Eye for pickup, the floor for place, the
+         heartbeat base_guard watches; then the calibration over ~localization/ -->
     <rosparam command="load" file="$(find rats_youbot)/config/rose.yaml"/>
     <rosparam command="load" file="$(arg calibration)"/>
     <param name="inactivity_timeout" value="$(arg inactivity_timeout)"/>

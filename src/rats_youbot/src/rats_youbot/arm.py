@@ -36,47 +36,18 @@ import time
 
 import numpy as np
 
+from ros_helpers import params
 from youbot_lab_description import geometry as _geometry
 
 ARM_JOINTS = tuple("arm_joint_%d" % i for i in range(1, 6))
 FINGERS = ("gripper_finger_joint_l", "gripper_finger_joint_r")
 # from rats_ik's geometry file (config/youbot_arm.yaml), as lab_sim's driver limits
 GRIPPER_MIN, GRIPPER_MAX = _geometry.gripper_travel()   # m per finger: closed 0, open 0.0115 (~23 mm apart)
-VELOCITY_LIMIT = _geometry.velocity_limit()             # rad/s, every joint (SPEC §2: π/2)
+VELOCITY_LIMIT = _geometry.velocity_limit()             # rad/s, every joint (SPEC §2: π/2; the watcher's velocity)
 
-WATCHER_DEFAULTS = {
-    "tolerance": 0.01,          # rad, per joint
-    "sum_sq_tolerance": 1e-4,   # rad², Σ Δq²
-    "stall_motion": 0.001,      # rad: a joint that moved less than this did not move ...
-    "stall_time": 0.5,          # s (motion time) ... for this long = stalled
-    "max_resends": 5,           # same command again when stalled short of the target
-    "settle_time": 0.2,         # s (motion time) within tolerance before "reached" (0 = at once)
-    "velocity": VELOCITY_LIMIT,  # rad/s, for the timeout
-    "timeout_factor": 2.0,      # timeout = factor × max|Δq| / velocity + margin
-    "timeout_margin": 5.0,      # s
-    "wall_factor": 3.0,         # wall bound = wall_factor × timeout + wall_margin
-    "wall_margin": 5.0,         # s
-    "clock_stall": 5.0,         # s wall: motion clock did not advance (dead simulator)
-    "state_timeout": 2.0,       # s wall: newest joint state older than this (dead driver)
-    "period": 0.01,             # s wall, polling period
-}
-
-GRIPPER_DEFAULTS = {
-    "tolerance": 0.0005,        # m per finger: reached
-    "stall_motion": 0.0002,     # m: a finger that moved less than this ...
-    "stall_time": 0.3,          # s (motion time) ... did not move: stopped (on the object)
-    "start_time": 1.0,          # s (motion time) fingers that never moved since the command may wait before
-                                # they count as stopped (the command re-sent every stall_time meanwhile):
-                                # on a loaded machine the first joint states after a command can lag more
-                                # than stall_time behind it
-    "timeout": 5.0,             # s motion time
-    "wall_factor": 3.0,
-    "wall_margin": 5.0,
-    "clock_stall": 5.0,
-    "state_timeout": 2.0,
-    "period": 0.01,
-    "holding_min_width": 0.002,  # m, both fingers together: closed on something wider = holding
-}
+# config/arm.yaml: every ~param of the watchers, its unit (the gripper's under ~gripper/)
+WATCHER_DEFAULTS = params.declared("rats_youbot", "arm")
+GRIPPER_DEFAULTS = params.declared("rats_youbot", "arm", namespace="gripper/")
 
 # reasons a motion ends
 REACHED = "reached"

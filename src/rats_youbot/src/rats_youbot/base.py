@@ -29,47 +29,11 @@ the result (the pickup's Eye corrections and the negotiation take it from there)
 import math
 from collections import namedtuple
 
+from ros_helpers import params
+
 from rats_youbot.localization import between, compose
 
-BASE_DEFAULTS = {
-    "tolerance": 0.02,          # m, default of move_base
-    "max_moves": 5,             # drive phases per move_base
-    "aim": 0.35,                # correct again while farther than aim x tolerance (moves left),
-                                # so that the estimate's own error still fits in the tolerance
-    "v_min": 0.01,              # m/s: the youBot base does not move slower (SPEC §2)
-    "v_max": 0.25,              # m/s per axis (the platform allows 0.8; slower slips less)
-    "gain": 0.8,                # 1/s: speed per metre of remaining distance
-    "axis_done": 0.002,         # m: closed loop stops an axis this close to its target ...
-    "axis_restart": 0.006,      # m: ... and drives it again when it is pushed this far off
-    "control_period": 0.05,     # s between velocity commands (wall)
-    "settle_scans": 10,         # laser scans to wait for after a stop (each one has its own
-                                # range bias: 10 average it down to a third)
-    "still_speed": 1e-4,        # m/s: odometry twist below this counts as still
-    "settle_timeout": 5.0,      # s (motion time) for the stop + scans, bounded by 3x + 5 s wall
-    "timeout_factor": 2.0,      # a drive may take this x its planned time ...
-    "timeout_margin": 10.0,     # ... + this (s, motion time)
-    "wall_factor": 3.0,         # wall-clock bound: wall_factor x timeout + wall_margin
-    "wall_margin": 10.0,
-    "stall_time": 4.0,          # s (motion time) without 5 mm of progress while driving = blocked
-    "odom_timeout": 1.0,        # s (wall, and of the motion clock) without odometry while driving = driver unreachable
-    "odom_wait": 5.0,           # s (wall) a drive waits for fresh odometry before it starts
-    "clock_stall": 5.0,         # s (wall) without the motion clock advancing = simulator dead
-    "footprint_margin": 0.03,   # m around Rose's footprint kept clear of walls and obstacles
-    "path_step": 0.02,          # m between footprint checks along the path
-    "accel": 0.0,               # m/s^2 per axis the commanded speed may change (0 = no limit); the open loop
-                                # lengthens each axis' drive by v/a so its distance stays
-    "holding_v_max": 0.1,       # m/s per axis while the gripper holds something (a gentle=True move): in
-                                # lab_sim motion along the finger axis squeezes the fingers 3.3 mm at 0.1 m/s,
-                                # 5.6 mm at 0.15, pushes the eraser out at 0.2 and drops it at 0.3
-    "holding_accel": 0.1,       # m/s^2 per axis while holding: velocity changes ramp at most this fast
-    # thesis=True (6.5): "Dieser [Geschwindigkeitsvektor] ergibt sich aus einer Fallunterscheidung anhand
-    # der Distanz pro Dimension ... die Geschwindigkeit [soll] aufgrund der Genauigkeit gering gehalten
-    # werden ..., aber auch nicht zu gering, da die minimale Geschwindigkeit der Plattform 0,01 Meter pro
-    # Sekunde beträgt." The thesis gives no figures; these are the ones lab_sim's slip model was calibrated
-    # at against table 4 (lab_sim.base.THESIS_SPEEDS; a rats_lab unit test keeps the two equal)
-    "thesis_speed_upto": [0.1, 0.5],        # m: an axis' distance up to each bound ...
-    "thesis_speeds": [0.05, 0.1, 0.12],     # m/s: ... takes this speed (the last one beyond)
-}
+BASE_DEFAULTS = params.declared("rats_youbot", "rose", namespace="base/")   # config/rose.yaml base: (~base/<key>), units
 
 MoveResult = namedtuple("MoveResult", "x y yaw moves odom_error reached distance elapsed")
 

@@ -10,19 +10,11 @@ member's first heartbeat (a base driven by someone else is not its business).
     g = BaseGuard(send_zero, wall=time.monotonic, log=print, member="rose", timeout=1.0)
     g.on_heartbeat("rose"); g.on_odom((vx, vy, wz)); g.tick()   # → True when it sent a stop
 """
+from ros_helpers import params
 
-GUARD_DEFAULTS = {
-    "member": "rose",        # member id whose heartbeat is watched
-    "timeout": 1.0,          # s (wall) of heartbeat silence while moving before the stop
-    "moving_speed": 1e-4,    # m/s or rad/s: a twist component above this = the base moves
-    "period": 0.05,          # s (wall) between checks
-}
-# the node's driver topics (nodes/base_guard); relative topics resolve inside /<robot>/
-GUARD_TOPIC_DEFAULTS = {
-    "robot": "rose",             # (name) namespace of cmd_vel and odom
-    "cmd_vel_topic": "cmd_vel",  # geometry_msgs/Twist: where the stop goes
-    "odom_topic": "odom",        # nav_msgs/Odometry: whether the base moves
-}
+# config/base_guard.yaml: every ~param of nodes/base_guard, its unit (member, timeout, moving_speed, period;
+# the driver topics robot, cmd_vel_topic, odom_topic - relative ones resolve inside /<robot>/)
+GUARD_DEFAULTS = params.declared("rats_youbot", "base_guard")
 
 
 class BaseGuard:

@@ -20,13 +20,12 @@ from collections import namedtuple
 
 import numpy as np
 
+from ros_helpers import params
+
 from rats_youbot.base_map import rectangle
 
-DRIVE_DEFAULTS = {
-    "spot_radii": [0.0, 0.02, -0.02, 0.04, -0.04, 0.06],     # m, added to |pickup_spot| (nearest first)
-    "spot_angles_deg": [0.0, 15.0, -15.0, 30.0, -30.0, 45.0, -45.0],  # about the arm's z, from the spot's bearing
-    "object_margin": 0.01,      # m kept between Rose's footprint (+ the map margin) and the object's box
-}
+# config/rose.yaml: Rose's ~drive_<key>, units
+DRIVE_DEFAULTS = {k[len("drive_"):]: v for k, v in params.declared("rats_youbot", "rose").items() if k.startswith("drive_")}
 
 DETOURS = (0.35, -0.35, 0.5, -0.5)     # m aside (along a base axis) for a drive around the object
 

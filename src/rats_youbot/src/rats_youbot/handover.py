@@ -26,11 +26,11 @@ iota (m) = the object's displacement by the transfer from the robots' own sensin
 between the receiver's grasp (its reached tool pose) and where the giver's reached tool pose puts
 the grasp (the opposed frame with T_τ).
 
-Configuration: :data:`HANDOVER_DEFAULTS`, each key one parameter under one name: the core's
-private ``~handover/<key>`` (:func:`rats_youbot.ros_io.handover.core_config`, read at each
-handover), overridden by the memory entry ``handover/config`` (a mapping of the same keys); the
-table is in the package README. The negotiation's keys are declared in
-:data:`rats_youbot.negotiation.NEGOTIATION_DEFAULTS` (``negotiation`` is its ``rule``).
+Configuration: :data:`HANDOVER_DEFAULTS`, declared in ``config/handover.yaml``, each key one
+parameter under one name: the core's private ``~handover/<key>``
+(:func:`rats_youbot.ros_io.handover.core_config`, read at each handover), overridden by the memory
+entry ``handover/config`` (a mapping of the same keys); the table is in the package README. The
+negotiation takes its defaults of the keys it shares from there (``negotiation`` is its ``rule``).
 """
 import math
 import threading
@@ -41,6 +41,7 @@ import numpy as np
 from rats import RatsError
 from rats.handover import set_handover
 from rats_msgs.error_codes import ErrorCode
+from ros_helpers import params
 
 from rats_youbot import negotiation as N
 
@@ -53,25 +54,8 @@ K_EXPECTED = {"give": 4, "take": 5, "rendezvous": 5}
 BLOCKED_HINT = (" - blocked on the way: the arms or the object met, most likely because the mobile arm is not "
                 "where its localization puts it")
 
-# the negotiation's parameters the step sets (declared in rats_youbot.negotiation, under the same names)
-NEGOTIATION_KEYS = ("tau", "standoff", "min_distance", "reach_margin", "max_rounds")
-HANDOVER_DEFAULTS = {
-    "negotiation": "ours",     # ours | thesis: the negotiation's rule (rats_youbot.negotiation)
-    "insertion": 0.006,        # m, the receiver's fingertips past the giver's along its approach. The giver
-                               # holds the eraser 9 of 12 mm deep (pickup's grasp_depth 0.75; half the height
-                               # let it squeeze out of Rose's fingers while she drove, lab_sim): 3 mm stick
-                               # out, and the receiver's fingers, T_tau beside the giver's (never on them),
-                               # hold 9 mm as well - with their tips 3 mm short of the far face, so a place
-                               # afterwards does not put them into the table
-    "step": 0.005,             # m, waypoint spacing of the linear stretches
-    "rendezvous_min_share": 0.25,  # of the stand-off: in rendezvous each arm approaches at least this part
-                               # of it linearly (the shares follow the arms' joint effort, see rendezvous_shares)
-    "call_timeout": 120.0,     # s wall, one member action
-    # tau (m, T_tau along the giver's tool x axis), standoff (m, the linear approach / retreat along the
-    # tool z axes), min_distance (m, closest xy distance between the arm bases), reach_margin (m, both
-    # wrists this far inside the stretched arm), max_rounds (negotiation rounds, failure class 2 beyond)
-    **{k: N.NEGOTIATION_DEFAULTS[k] for k in NEGOTIATION_KEYS},
-}
+# config/handover.yaml: every key, its unit (rats_core's ~handover/<key>, memory handover/config)
+HANDOVER_DEFAULTS = params.declared("rats_youbot", "handover", namespace="handover/")
 
 
 def _stretch_effort(plan):

@@ -32,21 +32,14 @@ import threading
 
 from rats import Action, Member, RatsError
 from rats_msgs.error_codes import ErrorCode
+from ros_helpers import params
 
 GREEN, YELLOW, RED = "green", "yellow", "red"
 STATES = (GREEN, YELLOW, RED)
 MOTIONS = ("arm", "gripper", "base")
 
-LIGHT_DEFAULTS = {
-    "blink_time": 5.0,       # s motion time: the yellow blink before an episode
-    "still_time": 2.0,       # s motion time: still this long after the last motion (or warn) → green
-    "joint_speed": 0.01,     # rad/s: an arm joint faster than this moves
-    "finger_speed": 0.001,   # m/s: a finger faster than this moves
-    "base_speed": 0.002,     # m/s (and rad/s for yaw): odometry faster than this moves
-    "wall_timeout": 60.0,    # s wall: bound of one warn's wait
-    "clock_stall": 5.0,      # s wall: the motion clock did not advance (dead simulator)
-    "period": 0.02,          # s wall: polling period of the waits and the node's tick
-}
+# config/signal_light.yaml: every ~param of the light, its unit (without the driver topics it watches)
+LIGHT_DEFAULTS = {k: v for k, v in params.declared("rats_youbot", "signal_light").items() if not k.endswith("_topics")}
 
 
 class MotionDetector:

@@ -33,36 +33,11 @@ import threading
 
 import numpy as np
 
-LOCALIZATION_DEFAULTS = {
-    # the filter
-    # youbot.launch loads config/rose_calibration.yaml over these (rats_lab calibrate_rose: the
-    # laser's measured noise, the start pose's σ = the operator's stated placement accuracy)
-    "init_sigma_xy": 0.03,          # m, 1 σ of the start pose
-    "init_sigma_yaw_deg": 3.0,      # deg
-    "odom_sigma_x": 0.10,           # relative error of an odometry step along base x
-    "odom_sigma_y": 0.40,           # ... along base y (the rollers slip: SPEC §9 up to 35 %)
-    "odom_sigma_yaw_per_m_deg": 2.0,  # deg of yaw error per metre travelled
-    "odom_sigma_yaw_rel": 0.05,     # relative error of an odometry rotation
-    "odom_correlation": 0.5,        # m: slip is systematic, not white: a step of d adds the
-                                    # variance (σ_rel)² · |d| · this, i.e. fully correlated over it
-    "odom_reset_jump": 0.2,         # m: odometry jumping back to its origin by more = driver/lab reset
-    "history": 2.0,                 # s of odometry kept to match scans at their stamps
-    "mahalanobis_gate": 25.0,       # squared; a wall measurement further off is an outlier
-    "reinflate_after": 10,          # scans with every wall rejected → covariance × 4 (re-acquire)
-    # the laser's wall lines
-    "gate": 0.25,                   # m across a wall piece (plus 3 σ of the estimate)
-    "end_margin": 0.10,             # m kept clear of a piece's ends (recess edges, corners)
-    "max_incidence_deg": 65.0,      # rays more grazing than this are not used
-    "line_threshold": 0.02,         # m, least band half-width of a wall's points (else 3 σ of the range noise)
-    "min_inliers": 12,              # points per wall piece
-    "range_sigma_rel": 0.01,        # laser σ per point, relative to the range
-    "bias_sigma_rel": 0.004,        # range-proportional error σ per wall piece (relative)
-    "scan_bias_sigma": 0.02,        # m, σ of a range bias common to a whole scan (measured by
-                                    # calibrate_rose; the thesis' lab: "several cm", 7.3)
-    "sigma_floor": 0.003,           # m, added to every wall distance
-    "angle_sigma_floor_deg": 0.3,   # deg, added to every wall direction
-    # the thesis' method (6.5): no parameter of its own - odometry only chooses the line
-}
+from ros_helpers import params
+
+# config/rose.yaml localization: (~localization/<key>), units; youbot.launch loads config/rose_calibration.yaml
+# over these (rats_lab calibrate_rose: the laser's measured noise, the start pose's σ)
+LOCALIZATION_DEFAULTS = params.declared("rats_youbot", "rose", namespace="localization/")
 
 
 def wrap(a):

@@ -25,25 +25,14 @@ import numpy as np
 import rats_ik
 from rats import Member, RatsError
 from rats_msgs.error_codes import ErrorCode
+from ros_helpers import params
 
 from rats_youbot import arm as A
 from rats_youbot import arm_actions, handover_actions
 from rats_youbot.arm_actions import qlist, to_pose_matrix
 from rats_youbot.pickup import PICKUP_DEFAULTS, Pickup, Place
 
-MEMBER_DEFAULTS = {
-    "lock_timeout": 1.0,             # s wall: another goal holds the arm this long → BUSY
-    "safe_lock_timeout": 30.0,       # s wall: safe_state() waits this long for the arm
-    "approach_distance": 0.04,       # m, default of approach
-    "approach_step": 0.005,          # m, waypoint spacing
-    "feedback_period": 0.2,          # s wall between progress messages
-    "projection_tolerance": 0.001,   # m / rad: a pose moved more than this by the 5-DOF projection is "projected"
-    "linear_tolerance": 0.001,       # m: linear motions (approach, retreat) stay this close to their line between
-                                     # waypoints although the driver's joints are not synchronised (arm.via_points)
-    "require_light": True,           # every motion waits for the signal light's warn (PRECONDITION without it)
-    "light_id": "signal_light",      # member id of the signal light
-    "light_timeout": 60.0,           # s wall: bound of one warn (the blink is 5 s of sim time)
-}
+MEMBER_DEFAULTS = params.declared("rats_youbot", "arm_member")   # config/arm_member.yaml: every ~param, its unit
 
 _FAIL_CODES = {
     A.TIMEOUT: ErrorCode.TIMEOUT,

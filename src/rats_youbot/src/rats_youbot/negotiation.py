@@ -42,31 +42,14 @@ import math
 import numpy as np
 
 import rats_ik
+from ros_helpers import params
 
-NEGOTIATION_DEFAULTS = {
-    "rule": "ours",                 # ours | thesis
-    "max_rounds": 10,               # rounds before NEGOTIATION_FAILED (failure class 2)
-    "tau": 0.026,                   # m, T_τ: mobile tool point along the fixed arm's tool x axis (one finger width 0.016 m + 0.010 m clear)
-    "standoff": 0.04,               # m, linear approach / retreat along the tool z axes
-    "pitch_deg": [-45.0, 75.0, 5.0],  # deg: min, max, step of the fixed arm's approach pitch (down > 0)
-    "s_range": [0.15, 0.60],        # m: fixed tool point's horizontal distance from its base
-    "z_range": [0.05, 0.45],        # m: fixed tool point's height above its own base
-    "grid": 0.01,                   # m, grid step of s, z and of the mobile arm's reach scan
-    "margin": 0.01,                 # m, a proposal's neighbours this far (s, z; mobile distance) are reachable too
-    "reach_margin": 0.04,           # m, both wrists (j4) at least this far inside the stretched arm (a2 + a3)
-                                    # at the pose and along the stand-off stretch. Measured on the lab's
-                                    # geometry (Dummy's arm is the stretched one): at 0 the proposal's
-                                    # 5 mm approach steps are up to 0.09-0.12 rad of Dummy's joints and
-                                    # need 120-152 via points for 4 cm; at 0.04 0.056-0.060 rad and 56-88;
-                                    # beyond, little gain while Dummy's move from candle grows ~0.1 rad/cm
-    "min_distance": 0.45,           # m, closest xy distance between the two arm bases (table, plate)
-    "max_distance": 1.50,           # m, farthest the mobile arm may stand
-    "thesis_min_distance": 0.45,    # m, thesis rule: below this back off by 10 %
-    "mobile_reach": 0.70,           # m, the reach scan of the mobile arm covers 0 .. this
-    "receiver": None,               # "fixed" | "mobile" | None: that arm must also reach its pose with
-                                    # T_τ on the other side (the receiver's grasp follows the giver's
-                                    # off-centre grasp, whose side is known only once the giver moves)
-}
+# the handover step's keys the negotiation shares (config/handover.yaml: rats_core's ~handover/<key>)
+STEP_KEYS = ("tau", "standoff", "min_distance", "reach_margin", "max_rounds")
+# config/negotiation.yaml: its own constants, their units; the shared ones from the step's declaration
+_STEP = params.declared("rats_youbot", "handover", namespace="handover/")
+NEGOTIATION_DEFAULTS = dict(params.declared("rats_youbot", "negotiation"), rule=_STEP["negotiation"],
+                            **{k: _STEP[k] for k in STEP_KEYS})
 
 
 class NegotiationFailed(Exception):

@@ -32,26 +32,11 @@ import numpy as np
 import rats_ik
 from rats import Action, RatsError
 from rats_msgs.error_codes import ErrorCode
+from ros_helpers import params
 
 from rats_youbot.handover import HANDOVER_DEFAULTS
 
-PICKUP_DEFAULTS = {
-    "max_attempts": 10,            # measurements / grasps before PICKUP_FAILED
-    "eye_id": "",                  # member with find_obj_near ("" = use the memory position)
-    "pickup_spot": [0.25, 0.0],    # m in the arm frame: where a base correction brings the object
-    "grasp_depth": 0.75,           # the tool point (fingertips) this fraction of the height below the top:
-                                   # 9 of the eraser's 12 mm between the fingers. Half (0.5) let it squeeze
-                                   # out of Rose's fingers as soon as she drove (lab_sim, issue 10); a
-                                   # handover's receiver grips beside the giver's fingers anyway
-    "above": 0.04,                 # m: start of the linear approach above the grasp
-    "stable_tolerance": 0.01,      # m: two measurements without base motion further apart are not trusted
-    "min_correction": 0.005,       # m: smaller base corrections are not driven
-    "call_timeout": 60.0,          # s wall: one call to another member
-    "release_height": 0.002,       # m above the surface when place opens
-    "surface_frame": "",           # frame of the surface place puts objects on ("" = the arm frame)
-    "surface_z": 0.0,              # m: the surface height in surface_frame
-    "pipeline": "ours",            # ours | thesis (the thesis' pickup, see the module doc)
-}
+PICKUP_DEFAULTS = params.declared("rats_youbot", "pickup")   # config/pickup.yaml: every ~param, its unit
 
 _PATH = {"type": "string", "pattern": "^[a-z0-9_]+(/[a-z0-9_]+)*$"}
 _NUM = {"type": "number"}

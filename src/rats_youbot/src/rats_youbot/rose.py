@@ -48,15 +48,6 @@ _BASE_CODES = {
 
 POSE_MEMORY_PATH = "robots/%s/pose"
 
-# drive_to_object's ~params (``~drive_<key>``)
-DRIVE_PARAMS = {
-    "accept": 0.10,     # m: a leg whose estimate ends this close to its target after move_base's max_moves is
-                        # driven: the object stays well inside Eye's 50 x 60 cm field and the pickup measures it
-                        # and corrects, as the thesis did after its single drive; with the thesis' localization
-                        # (one laser correction per move, its 2 cm per-scan range bias, accepted within 5 cm
-                        # of odometry) the moves ended 2.2, 2.5 and 5.7 cm off in 3 of 6 thesis-pipeline runs
-}
-
 
 def _r(v, n=4):
     return round(float(v), n)
@@ -222,8 +213,8 @@ class RoseMember(ArmMember):
         self.base_config = dict(B.BASE_DEFAULTS, **(base_config or {}))
         self.closed_loop = closed_loop
         self._driver = None
-        self.drive_config = dict(D.DRIVE_DEFAULTS, **{k: (config or {}).get("drive_" + k, v)
-                                                      for k, v in DRIVE_PARAMS.items()})
+        # drive_to_object's settings (rats_youbot.drive_target.DRIVE_DEFAULTS): config keys drive_<key> or ~params
+        self.drive_config = {k: (config or {}).get("drive_" + k, v) for k, v in D.DRIVE_DEFAULTS.items()}
         for cls in (MoveBase, Loc, DriveToObject):
             self.add_action(cls(self))
 

@@ -1,21 +1,14 @@
 """The ROS side of an arm member: driver topics, the clock, tf (rospy; create after init_node).
 
-Private params (defaults; topic names are relative to the robot namespace ``/<~robot>/``):
-  ~robot                  robot namespace ("" = the member id, e.g. ``rose``)
-  ~arm_command_topic      arm_1/arm_controller/position_command   (brics_actuator/JointPositions)
-  ~gripper_command_topic  arm_1/gripper_controller/position_command
-  ~joint_states_topic     arm_1/joint_states                      (sensor_msgs/JointState)
-  ~local_frame            "" = <robot>/arm_link_0 (the "local" frame of move_to_pose)
-  ~tolerance 0.01 rad, ~sum_sq_tolerance 1e-4 rad², ~stall_motion 0.001 rad, ~stall_time 0.5 s,
-  ~max_resends 5, ~velocity π/2 rad/s, ~timeout_factor 2, ~timeout_margin 5 s, ~wall_factor 3,
-  ~wall_margin 5 s, ~clock_stall 5 s (wall), ~state_timeout 2 s (wall), ~period 0.01 s
-                          the arm watcher (rats_youbot.arm.WATCHER_DEFAULTS)
-  ~gripper/<key>          the gripper watcher (rats_youbot.arm.GRIPPER_DEFAULTS: tolerance 0.0005 m,
-                          stall_time 0.3 s, start_time 1 s, timeout 5 s, holding_min_width 0.002 m, ...)
-  ~lock_timeout 1 s, ~safe_lock_timeout 30 s, ~approach_distance 0.04 m, ~approach_step 0.005 m,
-  ~feedback_period 0.2 s, ~projection_tolerance 0.001, ~linear_tolerance 0.001 m
-                          (rats_youbot.member.MEMBER_DEFAULTS)
-  ~<key>                  pickup and place (rats_youbot.pickup.PICKUP_DEFAULTS)
+Private params, every one declared (default, unit) in rats_youbot's config/:
+  ~robot, ~local_frame, ~<driver>_topic   arm_driver.yaml (:data:`ARM_IO_DEFAULTS`): the robot namespace
+                          ("" = the member id) the driver topics resolve in, the "local" frame of move_to_pose
+  ~<key>                  arm.yaml: the arm watcher (rats_youbot.arm.WATCHER_DEFAULTS)
+  ~gripper/<key>          arm.yaml gripper: the gripper watcher (rats_youbot.arm.GRIPPER_DEFAULTS)
+  ~<key>                  arm_member.yaml: the member's actions (rats_youbot.member.MEMBER_DEFAULTS)
+  ~<key>                  pickup.yaml: pickup and place (rats_youbot.pickup.PICKUP_DEFAULTS)
+beside rats' member_runtime.yaml; youbot.launch loads the node's config/<node>.yaml (dummy.yaml,
+rose.yaml: its values of these, Rose's own) over them.
 """
 import threading
 import time
@@ -24,35 +17,32 @@ import rospy
 from brics_actuator.msg import JointPositions
 from sensor_msgs.msg import JointState
 
+from rats.ros_io.member_runtime import RUNTIME_DEFAULTS
 from rats.ros_io.tf import TfLookup
+from ros_helpers import params
 from ros_helpers.params import load_params
 
 from rats_youbot import arm as A
 from rats_youbot.member import MEMBER_DEFAULTS
+from rats_youbot.pickup import PICKUP_DEFAULTS
 from rats_youbot.ros_io.clock import RosClock, resolve
 
-TOPIC_DEFAULTS = {
-    "arm_command_topic": "arm_1/arm_controller/position_command",
-    "gripper_command_topic": "arm_1/gripper_controller/position_command",
-    "joint_states_topic": "arm_1/joint_states",
-}
-ARM_IO_DEFAULTS = {
-    "robot": "",            # (name) robot namespace; "" = the member id
-    "local_frame": "",      # (frame) the arm's "local" frame; "" = <robot>/arm_link_0
-}
+ARM_IO_DEFAULTS = params.declared("rats_youbot", "arm_driver")   # config/arm_driver.yaml: every ~param, its unit
+# the ~params every arm member reads (dummy.yaml, rose.yaml set their values of some beside their own)
+SHARED_PARAMS = frozenset().union(ARM_IO_DEFAULTS, A.WATCHER_DEFAULTS, MEMBER_DEFAULTS, PICKUP_DEFAULTS,
+                                  RUNTIME_DEFAULTS)
 
 
 def read_params(ros, member_id, member_defaults):
     """(robot, member config, watcher config, gripper config, RosArmIO kwargs) from ~params
     (``ros``: rospy, or anything with its ``get_param``); ``member_defaults``: the member's own defaults
     (rats_youbot.member.MEMBER_DEFAULTS)."""
-    io = load_params(ARM_IO_DEFAULTS, "~", ros.get_param)
-    robot = io["robot"].strip("/") or member_id
+    topics = load_params(ARM_IO_DEFAULTS, "~", ros.get_param)
+    robot = topics.pop("robot").strip("/") or member_id
+    topics["local_frame"] = topics["local_frame"] or robot + "/arm_link_0"
     cfg = load_params(member_defaults, "~", ros.get_param)
     wcfg = load_params(A.WATCHER_DEFAULTS, "~", ros.get_param)
     gcfg = load_params(A.GRIPPER_DEFAULTS, "~gripper/", ros.get_param)
-    topics = load_params(TOPIC_DEFAULTS, "~", ros.get_param)
-    topics["local_frame"] = io["local_frame"] or robot + "/arm_link_0"
     return robot, cfg, wcfg, gcfg, topics
 
 

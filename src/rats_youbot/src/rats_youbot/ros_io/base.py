@@ -1,19 +1,16 @@
 """The ROS side of Rose's base (:class:`rats_youbot.rose.RoseMember`; rospy, tf2; create after init_node).
 
-Private params of nodes/rose besides the arm's (:mod:`rats_youbot.ros_io.arm`); all optional,
-relative topics resolve inside ``/<robot>/``:
+Private params of nodes/rose besides the arm's (:mod:`rats_youbot.ros_io.arm`), every one declared
+(default, unit) in rats_youbot's config/rose.yaml; relative topics resolve inside ``/<robot>/``:
 
-  ~map_file            lab map yaml ("" = rats_youbot/config/lab_map.yaml); ~map (a dict) overrides it
-  ~localizer          fused | thesis (fused); not ~localization: that is the namespace below
-  ~initial_pose        [x, y, yaw] where odometry starts (the map's rose/start)
-  ~laser_offset        [x, y, yaw] of the laser on the base if tf has none ([0.28, 0, 0])
-  ~map_frame, ~odom_frame, ~base_frame   ("" =) the map's frame, <robot>/odom, <robot>/base_footprint
-  ~cmd_vel_topic, ~odom_topic, ~scan_topic   cmd_vel, odom, scan
-  ~tf_rate             Hz of map → odom on tf (20); ~pose_rate Hz of ~pose (10)
-  ~transform_tolerance s the map → odom stamp is post-dated (0.1, as amcl)
+  ~map_file, ~map, ~localizer, ~initial_pose, ~laser_offset, ~map_frame, ~odom_frame, ~base_frame,
+  ~tf_rate, ~pose_rate, ~transform_tolerance, ~cmd_vel_topic, ~odom_topic, ~scan_topic
+                       :data:`BASE_IO_DEFAULTS` (``~map`` a dict overrides ``~map_file``; ``~localizer``
+                       fused | thesis - not ``~localization``, that is the namespace below)
   ~base/<key>          rats_youbot.base.BASE_DEFAULTS (tolerance, v_max, gain, ...)
-  ~localization/<key>  rats_youbot.localization.LOCALIZATION_DEFAULTS
-  ~drive_<key>         drive_to_object and pickup's base correction (rats_youbot.rose.DRIVE_PARAMS)
+  ~localization/<key>  rats_youbot.localization.LOCALIZATION_DEFAULTS (youbot.launch loads
+                       config/rose_calibration.yaml over them)
+  ~drive_<key>         drive_to_object and pickup's base correction (rats_youbot.drive_target.DRIVE_DEFAULTS)
 """
 import math
 import os
@@ -29,6 +26,7 @@ from sensor_msgs.msg import LaserScan
 
 from rats import RatsError
 from rats.ros_io.tf import TfLookup
+from ros_helpers import params
 from ros_helpers.params import load_params
 from ros_helpers.transforms import yaw_of_quat
 
@@ -36,28 +34,13 @@ from rats_youbot import base as B
 from rats_youbot import localization as L
 from rats_youbot.base_map import LabMap
 from rats_youbot.localization import scan_points
-from rats_youbot.ros_io.arm import start_arm
+from rats_youbot.ros_io.arm import SHARED_PARAMS, start_arm
 from rats_youbot.ros_io.clock import RosClock, resolve
-from rats_youbot.rose import DRIVE_PARAMS
 
-BASE_TOPIC_DEFAULTS = {
-    "cmd_vel_topic": "cmd_vel",     # geometry_msgs/Twist (base frame)
-    "odom_topic": "odom",           # nav_msgs/Odometry
-    "scan_topic": "scan",           # sensor_msgs/LaserScan
-}
-BASE_IO_DEFAULTS = {
-    "map_file": "",                 # (path) lab map yaml; "" = rats_youbot/config/lab_map.yaml
-    "map": None,                    # (dict) the lab map inline; overrides map_file
-    "localizer": "fused",           # fused | thesis (rats_youbot.localization.make_localizer)
-    "initial_pose": None,           # [x, y, yaw] (m, rad) where odometry starts; None = the map's rose/start
-    "laser_offset": [0.28, 0.0, 0.0],   # [x, y, yaw] (m, rad) of the laser on the base if tf has none
-    "map_frame": "",                # (frame) "" = the map's frame
-    "odom_frame": "",               # (frame) "" = <robot>/odom
-    "base_frame": "",               # (frame) "" = <robot>/base_footprint
-    "tf_rate": 20.0,                # Hz of map -> odom on tf
-    "pose_rate": 10.0,              # Hz of ~pose
-    "transform_tolerance": 0.1,     # s the map -> odom stamp is post-dated (as amcl)
-}
+# config/rose.yaml: the base's ROS side - her own parameters but ~drive_<key> (her values of what every
+# arm member reads are beside them: rats_youbot.ros_io.arm.SHARED_PARAMS)
+BASE_IO_DEFAULTS = {k: v for k, v in params.declared("rats_youbot", "rose").items()
+                    if k not in SHARED_PARAMS and not k.startswith("drive_")}
 
 
 def default_map_file():
@@ -69,17 +52,17 @@ def read_base_params(ros, robot):
     {lab_map, map_file, localizer, base (BASE_DEFAULTS), io (RosBaseIO kwargs)}."""
     p = load_params(BASE_IO_DEFAULTS, "~", ros.get_param)
     map_file = p["map_file"] or default_map_file()
-    inline = p["map"]
-    lab_map = LabMap.from_dict(inline) if isinstance(inline, dict) else LabMap.load(map_file)
-    if isinstance(inline, dict):
+    inline = p["map"]       # {} = none
+    lab_map = LabMap.from_dict(inline) if inline else LabMap.load(map_file)
+    if inline:
         map_file = "~map"
     bcfg = load_params(B.BASE_DEFAULTS, "~base/", ros.get_param)
     lcfg = load_params(L.LOCALIZATION_DEFAULTS, "~localization/", ros.get_param)
-    io = load_params(BASE_TOPIC_DEFAULTS, "~", ros.get_param)
+    io = {k: p[k] for k in ("cmd_vel_topic", "odom_topic", "scan_topic")}
     io.update(map_frame=p["map_frame"] or lab_map.frame, odom_frame=p["odom_frame"] or robot + "/odom",
               base_frame=p["base_frame"] or robot + "/base_footprint", tf_rate=p["tf_rate"],
               pose_rate=p["pose_rate"], transform_tolerance=p["transform_tolerance"])
-    localizer = L.make_localizer(p["localizer"], lab_map, p["laser_offset"], p["initial_pose"], lcfg)
+    localizer = L.make_localizer(p["localizer"], lab_map, p["laser_offset"], p["initial_pose"] or None, lcfg)
     return {"lab_map": lab_map, "map_file": map_file, "localizer": localizer, "base": bcfg, "io": io}
 
 
@@ -87,7 +70,7 @@ def start_rose(member):
     """RoseMember's ``start`` on ROS: the arm's (:func:`rats_youbot.ros_io.arm.start_arm`), her
     ``~drive_<key>`` params, then the base: the map, the localizer, :class:`RosBaseIO`."""
     start_arm(member)
-    drive = load_params({"drive_" + k: member.drive_config[k] for k in DRIVE_PARAMS}, "~", rospy.get_param)
+    drive = load_params({"drive_" + k: v for k, v in member.drive_config.items()}, "~", rospy.get_param)
     member.drive_config.update({k[len("drive_"):]: v for k, v in drive.items()})
     p = read_base_params(rospy, member.robot)
     member.base_config.update(p["base"])

@@ -1,9 +1,9 @@
 """The ROS side of the signal light (:class:`rats_youbot.light.SignalLightMember`; rospy).
 
-Private params of nodes/signal_light: :data:`rats_youbot.light.LIGHT_DEFAULTS` (``~blink_time``,
-``~still_time``, ...) and the driver topics it watches, :data:`LIGHT_TOPIC_DEFAULTS`
-(``~joint_states_topics``, ``~odom_topics``: a list, or one string of names separated by commas
-or spaces).
+Private params of nodes/signal_light, every one declared (default, unit) in rats_youbot's
+config/signal_light.yaml: :data:`rats_youbot.light.LIGHT_DEFAULTS` (``~blink_time``, ``~still_time``,
+...) and the driver topics it watches, :data:`LIGHT_TOPIC_DEFAULTS` (``~joint_states_topics``,
+``~odom_topics``: a list, or one string of names separated by commas or spaces).
 """
 import math
 import threading
@@ -14,6 +14,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from ros_helpers import params
 from ros_helpers.params import load_params
 from ros_helpers.transforms import yaw_of_quat
 
@@ -21,10 +22,8 @@ from rats_youbot import arm as A
 from rats_youbot.light import LIGHT_DEFAULTS
 from rats_youbot.ros_io.clock import RosClock
 
-LIGHT_TOPIC_DEFAULTS = {
-    "joint_states_topics": ["/dummy/arm_1/joint_states", "/rose/arm_1/joint_states"],   # (topics) arms and grippers
-    "odom_topics": ["/rose/odom"],                                                      # (topics) bases
-}
+# config/signal_light.yaml: the driver topics the light watches (the rest: LIGHT_DEFAULTS)
+LIGHT_TOPIC_DEFAULTS = {k: v for k, v in params.declared("rats_youbot", "signal_light").items() if k.endswith("_topics")}
 
 
 def _topic_list(value):
