@@ -306,14 +306,25 @@ class ArmWatcher:
         reading = self.joints()
         start = np.asarray(reading[0], float) if reading is not None else (
             np.asarray(q_start, float) if q_start is not None else None)
+        wait = _Wait(self.clock, c, self._timeout(start, target))
+        ended = self._pass_via(via, start, target, wait, cancel)
+        if ended is not None:
+            return ended
+        return self._watch(target, start, wait, cancel, progress, settle_time)
+
+    def _timeout(self, start, target):
+        """The motion-time timeout from ``start`` (None: no reading yet) to ``target``."""
+        c = self.cfg
         if start is None:
             # no reading yet: the timeout cannot be computed from the distance; assume the worst
             span = self.upper - self.lower
-            timeout = c["timeout_factor"] * float(np.max(span)) / c["velocity"] + c["timeout_margin"]
-        else:
-            timeout = motion_timeout(start, target, c)
-        d0 = errors(start, target)[0] if start is not None else None
-        wait = _Wait(self.clock, c, timeout)
+            return c["timeout_factor"] * float(np.max(span)) / c["velocity"] + c["timeout_margin"]
+        return motion_timeout(start, target, c)
+
+    def _pass_via(self, via, start, target, wait, cancel):
+        """Command each via point for the time its largest step takes at ``velocity``; the
+        MoveResult when the wait ends on the way (cancel, a timeout, a dead driver), else None."""
+        c = self.cfg
         prev = start
         for v in via:
             self.send(v)
@@ -323,39 +334,36 @@ class ArmWatcher:
                 reading = self.joints()
                 why = wait.check(reading, cancel)
                 if why is not None:
-                    q = None if reading is None else np.asarray(reading[0], float)
-                    if why == CANCELED and q is not None:
-                        self._hold(q)
-                    return self._result(why, q, target, 0, wait)
+                    return self._ended(why, None if reading is None else np.asarray(reading[0], float), target, 0, wait)
                 self.clock.sleep(c["period"])
+        return None
+
+    def _watch(self, target, start, wait, cancel, progress, settle_time):
+        """Send ``target`` and watch the readings until it is reached (inside both tolerances for
+        ``settle_time``) or the wait ends; stalled short of it, the same command again."""
+        c = self.cfg
         command = target.copy()
         self.send(command)
-        resends = 0
-        ref_q, ref_t = start, wait.t0
-        q = start
-        inside_since = None
+        d0 = errors(start, target)[0] if start is not None else None
+        resends, ref_q, ref_t, q, inside_since = 0, start, wait.t0, start, None
         while True:
             reading = self.joints()
             if reading is not None:
                 q = np.asarray(reading[0], float)
                 m, s = errors(q, target)
-                if d0 is None:
-                    d0 = m
+                d0 = m if d0 is None else d0
                 if progress is not None:
                     progress(1.0 if d0 <= 0 else max(0.0, min(1.0, 1.0 - m / d0)), q)
                 if m <= c["tolerance"] and s <= c["sum_sq_tolerance"]:
                     t = self.clock.now()
-                    if inside_since is None:
-                        inside_since = t
+                    inside_since = t if inside_since is None else inside_since
                     if t - inside_since >= settle_time:
                         return MoveResult(True, REACHED, q, target, resends, wait.elapsed(), m, s)
                 else:
                     inside_since = None
             why = wait.check(reading, cancel)
             if why is not None:
-                if why == CANCELED and q is not None:
-                    self._hold(q)
-                return self._result(why, q, target, resends, wait)
+                return self._ended(why, q, target, resends, wait)
             if reading is not None:
                 t = self.clock.now()
                 if ref_q is None or np.max(np.abs(q - ref_q)) > c["stall_motion"]:
@@ -367,6 +375,12 @@ class ArmWatcher:
                     self.send(command)
                     ref_q, ref_t = q, t
             self.clock.sleep(c["period"])
+
+    def _ended(self, why, q, target, resends, wait):
+        """The MoveResult of a wait that ended (``why``); a canceled arm holds where it is."""
+        if why == CANCELED and q is not None:
+            self._hold(q)
+        return self._result(why, q, target, resends, wait)
 
     def _hold(self, q):
         """Command the current position (stop moving), clipped into the limits."""
