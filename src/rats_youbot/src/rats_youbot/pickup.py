@@ -89,6 +89,19 @@ class _ArmTask(Action):
             return local, T_local
 
 
+_GIVE_UP = object()     # Pickup.attempt: another try cannot help
+
+
+class _Attempts:
+    """One pickup's state across its attempts: the last estimate (``prev``), whether the base or
+    the arm moved since (``moved``), why the last attempt failed, the corrections driven."""
+
+    def __init__(self, thesis, n):
+        self.thesis, self.n = thesis, n
+        self.attempt = self.corrections = 0
+        self.prev, self.moved, self.why = None, True, ""
+
+
 class Pickup(_ArmTask):
     id = "pickup"
     description = "pick up the object at a memory path: measure (Eye), correct the base, grasp from 4 cm above, candle holding it"
@@ -153,6 +166,31 @@ class Pickup(_ArmTask):
         m = self.member
         c = m.pickup_config
         path = ctx.params["object"]
+        size = self.check_request(ctx, path)
+        thesis = c["pipeline"] == "thesis"
+        # the thesis' bound is on the corrections (7: "Versuchsschranke, zehn Versuche", k > 10 = failure 1):
+        # 10 corrections between 11 measurements
+        n = int(c["max_attempts"]) + (1 if thesis else 0)
+        run = _Attempts(thesis, n)
+        with m.locked("arm", ctx):
+            for attempt in range(1, n + 1):
+                run.attempt = attempt
+                ctx.feedback((attempt - 1) / n, "attempt %d of %d" % (attempt, n))
+                out = self.attempt(ctx, run, path, size)
+                if out is _GIVE_UP:
+                    break
+                if out is not None:
+                    return out
+            self.own(ctx, "candle")
+            raise RatsError(ErrorCode.PICKUP_FAILED, "%s pickup: %s not picked after %d attempt(s), %d correction(s) (%s); "
+                            "arm in candle" % (m.id, path, run.attempt, run.corrections, run.why or "no grasp"),
+                            {"attempts": run.attempt, "corrections": run.corrections})
+
+    def check_request(self, ctx, path):
+        """The object's size [l, w, h] from memory; RatsError before anything moves when it, the
+        position (without an eye), an empty gripper or the pipeline is missing."""
+        m = self.member
+        c = m.pickup_config
         size = ctx.memory.get(path + "/size", None)
         if not (isinstance(size, list) and len(size) == 3 and all(isinstance(v, (int, float)) and v > 0 for v in size)):
             raise RatsError(ErrorCode.MISSING_PARAM, "%s pickup: %s/size must be [l, w, h] > 0 (got %r)" % (m.id, path, size))
@@ -160,76 +198,88 @@ class Pickup(_ArmTask):
             raise RatsError(ErrorCode.MISSING_PARAM, "%s pickup: no %s/position in memory" % (m.id, path))
         if m.holding:
             raise RatsError(ErrorCode.PRECONDITION, "%s pickup: the gripper already holds something" % m.id)
-        h = float(size[2])
-        thesis = c["pipeline"] == "thesis"
         if c["pipeline"] not in ("ours", "thesis"):
             raise RatsError(ErrorCode.SCHEMA, "%s pickup: pipeline must be ours or thesis, not %r" % (m.id, c["pipeline"]))
-        # the thesis' bound is on the corrections (7: "Versuchsschranke, zehn Versuche", k > 10 = failure 1):
-        # 10 corrections between 11 measurements
-        n = int(c["max_attempts"]) + (1 if thesis else 0)
-        corrections = 0
-        with m.locked("arm", ctx):
-            prev, moved, why = None, True, ""
-            for attempt in range(1, n + 1):
-                ctx.feedback((attempt - 1) / n, "attempt %d of %d" % (attempt, n))
-                self.own(ctx, "candle")
-                meas = self.measure(ctx, path, size)
-                if meas is None and c["eye_id"]:        # the eye saw nothing: go by the memory position
-                    why = "not found by %s" % c["eye_id"]
-                    mem = self.to_local(ctx.memory.get(path + "/position", None), size, False)
-                    if (thesis and attempt == n) or mem is None or not self.correction(ctx, mem[0]):
-                        moved = False
-                    else:
-                        moved, corrections = True, corrections + 1
-                    prev = None
-                    continue
-                if meas is None:
-                    raise RatsError(ErrorCode.MISSING_PARAM, "%s pickup: %s/position is not a pose" % (m.id, path))
-                centre, yaw = meas
-                shift = None if prev is None else float(np.linalg.norm(centre - prev))
-                # ours: a moved estimate is measured again before it is trusted; the thesis trusts each one
-                stable = thesis or moved or shift is None or shift <= c["stable_tolerance"]
-                prev = centre
-                T = self.grasp_pose(centre, yaw, h)
-                if not stable:                          # measure again before trusting it
-                    why, moved = "the estimate moved by %.3f m between measurements" % shift, False
-                    continue
-                if not self.reachable(T):
-                    why = "out of reach at %s" % _lst(centre)
-                    if thesis and attempt == n:         # an 11th correction: beyond the thesis' bound
-                        break
-                    moved = self.correction(ctx, centre)
-                    corrections += 1 if moved else 0
-                    if not moved and not c["eye_id"]:   # no base, no eye: another try cannot differ
-                        break
-                    continue
-                self.own(ctx, "move_to_pose", {"pose": self.above(T).tolist(), "symmetric_gripper": True})
-                self.own(ctx, "gripper_open")
-                self.own(ctx, "approach", {"distance": c["above"]})
-                if not self.own(ctx, "gripper_close").get("holding"):
-                    why = "the gripper closed on nothing at %s" % _lst(centre)
-                    self.own(ctx, "gripper_open")
-                    self.own(ctx, "approach", {"distance": -c["above"]})
-                    moved, prev = True, None
-                    if thesis:                          # 7: "oder einem Fehlgriff" - failure 1 at once
-                        break
-                    continue
-                self.own(ctx, "candle")
-                if not m.holding:
-                    raise RatsError(ErrorCode.PICKUP_FAILED, "%s pickup: lost %s while lifting" % (m.id, path))
-                m.held_object = path
-                m.held_grasp = {"depth": c["grasp_depth"] * h, "size": [float(v) for v in size]}
-                ctx.memory.set(path + "/held_by", m.id)
-                # a centred grasp: the handover reads the giver's offset here (a stale one from an
-                # earlier handover would shift the receiver's grasp)
-                ctx.memory.set("handover/grasp/%s" % m.id, 0.0)
-                ctx.feedback(1.0, "holding %s" % path)
-                return {"attempts": attempt, "corrections": corrections, "held_by": m.id,
-                        "grasp": _lst(rats_ik.pose_to_xyzrpy(T))}
-            self.own(ctx, "candle")
-            raise RatsError(ErrorCode.PICKUP_FAILED, "%s pickup: %s not picked after %d attempt(s), %d correction(s) (%s); "
-                            "arm in candle" % (m.id, path, attempt, corrections, why or "no grasp"),
-                            {"attempts": attempt, "corrections": corrections})
+        return size
+
+    def attempt(self, ctx, run, path, size):
+        """One attempt: candle, measure, then a grasp, a base correction or a measurement again.
+        The task's result when it holds the object, _GIVE_UP when another try cannot help, else None."""
+        c = self.member.pickup_config
+        self.own(ctx, "candle")
+        meas = self.measure(ctx, path, size)
+        if meas is None and c["eye_id"]:        # the eye saw nothing: go by the memory position
+            self.by_memory(ctx, run, path, size)
+            return None
+        if meas is None:
+            raise RatsError(ErrorCode.MISSING_PARAM, "%s pickup: %s/position is not a pose" % (self.member.id, path))
+        centre, yaw = meas
+        shift = None if run.prev is None else float(np.linalg.norm(centre - run.prev))
+        # ours: a moved estimate is measured again before it is trusted; the thesis trusts each one
+        stable = run.thesis or run.moved or shift is None or shift <= c["stable_tolerance"]
+        run.prev = centre
+        T = self.grasp_pose(centre, yaw, float(size[2]))
+        if not stable:                          # measure again before trusting it
+            run.why, run.moved = "the estimate moved by %.3f m between measurements" % shift, False
+            return None
+        if not self.reachable(T):
+            return self.out_of_reach(ctx, run, centre)
+        if not self.grasp(ctx, run, T, centre):
+            return _GIVE_UP if run.thesis else None   # 7: "oder einem Fehlgriff" - failure 1 at once
+        return self.lift(ctx, run, path, size, T)
+
+    def by_memory(self, ctx, run, path, size):
+        """The eye saw nothing: a base correction towards the memory position (none in the thesis'
+        last attempt), then measure again."""
+        c = self.member.pickup_config
+        run.why = "not found by %s" % c["eye_id"]
+        mem = self.to_local(ctx.memory.get(path + "/position", None), size, False)
+        if (run.thesis and run.attempt == run.n) or mem is None or not self.correction(ctx, mem[0]):
+            run.moved = False
+        else:
+            run.moved, run.corrections = True, run.corrections + 1
+        run.prev = None
+
+    def out_of_reach(self, ctx, run, centre):
+        """The grasp is out of reach: a base correction (None: measure again) or _GIVE_UP."""
+        run.why = "out of reach at %s" % _lst(centre)
+        if run.thesis and run.attempt == run.n:     # an 11th correction: beyond the thesis' bound
+            return _GIVE_UP
+        run.moved = self.correction(ctx, centre)
+        run.corrections += 1 if run.moved else 0
+        if not run.moved and not self.member.pickup_config["eye_id"]:   # no base, no eye: another try cannot differ
+            return _GIVE_UP
+        return None
+
+    def grasp(self, ctx, run, T, centre):
+        """Above the grasp, open, approach, close: True when holding; else open and back up."""
+        c = self.member.pickup_config
+        self.own(ctx, "move_to_pose", {"pose": self.above(T).tolist(), "symmetric_gripper": True})
+        self.own(ctx, "gripper_open")
+        self.own(ctx, "approach", {"distance": c["above"]})
+        if self.own(ctx, "gripper_close").get("holding"):
+            return True
+        run.why = "the gripper closed on nothing at %s" % _lst(centre)
+        self.own(ctx, "gripper_open")
+        self.own(ctx, "approach", {"distance": -c["above"]})
+        run.moved, run.prev = True, None
+        return False
+
+    def lift(self, ctx, run, path, size, T):
+        """Candle with the object; the memory learns who holds it; the task's result."""
+        m = self.member
+        self.own(ctx, "candle")
+        if not m.holding:
+            raise RatsError(ErrorCode.PICKUP_FAILED, "%s pickup: lost %s while lifting" % (m.id, path))
+        m.held_object = path
+        m.held_grasp = {"depth": m.pickup_config["grasp_depth"] * float(size[2]), "size": [float(v) for v in size]}
+        ctx.memory.set(path + "/held_by", m.id)
+        # a centred grasp: the handover reads the giver's offset here (a stale one from an
+        # earlier handover would shift the receiver's grasp)
+        ctx.memory.set("handover/grasp/%s" % m.id, 0.0)
+        ctx.feedback(1.0, "holding %s" % path)
+        return {"attempts": run.attempt, "corrections": run.corrections, "held_by": m.id,
+                "grasp": _lst(rats_ik.pose_to_xyzrpy(T))}
 
 
 class Place(_ArmTask):
