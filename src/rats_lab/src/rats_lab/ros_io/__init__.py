@@ -124,7 +124,7 @@ def lab_config(path=""):
 
 def run_from_params():
     """Read the tidy_up node's ~params (:data:`TIDY_UP_DEFAULTS`, config/tidy_up.yaml), run the
-    scenario, return the report."""
+    scenario, write the report to ``~report_file`` (JSON; "" = none), return it."""
     p = load_params(TIDY_UP_DEFAULTS)
     members = [m for m in p["members"].split(",") if m]
     timeout, variant = p["timeout"], p["variant"] or None
@@ -132,10 +132,14 @@ def run_from_params():
     truth = GroundTruth(cfg["object"]["size"][2]) if p["report_ground_truth"] else None
     if truth is not None and not truth.wait_for_object(30.0):
         rospy.logwarn("tidy_up: no /lab_sim/ground_truth/object within 30 s; the report's error columns stay empty")
-    return scenario.run(cfg, RatsClient(connect_timeout=30.0), CoreMemory(timeout=10.0),
-                        ground_truth=truth and truth.object_xy, members=members, timeout=timeout,
-                        log=rospy.loginfo, variant=variant, object_truth=truth and truth.object_pose,
-                        paths=truth and truth.paths, sim_time=rospy.get_time)
+    report = scenario.run(cfg, RatsClient(connect_timeout=30.0), CoreMemory(timeout=10.0),
+                          ground_truth=truth and truth.object_xy, members=members, timeout=timeout,
+                          log=rospy.loginfo, variant=variant, object_truth=truth and truth.object_pose,
+                          paths=truth and truth.paths, sim_time=rospy.get_time)
+    if p["report_file"]:
+        with open(p["report_file"], "w") as f:
+            f.write(scenario.to_json(report))
+    return report
 
 
 def run_light_marker():
