@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Rose's localization bench: move_base with ~localization fused vs thesis, lab_sim noise on.
+"""Rose's localization bench: move_base with ~localizer fused vs thesis, lab_sim noise on.
 
 Seeded moves across the thesis' six equivalence classes of base motion (SPEC §9: X-short,
 X-long, X-short+Y-short, X-long+Y-short, X-short+Y-long, X-long+Y-long along Rose's own base
