@@ -36,47 +36,18 @@ import time
 
 import numpy as np
 
+from ros_helpers import params
 from youbot_lab_description import geometry as _geometry
 
 ARM_JOINTS = tuple("arm_joint_%d" % i for i in range(1, 6))
 FINGERS = ("gripper_finger_joint_l", "gripper_finger_joint_r")
 # from rats_ik's geometry file (config/youbot_arm.yaml), as lab_sim's driver limits
 GRIPPER_MIN, GRIPPER_MAX = _geometry.gripper_travel()   # m per finger: closed 0, open 0.0115 (~23 mm apart)
-VELOCITY_LIMIT = _geometry.velocity_limit()             # rad/s, every joint (SPEC §2: π/2)
+VELOCITY_LIMIT = _geometry.velocity_limit()             # rad/s, every joint (SPEC §2: π/2; the watcher's velocity)
 
-WATCHER_DEFAULTS = {
-    "tolerance": 0.01,          # rad, per joint
-    "sum_sq_tolerance": 1e-4,   # rad², Σ Δq²
-    "stall_motion": 0.001,      # rad: a joint that moved less than this did not move ...
-    "stall_time": 0.5,          # s (motion time) ... for this long = stalled
-    "max_resends": 5,           # same command again when stalled short of the target
-    "settle_time": 0.2,         # s (motion time) within tolerance before "reached" (0 = at once)
-    "velocity": VELOCITY_LIMIT,  # rad/s, for the timeout
-    "timeout_factor": 2.0,      # timeout = factor × max|Δq| / velocity + margin
-    "timeout_margin": 5.0,      # s
-    "wall_factor": 3.0,         # wall bound = wall_factor × timeout + wall_margin
-    "wall_margin": 5.0,         # s
-    "clock_stall": 5.0,         # s wall: motion clock did not advance (dead simulator)
-    "state_timeout": 2.0,       # s wall: newest joint state older than this (dead driver)
-    "period": 0.01,             # s wall, polling period
-}
-
-GRIPPER_DEFAULTS = {
-    "tolerance": 0.0005,        # m per finger: reached
-    "stall_motion": 0.0002,     # m: a finger that moved less than this ...
-    "stall_time": 0.3,          # s (motion time) ... did not move: stopped (on the object)
-    "start_time": 1.0,          # s (motion time) fingers that never moved since the command may wait before
-                                # they count as stopped (the command re-sent every stall_time meanwhile):
-                                # on a loaded machine the first joint states after a command can lag more
-                                # than stall_time behind it
-    "timeout": 5.0,             # s motion time
-    "wall_factor": 3.0,
-    "wall_margin": 5.0,
-    "clock_stall": 5.0,
-    "state_timeout": 2.0,
-    "period": 0.01,
-    "holding_min_width": 0.002,  # m, both fingers together: closed on something wider = holding
-}
+# config/arm.yaml: every ~param of the watchers, its unit (the gripper's under ~gripper/)
+WATCHER_DEFAULTS = params.declared("rats_youbot", "arm")
+GRIPPER_DEFAULTS = params.declared("rats_youbot", "arm", namespace="gripper/")
 
 # reasons a motion ends
 REACHED = "reached"
@@ -335,14 +306,25 @@ class ArmWatcher:
         reading = self.joints()
         start = np.asarray(reading[0], float) if reading is not None else (
             np.asarray(q_start, float) if q_start is not None else None)
+        wait = _Wait(self.clock, c, self._timeout(start, target))
+        ended = self._pass_via(via, start, target, wait, cancel)
+        if ended is not None:
+            return ended
+        return self._watch(target, start, wait, cancel, progress, settle_time)
+
+    def _timeout(self, start, target):
+        """The motion-time timeout from ``start`` (None: no reading yet) to ``target``."""
+        c = self.cfg
         if start is None:
             # no reading yet: the timeout cannot be computed from the distance; assume the worst
             span = self.upper - self.lower
-            timeout = c["timeout_factor"] * float(np.max(span)) / c["velocity"] + c["timeout_margin"]
-        else:
-            timeout = motion_timeout(start, target, c)
-        d0 = errors(start, target)[0] if start is not None else None
-        wait = _Wait(self.clock, c, timeout)
+            return c["timeout_factor"] * float(np.max(span)) / c["velocity"] + c["timeout_margin"]
+        return motion_timeout(start, target, c)
+
+    def _pass_via(self, via, start, target, wait, cancel):
+        """Command each via point for the time its largest step takes at ``velocity``; the
+        MoveResult when the wait ends on the way (cancel, a timeout, a dead driver), else None."""
+        c = self.cfg
         prev = start
         for v in via:
             self.send(v)
@@ -352,39 +334,36 @@ class ArmWatcher:
                 reading = self.joints()
                 why = wait.check(reading, cancel)
                 if why is not None:
-                    q = None if reading is None else np.asarray(reading[0], float)
-                    if why == CANCELED and q is not None:
-                        self._hold(q)
-                    return self._result(why, q, target, 0, wait)
+                    return self._ended(why, None if reading is None else np.asarray(reading[0], float), target, 0, wait)
                 self.clock.sleep(c["period"])
+        return None
+
+    def _watch(self, target, start, wait, cancel, progress, settle_time):
+        """Send ``target`` and watch the readings until it is reached (inside both tolerances for
+        ``settle_time``) or the wait ends; stalled short of it, the same command again."""
+        c = self.cfg
         command = target.copy()
         self.send(command)
-        resends = 0
-        ref_q, ref_t = start, wait.t0
-        q = start
-        inside_since = None
+        d0 = errors(start, target)[0] if start is not None else None
+        resends, ref_q, ref_t, q, inside_since = 0, start, wait.t0, start, None
         while True:
             reading = self.joints()
             if reading is not None:
                 q = np.asarray(reading[0], float)
                 m, s = errors(q, target)
-                if d0 is None:
-                    d0 = m
+                d0 = m if d0 is None else d0
                 if progress is not None:
                     progress(1.0 if d0 <= 0 else max(0.0, min(1.0, 1.0 - m / d0)), q)
                 if m <= c["tolerance"] and s <= c["sum_sq_tolerance"]:
                     t = self.clock.now()
-                    if inside_since is None:
-                        inside_since = t
+                    inside_since = t if inside_since is None else inside_since
                     if t - inside_since >= settle_time:
                         return MoveResult(True, REACHED, q, target, resends, wait.elapsed(), m, s)
                 else:
                     inside_since = None
             why = wait.check(reading, cancel)
             if why is not None:
-                if why == CANCELED and q is not None:
-                    self._hold(q)
-                return self._result(why, q, target, resends, wait)
+                return self._ended(why, q, target, resends, wait)
             if reading is not None:
                 t = self.clock.now()
                 if ref_q is None or np.max(np.abs(q - ref_q)) > c["stall_motion"]:
@@ -396,6 +375,12 @@ class ArmWatcher:
                     self.send(command)
                     ref_q, ref_t = q, t
             self.clock.sleep(c["period"])
+
+    def _ended(self, why, q, target, resends, wait):
+        """The MoveResult of a wait that ended (``why``); a canceled arm holds where it is."""
+        if why == CANCELED and q is not None:
+            self._hold(q)
+        return self._result(why, q, target, resends, wait)
 
     def _hold(self, q):
         """Command the current position (stop moving), clipped into the limits."""
