@@ -9,7 +9,8 @@ import rospy
 import rostest
 
 from rats_lab import scenario
-from rats_lab.ros_io import run_from_params
+from rats_lab.ros_io import TIDY_UP_DEFAULTS, run_from_params
+from ros_helpers.ros_io import load_params
 
 
 class TidyUp(unittest.TestCase):
@@ -21,7 +22,8 @@ class TidyUp(unittest.TestCase):
 
     def test_tidy_up_puts_the_object_away(self):
         rospy.init_node("test_tidy_up")
-        variant = rospy.get_param("~variant", "give")
+        # the node's own ~variant, read as the node reads it ("" = the task file's: give)
+        variant = load_params({"variant": TIDY_UP_DEFAULTS["variant"]}, "~")["variant"] or "give"
         report = run_from_params()
         print(scenario.format_report(report), file=sys.stderr, flush=True)
         out = os.path.join(os.environ.get("ROS_HOME", "/tmp"), "tidy_up_report.json")
