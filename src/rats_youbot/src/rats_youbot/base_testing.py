@@ -18,7 +18,7 @@ import numpy as np
 
 from rats_youbot import localization as L
 from rats_youbot.localization import compose
-from rats_youbot.rose import RoseMember
+from rats_youbot.rose import RoseMember, base_matrix
 from rats_youbot.testing import FakeArm, FakeClock
 
 
@@ -149,5 +149,9 @@ def make_rose(lab_map, arm_in_map=None, **base_kw):
     io = arm.io()
     if arm_in_map is not None:
         io.follow("rose/arm_link_0", lambda: arm_in_map(*loc.pose()))
-    m = RoseMember("rose", io=io, base_io=base.io(), localizer=loc, lab_map=lab_map, config={"require_light": False})
+        # the arm's mount on the base, which RoseMember.lookup composes with the estimate
+        io.transforms[("rose/base_footprint", "rose/arm_link_0")] = (
+            lambda: np.linalg.inv(base_matrix(*loc.pose())) @ arm_in_map(*loc.pose()))
+    m = RoseMember("rose", io=io, base_io=base.io(), localizer=loc, lab_map=lab_map, config={"require_light": False},
+                   base_frame="rose/base_footprint")
     return m, base

@@ -36,7 +36,7 @@ def _lookup(member, frame):
     """arm_link_0 in ``frame`` (4x4) or PRECONDITION."""
     local = getattr(member.io, "local_frame", "arm_link_0")
     try:
-        return np.asarray(member.io.lookup(frame, local, 2.0), float)
+        return member.lookup(frame, local)
     except Exception as e:
         raise RatsError(ErrorCode.PRECONDITION, "%s: cannot transform %s into %s: %s" % (member.id, local, frame, e))
 

@@ -151,15 +151,19 @@ class ArmMember(Member):
             raise RatsError(ErrorCode.SCHEMA, "%s %s: %s" % (self.id, action, e))
         return self.to_local(T, ctx.params.get("frame", default_frame))
 
+    def lookup(self, target, source, timeout=2.0):
+        """The latest 4x4 ``source`` -> ``target`` (the I/O's tf; RoseMember: map from her localizer)."""
+        return np.asarray(self.io.lookup(target, source, timeout), float)
+
     def to_local(self, T, frame):
         local = getattr(self.io, "local_frame", "arm_link_0")
         if frame in ("local", "", local):
             return T
         try:
-            T_local_frame = self.io.lookup(local, frame, 2.0)
+            T_local_frame = self.lookup(local, frame)
         except Exception as e:
             raise RatsError(ErrorCode.PRECONDITION, "%s: cannot transform %s into %s: %s" % (self.id, frame, local, e))
-        return np.asarray(T_local_frame, float) @ T
+        return T_local_frame @ T
 
     # -- locks ---------------------------------------------------------------------------------
     def lock(self, name):

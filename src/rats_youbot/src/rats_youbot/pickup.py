@@ -84,7 +84,7 @@ class _ArmTask(Action):
         m = self.member
         local = getattr(m.io, "local_frame", "arm_link_0")
         try:
-            return "map", np.asarray(m.io.lookup("map", local, 2.0), float) @ T_local
+            return "map", m.lookup("map", local) @ T_local
         except Exception:  # noqa: BLE001 - no tf to map: keep it local
             return local, T_local
 
@@ -149,7 +149,7 @@ class Pickup(_ArmTask):
             return False
         local = getattr(m.io, "local_frame", "arm_link_0")
         try:
-            R = np.asarray(m.io.lookup("map", local, 2.0), float)[:3, :3]
+            R = m.lookup("map", local)[:3, :3]
         except Exception as e:  # noqa: BLE001
             raise RatsError(ErrorCode.PRECONDITION, "%s pickup: no tf map -> %s for the base correction: %s"
                             % (m.id, local, e))

@@ -160,10 +160,10 @@ class DriveToObject(Action):
         local = getattr(m.io, "local_frame", "arm_link_0")
         frame = pos.get("frame", "map")
         try:
-            arm = np.asarray(m.io.lookup("map", local, 2.0), float)
+            arm = m.lookup("map", local)
             xyz = np.append(np.asarray(pos["xyz"], float), 1.0)
             if frame != "map":
-                xyz = np.asarray(m.io.lookup("map", frame, 2.0), float) @ xyz
+                xyz = m.lookup("map", frame) @ xyz
         except Exception as e:  # noqa: BLE001 - tf errors of any kind
             raise RatsError(ErrorCode.PRECONDITION, "%s drive_to_object: no tf map -> %s / %s: %s" % (m.id, local, frame, e))
         size = [float(v) for v in size] if isinstance(size, list) and len(size) == 3 else None
@@ -196,6 +196,14 @@ class DriveToObject(Action):
         return out
 
 
+def base_matrix(x, y, yaw):
+    """4x4 of a base pose on the floor (x, y m, yaw rad)."""
+    T = np.eye(4)
+    T[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
+    T[:2, 3] = (x, y)
+    return T
+
+
 class RoseMember(ArmMember):
     """Rose: the arm actions of :class:`ArmMember` plus ``move_base`` and ``loc``.
 
@@ -205,18 +213,32 @@ class RoseMember(ArmMember):
     mobile = True
 
     def __init__(self, member_id="rose", io=None, start=None, config=None, watcher=None, gripper=None,
-                 base_io=None, localizer=None, lab_map=None, base_config=None, closed_loop=None):
+                 base_io=None, localizer=None, lab_map=None, base_config=None, closed_loop=None, base_frame=None):
         super().__init__(member_id, io=io, start=start, config=config, watcher=watcher, gripper=gripper)
         self.base_io = base_io
         self.localizer = localizer
         self.lab_map = lab_map
         self.base_config = dict(B.BASE_DEFAULTS, **(base_config or {}))
         self.closed_loop = closed_loop
+        self.base_frame = base_frame      # her base's tf frame: map poses compose the localizer with it
         self._driver = None
         # drive_to_object's settings (rats_youbot.drive_target.DRIVE_DEFAULTS): config keys drive_<key> or ~params
         self.drive_config = {k: (config or {}).get("drive_" + k, v) for k, v in D.DRIVE_DEFAULTS.items()}
         for cls in (MoveBase, Loc, DriveToObject):
             self.add_action(cls(self))
+
+    def lookup(self, target, source, timeout=2.0):
+        """A transform into (or out of) the map: her localizer's base pose now, composed with tf's
+        ``base_frame`` <- ``source`` (the arm's mount, robot_state_publisher's); any other: tf's.
+        Not tf's own map -> odom: it is future-dated by the transform tolerance, so a lookup at the
+        latest common time right after a correction interpolates the old and the new one (the
+        thesis' one-shot laser correction moved the estimate up to 17 cm that tf gave late)."""
+        mp = self.lab_map.frame if self.lab_map is not None else None
+        if self.localizer is None or self.base_frame is None or mp is None or (target == mp) == (source == mp):
+            return super().lookup(target, source, timeout)
+        if source == mp:
+            return np.linalg.inv(self.lookup(source, target, timeout))
+        return base_matrix(*self.localizer.pose()) @ (np.eye(4) if source == self.base_frame else super().lookup(self.base_frame, source, timeout))
 
     @property
     def base_accept(self):

@@ -76,6 +76,7 @@ def start_rose(member):
     member.base_config.update(p["base"])
     member.lab_map, member.localizer = p["lab_map"], p["localizer"]
     member.base_io = RosBaseIO(member.robot, member.localizer, **p["io"])
+    member.base_frame = member.base_io.frames[2]
     rospy.loginfo("%s: base of /%s, localization %s, map %s (%s)", member.id, member.robot, member.localizer.source,
                   p["map_file"], ", ".join("%s=%s" % kv for kv in sorted(p["io"].items())))
 
