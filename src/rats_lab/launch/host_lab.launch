@@ -23,6 +23,8 @@
   <arg name="rose_yaw" default="nan" doc="Rose's start yaw in map [rad]; nan = lab.yaml's"/>
   <arg name="memory_file" default="" doc="global memory file; '' = $ROS_HOME/rats/memory.json"/>
   <arg name="lost_after" default="" doc="s wall time: a silent member is lost; a task using it aborts ('' = rats config/rats_core.yaml's, 5 s)"/>
+  <arg name="receiver_grasp" default="aimed"
+       doc="where the handover's receiver grasps (rats_core ~handover/receiver_grasp): aimed (the middle of the object's free part, the grasp checked before the giver opens, one regrasp) | thesis (T_tau, holding only)"/>
   <arg name="negotiation" default="ours" doc="handover-point negotiation: ours (step from the reach shortfall) | thesis (halve, back off 10 %)"/>
   <env name="ROS_IP" value="$(arg ros_ip)"/>
   <env name="ROS_MASTER_URI" value="$(arg master_uri)"/>
@@ -47,6 +49,7 @@
     <arg name="handover_module" value="rats_youbot.handover_core"/>
   </include>
   <param if="$(arg core)" name="rats_core/handover/negotiation" value="$(arg negotiation)"/>
+  <param if="$(arg core)" name="rats_core/handover/receiver_grasp" value="$(arg receiver_grasp)"/>
   <include if="$(arg hawk)" file="$(find rats_perception)/launch/perception.launch">
     <arg name="hawk" value="true"/>
     <arg name="eye" value="false"/>

@@ -41,6 +41,8 @@
   <arg name="core" default="true" doc="start rats_core (coordinator and global memory)"/>
   <arg name="memory_file" default="" doc="global memory file; '' = $ROS_HOME/rats/memory.json"/>
   <arg name="members" default="true" doc="start the RATS members (hawk, eye)"/>
+  <arg name="receiver_grasp" default="$(eval {'ours': 'aimed', 'thesis': 'thesis'}[arg('pipeline')])"
+       doc="where the handover's receiver grasps (rats_core ~handover/receiver_grasp): aimed (the middle of the object's free part, the grasp checked before the giver opens, one regrasp) | thesis (T_tau, holding only)"/>
   <arg name="negotiation" default="$(eval {'ours': 'ours', 'thesis': 'thesis'}[arg('pipeline')])"
        doc="handover-point negotiation (rats_core ~handover/negotiation): ours (step from the reach shortfall) | thesis (halve, back off 10 %)"/>
   <include if="$(arg core)" file="$(find rats)/launch/core.launch">
@@ -48,6 +50,7 @@
     <arg name="handover_module" value="rats_youbot.handover_core"/>
   </include>
   <param if="$(arg core)" name="rats_core/handover/negotiation" value="$(arg negotiation)"/>
+  <param if="$(arg core)" name="rats_core/handover/receiver_grasp" value="$(arg receiver_grasp)"/>
   <include if="$(arg members)" file="$(find rats_perception)/launch/perception.launch">
     <arg name="hawk_correction" value="$(arg hawk_correction)"/>
   </include>

@@ -42,6 +42,9 @@ from rats import RatsError
 from rats.handover import set_handover
 from rats_msgs.error_codes import ErrorCode
 
+from youbot_lab_description.urdf import FINGER_SIZE
+
+from rats_youbot.handover_grasp import ReceiverGrasp
 from rats_youbot import negotiation as N
 
 REQUIRED_ACTIONS = ("arm_base", "handover_prepare", "handover_approach", "handover_retreat", "gripper_open",
@@ -67,6 +70,22 @@ HANDOVER_DEFAULTS = {
     "rendezvous_min_share": 0.25,  # of the stand-off: in rendezvous each arm approaches at least this part
                                # of it linearly (the shares follow the arms' joint effort, see rendezvous_shares)
     "call_timeout": 120.0,     # s wall, one member action
+    # where the receiver grasps and how it checks the grasp before the giver opens (issue 17 item 4,
+    # rats_youbot.handover_grasp): aimed = into the middle of the free part of the object the giver's grasp
+    # leaves (the object's declared length, the giver's grasp offset), the grasp checked against the
+    # object's declared width, a failed check answered by regrasp_attempts more tries with the giver still
+    # holding; thesis = T_tau (thesis 6.6: at least half the summed finger widths; tau), holding or not
+    "receiver_grasp": "aimed",
+    "finger_width": FINGER_SIZE[0],   # m, one finger along the tool x (youbot_lab_description)
+    "grasp_clearance": 0.002,  # m, least gap between the receiver's and the giver's fingers along the object
+    "grasp_margin": 0.002,     # m, least length of the object beyond the receiver's finger edge
+    "grasp_width_tolerance": 0.003,   # m, closed width against the object's declared width: good receiver
+                               # grasps closed 0.7-1.7 mm below the eraser's 18 mm in lab_sim (two grippers
+                               # squeeze it), a finger 4 mm past its end 2.3-2.9 mm, a finger wholly past it
+                               # more; the aim, not this check, keeps the fingers off the end
+    "grasp_finger_tolerance": 0.004,  # m, each finger against half the width (the receiver's axis beside
+                               # the object's mid-plane: up to 2.6 mm measured in lab_sim)
+    "regrasp_attempts": 1,     # more closes after a failed check (aimed), each after open + retreat + re-aim
     # tau (m, T_tau along the giver's tool x axis), standoff (m, the linear approach / retreat along the
     # tool z axes), min_distance (m, closest xy distance between the arm bases), reach_margin (m, both
     # wrists this far inside the stretched arm), max_rounds (negotiation rounds, failure class 2 beyond)
@@ -146,6 +165,8 @@ class YoubotHandover:
             c.update({k: v for k, v in extra.items() if k in HANDOVER_DEFAULTS})
         if c["negotiation"] not in ("ours", "thesis"):
             raise RatsError(ErrorCode.SCHEMA, "handover: negotiation must be ours or thesis, not %r" % (c["negotiation"],))
+        if c["receiver_grasp"] not in ("aimed", "thesis"):
+            raise RatsError(ErrorCode.SCHEMA, "handover: receiver_grasp must be aimed or thesis, not %r" % (c["receiver_grasp"],))
         return c
 
     def _timed(self, parts, name, fn, *a):
@@ -199,7 +220,8 @@ class YoubotHandover:
         mob = mobile[0] if mobile else receiver
         fix = giver if mob == receiver else receiver
         delta = self._grasp_offset(ctx, giver)
-        shift = max(float(cfg["tau"]), 2.0 * abs(delta))
+        grasp = ReceiverGrasp(cfg, delta, *self._held_object(ctx, giver, info[giver]), log=self.log)
+        shift = abs(grasp.aim.shift)
         t_neg = self.clock()
         try:
             neg = self._negotiate(ctx, call, fix, mob, info, cfg, shift, "fixed" if receiver == fix else "mobile")
@@ -220,10 +242,11 @@ class YoubotHandover:
                "negotiation": {"rule": cfg["negotiation"], "rounds": neg["log"],
                                "point": [round(float(v), 4) for v in neg["T_fixed"][:3, 3]],
                                "pitch_deg": round(math.degrees(neg["pitch"]), 2), "distance": round(neg["distance"], 4)}}
+        log["grasp"] = grasp.record
         msgs = Messages(ctx, self.clock, self.log)
         parts = {"negotiation": t_neg}
         try:
-            iota, delta_r = self._run(variant, call, giver, receiver, T, cfg, msgs, parts, delta, shift, log)
+            iota, delta_r = self._run(variant, call, giver, receiver, T, cfg, msgs, parts, delta, grasp, log)
         except RatsError as e:
             log.update({"k": len(msgs.sent), "messages": msgs.sent, "t": round(self.clock() - t0, 3), "t_parts": parts,
                         "error_code": int(e.code), "error_message": e.message})
@@ -237,6 +260,11 @@ class YoubotHandover:
                 ctx.memory.set("handover/grasp/%s" % who, round(float(value), 5))
             except Exception as e:
                 self.log("warn", "handover: grasp offset of %s not stored: %s" % (who, e))
+        if grasp.path:
+            try:
+                ctx.memory.set(grasp.path + "/held_by", receiver)
+            except Exception as e:
+                self.log("warn", "handover: %s/held_by not stored: %s" % (grasp.path, e))
         self._store(ctx, log)
         return log
 
@@ -249,6 +277,24 @@ class YoubotHandover:
             return float(v) if isinstance(v, (int, float)) else 0.0
         except Exception:
             return 0.0
+
+    @staticmethod
+    def _held_object(ctx, member, info):
+        """(memory path, declared size [l, w, h] m) of what ``member`` holds: the path its ``arm_base``
+        names (``object``, the pickup's), else the memory's ``objects/<name>`` whose ``held_by`` is
+        the member; the size from ``<path>/size``. (path or None, None) when unknown."""
+        path = info.get("object")
+        try:
+            if not path:
+                objs = ctx.memory.get("objects", {}) or {}
+                held = sorted(n for n, o in objs.items() if isinstance(o, dict) and o.get("held_by") == member)
+                path = "objects/" + held[0] if len(held) == 1 else None
+            size = ctx.memory.get(path + "/size", None) if path else None
+        except Exception:
+            return path, None
+        ok = isinstance(size, list) and len(size) == 3 and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0 for v in size)
+        return path, [float(v) for v in size] if ok else None
 
     def _store(self, ctx, log, failed=False):
         try:
@@ -301,11 +347,11 @@ class YoubotHandover:
             raise RatsError(ErrorCode.NEGOTIATION_FAILED, "handover negotiation between %s and %s: %s" % (fix, mob, e.message),
                             {"j": e.rounds, "rounds": e.log})
 
-    def _run(self, variant, call, giver, receiver, T, cfg, msgs, parts, delta, shift, notes=None):
+    def _run(self, variant, call, giver, receiver, T, cfg, msgs, parts, delta, grasp, notes=None):
         """The variant's sequence (:class:`_Transfer`); returns (iota m, the receiver's grasp offset
         m). On a failure: both arms to a safe state (the giver keeps the object unless the receiver
         holds it), then the RatsError."""
-        return _Transfer(self, call, giver, receiver, T, cfg, msgs, parts, delta, shift, notes).run(variant)
+        return _Transfer(self, call, giver, receiver, T, cfg, msgs, parts, delta, grasp, notes).run(variant)
 
     @staticmethod
     def _iota(expected, reached):
@@ -318,9 +364,13 @@ class YoubotHandover:
 
     def _recover(self, call, giver, receiver, state, lin):
         """Both arms safe after a failed transfer: who holds keeps holding (the giver unless it had
-        already opened for a holding receiver); the other opens and retreats; both candle."""
+        already opened for a holding receiver); the other opens and retreats (unless a regrasp had
+        just backed it off); both candle."""
         empty = receiver if not state["giver_open"] else giver
-        for agent, action, params in ((empty, "gripper_open", {}), (empty, "handover_retreat", lin)):
+        steps = [(empty, "gripper_open", {})]
+        if not (empty == receiver and state.get("receiver_clear")):
+            steps.append((empty, "handover_retreat", lin))
+        for agent, action, params in steps:
             try:
                 call(agent, action, params)
             except RatsError as e:
@@ -335,16 +385,17 @@ class YoubotHandover:
 class _Transfer:
     """One handover's transfer after the negotiation: the variant's member calls and coordination
     messages, and what a recovery needs to know. The giver goes to its negotiated pose ``T[giver]``;
-    the receiver's follows from the giver's planned (take, rendezvous) or reached (give) pose and
-    the giver's grasp offset ``delta``: opposed, ``shift`` along the giver's x towards the object's
-    centre, ``insertion`` deeper. Each variant returns (the giver's reached pose, the receiver's)."""
+    the receiver's follows from the giver's planned (take, rendezvous) or reached (give, and every
+    regrasp) pose and the receiver's aim (``grasp``, :class:`rats_youbot.handover_grasp.ReceiverGrasp`):
+    opposed, ``grasp.aim.shift`` along the giver's x, ``insertion`` deeper. Each variant returns (the
+    giver's reached pose, the receiver's)."""
 
-    def __init__(self, step, call, giver, receiver, T, cfg, msgs, parts, delta, shift, notes):
+    def __init__(self, step, call, giver, receiver, T, cfg, msgs, parts, delta, grasp, notes):
         self.step, self.call, self.giver, self.receiver, self.T = step, call, giver, receiver, T
-        self.cfg, self.msgs, self.parts, self.delta, self.shift, self.notes = cfg, msgs, parts, delta, shift, notes
+        self.cfg, self.msgs, self.parts, self.delta, self.grasp, self.notes = cfg, msgs, parts, delta, grasp, notes
         self.so, self.stride = float(cfg["standoff"]), float(cfg["step"])
         self.lin = {"distance": self.so, "step": self.stride, "frame": "map"}
-        self.state = {"giver_open": False, "receiver_holds": False}
+        self.state = {"giver_open": False, "receiver_holds": False, "receiver_clear": False}
 
     def run(self, variant):
         g, r = self.giver, self.receiver
@@ -375,7 +426,7 @@ class _Transfer:
 
     def receiver_pose(self, g_pose):
         """Where the giver's (planned or reached) pose puts the receiver's grasp."""
-        r = N.opposed(_as_matrix(g_pose), (1.0 if self.delta >= 0 else -1.0) * self.shift)
+        r = N.opposed(_as_matrix(g_pose), self.grasp.aim.shift)
         r[:3, 3] += float(self.cfg["insertion"]) * r[:3, 2]
         return r
 
@@ -385,13 +436,48 @@ class _Transfer:
         centre = g[:3, 3] + self.delta * g[:3, 0]
         return float(np.dot(centre - r[:3, 3], r[:3, 0]))
 
-    def close_receiver(self):
-        r = self.call(self.receiver, "gripper_close")
-        if not r.get("holding"):
-            raise RatsError(ErrorCode.HANDOVER_FAILED, "handover: the receiver %s closed on nothing (width %s m); "
-                            "the giver %s keeps the object" % (self.receiver, r.get("width"), self.giver))
-        self.state["receiver_holds"] = True
-        return r
+    def close_receiver(self, key, g_pose):
+        """The receiver closes and its grasp is checked before the giver may open; a failed check
+        with attempts left: :meth:`regrasp`, the giver still holding. Returns the receiver's reached
+        pose after a regrasp, else None. HANDOVER_FAILED when the last check fails."""
+        r_pose = None
+        for attempt in range(1, self.grasp.retries + 2):
+            closed = self.timed("close_" + key, self.call, self.receiver, "gripper_close")
+            chk = self.grasp.check(closed)
+            if chk.ok:
+                self.state["receiver_holds"] = True
+                return r_pose
+            if attempt > self.grasp.retries:
+                break
+            r_pose = self.timed("regrasp_" + key, self.regrasp, g_pose, chk.kind)
+        raise RatsError(ErrorCode.HANDOVER_FAILED, "handover: the receiver %s %s%s; the giver %s keeps the object" % (
+            self.receiver, chk.why, " (attempt %d)" % attempt if attempt > 1 else "", self.giver))
+
+    def regrasp(self, g_pose, kind):
+        """After a failed check: the receiver opens, backs off the stand-off, re-aims (the first
+        re-aim its arm reaches, :meth:`ReceiverGrasp.next_aims`), approaches again; its reached pose."""
+        R = self.receiver
+        self.call(R, "gripper_open")
+        self.call(R, "handover_retreat", self.lin)
+        self.state["receiver_clear"] = True
+        why = []
+        for a in self.grasp.next_aims(kind):
+            self.grasp.aim = a
+            self.T[R] = self.receiver_pose(g_pose)
+            try:
+                self.prep(R, self.so)
+                break
+            except RatsError as e:
+                if e.code != ErrorCode.UNREACHABLE:
+                    raise
+                why.append("%+.1f mm: %s" % (1e3 * a.shift, e.message))
+                self.step.log("warn", "handover regrasp: %s cannot reach the re-aim %+.1f mm: %s" % (R, 1e3 * a.shift, e.message))
+        else:
+            raise RatsError(ErrorCode.HANDOVER_FAILED, "handover: the receiver %s reaches no re-aimed grasp (%s); the "
+                            "giver %s keeps the object" % (R, "; ".join(why), self.giver))
+        out = self.call(R, "handover_approach", self.lin)
+        self.state["receiver_clear"] = False
+        return out["pose"]
 
     def open_giver(self):
         assert self.state["receiver_holds"], "the giver never opens before the receiver holds"
@@ -407,8 +493,7 @@ class _Transfer:
         self.T[B] = self.receiver_pose(ra["pose"])
         self.timed("move_B", self.prep, B, self.so, True)
         rb = self.timed("near_B", self.call, B, "handover_approach", self.lin)
-        self.release("B", "A")
-        return ra["pose"], rb["pose"]
+        return ra["pose"], self.release("B", "A", ra["pose"]) or rb["pose"]
 
     def take(self):
         """A = the receiver opened to the pose, B = the giver brings the object."""
@@ -419,8 +504,7 @@ class _Transfer:
         self.timed("move_B", self.prep, B, self.so)
         rb = self.timed("near_B", self.call, B, "handover_approach", self.lin)
         send(B, A, "ack: in position")
-        self.release("A", "B")
-        return rb["pose"], ra["pose"]
+        return rb["pose"], self.release("A", "B", rb["pose"]) or ra["pose"]
 
     def rendezvous(self):
         """A = the receiver (opened) and B = the giver at once, each approaching its share."""
@@ -437,8 +521,7 @@ class _Transfer:
         ra, rb = self.step._parallel(lambda: side(A, True, "A", share[0]), lambda: side(B, False, "B", share[1]))
         send(A, B, "ack: in position")
         send(B, A, "ack: in position")
-        self.release("A", "B")
-        return rb["pose"], ra["pose"]
+        return rb["pose"], self.release("A", "B", rb["pose"]) or ra["pose"]
 
     def plan_receiver(self):
         """take, rendezvous: the receiver's pose from the giver's planned one (a dry run); the plan."""
@@ -446,16 +529,18 @@ class _Transfer:
         self.T[self.receiver] = self.receiver_pose(plan_b["pose"])
         return plan_b
 
-    def release(self, r_key, g_key):
+    def release(self, r_key, g_key, g_pose):
         """Every variant's end once both are in position: the receiver (``r_key``: A or B) closes,
-        the giver opens once it holds, the receiver retreats - with the messages between."""
+        the giver (reached pose ``g_pose``) opens once the receiver's grasp passed its check, the
+        receiver retreats - with the messages between. The receiver's pose after a regrasp, else None."""
         r, g, send = self.receiver, self.giver, self.msgs.send
-        self.timed("close_" + r_key, self.close_receiver)
+        r_pose = self.close_receiver(r_key, g_pose)
         send(r, g, "ack: holding")
         self.timed("open_" + g_key, self.open_giver)
         send(g, r, "ack: released")
         self.timed("near_%s_retreat" % r_key, self.call, r, "handover_retreat", self.lin)
         send(r, g, "release: clear")
+        return r_pose
 
 
 def _no_log(level, msg):

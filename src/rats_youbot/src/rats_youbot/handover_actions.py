@@ -5,7 +5,7 @@
 
 | id | params | result |
 |---|---|---|
-| ``arm_base`` | ``{frame: "map"}`` | ``{pose: 4x4 of arm_link_0, frame, holding, mobile}``; no motion |
+| ``arm_base`` | ``{frame: "map"}`` | ``{pose: 4x4 of arm_link_0, frame, holding, mobile, object}`` (``object``: the memory path of what this arm picked and holds, else None); no motion |
 | ``handover_prepare`` | ``{pose, frame, standoff: 0.04, open: false, dry_run: false}`` | moves to ``standoff`` m back along the pose's approach (z) axis — the linear stretch to the pose is planned first (UNREACHABLE, no motion, if any of it is out of reach); ``open`` opens the gripper first; ``{q, pose, target}``; ``dry_run``: no motion, ``pose`` = the planned pose at ``pose`` (which way the symmetric gripper turns) |
 | ``handover_approach`` | ``{distance: 0.04, step: 0.005, frame}`` | linear along +z (the approach), ``{q, pose, ...}`` |
 | ``handover_retreat`` | ``{distance: 0.04, step: 0.005, frame}`` | linear along −z, ``{q, pose, ...}`` |
@@ -43,7 +43,8 @@ def _lookup(member, frame):
 
 class ArmBase(Action):
     id = "arm_base"
-    description = "pose of this arm's base (arm_link_0) in a frame (default map), whether it holds something, whether it drives"
+    description = ("pose of this arm's base (arm_link_0) in a frame (default map), whether it holds something (and "
+                   "what it picked), whether it drives")
     schema = {"type": "object", "additionalProperties": False,
               "properties": {"frame": {"type": "string", "default": "map"}}}
 
@@ -57,6 +58,7 @@ class ArmBase(Action):
         q = m.current_q()
         return {"pose": [[round(float(v), 6) for v in row] for row in T], "frame": frame,
                 "holding": bool(m.holding), "mobile": "move_base" in m.actions,
+                "object": getattr(m, "held_object", None) if m.holding else None,
                 "q": None if q is None else qlist(q)}
 
 
