@@ -16,9 +16,13 @@ the negotiation's are not counted):
 * **rendezvous** (k = 5): A (opened) and B at once to the stand-off and approach → *ack A→B*,
   *ack B→A* → A closes → *ack A→B* → B opens → *ack B→A* → A retreats → *release A→B* → both candle.
 
-The giver never opens before the receiver's close reports ``holding``; a receiver that misses the
-grasp opens, retreats, and the task fails with HANDOVER_FAILED (class 3) while the giver keeps
-the object (both arms end in candle). Each handover logs ``{variant, k, j, t, t_parts, iota, ...}``
+The receiver aims into the free part of the object the giver's grasp leaves, and the giver never
+opens before the receiver's close passed its check (:mod:`rats_youbot.handover_grasp`; the
+thesis rule, ``receiver_grasp: thesis``: T_τ and ``holding``); a failed check is answered by
+``regrasp_attempts`` regrasps (open, retreat, re-aim, approach, close) with the giver holding; a
+receiver whose last check failed opens, retreats, and the task fails with HANDOVER_FAILED (class
+3) while the giver keeps the object (both arms end in candle). The log's ``grasp`` holds every
+attempt. Each handover logs ``{variant, k, j, t, t_parts, iota, ...}``
 in the task result (``handovers``), in memory under ``handover/log/<n>`` and on rosconsole: k
 counted from the messages actually sent, j = negotiation rounds, t and t_parts in seconds (wall;
 t_parts: SPEC §8's terms, ``near_X`` X's linear approach and ``near_X_retreat`` its retreat),
@@ -79,10 +83,12 @@ HANDOVER_DEFAULTS = {
     "finger_width": FINGER_SIZE[0],   # m, one finger along the tool x (youbot_lab_description)
     "grasp_clearance": 0.002,  # m, least gap between the receiver's and the giver's fingers along the object
     "grasp_margin": 0.002,     # m, least length of the object beyond the receiver's finger edge
-    "grasp_width_tolerance": 0.003,   # m, closed width against the object's declared width: good receiver
-                               # grasps closed 0.7-1.7 mm below the eraser's 18 mm in lab_sim (two grippers
-                               # squeeze it), a finger 4 mm past its end 2.3-2.9 mm, a finger wholly past it
-                               # more; the aim, not this check, keeps the fingers off the end
+    "grasp_width_below": 0.005,  # m, how much narrower than the object's declared width a close may be: the
+                               # receivers' good grasps in lab_sim closed 0.7-3.3 mm below the eraser's 18 mm
+                               # (14.7-17.3 mm: the fingers' contacts give), a finger 4 mm past its end as
+                               # much - the aim, not this check, keeps the fingers off the end; a finger
+                               # wholly past it or nothing between them is far below
+    "grasp_width_above": 0.002,  # m, how much wider: none of them closed wider than the declared width
     "grasp_finger_tolerance": 0.004,  # m, each finger against half the width (the receiver's axis beside
                                # the object's mid-plane: up to 2.6 mm measured in lab_sim)
     "regrasp_attempts": 1,     # more closes after a failed check (aimed), each after open + retreat + re-aim

@@ -12,13 +12,13 @@ beyond the giver's finger edge and, their own edge, at least ``margin`` inside t
 A fixed T_τ (26 mm, the former rule) put the receiver's 16 mm fingers 3.5-4.8 mm past the
 60 mm eraser's end in every lab_sim handover measured (ground truth from the runs' bags), and
 the fingers closed to 15.1-15.7 mm on the 18 mm eraser; aimed, 18.4-20.0 mm from its centre,
-to 16.3-17.0 mm.
+to 14.7-17.0 mm (lab_sim's system test and handover rostest).
 
 The check after the close (:func:`check_grasp`): the receiver holds the object when both
-fingers stopped on its side faces - the closed width within ``width_tolerance`` of the object's
-declared width (narrower: the fingers are partly or wholly past its end; wider: a finger stopped
-on something else) and each finger within ``finger_tolerance`` of half of it (one finger
-stopped early). A failed check is answered by :func:`next_aims`: the other side's free part when
+fingers stopped on its side faces - the closed width at most ``below`` narrower than the object's
+declared width (the contacts give a little; far narrower: a finger past its end or nothing
+between them) and at most ``above`` wider (a finger stopped on something else), each finger
+within ``finger_tolerance`` of half of it (one finger stopped early or closed past the object). A failed check is answered by :func:`next_aims`: the other side's free part when
 the receiver fits there (a short side means a long other side), else the same side nearer the
 giver's fingers (narrow or nothing) or the same spot again.
 """
@@ -55,19 +55,20 @@ def aim(length, delta, finger_width, clearance, margin, side=None):
     return Aim(side * ((lo + hi) / 2.0 if fits else lo), side, (near, far), fits)
 
 
-def check_grasp(closed, width, width_tolerance, finger_tolerance):
+def check_grasp(closed, width, below, above, finger_tolerance):
     """:class:`Check` of a ``gripper_close`` result (``holding``, ``width`` m, ``fingers`` [l, r] m)
-    against the object's declared ``width`` (m, between the fingers; None: unchecked)."""
+    against the object's declared ``width`` (m, between the fingers; None: unchecked): the closed
+    width in [width - below, width + above], each finger within ``finger_tolerance`` of width / 2."""
     got = closed.get("width")
     if not closed.get("holding"):
         return Check(False, "nothing", "closed on nothing (width %s m)" % got)
     if width is None or got is None:
         return Check(True, "unchecked", "holding (the object's width unknown: not checked)")
     got = float(got)
-    if got < width - width_tolerance:
+    if got < width - below:
         return Check(False, "narrow", "closed to %.1f mm on the %.1f mm wide object: the fingers (partly) past its end"
                      % (1e3 * got, 1e3 * width))
-    if got > width + width_tolerance:
+    if got > width + above:
         return Check(False, "wide", "stopped at %.1f mm on the %.1f mm wide object: a finger on something else"
                      % (1e3 * got, 1e3 * width))
     fingers = closed.get("fingers") or []
@@ -103,7 +104,7 @@ class ReceiverGrasp:
     """One handover's receiver grasp: the current :class:`Aim` (``aim``), the check of each close
     and the re-aims, every attempt in ``record`` (the handover log's ``grasp``) and on ``log(level,
     msg)``. ``cfg``: the handover's keys (``receiver_grasp``, ``tau``, ``finger_width``,
-    ``grasp_clearance``, ``grasp_margin``, ``grasp_width_tolerance``, ``grasp_finger_tolerance``,
+    ``grasp_clearance``, ``grasp_margin``, ``grasp_width_below``, ``grasp_width_above``, ``grasp_finger_tolerance``,
     ``regrasp_attempts``); ``delta``: the giver's grasp offset (m); ``path``, ``size``: the held
     object's memory path and declared [l, w, h] (m; None: unknown - then T_τ and the holding flag,
     as the thesis rule)."""
@@ -135,8 +136,8 @@ class ReceiverGrasp:
     def check(self, closed):
         """:class:`Check` of a ``gripper_close`` result, recorded and logged as the next attempt."""
         c = self.cfg
-        chk = check_grasp(closed, self.size[1] if self.aimed else None, float(c["grasp_width_tolerance"]),
-                          float(c["grasp_finger_tolerance"]))
+        chk = check_grasp(closed, self.size[1] if self.aimed else None, float(c["grasp_width_below"]),
+                          float(c["grasp_width_above"]), float(c["grasp_finger_tolerance"]))
         a = self.aim
         n = len(self.record["attempts"]) + 1
         self.record["attempts"].append({

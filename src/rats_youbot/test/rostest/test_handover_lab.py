@@ -81,6 +81,10 @@ class HandoverLab(unittest.TestCase):
         self.assertTrue(c.call("rose", "gripper_close", {}, timeout=30.0)["holding"])
         c.call("rose", "candle", {}, timeout=60.0)
         self.assertTrue(wait_until(lambda: self.obj.get().pose.position.z > 0.6, 10.0))
+        # what the pickup action writes (the tidy-up declares the object's size from lab.yaml): the
+        # handover's receiver aims into the free part of the eraser and checks its grasp on it
+        self._memory_set("objects/eraser", {"size": load_config()["object"]["size"], "held_by": "rose"})
+        self._memory_set("handover/grasp/rose", 0.0)
 
     def drive_rose_arm_to(self, xy, tol=0.01, timeout=120.0, v_max=0.1, accel=0.1, check_object=True):
         """cmd_vel closed on ground truth (test set-up; RATS itself never reads it), speed and
@@ -151,6 +155,9 @@ class HandoverLab(unittest.TestCase):
         self.assertEqual(log["k"], {"give": 4, "take": 5, "rendezvous": 5}[variant])
         self.assertEqual(log["j"], 1)
         self.assertLess(log["iota"], 0.01)
+        self.assertEqual(log["grasp"]["rule"], "aimed")
+        self.assertEqual(log["grasp"]["attempts"][-1]["check"], "ok", log["grasp"])
+        self.assertEqual(self._memory_get("objects/eraser/held_by"), "dummy")
         self.settle(1.0)
         self.assert_holds("dummy")
         self.assert_candle("dummy")
@@ -178,7 +185,7 @@ class HandoverLab(unittest.TestCase):
     def test_4_receiver_that_misses_fails_class_3_giver_never_opens(self):
         # Dummy still holds the object (test 3); Rose as the receiver is configured to stop 3 cm
         # short of Dummy's fingertips (handover/config insertion -0.03), so she closes on nothing
-        # while the giver genuinely holds it. (An object that vanishes from the giver's gripper is
+        # twice (the regrasp re-aims along the object, not deeper) while the giver genuinely holds it. (An object that vanishes from the giver's gripper is
         # no longer a miss: the giver's fingers close past it and it no longer counts as holding.)
         self.assert_holds("dummy")
         self._memory_set("handover/config", {"insertion": -0.03})
@@ -194,7 +201,10 @@ class HandoverLab(unittest.TestCase):
         opened = [v.value for m in grip.all for v in m.positions if v.value > 0.005]
         self.assertEqual(opened, [], "Dummy's gripper was told to open")
         log = self._memory_get("handover/log")
-        self.assertEqual(log[max(log, key=int)]["error_code"], int(ErrorCode.HANDOVER_FAILED))
+        log = log[max(log, key=int)]
+        self.assertEqual(log["error_code"], int(ErrorCode.HANDOVER_FAILED))
+        # the receiver tried once more, re-aimed, before the handover failed - the giver holding all along
+        self.assertEqual([a["check"] for a in log["grasp"]["attempts"]], ["nothing", "nothing"], log["grasp"])
         self.settle(1.0)
         self.assert_candle("dummy")
         self.assert_candle("rose")

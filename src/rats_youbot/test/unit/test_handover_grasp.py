@@ -77,19 +77,21 @@ def test_an_object_too_short_for_a_second_grasp_keeps_the_fingers_apart():
     ({"holding": True, "width": 0.0169, "fingers": [0.0070, 0.0099]}, "ok"),      # the axis 1.5 mm aside
     ({"holding": False, "width": 0.0, "fingers": [0.0, 0.0]}, "nothing"),
     ({"holding": True, "width": 0.0163, "fingers": [0.0064, 0.0099]}, "ok"),      # aimed, lab_sim seed 1 run 1
-    ({"holding": True, "width": 0.0140, "fingers": [0.0062, 0.0078]}, "narrow"),  # a finger past the end
+    ({"holding": True, "width": 0.0147, "fingers": [0.0081, 0.0066]}, "ok"),      # aimed, the handover rostest
+    ({"holding": True, "width": 0.0120, "fingers": [0.0060, 0.0060]}, "narrow"),  # fingers past the end
     ({"holding": True, "width": 0.0215, "fingers": [0.0115, 0.0100]}, "wide"),    # a finger on something else
+    ({"holding": True, "width": 0.0105, "fingers": [0.0090, 0.0015]}, "narrow"),  # one finger wholly past the end
     ({"holding": True, "width": 0.0160, "fingers": [0.0045, 0.0115]}, "uneven"),  # one finger stopped early
 ])
 def test_the_check_against_the_declared_width(closed, kind):
-    chk = G.check_grasp(closed, ERASER[1], H.HANDOVER_DEFAULTS["grasp_width_tolerance"],
-                        H.HANDOVER_DEFAULTS["grasp_finger_tolerance"])
+    d = H.HANDOVER_DEFAULTS
+    chk = G.check_grasp(closed, ERASER[1], d["grasp_width_below"], d["grasp_width_above"], d["grasp_finger_tolerance"])
     assert chk.kind == kind and chk.ok == (kind == "ok") and chk.why
 
 
 def test_without_a_declared_width_only_the_holding_flag_counts():
-    assert G.check_grasp({"holding": True, "width": 0.005}, None, 0.002, 0.004).kind == "unchecked"
-    assert not G.check_grasp({"holding": False, "width": 0.0}, None, 0.002, 0.004).ok
+    assert G.check_grasp({"holding": True, "width": 0.005}, None, 0.005, 0.002, 0.004).kind == "unchecked"
+    assert not G.check_grasp({"holding": False, "width": 0.0}, None, 0.005, 0.002, 0.004).ok
 
 
 def test_the_reaim_tries_the_other_side_first_then_nearer_the_giver():
@@ -141,7 +143,7 @@ class GraspLab(FakeLab):
 
 
 GOOD = {"holding": True, "width": 0.0173, "fingers": [0.0085, 0.0088]}
-NARROW = {"holding": True, "width": 0.0140, "fingers": [0.0062, 0.0078]}
+NARROW = {"holding": True, "width": 0.0120, "fingers": [0.0060, 0.0060]}
 NOTHING = {"holding": False, "width": 0.0, "fingers": [0.0, 0.0]}
 
 
