@@ -89,8 +89,10 @@ HANDOVER_DEFAULTS = {
                                # much - the aim, not this check, keeps the fingers off the end; a finger
                                # wholly past it or nothing between them is far below
     "grasp_width_above": 0.002,  # m, how much wider: none of them closed wider than the declared width
-    "grasp_finger_tolerance": 0.004,  # m, each finger against half the width (the receiver's axis beside
-                               # the object's mid-plane: up to 2.6 mm measured in lab_sim)
+    "grasp_finger_tolerance": 0.005,  # m, each finger against half the width: the receiver's axis beside the
+                               # object's mid-plane by up to the open finger's travel beyond it (2.5 mm for the
+                               # eraser; farther, the open finger meets the object) plus the contacts' give (up
+                               # to 2.4 mm a finger); the worst good grasp in lab_sim: 3.4 mm (5.6 / 10.7 mm)
     "regrasp_attempts": 1,     # more closes after a failed check (aimed), each after open + retreat + re-aim
     # tau (m, T_tau along the giver's tool x axis), standoff (m, the linear approach / retreat along the
     # tool z axes), min_distance (m, closest xy distance between the arm bases), reach_margin (m, both

@@ -66,7 +66,7 @@ def check_grasp(closed, width, below, above, finger_tolerance):
         return Check(True, "unchecked", "holding (the object's width unknown: not checked)")
     got = float(got)
     if got < width - below:
-        return Check(False, "narrow", "closed to %.1f mm on the %.1f mm wide object: the fingers (partly) past its end"
+        return Check(False, "narrow", "closed to %.1f mm on the %.1f mm wide object: a finger past its end"
                      % (1e3 * got, 1e3 * width))
     if got > width + above:
         return Check(False, "wide", "stopped at %.1f mm on the %.1f mm wide object: a finger on something else"
@@ -76,7 +76,8 @@ def check_grasp(closed, width, below, above, finger_tolerance):
     # receiver's axis beside the object's mid-plane, more is a finger that stopped before the face
     off = [float(v) - width / 2.0 for v in fingers]
     if off and max(abs(v) for v in off) > finger_tolerance:
-        return Check(False, "uneven", "the fingers stopped at %s mm, %.1f mm each on the object: one finger stopped early"
+        return Check(False, "uneven", "the fingers stopped at %s mm, %.1f mm each on the object: a finger off its side "
+                     "face (stopped early or closed past the object)"
                      % ([round(1e3 * float(v), 1) for v in fingers], 5e2 * width))
     return Check(True, "ok", "holding %.1f mm (fingers %s mm) on the %.1f mm wide object"
                  % (1e3 * got, [round(1e3 * float(v), 1) for v in fingers], 1e3 * width))

@@ -81,7 +81,8 @@ def test_an_object_too_short_for_a_second_grasp_keeps_the_fingers_apart():
     ({"holding": True, "width": 0.0120, "fingers": [0.0060, 0.0060]}, "narrow"),  # fingers past the end
     ({"holding": True, "width": 0.0215, "fingers": [0.0115, 0.0100]}, "wide"),    # a finger on something else
     ({"holding": True, "width": 0.0105, "fingers": [0.0090, 0.0015]}, "narrow"),  # one finger wholly past the end
-    ({"holding": True, "width": 0.0160, "fingers": [0.0045, 0.0115]}, "uneven"),  # one finger stopped early
+    ({"holding": True, "width": 0.0163, "fingers": [0.0056, 0.0107]}, "ok"),      # the axis 2.5 mm aside (lab_sim)
+    ({"holding": True, "width": 0.0150, "fingers": [0.0035, 0.0115]}, "uneven"),  # one finger stopped early
 ])
 def test_the_check_against_the_declared_width(closed, kind):
     d = H.HANDOVER_DEFAULTS
