@@ -12,15 +12,17 @@ beyond the giver's finger edge and, their own edge, at least ``margin`` inside t
 A fixed T_τ (26 mm, the former rule) put the receiver's 16 mm fingers 3.5-4.8 mm past the
 60 mm eraser's end in every lab_sim handover measured (ground truth from the runs' bags), and
 the fingers closed to 15.1-15.7 mm on the 18 mm eraser; aimed, 18.4-20.0 mm from its centre,
-to 14.7-17.0 mm (lab_sim's system test and handover rostest).
+to 14.7-17.0 mm (lab_sim's system test and handover rostest; good grasps close narrower than
+the declared width: the contacts give).
 
 The check after the close (:func:`check_grasp`): the receiver holds the object when both
 fingers stopped on its side faces - the closed width at most ``below`` narrower than the object's
 declared width (the contacts give a little; far narrower: a finger past its end or nothing
 between them) and at most ``above`` wider (a finger stopped on something else), each finger
-within ``finger_tolerance`` of half of it (one finger stopped early or closed past the object). A failed check is answered by :func:`next_aims`: the other side's free part when
-the receiver fits there (a short side means a long other side), else the same side nearer the
-giver's fingers (narrow or nothing) or the same spot again.
+within ``finger_tolerance`` of half of it (one finger stopped early or closed past the object).
+A failed check is answered by :func:`next_aims`: the other side's free part when the receiver
+fits there (a short side means a long other side), else the same side nearer the giver's
+fingers (narrow or nothing) or the same spot again.
 """
 import collections
 
