@@ -54,6 +54,14 @@ def test_the_arm_watchers_velocity_is_the_arms_limit():
     assert arm.WATCHER_DEFAULTS["velocity"] == arm.VELOCITY_LIMIT
 
 
+def test_the_handover_finger_width_is_the_grippers():
+    """config/handover.yaml's finger_width (m, where the receiver may grasp) is one finger of the
+    youBot gripper along the tool x (youbot_lab_description.urdf.FINGER_SIZE)."""
+    from rats_youbot import handover
+    from youbot_lab_description.urdf import FINGER_SIZE
+    assert handover.HANDOVER_DEFAULTS["finger_width"] == FINGER_SIZE[0]
+
+
 def test_the_handover_step_and_the_negotiation_share_their_keys():
     """The negotiation's defaults of the keys the handover step sets are the step's (config/handover.yaml,
     rats_core's ~handover/<key>); its other constants are config/negotiation.yaml's."""
