@@ -41,11 +41,13 @@ def test_the_eraser_held_centred_is_grasped_in_the_middle_of_its_free_part():
     assert fingers_on_object(ERASER[0], 0.0, H.HANDOVER_DEFAULTS["tau"])[0] == pytest.approx(-0.004)
 
 
-@pytest.mark.parametrize("length", [0.040, 0.050, 0.060, 0.080, 0.120, 0.200])
-@pytest.mark.parametrize("delta", [-0.030, -0.012, -0.004, 0.0, 0.003, 0.015, 0.026])
+# every length with every offset at which the giver's fingers are still on the object
+HELD = [(length, delta) for length in (0.040, 0.050, 0.060, 0.080, 0.120, 0.200)
+        for delta in (-0.030, -0.012, -0.004, 0.0, 0.003, 0.015, 0.026) if abs(delta) <= length / 2 - F / 2]
+
+
+@pytest.mark.parametrize("length, delta", HELD)
 def test_the_aim_keeps_both_fingers_on_the_object_and_off_the_givers_for_any_length_and_offset(length, delta):
-    if abs(delta) > length / 2 - F / 2:
-        pytest.skip("the giver's fingers would not be on the object")
     a = G.aim(length, delta, F, C, M)
     inside, gap = fingers_on_object(length, delta, a.shift)
     free = max(side * delta + length / 2 for side in (1, -1)) - F / 2       # the longer free part
