@@ -2,8 +2,8 @@
 the ROS-free :class:`lab_sim.bridge.Bridge`) and speaks, for /dummy and /rose, the topics and
 services of youbot_driver_ros_interface (SPEC §3), plus /clock, ground truth, the lamp's state
 and the reset / place_object / place_object_by_hand / inject_fault services (SPEC §10; by hand =
-with lab.yaml's seeded object.hand_placement_error, as a person puts the object on a mark); the sensors (lab_sim.sensors)
-publish the clouds and the scan.
+with lab.yaml's seeded object.hand_placement_error, as a person puts the object on a mark); the
+sensors (lab_sim.sensors) publish the clouds and the scan.
 
 Threading: ROS callbacks only hand commands to the Bridge (which validates and queues them); the
 main loop (the only thread that touches pybullet) steps the Bridge and publishes. Services hand
@@ -58,6 +58,7 @@ from lab_sim.sensors.camera import init_renderer
 from lab_sim.sensors.ros_io import make_sensors
 from lab_sim.srv import InjectFault, InjectFaultResponse, PlaceObject, PlaceObjectResponse, Reset, ResetResponse
 from lab_sim.world import ROBOTS, World
+
 
 def _state_publisher(queued):
     """make(topic, type): a Publisher queued as rospy's are (queue_size 10: a thread per subscriber

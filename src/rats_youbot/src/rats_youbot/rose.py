@@ -32,6 +32,7 @@ import numpy as np
 
 from rats import Action, RatsError
 from rats_msgs.error_codes import ErrorCode
+from ros_helpers.transforms import transform_matrix, yaw_quat
 
 from rats_youbot import base as B
 from rats_youbot import drive_target as D
@@ -198,10 +199,7 @@ class DriveToObject(Action):
 
 def base_matrix(x, y, yaw):
     """4x4 of a base pose on the floor (x, y m, yaw rad)."""
-    T = np.eye(4)
-    T[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
-    T[:2, 3] = (x, y)
-    return T
+    return transform_matrix((x, y, 0.0), yaw_quat(yaw))
 
 
 class RoseMember(ArmMember):
@@ -238,7 +236,8 @@ class RoseMember(ArmMember):
             return super().lookup(target, source, timeout)
         if source == mp:
             return np.linalg.inv(self.lookup(source, target, timeout))
-        return base_matrix(*self.localizer.pose()) @ (np.eye(4) if source == self.base_frame else super().lookup(self.base_frame, source, timeout))
+        mount = np.eye(4) if source == self.base_frame else super().lookup(self.base_frame, source, timeout)
+        return base_matrix(*self.localizer.pose()) @ mount
 
     @property
     def base_accept(self):
